@@ -1,0 +1,263 @@
+//! Shell energy (MODEL.md A5.1-A5.3) as harmonic stiffness blocks: the one
+//! assembly seam of the solver.
+//!
+//! Inputs: the design-independent [`BasisTables`] and the per-design
+//! [`NodeTable`] (midline and laminate at the Gauss nodes, plus the prestress
+//! of stage 1). Output: [`HarmonicMatrices`], from which the block of any
+//! harmonic k is `pi * sum_j k^j P_j` (k >= 1) or `2 pi P0_cos` (k = 0). The
+//! strain amplitudes are polynomials of degree <= 2 in k (A4), so the nine
+//! k-independent products `B_a^T C B_b` fold into five matrices `P_{a+b}`.
+//! A batched (GPU) backend replaces [`assemble`] with the same inputs and
+//! outputs.
+
+use crate::basis::BasisTables;
+use crate::geometry::MidlinePoint;
+use crate::kinematics::{self, Fields};
+use crate::laminate::Laminate;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
+
+/// Generalized quantities whose quadratic form is the energy density.
+/// Indices 0..COS multiply cos(k theta), COS..NQ multiply sin(k theta).
+pub const NQ: usize = 14;
+const COS: usize = 8;
+mod q {
+    // cos class
+    pub const EPS_S: usize = 0;
+    pub const EPS_TH: usize = 1;
+    pub const KAP_S: usize = 2;
+    pub const KAP_TH: usize = 3;
+    pub const PSI_S: usize = 4;
+    pub const U: usize = 5;
+    pub const W: usize = 6;
+    pub const W_S: usize = 7;
+    // sin class
+    pub const GAM: usize = 8;
+    pub const KAP_STH2: usize = 9;
+    pub const PSI_TH: usize = 10;
+    pub const OMEGA: usize = 11;
+    pub const V: usize = 12;
+    /// w_theta / rho
+    pub const W_TH: usize = 13;
+}
+
+/// Per-design tables at the Gauss nodes of the half meridian.
+#[derive(Clone, Debug)]
+pub struct NodeTable {
+    pub half_length: f64,
+    pub points: Vec<MidlinePoint>,
+    pub laminates: Vec<Laminate>,
+}
+
+/// Which energy terms enter the matrices.
+#[derive(Clone, Copy, Debug)]
+pub struct EnergyTerms<'a> {
+    /// Membrane forces (N0_s, N0_th) of the inflated state at each node:
+    /// the initial-stress energy U_sigma (A5.2).
+    pub prestress: Option<&'a [[f64; 2]]>,
+    /// Pressure of the second-order pressure work -p V2 (A5.3); 0 for none.
+    pub pressure_v2: f64,
+}
+
+/// The harmonic blocks in k-polynomial form; dofs ordered u_1..u_N,
+/// v_1..v_N, w_1..w_N.
+#[derive(Clone, Debug)]
+pub struct HarmonicMatrices {
+    pub terms: usize,
+    /// Cos-class part of P0: the k = 0 block is `2 pi` times its (u, w) rows.
+    pub p0_cos: Mat<f64>,
+    /// P_j, j = 0..=4 (both classes).
+    pub p: [Mat<f64>; 5],
+}
+
+impl HarmonicMatrices {
+    /// Stiffness block of harmonic k >= 1 (3N x 3N).
+    pub fn block(&self, k: usize) -> Mat<f64> {
+        assert!(k >= 1, "use block0 for k = 0");
+        let kf = k as f64;
+        let mut out = self.p[0].clone();
+        let mut f = 1.0;
+        for j in 1..5 {
+            f *= kf;
+            out += &self.p[j] * faer::Scale(f);
+        }
+        out * faer::Scale(std::f64::consts::PI)
+    }
+
+    /// The k = 0 block over (u, w) dofs (2N x 2N).
+    pub fn block0(&self) -> Mat<f64> {
+        let n = self.terms;
+        let idx = |i: usize| if i < n { i } else { i + n };
+        Mat::from_fn(2 * n, 2 * n, |i, j| {
+            2.0 * std::f64::consts::PI * self.p0_cos[(idx(i), idx(j))]
+        })
+    }
+}
+
+/// Basis fields of dof j (0..3N) at node qn, derivatives in s.
+pub fn dof_fields(b: &BasisTables, qn: usize, j: usize, l: f64) -> Fields {
+    let n = b.terms;
+    let (grp, m) = (j / n, j % n);
+    let i = qn * n + m;
+    match grp {
+        0 => Fields {
+            u: b.u[i],
+            u_s: b.u_x[i] / l,
+            ..Fields::default()
+        },
+        1 => Fields {
+            v: b.v[i],
+            v_s: b.v_x[i] / l,
+            ..Fields::default()
+        },
+        _ => Fields {
+            w: b.w[i],
+            w_s: b.w_x[i] / l,
+            w_ss: b.w_xx[i] / (l * l),
+            ..Fields::default()
+        },
+    }
+}
+
+/// The generalized quantities of harmonic k for given fields.
+pub fn generalized(k: f64, g: &MidlinePoint, f: &Fields) -> [f64; NQ] {
+    let s = kinematics::strains(k, g, f);
+    let mut out = [0.0; NQ];
+    out[q::EPS_S] = s.eps_s;
+    out[q::EPS_TH] = s.eps_th;
+    out[q::KAP_S] = s.kap_s;
+    out[q::KAP_TH] = s.kap_th;
+    out[q::PSI_S] = s.psi_s;
+    out[q::U] = f.u;
+    out[q::W] = f.w;
+    out[q::W_S] = f.w_s;
+    out[q::GAM] = s.gam;
+    out[q::KAP_STH2] = s.kap_sth2;
+    out[q::PSI_TH] = s.psi_th;
+    out[q::OMEGA] = s.omega;
+    out[q::V] = f.v;
+    out[q::W_TH] = -k * f.w / g.rho;
+    out
+}
+
+/// The energy density matrix C at a node: density = 1/2 g^T C g.
+fn density(lam: &Laminate, g: &MidlinePoint, n0: Option<[f64; 2]>, p: f64) -> [[f64; NQ]; NQ] {
+    let mut c = [[0.0; NQ]; NQ];
+    let mut sym = |i: usize, j: usize, v: f64| {
+        c[i][j] += v;
+        if i != j {
+            c[j][i] += v;
+        }
+    };
+    // U_e: membrane and bending, orthotropic (A5.1)
+    sym(q::EPS_S, q::EPS_S, lam.a.ss);
+    sym(q::EPS_S, q::EPS_TH, lam.a.st);
+    sym(q::EPS_TH, q::EPS_TH, lam.a.tt);
+    sym(q::GAM, q::GAM, lam.a.shear);
+    sym(q::KAP_S, q::KAP_S, lam.d.ss);
+    sym(q::KAP_S, q::KAP_TH, lam.d.st);
+    sym(q::KAP_TH, q::KAP_TH, lam.d.tt);
+    sym(q::KAP_STH2, q::KAP_STH2, lam.d.shear);
+    // U_sigma: the full initial-stress form (A5.2)
+    if let Some([ns, nt]) = n0 {
+        sym(q::EPS_S, q::EPS_S, ns);
+        sym(q::PSI_S, q::PSI_S, ns);
+        sym(q::EPS_TH, q::EPS_TH, nt);
+        sym(q::PSI_TH, q::PSI_TH, nt);
+        sym(q::GAM, q::GAM, 0.25 * (ns + nt));
+        sym(q::OMEGA, q::OMEGA, ns + nt);
+        sym(q::GAM, q::OMEGA, 0.5 * (ns - nt));
+    }
+    // -p V2: second-order pressure work (A5.3)
+    if p != 0.0 {
+        sym(q::W, q::W, -p * (g.k1 + g.k2()));
+        sym(q::U, q::U, -p * g.k1);
+        sym(q::V, q::V, -p * g.k2());
+        sym(q::U, q::W_S, p);
+        sym(q::V, q::W_TH, p);
+    }
+    c
+}
+
+/// Assemble the harmonic matrices of one design (CPU reference backend).
+pub fn assemble(b: &BasisTables, t: &NodeTable, terms: &EnergyTerms) -> HarmonicMatrices {
+    let n = b.terms;
+    let nd = 3 * n;
+    let nq = b.points();
+    let l = t.half_length;
+    // Rows stacked by class: all cos rows (COS per node), then all sin rows.
+    let rows = NQ * nq;
+    let row = |qn: usize, i: usize| {
+        if i < COS {
+            qn * COS + i
+        } else {
+            COS * nq + qn * (NQ - COS) + (i - COS)
+        }
+    };
+    let mut g = [
+        Mat::<f64>::zeros(rows, nd),
+        Mat::zeros(rows, nd),
+        Mat::zeros(rows, nd),
+    ];
+    let mut cg = [
+        Mat::<f64>::zeros(rows, nd),
+        Mat::zeros(rows, nd),
+        Mat::zeros(rows, nd),
+    ];
+    for qn in 0..nq {
+        let pt = &t.points[qn];
+        // both halves of the meridian: factor 2; ds = L dxi; area rho ds dtheta
+        let wq = 2.0 * b.weight[qn] * l * pt.rho;
+        let n0 = terms.prestress.map(|n0| n0[qn]);
+        let c = density(&t.laminates[qn], pt, n0, terms.pressure_v2);
+        for j in 0..nd {
+            let f = dof_fields(b, qn, j, l);
+            let g0 = generalized(0.0, pt, &f);
+            let gp = generalized(1.0, pt, &f);
+            let gm = generalized(-1.0, pt, &f);
+            // g(k) = g0 + k g1 + k^2 g2, recovered exactly from k = 0, +-1
+            let g1: [f64; NQ] = std::array::from_fn(|i| 0.5 * (gp[i] - gm[i]));
+            let g2: [f64; NQ] = std::array::from_fn(|i| 0.5 * (gp[i] + gm[i]) - g0[i]);
+            for (a, ga) in [g0, g1, g2].iter().enumerate() {
+                for i in 0..NQ {
+                    g[a][(row(qn, i), j)] = ga[i];
+                    let cgi: f64 = (0..NQ).map(|m| c[i][m] * ga[m]).sum();
+                    cg[a][(row(qn, i), j)] = wq * cgi;
+                }
+            }
+        }
+    }
+    let prod = |a: usize, bb: usize, r: std::ops::Range<usize>| {
+        let mut out = Mat::<f64>::zeros(nd, nd);
+        matmul(
+            &mut out,
+            Accum::Replace,
+            g[a].subrows(r.start, r.len()).transpose(),
+            cg[bb].subrows(r.start, r.len()),
+            1.0,
+            Par::Seq,
+        );
+        out
+    };
+    let all = 0..rows;
+    let p0_cos = prod(0, 0, 0..COS * nq);
+    let p0_sin = prod(0, 0, COS * nq..rows);
+    let x01 = prod(0, 1, all.clone());
+    let x02 = prod(0, 2, all.clone());
+    let x11 = prod(1, 1, all.clone());
+    let x12 = prod(1, 2, all.clone());
+    let x22 = prod(2, 2, all);
+    let sym = |x: &Mat<f64>| x + x.transpose();
+    let p = [
+        &p0_cos + &p0_sin,
+        sym(&x01),
+        sym(&x02) + x11,
+        sym(&x12),
+        x22,
+    ];
+    HarmonicMatrices {
+        terms: n,
+        p0_cos,
+        p,
+    }
+}

@@ -1,0 +1,18 @@
+//! tiresweep: structural analysis and design sweeps of bias-ply tires.
+//!
+//! Data flow (README "Architecture"): tire file ([`tire`]) -> midline
+//! ([`geometry`]) and laminate ([`laminate`]) at the Gauss nodes ([`design`],
+//! [`basis`]) -> harmonic matrices ([`energy`], via [`kinematics`]) -> solve
+//! ([`inflation`]) -> reports ([`output`]).
+
+pub mod basis;
+pub mod cli;
+pub mod design;
+pub mod energy;
+pub mod geometry;
+pub mod inflation;
+pub mod kinematics;
+pub mod laminate;
+pub mod output;
+pub mod tire;
+pub mod units;

@@ -1,0 +1,557 @@
+//! The tire description: the TOML tire file (a documented contract, README
+//! "Tire file"), its validation, and the embedded tires.
+//!
+//! Two stages, as in ripgrep's configuration: `raw` structs mirror the file
+//! (serde, unknown keys rejected), then `resolve` turns them into a validated
+//! [`Tire`] in SI units. Every error names the key path.
+
+use crate::units::{self, Dim};
+use serde::Deserialize;
+
+/// A tire file that could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum TireError {
+    #[error("{0}")]
+    Syntax(String),
+    #[error("{key}: {msg}")]
+    Key { key: String, msg: String },
+    #[error("cannot read tire file {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("unknown tire {0:?}: give a tire file path or one of the embedded tires ({1})")]
+    Unknown(String, String),
+}
+
+fn key_err(key: &str, msg: impl Into<String>) -> TireError {
+    TireError::Key {
+        key: key.to_string(),
+        msg: msg.into(),
+    }
+}
+
+/// Tires compiled into the binary (`tiresweep tires` lists them).
+pub const EMBEDDED: &[(&str, &str)] = &[
+    (
+        "cooper-8.00-14",
+        include_str!("../sweeps/tires/cooper-8.00-14.toml"),
+    ),
+    (
+        "wes-9.00-14-2pr",
+        include_str!("../sweeps/tires/wes-9.00-14-2pr.toml"),
+    ),
+];
+
+/// The embedded tire used when none is named.
+pub const DEFAULT_TIRE: &str = "cooper-8.00-14";
+
+/// How the carcass midline is given (MODEL.md A1).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Profile {
+    /// Netting (equilibrium) shape through the crown at `crown_radius`.
+    Netting {
+        crown_radius: f64,
+        bead_radius: f64,
+        closure: NettingClosure,
+    },
+    /// Midline points (rho, z) from the crown (z = 0) to the bead.
+    Table { rho: Vec<f64>, z: Vec<f64> },
+}
+
+/// The second condition that fixes a netting shape.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NettingClosure {
+    /// The bead point's lateral distance from the midplane; `rho_m` is shot for.
+    BeadHalfWidth(f64),
+    /// The radius of maximum section width `rho_m`; the bead's z follows.
+    MaxWidthRadius(f64),
+}
+
+/// Cord path along the meridian (MODEL.md A2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AngleLaw {
+    Pantograph,
+    Constant,
+}
+
+/// Contact model for the loaded tire (MODEL.md A6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactMode {
+    Seed,
+    Unilateral,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plies {
+    pub count: usize,
+    pub crown_angle: f64,
+    pub cord_modulus: f64,
+    pub cord_diameter: f64,
+    /// Ends per unit width at the crown.
+    pub end_count: f64,
+    pub gauge: f64,
+    pub angle_law: AngleLaw,
+    pub cord_poisson: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rubber {
+    pub shear_modulus: f64,
+    pub poisson: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tread {
+    pub crown_thickness: f64,
+    pub width: f64,
+    pub surface_radius: f64,
+    pub modulus: f64,
+    pub land_ratio: f64,
+}
+
+/// Discretisation and model switches (`[model]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelOptions {
+    /// N: Ritz terms per displacement component (MODEL.md A4).
+    pub meridional_terms: usize,
+    /// K: highest circumferential harmonic.
+    pub harmonics: usize,
+    /// Gauss points on the half meridian (crown to bead).
+    pub quadrature_points: usize,
+    /// Initial-stress and second-order pressure terms (MODEL.md A5.2-3).
+    pub prestress: bool,
+    pub contact: ContactMode,
+}
+
+impl ModelOptions {
+    /// Converged defaults (README "Discretisation").
+    pub const DEFAULT_N: usize = 24;
+    pub const DEFAULT_K: usize = 24;
+
+    /// Default quadrature for N terms: the highest basis function has N
+    /// half-waves on the half meridian; 4 Gauss points per half-wave integrate
+    /// the products of basis functions and smooth coefficients to round-off.
+    pub fn default_quadrature(n: usize) -> usize {
+        (4 * n).max(48)
+    }
+}
+
+/// A validated tire, SI units throughout.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tire {
+    pub name: String,
+    pub profile: Profile,
+    pub plies: Plies,
+    pub rubber: Rubber,
+    pub tread: Tread,
+    pub pressure: f64,
+    pub model: ModelOptions,
+}
+
+/// A number (SI) or a string with a unit, as read from the file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+enum Q {
+    Num(f64),
+    Str(String),
+}
+
+mod raw {
+    use super::Q;
+    use serde::Deserialize;
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Tire {
+        pub name: String,
+        pub carcass: Carcass,
+        pub plies: Plies,
+        pub rubber: Rubber,
+        pub tread: Tread,
+        pub inflation: Inflation,
+        #[serde(default)]
+        pub model: Model,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Carcass {
+        pub profile: String,
+        pub crown_radius: Option<Q>,
+        pub bead_radius: Option<Q>,
+        pub bead_half_width: Option<Q>,
+        pub max_width_radius: Option<Q>,
+        pub rho: Option<Vec<Q>>,
+        pub z: Option<Vec<Q>>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Plies {
+        pub count: i64,
+        pub crown_angle: Q,
+        pub cord_modulus: Q,
+        pub cord_diameter: Q,
+        pub end_count: Q,
+        pub gauge: Q,
+        pub angle_law: Option<String>,
+        pub cord_poisson: Option<Q>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Rubber {
+        pub shear_modulus: Q,
+        pub poisson: Option<Q>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Tread {
+        pub crown_thickness: Q,
+        pub width: Q,
+        pub surface_radius: Q,
+        pub modulus: Q,
+        pub land_ratio: Q,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Inflation {
+        pub pressure: Q,
+    }
+
+    #[derive(Deserialize, Default)]
+    #[serde(deny_unknown_fields)]
+    pub struct Model {
+        pub meridional_terms: Option<i64>,
+        pub harmonics: Option<i64>,
+        pub quadrature_points: Option<i64>,
+        pub prestress: Option<bool>,
+        pub contact: Option<String>,
+    }
+}
+
+/// Read one quantity of dimension `dim` at `key`.
+fn quantity(q: &Q, key: &str, dim: Dim) -> Result<f64, TireError> {
+    match q {
+        Q::Num(v) if v.is_finite() => Ok(*v),
+        Q::Num(v) => Err(key_err(key, format!("{v} is not a finite number"))),
+        Q::Str(s) => units::parse(s, dim).map_err(|e| key_err(key, e.to_string())),
+    }
+}
+
+fn positive(q: &Q, key: &str, dim: Dim) -> Result<f64, TireError> {
+    let v = quantity(q, key, dim)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(key_err(key, format!("must be positive, got {v}")))
+    }
+}
+
+fn required<'a>(q: &'a Option<Q>, key: &str, why: &str) -> Result<&'a Q, TireError> {
+    q.as_ref()
+        .ok_or_else(|| key_err(key, format!("missing: {why}")))
+}
+
+fn count(v: Option<i64>, key: &str, default: usize, min: i64) -> Result<usize, TireError> {
+    match v {
+        None => Ok(default),
+        Some(n) if n >= min => Ok(n as usize),
+        Some(n) => Err(key_err(
+            key,
+            format!("must be an integer >= {min}, got {n}"),
+        )),
+    }
+}
+
+impl Tire {
+    /// Parse a tire file's text; syntax and unknown-key errors carry the line.
+    pub fn from_toml_str(text: &str) -> Result<Tire, TireError> {
+        let raw: raw::Tire = toml::from_str(text).map_err(|e| TireError::Syntax(e.to_string()))?;
+        Self::resolve(raw)
+    }
+
+    /// Build from an already parsed TOML table (used by sweeps to apply axis
+    /// values by dotted key path).
+    pub fn from_table(table: toml::Table) -> Result<Tire, TireError> {
+        let raw: raw::Tire = table
+            .try_into()
+            .map_err(|e: toml::de::Error| TireError::Syntax(e.to_string()))?;
+        Self::resolve(raw)
+    }
+
+    /// The TOML text of an embedded tire or the contents of a tire file.
+    pub fn source_text(name_or_path: &str) -> Result<String, TireError> {
+        if let Some((_, text)) = EMBEDDED.iter().find(|(n, _)| *n == name_or_path) {
+            return Ok(text.to_string());
+        }
+        let path = std::path::Path::new(name_or_path);
+        if path.exists() {
+            return std::fs::read_to_string(path).map_err(|source| TireError::Io {
+                path: name_or_path.to_string(),
+                source,
+            });
+        }
+        let names: Vec<&str> = EMBEDDED.iter().map(|e| e.0).collect();
+        Err(TireError::Unknown(
+            name_or_path.to_string(),
+            names.join(", "),
+        ))
+    }
+
+    /// An embedded tire by name, or a tire file by path.
+    pub fn load(name_or_path: &str) -> Result<Tire, TireError> {
+        let text = Self::source_text(name_or_path)?;
+        Self::from_toml_str(&text).map_err(|e| match e {
+            TireError::Syntax(m) => TireError::Syntax(format!("{name_or_path}: {m}")),
+            other => other,
+        })
+    }
+
+    fn resolve(r: raw::Tire) -> Result<Tire, TireError> {
+        let profile = resolve_profile(&r.carcass)?;
+        let p = &r.plies;
+        if p.count < 2 || p.count % 2 != 0 {
+            return Err(key_err(
+                "plies.count",
+                format!(
+                    "must be an even number >= 2 (bias plies come in +/- pairs), got {}",
+                    p.count
+                ),
+            ));
+        }
+        let crown_angle = positive(&p.crown_angle, "plies.crown_angle", Dim::Angle)?;
+        if crown_angle >= std::f64::consts::FRAC_PI_2 {
+            return Err(key_err(
+                "plies.crown_angle",
+                "must lie between 0 and 90 deg (measured from the circumferential direction)",
+            ));
+        }
+        let angle_law = match p.angle_law.as_deref() {
+            None | Some("pantograph") => AngleLaw::Pantograph,
+            Some("constant") => AngleLaw::Constant,
+            Some(other) => {
+                return Err(key_err(
+                    "plies.angle_law",
+                    format!("{other:?} is not one of \"pantograph\", \"constant\""),
+                ));
+            }
+        };
+        let cord_poisson = match &p.cord_poisson {
+            None => 0.3,
+            Some(q) => poisson(q, "plies.cord_poisson")?,
+        };
+        let plies = Plies {
+            count: p.count as usize,
+            crown_angle,
+            cord_modulus: positive(&p.cord_modulus, "plies.cord_modulus", Dim::Pressure)?,
+            cord_diameter: positive(&p.cord_diameter, "plies.cord_diameter", Dim::Length)?,
+            end_count: positive(&p.end_count, "plies.end_count", Dim::PerLength)?,
+            gauge: positive(&p.gauge, "plies.gauge", Dim::Length)?,
+            angle_law,
+            cord_poisson,
+        };
+        let rubber = Rubber {
+            shear_modulus: positive(
+                &r.rubber.shear_modulus,
+                "rubber.shear_modulus",
+                Dim::Pressure,
+            )?,
+            poisson: match &r.rubber.poisson {
+                None => 0.5,
+                Some(q) => poisson(q, "rubber.poisson")?,
+            },
+        };
+        let t = &r.tread;
+        let land_ratio = positive(&t.land_ratio, "tread.land_ratio", Dim::Dimensionless)?;
+        if land_ratio > 1.0 {
+            return Err(key_err(
+                "tread.land_ratio",
+                format!("is the land-to-total area ratio, at most 1, got {land_ratio}"),
+            ));
+        }
+        let tread = Tread {
+            crown_thickness: positive(&t.crown_thickness, "tread.crown_thickness", Dim::Length)?,
+            width: positive(&t.width, "tread.width", Dim::Length)?,
+            surface_radius: positive(&t.surface_radius, "tread.surface_radius", Dim::Length)?,
+            modulus: positive(&t.modulus, "tread.modulus", Dim::Pressure)?,
+            land_ratio,
+        };
+        let pressure = positive(&r.inflation.pressure, "inflation.pressure", Dim::Pressure)?;
+        let m = &r.model;
+        let n = count(
+            m.meridional_terms,
+            "model.meridional_terms",
+            ModelOptions::DEFAULT_N,
+            1,
+        )?;
+        let model = ModelOptions {
+            meridional_terms: n,
+            harmonics: count(m.harmonics, "model.harmonics", ModelOptions::DEFAULT_K, 0)?,
+            quadrature_points: count(
+                m.quadrature_points,
+                "model.quadrature_points",
+                ModelOptions::default_quadrature(n),
+                2 * n as i64,
+            )?,
+            prestress: m.prestress.unwrap_or(true),
+            contact: match m.contact.as_deref() {
+                None | Some("unilateral") => ContactMode::Unilateral,
+                Some("seed") => ContactMode::Seed,
+                Some(other) => {
+                    return Err(key_err(
+                        "model.contact",
+                        format!("{other:?} is not one of \"unilateral\", \"seed\""),
+                    ));
+                }
+            },
+        };
+        Ok(Tire {
+            name: r.name,
+            profile,
+            plies,
+            rubber,
+            tread,
+            pressure,
+            model,
+        })
+    }
+}
+
+fn poisson(q: &Q, key: &str) -> Result<f64, TireError> {
+    let v = quantity(q, key, Dim::Dimensionless)?;
+    if (0.0..=0.5).contains(&v) {
+        Ok(v)
+    } else {
+        Err(key_err(key, format!("must lie in [0, 0.5], got {v}")))
+    }
+}
+
+fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
+    let only = |allowed: &[&str]| -> Result<(), TireError> {
+        let present = [
+            ("crown_radius", c.crown_radius.is_some()),
+            ("bead_radius", c.bead_radius.is_some()),
+            ("bead_half_width", c.bead_half_width.is_some()),
+            ("max_width_radius", c.max_width_radius.is_some()),
+            ("rho", c.rho.is_some()),
+            ("z", c.z.is_some()),
+        ];
+        for (name, there) in present {
+            if there && !allowed.contains(&name) {
+                return Err(key_err(
+                    &format!("carcass.{name}"),
+                    format!("does not apply to profile = {:?}", c.profile),
+                ));
+            }
+        }
+        Ok(())
+    };
+    match c.profile.as_str() {
+        "netting" => {
+            only(&[
+                "crown_radius",
+                "bead_radius",
+                "bead_half_width",
+                "max_width_radius",
+            ])?;
+            let why = "a netting profile needs crown_radius and bead_radius";
+            let crown_radius = positive(
+                required(&c.crown_radius, "carcass.crown_radius", why)?,
+                "carcass.crown_radius",
+                Dim::Length,
+            )?;
+            let bead_radius = positive(
+                required(&c.bead_radius, "carcass.bead_radius", why)?,
+                "carcass.bead_radius",
+                Dim::Length,
+            )?;
+            if bead_radius >= crown_radius {
+                return Err(key_err(
+                    "carcass.bead_radius",
+                    "must be smaller than carcass.crown_radius",
+                ));
+            }
+            let closure = match (&c.bead_half_width, &c.max_width_radius) {
+                (Some(q), None) => NettingClosure::BeadHalfWidth(positive(
+                    q,
+                    "carcass.bead_half_width",
+                    Dim::Length,
+                )?),
+                (None, Some(q)) => {
+                    let rm = positive(q, "carcass.max_width_radius", Dim::Length)?;
+                    if !(bead_radius < rm && rm < crown_radius) {
+                        return Err(key_err(
+                            "carcass.max_width_radius",
+                            "must lie between carcass.bead_radius and carcass.crown_radius",
+                        ));
+                    }
+                    NettingClosure::MaxWidthRadius(rm)
+                }
+                _ => {
+                    return Err(key_err(
+                        "carcass.bead_half_width",
+                        "a netting profile needs exactly one of bead_half_width, max_width_radius",
+                    ));
+                }
+            };
+            Ok(Profile::Netting {
+                crown_radius,
+                bead_radius,
+                closure,
+            })
+        }
+        "table" => {
+            only(&["rho", "z"])?;
+            let read = |v: &Option<Vec<Q>>, key: &str| -> Result<Vec<f64>, TireError> {
+                let v = v
+                    .as_ref()
+                    .ok_or_else(|| key_err(key, "missing: a table profile needs rho and z"))?;
+                v.iter()
+                    .enumerate()
+                    .map(|(i, q)| quantity(q, &format!("{key}[{i}]"), Dim::Length))
+                    .collect()
+            };
+            let rho = read(&c.rho, "carcass.rho")?;
+            let z = read(&c.z, "carcass.z")?;
+            if rho.len() != z.len() {
+                return Err(key_err(
+                    "carcass.z",
+                    format!("has {} points but carcass.rho has {}", z.len(), rho.len()),
+                ));
+            }
+            if rho.len() < 4 {
+                return Err(key_err(
+                    "carcass.rho",
+                    "needs at least 4 points, crown to bead",
+                ));
+            }
+            if z[0].abs() > 1e-9 * rho[0] {
+                return Err(key_err(
+                    "carcass.z",
+                    "must start at the crown, z[0] = 0 (the midplane)",
+                ));
+            }
+            if let Some(i) = rho.iter().position(|&r| r <= 0.0) {
+                return Err(key_err(&format!("carcass.rho[{i}]"), "must be positive"));
+            }
+            for i in 1..rho.len() {
+                let d = (rho[i] - rho[i - 1]).hypot(z[i] - z[i - 1]);
+                if d < 1e-9 * rho[0] {
+                    return Err(key_err(
+                        &format!("carcass.rho[{i}]"),
+                        "repeats the previous point",
+                    ));
+                }
+            }
+            Ok(Profile::Table { rho, z })
+        }
+        other => Err(key_err(
+            "carcass.profile",
+            format!("{other:?} is not one of \"netting\", \"table\""),
+        )),
+    }
+}

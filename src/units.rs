@@ -1,0 +1,205 @@
+//! Unit strings ("20 psi", "13.6 in", "36 deg") to SI numbers.
+//!
+//! Inputs may be bare numbers (taken as SI) or strings of a number and a unit.
+//! Each input key has one physical dimension; a unit of another dimension is an
+//! error that names the key (MODEL.md, "Units").
+
+use std::fmt;
+
+/// The physical dimension an input key expects.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dim {
+    Length,
+    Pressure,
+    Angle,
+    Force,
+    /// Count per unit length (cord end count, "23 /in").
+    PerLength,
+    Speed,
+    Mass,
+    Time,
+    /// Force per length (spring stiffness, "1000 lbf/in").
+    Stiffness,
+    /// Force per velocity (dashpot, "10 lbf*s/in").
+    Damping,
+    Dimensionless,
+}
+
+impl Dim {
+    /// The noun used in error messages ("is not a pressure").
+    pub fn noun(self) -> &'static str {
+        match self {
+            Dim::Length => "a length",
+            Dim::Pressure => "a pressure",
+            Dim::Angle => "an angle",
+            Dim::Force => "a force",
+            Dim::PerLength => "a count per length",
+            Dim::Speed => "a speed",
+            Dim::Mass => "a mass",
+            Dim::Time => "a time",
+            Dim::Stiffness => "a stiffness (force per length)",
+            Dim::Damping => "a damping coefficient (force per speed)",
+            Dim::Dimensionless => "a plain number",
+        }
+    }
+
+    /// Accepted units and their factor to SI.
+    fn units(self) -> &'static [(&'static str, f64)] {
+        const IN: f64 = 0.0254;
+        const LBF: f64 = 4.448_221_615_260_5;
+        match self {
+            Dim::Length => &[
+                ("m", 1.0),
+                ("cm", 0.01),
+                ("mm", 1e-3),
+                ("in", IN),
+                ("ft", 12.0 * IN),
+            ],
+            Dim::Pressure => &[
+                ("Pa", 1.0),
+                ("kPa", 1e3),
+                ("MPa", 1e6),
+                ("GPa", 1e9),
+                ("bar", 1e5),
+                ("psi", LBF / (IN * IN)),
+                ("ksi", 1e3 * LBF / (IN * IN)),
+            ],
+            Dim::Angle => &[("rad", 1.0), ("deg", std::f64::consts::PI / 180.0)],
+            Dim::Force => &[("N", 1.0), ("kN", 1e3), ("lbf", LBF), ("lb", LBF)],
+            Dim::PerLength => &[
+                ("/m", 1.0),
+                ("/cm", 100.0),
+                ("/mm", 1000.0),
+                ("/in", 1.0 / IN),
+                ("ends/in", 1.0 / IN),
+                ("epi", 1.0 / IN),
+            ],
+            Dim::Speed => &[
+                ("m/s", 1.0),
+                ("km/h", 1.0 / 3.6),
+                ("ft/s", 12.0 * IN),
+                ("in/s", IN),
+                ("mph", 0.447_04),
+            ],
+            Dim::Mass => &[("kg", 1.0), ("g", 1e-3), ("lbm", 0.453_592_37)],
+            Dim::Time => &[("s", 1.0), ("ms", 1e-3)],
+            Dim::Stiffness => &[
+                ("N/m", 1.0),
+                ("kN/m", 1e3),
+                ("N/mm", 1e3),
+                ("lbf/in", LBF / IN),
+            ],
+            Dim::Damping => &[
+                ("N*s/m", 1.0),
+                ("N s/m", 1.0),
+                ("Ns/m", 1.0),
+                ("lbf*s/in", LBF / IN),
+                ("lbf s/in", LBF / IN),
+            ],
+            Dim::Dimensionless => &[("", 1.0)],
+        }
+    }
+}
+
+/// A unit string that could not be read as the expected dimension.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub struct UnitError {
+    pub text: String,
+    pub dim: Dim,
+}
+
+impl fmt::Display for UnitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let units: Vec<&str> = self.dim.units().iter().map(|u| u.0).collect();
+        write!(
+            f,
+            "{:?} is not {} (a number with one of: {})",
+            self.text,
+            self.dim.noun(),
+            units.join(", ")
+        )
+    }
+}
+
+/// Parse a quantity string such as "20 psi" or "1.0mm" into SI.
+/// A bare number is already SI.
+pub fn parse(text: &str, dim: Dim) -> Result<f64, UnitError> {
+    let err = || UnitError {
+        text: text.to_string(),
+        dim,
+    };
+    let t = text.trim();
+    // The number is the longest prefix that parses as f64.
+    let split = t
+        .char_indices()
+        .map(|(i, _)| i)
+        .chain(std::iter::once(t.len()))
+        .rfind(|&i| t[..i].trim().parse::<f64>().is_ok())
+        .ok_or_else(err)?;
+    let value: f64 = t[..split].trim().parse().map_err(|_| err())?;
+    let unit = t[split..].trim();
+    if !value.is_finite() {
+        return Err(err());
+    }
+    if unit.is_empty() {
+        return Ok(value);
+    }
+    dim.units()
+        .iter()
+        .find(|(name, _)| *name == unit)
+        .map(|(_, factor)| value * factor)
+        .ok_or_else(err)
+}
+
+/// Convert an SI value to a unit of its dimension (for display only).
+pub fn to_unit(si: f64, dim: Dim, unit: &str) -> f64 {
+    let factor = dim
+        .units()
+        .iter()
+        .find(|(name, _)| *name == unit)
+        .map(|u| u.1)
+        .unwrap_or(1.0);
+    si / factor
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_the_documented_examples() {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+        assert!(close(
+            parse("20 psi", Dim::Pressure).unwrap(),
+            137_895.145_863_367
+        ));
+        assert!(close(parse("13.6 in", Dim::Length).unwrap(), 0.345_44));
+        assert!(close(
+            parse("36 deg", Dim::Angle).unwrap(),
+            0.628_318_530_717_958_6
+        ));
+        assert!(close(parse("1.0 mm", Dim::Length).unwrap(), 1e-3));
+        assert!(close(
+            parse("23 /in", Dim::PerLength).unwrap(),
+            905.511_811_023_622
+        ));
+        assert!(close(parse("3.4 GPa", Dim::Pressure).unwrap(), 3.4e9));
+        assert!(close(
+            parse("1000 lbf", Dim::Force).unwrap(),
+            4_448.221_615_260_5
+        ));
+        assert!(close(parse("1e-3", Dim::Length).unwrap(), 1e-3));
+        assert!(close(parse("2in", Dim::Length).unwrap(), 0.0508));
+    }
+
+    #[test]
+    fn rejects_wrong_or_garbled_units() {
+        assert!(parse("3.4 GPz", Dim::Pressure).is_err());
+        assert!(parse("20 in", Dim::Pressure).is_err());
+        assert!(parse("psi", Dim::Pressure).is_err());
+        assert!(parse("", Dim::Length).is_err());
+        assert!(parse("inf m", Dim::Length).is_err());
+        let msg = parse("3.4 GPz", Dim::Pressure).unwrap_err().to_string();
+        assert!(msg.contains("\"3.4 GPz\" is not a pressure"), "{msg}");
+    }
+}

@@ -1,0 +1,127 @@
+//! The binary's contract: JSON keys, and every bad-input path exits non-zero
+//! with a message naming the key or flag, never a panic.
+
+use std::process::{Command, Output};
+use tiresweep::tire::Tire;
+
+fn tiresweep(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tiresweep"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+/// Run `inflate` on the cooper tire file with one line replaced.
+fn inflate_edited(from: &str, to: &str) -> (i32, String) {
+    let text = Tire::source_text("cooper-8.00-14").unwrap();
+    assert!(text.contains(from), "fixture line {from:?}");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tire.toml");
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    let out = tiresweep(&["inflate", "--tire", path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!err.contains("panicked"), "panic: {err}");
+    (out.status.code().unwrap_or(-1), err)
+}
+
+#[test]
+fn inflate_json_has_the_contract_keys() {
+    let out = tiresweep(&["inflate", "--format", "json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "pressure_Pa",
+        "rho_max_width_m",
+        "crown_radius_m",
+        "crown_growth_m",
+        "section_width_growth_m",
+        "crown_N_s_N_per_m",
+        "crown_N_theta_N_per_m",
+        "bead_N_s_N_per_m",
+        "bead_tension_N",
+        "crown_cord_tension_N",
+    ] {
+        assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}");
+    }
+    let prof = &v["profile"];
+    let len = prof["s_m"].as_array().unwrap().len();
+    assert!(len > 10);
+    for key in [
+        "s_m",
+        "rho_m",
+        "z_m",
+        "phi_rad",
+        "cord_angle_rad",
+        "u_m",
+        "w_m",
+        "N_s_N_per_m",
+        "N_theta_N_per_m",
+        "cord_tension_N",
+    ] {
+        assert_eq!(prof[key].as_array().unwrap().len(), len, "{key}");
+    }
+    // the pressure flag overrides the file: 20 psi -> 30 psi
+    let out = tiresweep(&["inflate", "--format", "json", "--pressure", "30 psi"]);
+    let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ratio = w["pressure_Pa"].as_f64().unwrap() / v["pressure_Pa"].as_f64().unwrap();
+    assert!((ratio - 1.5).abs() < 1e-12);
+    // linear membrane: the crown N_s scales with the pressure
+    let ns = |x: &serde_json::Value| x["crown_N_s_N_per_m"].as_f64().unwrap();
+    assert!((ns(&w) / ns(&v) - 1.5).abs() < 1e-9);
+}
+
+#[test]
+fn tires_lists_both_embedded_tires() {
+    let out = tiresweep(&["tires"]);
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(s.contains("cooper-8.00-14") && s.contains("wes-9.00-14-2pr"));
+    // and both of them inflate
+    for t in ["cooper-8.00-14", "wes-9.00-14-2pr"] {
+        assert!(tiresweep(&["inflate", "--tire", t]).status.success(), "{t}");
+    }
+}
+
+#[test]
+fn bad_tire_files_name_the_key() {
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            "cord_modulus = \"3.4 GPa\"",
+            "cord_modulus = \"3.4 GPz\"",
+            &["plies.cord_modulus", "\"3.4 GPz\" is not a pressure"],
+        ),
+        ("count = 4", "count = 3", &["plies.count", "even"]),
+        ("gauge = \"1.0 mm\"", "gauge = \"0.3 mm\"", &["cord volume fraction"]),
+        ("land_ratio = 0.7", "land_ratio = 0.7\ncolour = 1", &["colour", "line"]),
+        ("pressure = \"20 psi\"", "pressure = \"-20 psi\"", &["inflation.pressure", "positive"]),
+        ("pressure = \"20 psi\"", "", &["pressure"]),
+        (
+            "bead_half_width = \"2.5 in\"",
+            "bead_half_width = \"9 in\"",
+            &["bead_half_width", "reachable"],
+        ),
+        ("profile = \"netting\"", "profile = \"spline\"", &["carcass.profile", "netting"]),
+        ("angle_law = \"pantograph\"", "angle_law = \"radial\"", &["plies.angle_law"]),
+        ("crown_angle = \"36 deg\"", "crown_angle = \"95 deg\"", &["plies.crown_angle"]),
+        ("name = ", "name = 3 #", &["name"]),
+    ];
+    for (from, to, needles) in cases {
+        let (code, err) = inflate_edited(from, to);
+        assert_eq!(code, 2, "{to}: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "{to}: expected {n:?} in {err:?}");
+        }
+    }
+}
+
+#[test]
+fn bad_flags_and_names_are_clear_errors() {
+    let out = tiresweep(&["inflate", "--pressure", "20 bar/s"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--pressure"));
+    let out = tiresweep(&["inflate", "--tire", "no-such-tire"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no-such-tire") && err.contains("cooper-8.00-14"), "{err}");
+    let out = tiresweep(&["inflate", "--format", "xml"]);
+    assert_ne!(out.status.code(), Some(0));
+}
