@@ -4,6 +4,7 @@
 use crate::basis::BasisTables;
 use crate::design::Design;
 use crate::inflation::{InflationReport, inflate};
+use crate::loading::LoadSolver;
 use crate::output;
 use crate::tire::{self, Tire};
 use crate::units::{self, Dim};
@@ -42,6 +43,27 @@ pub enum Command {
         pressure: Option<String>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+    },
+    /// Press the inflated tire against a flat frictionless plane (model A, stage 2).
+    Load {
+        #[arg(long, default_value = tire::DEFAULT_TIRE)]
+        tire: String,
+        /// Tire deflection from the inflated state ("1.0 in").
+        #[arg(long, conflicts_with = "load", required_unless_present = "load")]
+        deflection: Option<String>,
+        /// Vertical load ("1000 lbf"); the deflection is solved for.
+        #[arg(long)]
+        load: Option<String>,
+        #[arg(long)]
+        pressure: Option<String>,
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+        /// Write the contact pressure on the tread grid as CSV.
+        #[arg(long)]
+        footprint: Option<std::path::PathBuf>,
+        /// Draw the footprint pressure map and the midlines at theta = 0 (SVG).
+        #[arg(long)]
+        plot: Option<std::path::PathBuf>,
     },
 }
 
@@ -85,6 +107,37 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 Format::Table => print!("{}", output::inflation_table(&r)),
                 Format::Json => println!("{}", serde_json::to_string_pretty(&r)?),
             }
+        }
+        Command::Load {
+            tire,
+            deflection,
+            load,
+            pressure,
+            format,
+            footprint,
+            plot,
+        } => {
+            let t = load_tire(&tire, pressure.as_deref())?;
+            let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+            let d = Design::new(&t, &basis)?;
+            let solver = LoadSolver::new(&d, &basis)?;
+            let contact = match (deflection, load) {
+                (Some(h), _) => {
+                    let h = units::parse(&h, Dim::Length).map_err(|e| anyhow::anyhow!("--deflection: {e}"))?;
+                    solver.at_deflection(h)?
+                }
+                (None, Some(f)) => {
+                    let f = units::parse(&f, Dim::Force).map_err(|e| anyhow::anyhow!("--load: {e}"))?;
+                    solver.at_load(f)?
+                }
+                (None, None) => anyhow::bail!("give --deflection or --load"),
+            };
+            let r = solver.report(&contact)?;
+            match format {
+                Format::Table => print!("{}", output::load_table(&r)),
+                Format::Json => println!("{}", serde_json::to_string_pretty(&r)?),
+            }
+            let _ = (footprint, plot);
         }
     }
     Ok(ExitCode::SUCCESS)

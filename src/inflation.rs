@@ -173,11 +173,10 @@ pub struct ProfileTable {
     pub cord_tension_N: Vec<f64>,
 }
 
-/// Stage-1 figures (MODEL.md A7, "Inflation").
+/// Stage-1 scalar figures (MODEL.md A7, "Inflation").
 #[derive(Clone, Debug, Serialize)]
 #[allow(non_snake_case)]
-pub struct InflationReport {
-    pub tire: String,
+pub struct InflationFigures {
     pub pressure_Pa: f64,
     pub rho_max_width_m: f64,
     pub crown_radius_m: f64,
@@ -192,6 +191,14 @@ pub struct InflationReport {
     pub crown_cord_tension_N: f64,
     /// The most loaded ply at the crown, bending included.
     pub crown_cord_tension_max_N: f64,
+}
+
+/// The `inflate` report: figures, discretisation and the profile table.
+#[derive(Clone, Debug, Serialize)]
+pub struct InflationReport {
+    pub tire: String,
+    #[serde(flatten)]
+    pub figures: InflationFigures,
     pub meridional_terms: usize,
     pub quadrature_points: usize,
     pub profile: ProfileTable,
@@ -232,8 +239,7 @@ impl InflationReport {
             prof.N_theta_N_per_m.push(st.membrane[1]);
             prof.cord_tension_N.push(st.cord_tension);
         }
-        Ok(InflationReport {
-            tire: d.tire.name.clone(),
+        let figures = InflationFigures {
             pressure_Pa: inf.pressure,
             rho_max_width_m: d.midline.rho_max_width,
             crown_radius_m: crown.point.rho,
@@ -247,6 +253,10 @@ impl InflationReport {
             bead_tension_N: bead.membrane[0] * bead.point.phi.sin() * bead.point.rho,
             crown_cord_tension_N: crown.cord_tension,
             crown_cord_tension_max_N: crown.cord_tension_max,
+        };
+        Ok(InflationReport {
+            tire: d.tire.name.clone(),
+            figures,
             meridional_terms: inf.u.len(),
             quadrature_points: d.nodes.points.len(),
             profile: prof,

@@ -146,6 +146,23 @@ impl Laminate {
         (z, sign)
     }
 
+    /// Stress (sigma_s, sigma_th, tau) of a ply of cord-angle sign `sign`
+    /// under the ply strain (eps_s, eps_th, gam), through its material axes.
+    pub fn ply_stress(&self, strain: [f64; 3], sign: f64) -> [f64; 3] {
+        let [es, et, g] = strain;
+        let (c, s) = (self.beta.cos(), sign * self.beta.sin());
+        let e1 = et * c * c + es * s * s + g * s * c;
+        let e2 = et * s * s + es * c * c - g * s * c;
+        let g12 = 2.0 * s * c * (es - et) + (c * c - s * s) * g;
+        let PlyStiffness { q11, q22, q12, q66 } = self.ply;
+        let (s1, s2, t12) = (q11 * e1 + q12 * e2, q12 * e1 + q22 * e2, q66 * g12);
+        [
+            s1 * s * s + s2 * c * c + 2.0 * t12 * s * c,
+            s1 * c * c + s2 * s * s - 2.0 * t12 * s * c,
+            (s1 - s2) * s * c + t12 * (c * c - s * s),
+        ]
+    }
+
     /// Force per cord in a ply of cord-angle sign `sign` from its strain
     /// (eps_s, eps_th, gam) (MODEL.md A7: `P = sigma_11 t / n`).
     pub fn cord_force(&self, strain: [f64; 3], sign: f64, gauge: f64) -> f64 {
@@ -214,6 +231,27 @@ mod tests {
         p.cord_diameter = 1.2e-3;
         let e = Laminate::at(0.345, 0.0, 0.345, &p, &RUBBER).unwrap_err();
         assert!(e.to_string().contains("cord volume fraction"), "{e}");
+    }
+
+    #[test]
+    fn ply_stresses_of_a_balanced_pair_sum_to_the_a_matrix() {
+        // sum over +-beta plies of sigma t = A eps (the odd terms cancel)
+        let p = plies();
+        let l = Laminate::at(0.3, 0.0, 0.345, &p, &RUBBER).unwrap();
+        let e = [1e-3, -4e-4, 7e-4];
+        let (a, b) = (l.ply_stress(e, 1.0), l.ply_stress(e, -1.0));
+        let h = p.count as f64 * p.gauge;
+        let n = |i: usize| 0.5 * (a[i] + b[i]) * h;
+        let want = [
+            l.a.ss * e[0] + l.a.st * e[1],
+            l.a.st * e[0] + l.a.tt * e[1],
+            l.a.shear * e[2],
+        ];
+        for i in 0..3 {
+            assert!((n(i) - want[i]).abs() < 1e-9 * want[i].abs().max(1.0), "{i}");
+        }
+        // and a single ply does carry the shear coupling
+        assert!((a[2] - b[2]).abs() > 1e-3 * a[2].abs());
     }
 
     #[test]

@@ -7,12 +7,14 @@
 
 pub mod basis;
 pub mod cli;
+pub mod contact;
 pub mod design;
 pub mod energy;
 pub mod geometry;
 pub mod inflation;
 pub mod kinematics;
 pub mod laminate;
+pub mod loading;
 pub mod output;
 pub mod tire;
 pub mod units;

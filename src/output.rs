@@ -1,6 +1,7 @@
 //! Human-readable tables and JSON for the reports.
 
 use crate::inflation::InflationReport;
+use crate::loading::LoadReport;
 use crate::units::{Dim, to_unit};
 use std::fmt::Write;
 
@@ -15,12 +16,13 @@ fn row(out: &mut String, label: &str, si: f64, dim: Dim, si_unit: &str, alt: Opt
 }
 
 /// The short table printed by `tiresweep inflate`.
-pub fn inflation_table(r: &InflationReport) -> String {
+pub fn inflation_table(rep: &InflationReport) -> String {
+    let r = &rep.figures;
     let mut s = String::new();
     let _ = writeln!(
         s,
         "inflated tire {} (N = {} terms, {} Gauss points)",
-        r.tire, r.meridional_terms, r.quadrature_points
+        rep.tire, rep.meridional_terms, rep.quadrature_points
     );
     row(
         &mut s,
@@ -90,5 +92,50 @@ pub fn inflation_table(r: &InflationReport) -> String {
         "N",
         Some("lbf"),
     );
+    s
+}
+
+/// The short table printed by `tiresweep load`.
+pub fn load_table(rep: &LoadReport) -> String {
+    let r = &rep.figures;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "loaded tire {} ({} contact, N = {}, K = {}, {} contact iterations)",
+        rep.tire, rep.contact, rep.meridional_terms, rep.harmonics, r.contact_iterations
+    );
+    row(&mut s, "pressure", rep.inflation.pressure_Pa, Dim::Pressure, "Pa", Some("psi"));
+    row(&mut s, "deflection", r.deflection_m, Dim::Length, "m", Some("in"));
+    row(&mut s, "load", r.load_N, Dim::Force, "N", Some("lbf"));
+    let k_lbf_in = r.vertical_stiffness_N_per_m * 0.0254 / 4.448_221_615_260_5;
+    let _ = writeln!(
+        s,
+        "  {:<30} {:>12.5e} N/m     ({k_lbf_in:.1} lbf/in)",
+        "vertical stiffness", r.vertical_stiffness_N_per_m
+    );
+    row(&mut s, "patch half-length", r.patch_half_length_m, Dim::Length, "m", Some("in"));
+    row(&mut s, "patch width", r.patch_width_m, Dim::Length, "m", Some("in"));
+    let _ = writeln!(
+        s,
+        "  {:<30} {:>12.5e} m^2     ({:.3} in^2)",
+        "contact area",
+        r.contact_area_m2,
+        r.contact_area_m2 / 0.0254f64.powi(2)
+    );
+    row(&mut s, "mean contact pressure", r.mean_contact_pressure_Pa, Dim::Pressure, "Pa", Some("psi"));
+    row(&mut s, "max contact pressure", r.max_contact_pressure_Pa, Dim::Pressure, "Pa", Some("psi"));
+    let _ = writeln!(s, "  {:<30} {:>12.4}", "load / (pressure x area)", r.load_over_pressure_area);
+    row(&mut s, "crown deflection", r.crown_deflection_m, Dim::Length, "m", Some("in"));
+    row(&mut s, "sidewall bulge", r.sidewall_bulge_m, Dim::Length, "m", Some("in"));
+    row(&mut s, "max cord tension", r.max_cord_tension_N, Dim::Force, "N", Some("lbf"));
+    let _ = writeln!(
+        s,
+        "  {:<30} ply {} at s = {:.4} m, theta = {:.1} deg",
+        "  (where)",
+        r.max_cord_tension_ply,
+        r.max_cord_tension_s_m,
+        r.max_cord_tension_theta_rad.to_degrees()
+    );
+    row(&mut s, "max interply shear", r.max_interply_shear_Pa, Dim::Pressure, "Pa", Some("psi"));
     s
 }

@@ -122,12 +122,18 @@ pub struct ModelOptions {
     /// Initial-stress and second-order pressure terms (MODEL.md A5.2-3).
     pub prestress: bool,
     pub contact: ContactMode,
+    /// Tread column cells across the half tread width (crown to shoulder).
+    pub tread_cells_s: usize,
+    /// Tread column cells along the half patch (theta >= 0).
+    pub tread_cells_theta: usize,
 }
 
 impl ModelOptions {
     /// Converged defaults (README "Discretisation").
     pub const DEFAULT_N: usize = 24;
     pub const DEFAULT_K: usize = 24;
+    pub const DEFAULT_TREAD_S: usize = 10;
+    pub const DEFAULT_TREAD_THETA: usize = 40;
 
     /// Default quadrature for N terms: the highest basis function has N
     /// half-waves on the half meridian; 4 Gauss points per half-wave integrate
@@ -230,6 +236,8 @@ mod raw {
         pub quadrature_points: Option<i64>,
         pub prestress: Option<bool>,
         pub contact: Option<String>,
+        pub tread_cells_s: Option<i64>,
+        pub tread_cells_theta: Option<i64>,
     }
 }
 
@@ -398,6 +406,18 @@ impl Tire {
                 2 * n as i64,
             )?,
             prestress: m.prestress.unwrap_or(true),
+            tread_cells_s: count(
+                m.tread_cells_s,
+                "model.tread_cells_s",
+                ModelOptions::DEFAULT_TREAD_S,
+                2,
+            )?,
+            tread_cells_theta: count(
+                m.tread_cells_theta,
+                "model.tread_cells_theta",
+                ModelOptions::DEFAULT_TREAD_THETA,
+                4,
+            )?,
             contact: match m.contact.as_deref() {
                 None | Some("unilateral") => ContactMode::Unilateral,
                 Some("seed") => ContactMode::Seed,

@@ -240,21 +240,21 @@ fn netting_worked_case() {
     let within = |got: f64, want: f64, what: &str| {
         assert!((got / want - 1.0).abs() < 0.03, "{what}: {got} vs {want}");
     };
-    within(r.crown_N_s_N_per_m / lbf_in, 53.57, "crown N_s (lbf/in)");
+    within(r.figures.crown_N_s_N_per_m / lbf_in, 53.57, "crown N_s (lbf/in)");
     within(
-        r.crown_N_theta_N_per_m / lbf_in,
+        r.figures.crown_N_theta_N_per_m / lbf_in,
         109.26,
         "crown N_theta (lbf/in)",
     );
     within(
-        r.crown_cord_tension_N / LBF,
+        r.figures.crown_cord_tension_N / LBF,
         1.566,
         "crown cord tension (lbf)",
     );
     let mw = d.midline.max_width_point();
     let t_m = inf.station(&d, mw.s).unwrap().cord_tension;
-    within(t_m / r.crown_cord_tension_N, 0.562, "T(rho_m)/T_c");
-    assert!((r.rho_max_width_m / IN - 11.0).abs() < 1e-6);
+    within(t_m / r.figures.crown_cord_tension_N, 0.562, "T(rho_m)/T_c");
+    assert!((r.figures.rho_max_width_m / IN - 11.0).abs() < 1e-6);
 }
 
 /// Doubling the meridional terms moves the crown growth by under 1 %.
@@ -263,7 +263,7 @@ fn crown_growth_converges_under_doubling_n() {
     let mut t = Tire::load("cooper-8.00-14").unwrap();
     let growth = |t: &Tire| {
         let (d, inf) = solve(t);
-        InflationReport::new(&d, &inf).unwrap().crown_growth_m
+        InflationReport::new(&d, &inf).unwrap().figures.crown_growth_m
     };
     let base = growth(&t);
     t.model.meridional_terms *= 2;

@@ -1,0 +1,156 @@
+//! Tread-point compliance of the carcass (MODEL.md A6, "efficient form").
+//!
+//! The downward displacement at tread point (s, theta) is
+//! `Delta_x = sum_k [cos(theta) cos(k theta) alpha(s) + sin(theta) sin(k theta) beta(s)] . x_k`
+//! with `alpha = (-sin(phi) U, 0, cos(phi) W)`, `beta = (0, -V, 0)`. Eliminating
+//! the carcass, `C = sum_k G_k^T K_k^{-1} G_k` separates into small per-harmonic
+//! s-blocks `S_k = [alpha beta]^T K_k^{-1} [alpha beta]` (one Cholesky solve per
+//! harmonic) and theta factors: forming C costs O(points^2 K), never a solve
+//! of all harmonics together.
+
+use crate::basis::BasisTables;
+use crate::design::ModelError;
+use crate::energy::HarmonicMatrices;
+use crate::geometry::MidlinePoint;
+use faer::linalg::solvers::Llt;
+use faer::prelude::*;
+use faer::{Mat, Side};
+
+/// Per-harmonic factors and s-blocks for a fixed set of s-stations.
+pub struct Compliance {
+    pub terms: usize,
+    pub harmonics: usize,
+    /// Number of s-stations.
+    pub ms: usize,
+    /// `[alpha beta]` load vectors, 3N x 2ms (k = 0 uses the u, w rows).
+    pub load: Mat<f64>,
+    /// Y_k = K_k^{-1} [alpha beta] (3N x 2ms; for k = 0 the v rows are zero).
+    pub y: Vec<Mat<f64>>,
+    /// S blocks, `[(i * ms + i2) * nk + k]`: alpha-alpha, alpha-beta, beta-alpha, beta-beta.
+    s_aa: Vec<f64>,
+    s_ab: Vec<f64>,
+    s_ba: Vec<f64>,
+    s_bb: Vec<f64>,
+}
+
+/// cos(theta) cos(k theta) and sin(theta) sin(k theta) for k = 0..=K.
+pub fn theta_factors(theta: f64, harmonics: usize) -> (Vec<f64>, Vec<f64>) {
+    let (st, ct) = theta.sin_cos();
+    (0..=harmonics)
+        .map(|k| {
+            let (sk, ck) = (k as f64 * theta).sin_cos();
+            (ct * ck, st * sk)
+        })
+        .unzip()
+}
+
+impl Compliance {
+    /// Factor every harmonic block and form the s-blocks at `stations`
+    /// (arc lengths 0 <= s <= L with their midline points).
+    pub fn new(
+        m: &HarmonicMatrices,
+        harmonics: usize,
+        stations: &[MidlinePoint],
+        half_length: f64,
+    ) -> Result<Compliance, ModelError> {
+        let n = m.terms;
+        let ms = stations.len();
+        let xi: Vec<f64> = stations.iter().map(|p| (p.s / half_length).clamp(0.0, 1.0)).collect();
+        let b = BasisTables::at(n, xi, vec![1.0; ms]);
+        let mut load = Mat::<f64>::zeros(3 * n, 2 * ms);
+        for (i, p) in stations.iter().enumerate() {
+            let (sp, cp) = p.phi.sin_cos();
+            for j in 0..n {
+                load[(j, i)] = -sp * b.u[i * n + j];
+                load[(2 * n + j, i)] = cp * b.w[i * n + j];
+                load[(n + j, ms + i)] = -b.v[i * n + j];
+            }
+        }
+        let nk = harmonics + 1;
+        let mut y = Vec::with_capacity(nk);
+        let mut s_blocks = vec![vec![0.0; ms * ms * nk]; 4];
+        for k in 0..nk {
+            let yk = if k == 0 {
+                // (u, w) dofs only; beta has no k = 0 part (sin 0 = 0)
+                let k0 = m.block0();
+                let f: Llt<f64> = k0
+                    .llt(Side::Lower)
+                    .map_err(|_| ModelError::NotPositiveDefinite { stage: "loading, k = 0" })?;
+                let idx = |r: usize| if r < n { r } else { r + n };
+                let rhs = Mat::from_fn(2 * n, ms, |r, c| load[(idx(r), c)]);
+                let sol = f.solve(&rhs);
+                let mut full = Mat::<f64>::zeros(3 * n, 2 * ms);
+                for r in 0..2 * n {
+                    for c in 0..ms {
+                        full[(idx(r), c)] = sol[(r, c)];
+                    }
+                }
+                full
+            } else {
+                let kk = m.block(k);
+                let f: Llt<f64> = kk.llt(Side::Lower).map_err(|_| {
+                    ModelError::NotPositiveDefinite {
+                        stage: "loading (a harmonic block)",
+                    }
+                })?;
+                f.solve(&load)
+            };
+            let s = load.transpose() * &yk;
+            for i in 0..ms {
+                for i2 in 0..ms {
+                    let at = (i * ms + i2) * nk + k;
+                    s_blocks[0][at] = s[(i, i2)];
+                    s_blocks[1][at] = s[(i, ms + i2)];
+                    s_blocks[2][at] = s[(ms + i, i2)];
+                    s_blocks[3][at] = s[(ms + i, ms + i2)];
+                }
+            }
+            y.push(yk);
+        }
+        let [s_aa, s_ab, s_ba, s_bb]: [Vec<f64>; 4] =
+            s_blocks.try_into().expect("four blocks");
+        Ok(Compliance {
+            terms: n,
+            harmonics,
+            ms,
+            load,
+            y,
+            s_aa,
+            s_ab,
+            s_ba,
+            s_bb,
+        })
+    }
+
+    /// Compliance between tread points (s-station i, theta factors a) and
+    /// (i2, b): downward displacement at the first per unit upward force at
+    /// the second.
+    pub fn pair(&self, i: usize, a: (&[f64], &[f64]), i2: usize, b: (&[f64], &[f64])) -> f64 {
+        let nk = self.harmonics + 1;
+        let at = (i * self.ms + i2) * nk;
+        let (aa, ab) = (&self.s_aa[at..at + nk], &self.s_ab[at..at + nk]);
+        let (ba, bb) = (&self.s_ba[at..at + nk], &self.s_bb[at..at + nk]);
+        let (ca, sa) = a;
+        let (cb, sb) = b;
+        let mut sum = 0.0;
+        for k in 0..nk {
+            sum += ca[k] * (cb[k] * aa[k] + sb[k] * ab[k]) + sa[k] * (cb[k] * ba[k] + sb[k] * bb[k]);
+        }
+        sum
+    }
+
+    /// Carcass coefficients of harmonic k under upward forces `f[i][j]` at
+    /// stations i with theta factors `tf[j]`: `x_k = -Y_k (sum_j f_ij T(k, j))`.
+    pub fn coefficients(&self, k: usize, forces: &[(usize, usize, f64)], tf: &[(Vec<f64>, Vec<f64>)]) -> Vec<f64> {
+        let ms = self.ms;
+        let mut w = vec![0.0; 2 * ms];
+        for &(i, j, f) in forces {
+            w[i] += f * tf[j].0[k];
+            w[ms + i] += f * tf[j].1[k];
+        }
+        let yk = &self.y[k];
+        (0..yk.nrows())
+            .map(|r| -(0..2 * ms).map(|c| yk[(r, c)] * w[c]).sum::<f64>())
+            .collect()
+    }
+}

@@ -1,0 +1,216 @@
+//! Contact of the tread with the flat frictionless plane (MODEL.md A5.4, A6).
+//!
+//! The tread is a bed of independent columns on a grid of cells over the
+//! quarter footprint (s >= 0, theta >= 0; the load is symmetric in both), each
+//! a spring of stiffness `E_t dA / q_v` standing for its four mirror images.
+//! With the carcass eliminated through the compliance C, the column forces F
+//! solve `(K_t^-1 + C_AA) F_A = H_x,A` on the active set A.
+
+pub mod compliance;
+pub mod tread;
+
+use crate::design::ModelError;
+use compliance::{Compliance, theta_factors};
+use faer::prelude::*;
+use faer::{Mat, Side};
+pub use tread::{TreadStation, TreadSurface};
+
+/// Most contact iterations before giving up.
+pub const MAX_ITERATIONS: usize = 60;
+
+/// The tread column grid: s-stations `[0, cells.., shoulder]` (the first and
+/// last only observe) and theta-stations `[0, cells.., theta_max]`.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    pub stations: Vec<TreadStation>,
+    pub ds: f64,
+    pub theta: Vec<f64>,
+    pub dtheta: f64,
+    /// theta factors of every theta-station.
+    pub tf: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
+impl Grid {
+    pub fn ns(&self) -> usize {
+        self.stations.len() - 2
+    }
+    pub fn nt(&self) -> usize {
+        self.theta.len() - 2
+    }
+
+    /// The uniform theta cells over [0, theta_max].
+    pub fn with_theta(stations: Vec<TreadStation>, ds: f64, nt: usize, theta_max: f64, harmonics: usize) -> Grid {
+        let dtheta = theta_max / nt as f64;
+        let mut theta = vec![0.0];
+        theta.extend((0..nt).map(|j| (j as f64 + 0.5) * dtheta));
+        theta.push(theta_max);
+        let tf = theta.iter().map(|&t| theta_factors(t, harmonics)).collect();
+        Grid {
+            stations,
+            ds,
+            theta,
+            dtheta,
+            tf,
+        }
+    }
+
+    /// Rigid intrusion H_x of the plane raised by H (MODEL.md A5.4).
+    pub fn intrusion(&self, surf: &TreadSurface, h: f64, i: usize, j: usize) -> f64 {
+        h - (surf.r0 - self.stations[i].rho_t * self.theta[j].cos())
+    }
+
+    /// Spring stiffness of cell (i, j), four mirror images together.
+    pub fn spring(&self, surf: &TreadSurface, i: usize, j: usize) -> f64 {
+        let st = &self.stations[i];
+        let c = self.theta[j].cos();
+        let area = 4.0 * st.rho_t * c * st.dzt_ds * self.ds * self.dtheta;
+        surf.modulus * area / (st.q * c)
+    }
+
+    /// Ground-plane area of cell (i, j), four mirror images together.
+    pub fn area(&self, i: usize, j: usize) -> f64 {
+        let st = &self.stations[i];
+        4.0 * st.rho_t * self.theta[j].cos() * st.dzt_ds * self.ds * self.dtheta
+    }
+}
+
+/// The solved contact state.
+#[derive(Clone, Debug)]
+pub struct Contact {
+    pub grid: Grid,
+    /// Upward force of every spring cell `(i, j, F)` (four mirrors together).
+    pub forces: Vec<(usize, usize, f64)>,
+    /// Rise H of the plane from the inflated tire (the deflection).
+    pub height: f64,
+    /// Column compression at every station pair, `[i * (nt + 2) + j]`.
+    pub delta: Vec<f64>,
+    pub load: f64,
+    /// Minimised potential of the increment, carcass plus tread.
+    pub energy: f64,
+    /// dF/dH at fixed contact set.
+    pub stiffness: f64,
+    pub iterations: usize,
+}
+
+/// Solve the tread forces on the active set `active` (indices into `cells`).
+struct Reduced {
+    f: Vec<f64>,
+    df_dh: Vec<f64>,
+}
+
+fn solve_set(c: &Mat<f64>, springs: &[f64], hx: &[f64], active: &[usize]) -> Result<Reduced, ModelError> {
+    let na = active.len();
+    let m = Mat::from_fn(na, na, |a, b| {
+        let v = c[(active[a], active[b])];
+        if a == b { v + 1.0 / springs[active[a]] } else { v }
+    });
+    let llt = m
+        .llt(Side::Lower)
+        .map_err(|_| ModelError::NotPositiveDefinite { stage: "contact" })?;
+    let rhs = Mat::from_fn(na, 2, |a, col| if col == 0 { hx[active[a]] } else { 1.0 });
+    let x = llt.solve(&rhs);
+    Ok(Reduced {
+        f: (0..na).map(|a| x[(a, 0)]).collect(),
+        df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
+    })
+}
+
+/// Contact mode of the solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mode {
+    /// Pointwise, F >= 0, active set iterated to consistency.
+    Unilateral,
+    /// Every cell of the grid in contact (the seed's rectangle).
+    Rectangle,
+}
+
+/// Solve the contact on a grid for the plane raised by `h`.
+pub fn solve(comp: &Compliance, surf: &TreadSurface, grid: Grid, h: f64, mode: Mode) -> Result<Contact, ModelError> {
+    let (ns, nt) = (grid.ns(), grid.nt());
+    let cells: Vec<(usize, usize)> = (1..=ns).flat_map(|i| (1..=nt).map(move |j| (i, j))).collect();
+    let np = cells.len();
+    let c = Mat::from_fn(np, np, |p, q| {
+        let ((i, j), (i2, j2)) = (cells[p], cells[q]);
+        let (a, b) = (&grid.tf[j], &grid.tf[j2]);
+        comp.pair(i, (&a.0, &a.1), i2, (&b.0, &b.1))
+    });
+    let springs: Vec<f64> = cells.iter().map(|&(i, j)| grid.spring(surf, i, j)).collect();
+    let hx: Vec<f64> = cells.iter().map(|&(i, j)| grid.intrusion(surf, h, i, j)).collect();
+    let mut active: Vec<usize> = match mode {
+        Mode::Rectangle => (0..np).collect(),
+        Mode::Unilateral => (0..np).filter(|&p| hx[p] > 0.0).collect(),
+    };
+    let mut iterations = 0;
+    let (f, reduced) = loop {
+        iterations += 1;
+        if active.is_empty() {
+            break (vec![0.0; np], None);
+        }
+        let red = solve_set(&c, &springs, &hx, &active)?;
+        let mut f = vec![0.0; np];
+        for (a, &p) in active.iter().enumerate() {
+            f[p] = red.f[a];
+        }
+        if mode == Mode::Rectangle {
+            break (f, Some((red, active.clone())));
+        }
+        // compression everywhere; the consistent set is {delta > 0}
+        let next: Vec<usize> = (0..np)
+            .filter(|&p| {
+                let cf: f64 = active.iter().map(|&q| c[(p, q)] * f[q]).sum();
+                hx[p] - cf > 0.0
+            })
+            .collect();
+        if next == active {
+            break (f, Some((red, active.clone())));
+        }
+        if iterations >= MAX_ITERATIONS {
+            return Err(ModelError::Contact(format!(
+                "the unilateral contact set did not settle in {MAX_ITERATIONS} iterations \
+                 (deflection {h:.5} m); try contact = \"seed\" or a finer tread grid"
+            )));
+        }
+        active = next;
+    };
+    let load: f64 = f.iter().sum();
+    let cf: Vec<f64> = (0..np).map(|p| (0..np).map(|q| c[(p, q)] * f[q]).sum()).collect();
+    let energy = 0.5 * (0..np).map(|p| f[p] * cf[p]).sum::<f64>()
+        + (0..np).map(|p| 0.5 * f[p] * f[p] / springs[p]).sum::<f64>();
+    let stiffness = reduced.map_or(0.0, |(r, _)| r.df_dh.iter().sum());
+    let forces: Vec<(usize, usize, f64)> = cells.iter().zip(&f).map(|(&(i, j), &fv)| (i, j, fv)).collect();
+    // compression at the cells, and along the observation lines (centre
+    // line s = 0, theta = 0, the shoulder and theta_max)
+    let mt = nt + 2;
+    let mut delta = vec![f64::NAN; (ns + 2) * mt];
+    for (p, &(i, j)) in cells.iter().enumerate() {
+        delta[i * mt + j] = hx[p] - cf[p];
+    }
+    let loaded: Vec<&(usize, usize, f64)> = forces.iter().filter(|x| x.2 != 0.0).collect();
+    for i in 0..ns + 2 {
+        for j in 0..mt {
+            let edge = i == 0 || j == 0 || i == ns + 1 || j == nt + 1;
+            if !edge {
+                continue;
+            }
+            let a = &grid.tf[j];
+            let disp: f64 = loaded
+                .iter()
+                .map(|&&(i2, j2, fv)| {
+                    let b = &grid.tf[j2];
+                    comp.pair(i, (&a.0, &a.1), i2, (&b.0, &b.1)) * fv
+                })
+                .sum();
+            delta[i * mt + j] = grid.intrusion(surf, h, i, j) - disp;
+        }
+    }
+    Ok(Contact {
+        grid,
+        forces,
+        height: h,
+        delta,
+        load,
+        energy,
+        stiffness,
+        iterations,
+    })
+}

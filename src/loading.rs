@@ -1,0 +1,558 @@
+//! Stage 2, loading (MODEL.md A6): the inflated tire pressed against a flat
+//! frictionless plane, by deflection or by load. A linear perturbation about
+//! the inflated state; the increment minimises `U_e + U_sigma - p V2 + U_tread`.
+
+use crate::basis::BasisTables;
+use crate::contact::compliance::Compliance;
+use crate::contact::{self, Contact, Grid, Mode, TreadStation, TreadSurface};
+use crate::design::{Design, ModelError};
+use crate::energy::{self, EnergyTerms};
+use crate::inflation::{Inflation, InflationFigures, InflationReport, fields_at, inflate};
+use crate::kinematics::{self, Strains};
+use crate::laminate::Laminate;
+use crate::tire::ContactMode;
+use serde::Serialize;
+
+/// A design inflated and ready to be loaded: harmonic factors and tread
+/// compliance blocks are computed once, every deflection reuses them.
+pub struct LoadSolver<'a> {
+    pub design: &'a Design,
+    pub inflation: Inflation,
+    pub surface: TreadSurface,
+    pub compliance: Compliance,
+    /// Tread s-stations: crown (observer), cell centres, shoulder (observer).
+    pub stations: Vec<TreadStation>,
+    pub ds: f64,
+}
+
+impl<'a> LoadSolver<'a> {
+    pub fn new(design: &'a Design, basis: &BasisTables) -> Result<LoadSolver<'a>, ModelError> {
+        let inflation = inflate(design, basis)?;
+        let tire = &design.tire;
+        let prestress = tire.model.prestress;
+        let m = energy::assemble(
+            basis,
+            &design.nodes,
+            &EnergyTerms {
+                prestress: prestress.then_some(inflation.n0.as_slice()),
+                pressure_v2: if prestress { tire.pressure } else { 0.0 },
+            },
+        );
+        let surface = TreadSurface::new(design, &inflation)?;
+        let ns = tire.model.tread_cells_s;
+        let ds = surface.shoulder_s / ns as f64;
+        let mut s_at = vec![0.0];
+        s_at.extend((0..ns).map(|i| (i as f64 + 0.5) * ds));
+        s_at.push(surface.shoulder_s);
+        let stations = s_at
+            .iter()
+            .map(|&s| surface.station(design, &inflation, s))
+            .collect::<Result<Vec<_>, _>>()?;
+        let points: Vec<_> = s_at.iter().map(|&s| design.midline.point(s)).collect();
+        let compliance = Compliance::new(
+            &m,
+            tire.model.harmonics,
+            &points,
+            design.midline.half_length,
+        )?;
+        Ok(LoadSolver {
+            design,
+            inflation,
+            surface,
+            compliance,
+            stations,
+            ds,
+        })
+    }
+
+    fn grid(&self, theta_max: f64) -> Grid {
+        Grid::with_theta(
+            self.stations.clone(),
+            self.ds,
+            self.design.tire.model.tread_cells_theta,
+            theta_max,
+            self.design.tire.model.harmonics,
+        )
+    }
+
+    /// Half-angle where the rigid plane raised by `h` cuts the tread surface
+    /// at a depth `factor h`.
+    fn theta_rigid(&self, h: f64, factor: f64) -> f64 {
+        let r0 = self.surface.r0;
+        ((r0 - factor * h) / r0).clamp(-1.0, 1.0).acos()
+    }
+
+    /// Solve for the plane raised by deflection `h` (from the inflated tire).
+    pub fn at_deflection(&self, h: f64) -> Result<Contact, ModelError> {
+        if !(h > 0.0) || h >= 0.5 * self.surface.r0 {
+            return Err(ModelError::Contact(format!(
+                "--deflection: {h} m must be positive and below half the tread radius"
+            )));
+        }
+        match self.design.tire.model.contact {
+            ContactMode::Unilateral => {
+                // the patch stays near the rigid intersection; widen the grid
+                // if contact reaches its edge
+                let mut factor = 1.25;
+                for _ in 0..6 {
+                    let c = contact::solve(
+                        &self.compliance,
+                        &self.surface,
+                        self.grid(self.theta_rigid(h, factor)),
+                        h,
+                        Mode::Unilateral,
+                    )?;
+                    let nt = c.grid.nt();
+                    let edge = c.forces.iter().any(|x| x.1 == nt && x.2 > 0.0);
+                    if !edge {
+                        return Ok(c);
+                    }
+                    factor *= 1.5;
+                }
+                Err(ModelError::Contact(
+                    "the contact patch keeps reaching the edge of the tread grid".into(),
+                ))
+            }
+            ContactMode::Seed => self.seed_rectangle(h),
+        }
+    }
+
+    /// The seed's rectangle: full tread width, half-angle theta_c iterated
+    /// until the mean column pressure across the width at the edge vanishes
+    /// (regula falsi, Illinois variant).
+    fn seed_rectangle(&self, h: f64) -> Result<Contact, ModelError> {
+        let edge_pressure = |c: &Contact| {
+            let (ns, nt) = (c.grid.ns(), c.grid.nt());
+            let tc = c.grid.theta[nt + 1];
+            (1..=ns)
+                .map(|i| {
+                    let st = &c.grid.stations[i];
+                    self.surface.modulus * c.delta[i * (nt + 2) + nt + 1] / (st.q * tc.cos())
+                })
+                .sum::<f64>()
+                / ns as f64
+        };
+        let solve = |tc: f64| -> Result<(Contact, f64), ModelError> {
+            let c = contact::solve(&self.compliance, &self.surface, self.grid(tc), h, Mode::Rectangle)?;
+            let e = edge_pressure(&c);
+            Ok((c, e))
+        };
+        let tg = self.theta_rigid(h, 1.0);
+        let (mut a, mut b) = (0.3 * tg, 1.5 * tg);
+        let (_, mut fa) = solve(a)?;
+        let (_, mut fb) = solve(b)?;
+        if fa <= 0.0 || fb >= 0.0 {
+            return Err(ModelError::Contact(format!(
+                "seed contact: the edge pressure does not change sign between half-angles \
+                 {a:.4} and {b:.4} rad"
+            )));
+        }
+        let mut side = 0;
+        for it in 1..=contact::MAX_ITERATIONS {
+            let t = (a * fb - b * fa) / (fb - fa);
+            let (c, f) = solve(t)?;
+            if f.abs() < 1e-9 * self.surface.modulus * h / self.design.tire.tread.crown_thickness
+                || (b - a) < 1e-10
+            {
+                let mut c = c;
+                c.iterations = it;
+                return Ok(c);
+            }
+            if f > 0.0 {
+                (a, fa) = (t, f);
+                if side == 1 {
+                    fb *= 0.5;
+                }
+                side = 1;
+            } else {
+                (b, fb) = (t, f);
+                if side == -1 {
+                    fa *= 0.5;
+                }
+                side = -1;
+            }
+        }
+        Err(ModelError::Contact(format!(
+            "seed contact: the patch half-angle did not converge in {} iterations",
+            contact::MAX_ITERATIONS
+        )))
+    }
+
+    /// Solve for a given load: the deflection with `int p dA = F` (load is
+    /// monotone in the deflection: bracket, then regula falsi).
+    pub fn at_load(&self, load: f64) -> Result<Contact, ModelError> {
+        if !(load > 0.0) {
+            return Err(ModelError::Contact(format!("--load: {load} N must be positive")));
+        }
+        // first guess from the stiffness at a small deflection
+        let mut h_lo = 0.0;
+        let mut f_lo = 0.0;
+        let mut h_hi = 0.005 * self.surface.r0;
+        let mut c_hi = self.at_deflection(h_hi)?;
+        while c_hi.load < load {
+            (h_lo, f_lo) = (h_hi, c_hi.load);
+            h_hi *= 2.0;
+            if h_hi >= 0.45 * self.surface.r0 {
+                return Err(ModelError::Contact(format!(
+                    "--load: {load:.1} N is beyond the deflection range of the tire"
+                )));
+            }
+            c_hi = self.at_deflection(h_hi)?;
+        }
+        let mut f_hi = c_hi.load;
+        for _ in 0..contact::MAX_ITERATIONS {
+            let h = h_lo + (load - f_lo) / (f_hi - f_lo) * (h_hi - h_lo);
+            let c = self.at_deflection(h)?;
+            if (c.load / load - 1.0).abs() < 1e-9 {
+                return Ok(c);
+            }
+            if c.load < load {
+                (h_lo, f_lo) = (h, c.load);
+            } else {
+                (h_hi, f_hi) = (h, c.load);
+            }
+        }
+        Err(ModelError::Contact("--load: the deflection search did not converge".into()))
+    }
+
+    /// Ritz coefficients of the loading increment, one vector (3N) per harmonic.
+    pub fn coefficients(&self, c: &Contact) -> Vec<Vec<f64>> {
+        (0..=self.compliance.harmonics)
+            .map(|k| self.compliance.coefficients(k, &c.forces, &c.grid.tf))
+            .collect()
+    }
+}
+
+/// Strain amplitudes of every harmonic (inflation added to k = 0) at a set of
+/// arc lengths 0 <= s <= L.
+struct StrainField {
+    points: Vec<crate::geometry::MidlinePoint>,
+    /// `[station][k]`
+    amp: Vec<Vec<Strains>>,
+}
+
+impl StrainField {
+    fn new(d: &Design, inf: &Inflation, x: &[Vec<f64>], s: &[f64]) -> StrainField {
+        let n = inf.u.len();
+        let l = d.midline.half_length;
+        let xi: Vec<f64> = s.iter().map(|s| (s / l).clamp(0.0, 1.0)).collect();
+        let b = BasisTables::at(n, xi.clone(), vec![1.0; xi.len()]);
+        let points: Vec<_> = xi.iter().map(|x| d.midline.point(x * l)).collect();
+        let amp = (0..xi.len())
+            .map(|q| {
+                x.iter()
+                    .enumerate()
+                    .map(|(k, xk)| {
+                        let (mut u, v, mut w) = (xk[..n].to_vec(), &xk[n..2 * n], xk[2 * n..].to_vec());
+                        if k == 0 {
+                            u.iter_mut().zip(&inf.u).for_each(|(a, b)| *a += b);
+                            w.iter_mut().zip(&inf.w).for_each(|(a, b)| *a += b);
+                        }
+                        let f = fields_at(&b, q, l, &u, v, &w);
+                        kinematics::strains(k as f64, &points[q], &f)
+                    })
+                    .collect()
+            })
+            .collect();
+        StrainField { points, amp }
+    }
+
+    /// Membrane strain (eps_s, eps_th, gam) and curvature change at station q
+    /// and angle theta, and their theta-derivatives.
+    fn at(&self, q: usize, theta: f64) -> [[f64; 3]; 4] {
+        let mut out = [[0.0; 3]; 4];
+        for (k, a) in self.amp[q].iter().enumerate() {
+            let kf = k as f64;
+            let (s, c) = (kf * theta).sin_cos();
+            let cosv = [a.eps_s, a.eps_th, a.kap_s, a.kap_th];
+            out[0][0] += c * cosv[0];
+            out[0][1] += c * cosv[1];
+            out[0][2] += s * a.gam;
+            out[1][0] += c * cosv[2];
+            out[1][1] += c * cosv[3];
+            out[1][2] += s * a.kap_sth2;
+            // d/dtheta
+            out[2][0] -= kf * s * cosv[0];
+            out[2][1] -= kf * s * cosv[1];
+            out[2][2] += kf * c * a.gam;
+            out[3][0] -= kf * s * cosv[2];
+            out[3][1] -= kf * s * cosv[3];
+            out[3][2] += kf * c * a.kap_sth2;
+        }
+        out
+    }
+}
+
+/// Loaded-tire figures (MODEL.md A7, "Loading"; increments over the inflated
+/// state unless stated).
+#[derive(Clone, Debug, Serialize)]
+#[allow(non_snake_case)]
+pub struct LoadFigures {
+    pub deflection_m: f64,
+    pub load_N: f64,
+    pub vertical_stiffness_N_per_m: f64,
+    pub patch_half_length_m: f64,
+    pub patch_length_m: f64,
+    pub patch_width_m: f64,
+    pub contact_area_m2: f64,
+    pub mean_contact_pressure_Pa: f64,
+    pub max_contact_pressure_Pa: f64,
+    /// F / (p x contact area) (A9.5).
+    pub load_over_pressure_area: f64,
+    pub crown_deflection_m: f64,
+    pub sidewall_bulge_m: f64,
+    /// Total cord force (inflation plus loading) of the most loaded cord.
+    pub max_cord_tension_N: f64,
+    /// Its ply (1 = innermost), arc length and angle from the patch centre.
+    pub max_cord_tension_ply: usize,
+    pub max_cord_tension_s_m: f64,
+    pub max_cord_tension_theta_rad: f64,
+    /// Total interply shear stress magnitude, largest over the interfaces.
+    pub max_interply_shear_Pa: f64,
+    pub contact_iterations: usize,
+    /// Minimised potential of the loading increment (A9.4).
+    pub potential_energy_J: f64,
+}
+
+/// The midline at theta = 0, undeformed and deformed (inflation plus loading).
+#[derive(Clone, Debug, Serialize)]
+pub struct MidlineTable {
+    pub s_m: Vec<f64>,
+    pub rho_m: Vec<f64>,
+    pub z_m: Vec<f64>,
+    pub rho_deformed_m: Vec<f64>,
+    pub z_deformed_m: Vec<f64>,
+}
+
+/// One footprint cell: ground-plane position and contact pressure.
+#[derive(Clone, Debug, Serialize)]
+#[allow(non_snake_case)]
+pub struct FootprintCell {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub s_m: f64,
+    pub theta_rad: f64,
+    pub pressure_Pa: f64,
+}
+
+/// The `load` report.
+#[derive(Clone, Debug, Serialize)]
+pub struct LoadReport {
+    pub tire: String,
+    pub contact: &'static str,
+    #[serde(flatten)]
+    pub figures: LoadFigures,
+    #[serde(flatten)]
+    pub inflation: InflationFigures,
+    pub meridional_terms: usize,
+    pub harmonics: usize,
+    #[serde(skip)]
+    pub footprint: Vec<FootprintCell>,
+    #[serde(skip)]
+    pub midline: MidlineTable,
+}
+
+/// Where a sampled quantity crosses zero going outward: linear interpolation
+/// between the last positive and the first non-positive sample.
+fn zero_crossing(x: &[f64], y: &[f64]) -> f64 {
+    for i in 1..x.len() {
+        if y[i] <= 0.0 && y[i - 1] > 0.0 {
+            return x[i - 1] + y[i - 1] / (y[i - 1] - y[i]) * (x[i] - x[i - 1]);
+        }
+    }
+    if y[0] <= 0.0 { x[0] } else { *x.last().expect("samples") }
+}
+
+impl LoadSolver<'_> {
+    pub fn report(&self, c: &Contact) -> Result<LoadReport, ModelError> {
+        let d = self.design;
+        let tire = &d.tire;
+        let g = &c.grid;
+        let (ns, nt) = (g.ns(), g.nt());
+        let mt = nt + 2;
+        // patch extent along the centre line and across at theta = 0
+        let row: Vec<f64> = (0..mt).map(|j| c.delta[j]).collect();
+        let theta_edge = match tire.model.contact {
+            ContactMode::Seed => g.theta[nt + 1],
+            ContactMode::Unilateral => zero_crossing(&g.theta, &row),
+        };
+        let half_length = self.surface.r0 * theta_edge.sin();
+        let col: Vec<f64> = (0..ns + 2).map(|i| c.delta[i * mt]).collect();
+        let s_st: Vec<f64> = g.stations.iter().map(|st| st.s).collect();
+        let s_edge = match tire.model.contact {
+            ContactMode::Seed => self.surface.shoulder_s,
+            ContactMode::Unilateral => zero_crossing(&s_st, &col),
+        };
+        let zt = |s: f64| {
+            let i = s_st.partition_point(|&v| v <= s).clamp(1, s_st.len() - 1);
+            let (a, b) = (&g.stations[i - 1], &g.stations[i]);
+            a.z_t + (s - a.s) / (b.s - a.s) * (b.z_t - a.z_t)
+        };
+        let width = 2.0 * zt(s_edge);
+        let mut area = 0.0;
+        let mut p_max: f64 = 0.0;
+        let mut footprint = vec![];
+        for &(i, j, f) in &c.forces {
+            let a = g.area(i, j);
+            if f > 0.0 {
+                area += a;
+            }
+            let p = f / a;
+            p_max = p_max.max(p);
+            let st = &g.stations[i];
+            for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
+                footprint.push(FootprintCell {
+                    x_m: sx * st.rho_t * g.theta[j].sin(),
+                    y_m: sy * st.z_t,
+                    s_m: sy * st.s,
+                    theta_rad: sx * g.theta[j],
+                    pressure_Pa: p,
+                });
+            }
+        }
+        let x = self.coefficients(c);
+        let n = tire.model.meridional_terms;
+        let l = d.midline.half_length;
+        // loading displacement (u, w) at theta = 0, s >= 0
+        let disp_at = |s: f64, with_inflation: bool| -> (f64, f64) {
+            let b = BasisTables::at(n, vec![(s.abs() / l).min(1.0)], vec![1.0]);
+            let mut u = vec![0.0; n];
+            let mut w = vec![0.0; n];
+            for xk in &x {
+                for m in 0..n {
+                    u[m] += xk[m];
+                    w[m] += xk[2 * n + m];
+                }
+            }
+            if with_inflation {
+                u.iter_mut().zip(&self.inflation.u).for_each(|(a, b)| *a += b);
+                w.iter_mut().zip(&self.inflation.w).for_each(|(a, b)| *a += b);
+            }
+            let f = fields_at(&b, 0, l, &u, &vec![0.0; n], &w);
+            (if s < 0.0 { -f.u } else { f.u }, f.w)
+        };
+        let (_, w0) = disp_at(0.0, false);
+        // crown deflection toward the axle: minus the downward displacement
+        let crown_deflection = -w0;
+        let mw = d.midline.max_width_point();
+        let (ub, wb) = disp_at(mw.s, false);
+        let (sp, cp) = mw.phi.sin_cos();
+        let bulge = ub * cp + wb * sp;
+        // deformed midline at theta = 0
+        let mut midline = MidlineTable {
+            s_m: vec![],
+            rho_m: vec![],
+            z_m: vec![],
+            rho_deformed_m: vec![],
+            z_deformed_m: vec![],
+        };
+        for i in 0..=80 {
+            let s = -l + 2.0 * l * i as f64 / 80.0;
+            let p = d.midline.point(s);
+            let (u, w) = disp_at(s, true);
+            let (sp, cp) = p.phi.sin_cos();
+            midline.s_m.push(s);
+            midline.rho_m.push(p.rho);
+            midline.z_m.push(p.z);
+            midline.rho_deformed_m.push(p.rho - u * sp + w * cp);
+            midline.z_deformed_m.push(p.z + u * cp + w * sp);
+        }
+        let (cord, shear) = self.cord_loads(&x)?;
+        let load = c.load;
+        Ok(LoadReport {
+            tire: tire.name.clone(),
+            contact: match tire.model.contact {
+                ContactMode::Seed => "seed",
+                ContactMode::Unilateral => "unilateral",
+            },
+            figures: LoadFigures {
+                deflection_m: c.height,
+                load_N: load,
+                vertical_stiffness_N_per_m: c.stiffness,
+                patch_half_length_m: half_length,
+                patch_length_m: 2.0 * half_length,
+                patch_width_m: width,
+                contact_area_m2: area,
+                mean_contact_pressure_Pa: if area > 0.0 { load / area } else { 0.0 },
+                max_contact_pressure_Pa: p_max,
+                load_over_pressure_area: if area > 0.0 { load / (tire.pressure * area) } else { 0.0 },
+                crown_deflection_m: crown_deflection,
+                sidewall_bulge_m: bulge,
+                max_cord_tension_N: cord.0,
+                max_cord_tension_ply: cord.1,
+                max_cord_tension_s_m: cord.2,
+                max_cord_tension_theta_rad: cord.3,
+                max_interply_shear_Pa: shear,
+                contact_iterations: c.iterations,
+                potential_energy_J: c.energy,
+            },
+            inflation: InflationReport::new(d, &self.inflation)?.figures,
+            meridional_terms: n,
+            harmonics: tire.model.harmonics,
+            footprint,
+            midline,
+        })
+    }
+
+    /// Largest total cord force (value, ply 1-based, s, theta) and largest
+    /// interply shear stress, over a grid of the meridian and circumference.
+    fn cord_loads(&self, x: &[Vec<f64>]) -> Result<((f64, usize, f64, f64), f64), ModelError> {
+        let d = self.design;
+        let plies = &d.tire.plies;
+        let l = d.midline.half_length;
+        let (ms, mth) = (33, 73);
+        let hs = 1e-4 * l;
+        // each station with its neighbours for the s-derivative
+        let mut s_all = vec![];
+        for i in 0..ms {
+            let s = (l - 2.0 * hs) * i as f64 / (ms - 1) as f64 + hs;
+            s_all.extend([s - hs, s, s + hs]);
+        }
+        let field = StrainField::new(d, &self.inflation, x, &s_all);
+        let lams = s_all
+            .iter()
+            .map(|&s| d.laminate_at(s))
+            .collect::<Result<Vec<Laminate>, _>>()?;
+        let mut best = (f64::NEG_INFINITY, 0, 0.0, 0.0);
+        let mut shear: f64 = 0.0;
+        let stress = |q: usize, e: &[[f64; 3]; 4], k: usize, deriv: bool| {
+            let (z, sign) = Laminate::ply_position(k, plies);
+            let (a, b) = if deriv { (2, 3) } else { (0, 1) };
+            let strain = [
+                e[a][0] + z * e[b][0],
+                e[a][1] + z * e[b][1],
+                e[a][2] + z * e[b][2],
+            ];
+            (lams[q].ply_stress(strain, sign), strain, sign)
+        };
+        for i in 0..ms {
+            let q = 3 * i + 1;
+            let rho = field.points[q].rho;
+            for jt in 0..mth {
+                let th = std::f64::consts::PI * jt as f64 / (mth - 1) as f64;
+                let (em, e0, ep) = (field.at(q - 1, th), field.at(q, th), field.at(q + 1, th));
+                let mut tau_s = 0.0;
+                let mut tau_t = 0.0;
+                // plies from the outermost inward; interface below ply k
+                for k in (0..plies.count).rev() {
+                    let (_, strain, sign) = stress(q, &e0, k, false);
+                    let f = lams[q].cord_force(strain, sign, plies.gauge);
+                    if f > best.0 {
+                        best = (f, k + 1, field.points[q].s, th);
+                    }
+                    if k == 0 {
+                        break;
+                    }
+                    let (sm, _, _) = stress(q - 1, &em, k, false);
+                    let (sp, _, _) = stress(q + 1, &ep, k, false);
+                    let (dth, _, _) = stress(q, &e0, k, true);
+                    let t = plies.gauge;
+                    tau_s += t * ((sp[0] - sm[0]) / (2.0 * hs) + dth[2] / rho);
+                    tau_t += t * ((sp[2] - sm[2]) / (2.0 * hs) + dth[1] / rho);
+                    shear = shear.max(tau_s.hypot(tau_t));
+                }
+            }
+        }
+        Ok((best, shear))
+    }
+}
