@@ -42,6 +42,31 @@ pub fn gauss_legendre(q: usize) -> (Vec<f64>, Vec<f64>) {
     (x, w)
 }
 
+/// cos(k theta) and sin(k theta) for k = 0..nk-1 by the Chebyshev recurrence
+/// (one sincos instead of nk; stable for the few hundred harmonics used).
+pub fn harmonic_trig(theta: f64, nk: usize) -> (Vec<f64>, Vec<f64>) {
+    let (s1, c1) = theta.sin_cos();
+    let mut c = Vec::with_capacity(nk);
+    let mut s = Vec::with_capacity(nk);
+    for k in 0..nk {
+        match k {
+            0 => {
+                c.push(1.0);
+                s.push(0.0);
+            }
+            1 => {
+                c.push(c1);
+                s.push(s1);
+            }
+            _ => {
+                c.push(2.0 * c1 * c[k - 1] - c[k - 2]);
+                s.push(2.0 * c1 * s[k - 1] - s[k - 2]);
+            }
+        }
+    }
+    (c, s)
+}
+
 /// Basis function values and xi-derivatives at the Gauss nodes of the half
 /// meridian xi in (0, 1) (the integrands are even in xi, MODEL.md A4).
 /// Arrays are node-major: `u[q * n + j]` is U_j at node q.
@@ -123,6 +148,20 @@ mod tests {
                     2.0 / (deg as f64 + 1.0)
                 };
                 assert!((num - exact).abs() < 1e-14 * q as f64, "q {q} deg {deg}");
+            }
+        }
+    }
+
+    #[test]
+    fn harmonic_recurrence_matches_direct_evaluation() {
+        for theta in [0.0, 0.3, 1.7, 3.1] {
+            let (c, s) = harmonic_trig(theta, 200);
+            for k in 0..200 {
+                let (sk, ck) = (k as f64 * theta).sin_cos();
+                assert!(
+                    (c[k] - ck).abs() < 1e-12 && (s[k] - sk).abs() < 1e-12,
+                    "k {k}"
+                );
             }
         }
     }

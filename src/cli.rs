@@ -5,11 +5,12 @@ use crate::basis::BasisTables;
 use crate::design::Design;
 use crate::inflation::{InflationReport, inflate};
 use crate::loading::LoadSolver;
-use crate::output;
 use crate::tire::{self, Tire};
 use crate::units::{self, Dim};
+use crate::{output, plot};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
@@ -39,7 +40,7 @@ pub enum Command {
         #[arg(long, default_value = tire::DEFAULT_TIRE)]
         tire: String,
         /// Inflation pressure, overriding the tire file ("20 psi").
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         pressure: Option<String>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
@@ -49,10 +50,15 @@ pub enum Command {
         #[arg(long, default_value = tire::DEFAULT_TIRE)]
         tire: String,
         /// Tire deflection from the inflated state ("1.0 in").
-        #[arg(long, conflicts_with = "load", required_unless_present = "load")]
+        #[arg(
+            long,
+            conflicts_with = "load",
+            required_unless_present = "load",
+            allow_hyphen_values = true
+        )]
         deflection: Option<String>,
         /// Vertical load ("1000 lbf"); the deflection is solved for.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         load: Option<String>,
         #[arg(long)]
         pressure: Option<String>,
@@ -64,6 +70,34 @@ pub enum Command {
         /// Draw the footprint pressure map and the midlines at theta = 0 (SVG).
         #[arg(long)]
         plot: Option<std::path::PathBuf>,
+    },
+    /// Time a single load solve by phase (median of repeats, one thread).
+    Bench {
+        #[arg(long, default_value = tire::DEFAULT_TIRE)]
+        tire: String,
+        #[arg(long, default_value = "1.0 in")]
+        deflection: String,
+        #[arg(long, default_value_t = 30)]
+        repeat: usize,
+    },
+    /// Load-deflection curve over a range of deflections (CSV and SVG).
+    Curve {
+        #[arg(long, default_value = tire::DEFAULT_TIRE)]
+        tire: String,
+        #[arg(long)]
+        pressure: Option<String>,
+        /// Smallest deflection.
+        #[arg(long, default_value = "0.1 in")]
+        from: String,
+        /// Largest deflection.
+        #[arg(long, default_value = "1.5 in")]
+        to: String,
+        #[arg(long, default_value_t = 15)]
+        steps: usize,
+        #[arg(long, default_value = "curve.csv")]
+        out: PathBuf,
+        #[arg(long, default_value = "curve.svg")]
+        plot: PathBuf,
     },
 }
 
@@ -123,11 +157,13 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             let solver = LoadSolver::new(&d, &basis)?;
             let contact = match (deflection, load) {
                 (Some(h), _) => {
-                    let h = units::parse(&h, Dim::Length).map_err(|e| anyhow::anyhow!("--deflection: {e}"))?;
+                    let h = units::parse(&h, Dim::Length)
+                        .map_err(|e| anyhow::anyhow!("--deflection: {e}"))?;
                     solver.at_deflection(h)?
                 }
                 (None, Some(f)) => {
-                    let f = units::parse(&f, Dim::Force).map_err(|e| anyhow::anyhow!("--load: {e}"))?;
+                    let f =
+                        units::parse(&f, Dim::Force).map_err(|e| anyhow::anyhow!("--load: {e}"))?;
                     solver.at_load(f)?
                 }
                 (None, None) => anyhow::bail!("give --deflection or --load"),
@@ -137,7 +173,71 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 Format::Table => print!("{}", output::load_table(&r)),
                 Format::Json => println!("{}", serde_json::to_string_pretty(&r)?),
             }
-            let _ = (footprint, plot);
+            if let Some(path) = footprint {
+                output::write_csv(&path, &r.footprint)?;
+            }
+            if let Some(path) = plot {
+                output::atomically(&path, |tmp| plot::load_plot(&r, tmp))?;
+            }
+        }
+        Command::Bench {
+            tire,
+            deflection,
+            repeat,
+        } => {
+            let t = load_tire(&tire, None)?;
+            let h = units::parse(&deflection, Dim::Length)
+                .map_err(|e| anyhow::anyhow!("--deflection: {e}"))?;
+            print!("{}", crate::bench::load_solve(&t, h, repeat.max(1))?);
+        }
+        Command::Curve {
+            tire,
+            pressure,
+            from,
+            to,
+            steps,
+            out,
+            plot: plot_path,
+        } => {
+            let t = load_tire(&tire, pressure.as_deref())?;
+            let h0 =
+                units::parse(&from, Dim::Length).map_err(|e| anyhow::anyhow!("--from: {e}"))?;
+            let h1 = units::parse(&to, Dim::Length).map_err(|e| anyhow::anyhow!("--to: {e}"))?;
+            if !(0.0 < h0 && h0 < h1) {
+                anyhow::bail!("--from/--to: need 0 < from < to, got {from:?} and {to:?}");
+            }
+            if steps < 2 {
+                anyhow::bail!("--steps: need at least 2, got {steps}");
+            }
+            let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+            let d = Design::new(&t, &basis)?;
+            let solver = LoadSolver::new(&d, &basis)?;
+            let mut rows = vec![];
+            for i in 0..steps {
+                let h = h0 + (h1 - h0) * i as f64 / (steps - 1) as f64;
+                let r = solver.report(&solver.at_deflection(h)?)?;
+                rows.push(output::CurveRow::from(&r.figures));
+            }
+            output::write_csv(&out, &rows)?;
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .map(|r| (r.deflection_m / 0.0254, r.load_N / 4.448_221_615_260_5))
+                .collect();
+            let title = format!(
+                "{} at {:.1} psi: load-deflection",
+                t.name,
+                units::to_unit(t.pressure, Dim::Pressure, "psi")
+            );
+            output::atomically(&plot_path, |tmp| {
+                plot::curves(
+                    tmp,
+                    &title,
+                    "deflection (in)",
+                    "load (lbf)",
+                    &[("model A", pts.clone())],
+                )
+            })?;
+            eprintln!("wrote {} and {}", out.display(), plot_path.display());
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -15,7 +15,7 @@ use crate::geometry::MidlinePoint;
 use crate::kinematics::{self, Fields};
 use crate::laminate::Laminate;
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, Par};
+use faer::{Accum, Mat, MatRef, Par};
 
 /// Generalized quantities whose quadratic form is the energy density.
 /// Indices 0..COS multiply cos(k theta), COS..NQ multiply sin(k theta).
@@ -60,7 +60,8 @@ pub struct EnergyTerms<'a> {
 }
 
 /// The harmonic blocks in k-polynomial form; dofs ordered u_1..u_N,
-/// v_1..v_N, w_1..w_N.
+/// w_1..w_N, v_1..v_N (so that the k = 0 block, which has no v, is the
+/// leading 2N x 2N corner).
 #[derive(Clone, Debug)]
 pub struct HarmonicMatrices {
     pub terms: usize,
@@ -87,12 +88,14 @@ impl HarmonicMatrices {
     /// The k = 0 block over (u, w) dofs (2N x 2N).
     pub fn block0(&self) -> Mat<f64> {
         let n = self.terms;
-        let idx = |i: usize| if i < n { i } else { i + n };
-        Mat::from_fn(2 * n, 2 * n, |i, j| {
-            2.0 * std::f64::consts::PI * self.p0_cos[(idx(i), idx(j))]
-        })
+        self.p0_cos.submatrix(0, 0, 2 * n, 2 * n) * faer::Scale(2.0 * std::f64::consts::PI)
     }
 }
+
+/// Dof groups in order: u, w, v (each N terms).
+pub const U: usize = 0;
+pub const W: usize = 1;
+pub const V: usize = 2;
 
 /// Basis fields of dof j (0..3N) at node qn, derivatives in s.
 pub fn dof_fields(b: &BasisTables, qn: usize, j: usize, l: f64) -> Fields {
@@ -100,20 +103,20 @@ pub fn dof_fields(b: &BasisTables, qn: usize, j: usize, l: f64) -> Fields {
     let (grp, m) = (j / n, j % n);
     let i = qn * n + m;
     match grp {
-        0 => Fields {
+        U => Fields {
             u: b.u[i],
             u_s: b.u_x[i] / l,
             ..Fields::default()
         },
-        1 => Fields {
-            v: b.v[i],
-            v_s: b.v_x[i] / l,
-            ..Fields::default()
-        },
-        _ => Fields {
+        W => Fields {
             w: b.w[i],
             w_s: b.w_x[i] / l,
             w_ss: b.w_xx[i] / (l * l),
+            ..Fields::default()
+        },
+        _ => Fields {
+            v: b.v[i],
+            v_s: b.v_x[i] / l,
             ..Fields::default()
         },
     }
@@ -140,13 +143,19 @@ pub fn generalized(k: f64, g: &MidlinePoint, f: &Fields) -> [f64; NQ] {
     out
 }
 
-/// The energy density matrix C at a node: density = 1/2 g^T C g.
-fn density(lam: &Laminate, g: &MidlinePoint, n0: Option<[f64; 2]>, p: f64) -> [[f64; NQ]; NQ] {
-    let mut c = [[0.0; NQ]; NQ];
+/// The energy density matrix C at a node (density = 1/2 g^T C g), as its
+/// nonzero entries (i, j, C_ij), both triangles.
+fn density(
+    lam: &Laminate,
+    g: &MidlinePoint,
+    n0: Option<[f64; 2]>,
+    p: f64,
+) -> Vec<(usize, usize, f64)> {
+    let mut c: Vec<(usize, usize, f64)> = Vec::with_capacity(32);
     let mut sym = |i: usize, j: usize, v: f64| {
-        c[i][j] += v;
+        c.push((i, j, v));
         if i != j {
-            c[j][i] += v;
+            c.push((j, i, v));
         }
     };
     // U_e: membrane and bending, orthotropic (A5.1)
@@ -179,8 +188,23 @@ fn density(lam: &Laminate, g: &MidlinePoint, n0: Option<[f64; 2]>, p: f64) -> [[
     c
 }
 
+/// Which harmonics the matrices are needed for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scope {
+    /// k = 0 only (inflation): just the cos class at k^0.
+    Axisymmetric,
+    /// Every harmonic.
+    All,
+}
+
 /// Assemble the harmonic matrices of one design (CPU reference backend).
-pub fn assemble(b: &BasisTables, t: &NodeTable, terms: &EnergyTerms) -> HarmonicMatrices {
+pub fn assemble(
+    b: &BasisTables,
+    t: &NodeTable,
+    terms: &EnergyTerms,
+    scope: Scope,
+) -> HarmonicMatrices {
+    let powers = if scope == Scope::All { 3 } else { 1 };
     let n = b.terms;
     let nd = 3 * n;
     let nq = b.points();
@@ -194,67 +218,97 @@ pub fn assemble(b: &BasisTables, t: &NodeTable, terms: &EnergyTerms) -> Harmonic
             COS * nq + qn * (NQ - COS) + (i - COS)
         }
     };
-    let mut g = [
-        Mat::<f64>::zeros(rows, nd),
-        Mat::zeros(rows, nd),
-        Mat::zeros(rows, nd),
-    ];
-    let mut cg = [
-        Mat::<f64>::zeros(rows, nd),
-        Mat::zeros(rows, nd),
-        Mat::zeros(rows, nd),
-    ];
+    // column-major (rows x nd) storage, written through plain slices
+    let mut g: Vec<Vec<f64>> = vec![vec![0.0; rows * nd]; powers];
+    let mut cg: Vec<Vec<f64>> = vec![vec![0.0; rows * nd]; powers];
     for qn in 0..nq {
         let pt = &t.points[qn];
         // both halves of the meridian: factor 2; ds = L dxi; area rho ds dtheta
         let wq = 2.0 * b.weight[qn] * l * pt.rho;
         let n0 = terms.prestress.map(|n0| n0[qn]);
         let c = density(&t.laminates[qn], pt, n0, terms.pressure_v2);
-        for j in 0..nd {
+        let dofs = if scope == Scope::All { nd } else { 2 * n };
+        for j in 0..dofs {
             let f = dof_fields(b, qn, j, l);
             let g0 = generalized(0.0, pt, &f);
-            let gp = generalized(1.0, pt, &f);
-            let gm = generalized(-1.0, pt, &f);
-            // g(k) = g0 + k g1 + k^2 g2, recovered exactly from k = 0, +-1
-            let g1: [f64; NQ] = std::array::from_fn(|i| 0.5 * (gp[i] - gm[i]));
-            let g2: [f64; NQ] = std::array::from_fn(|i| 0.5 * (gp[i] + gm[i]) - g0[i]);
-            for (a, ga) in [g0, g1, g2].iter().enumerate() {
-                for i in 0..NQ {
-                    g[a][(row(qn, i), j)] = ga[i];
-                    let cgi: f64 = (0..NQ).map(|m| c[i][m] * ga[m]).sum();
-                    cg[a][(row(qn, i), j)] = wq * cgi;
+            let parts = if scope == Scope::All {
+                let gp = generalized(1.0, pt, &f);
+                let gm = generalized(-1.0, pt, &f);
+                // g(k) = g0 + k g1 + k^2 g2, recovered exactly from k = 0, +-1
+                let g1: [f64; NQ] = std::array::from_fn(|i| 0.5 * (gp[i] - gm[i]));
+                let g2: [f64; NQ] = std::array::from_fn(|i| 0.5 * (gp[i] + gm[i]) - g0[i]);
+                [g0, g1, g2]
+            } else {
+                [g0, [0.0; NQ], [0.0; NQ]]
+            };
+            for (a, ga) in parts.iter().enumerate().take(powers) {
+                let (col, ccol) = (&mut g[a][j * rows..], &mut cg[a][j * rows..]);
+                for (i, &v) in ga.iter().enumerate() {
+                    col[row(qn, i)] = v;
+                }
+                for &(i, m, cim) in &c {
+                    ccol[row(qn, i)] += wq * cim * ga[m];
                 }
             }
         }
     }
-    let prod = |a: usize, bb: usize, r: std::ops::Range<usize>| {
-        let mut out = Mat::<f64>::zeros(nd, nd);
-        matmul(
-            &mut out,
-            Accum::Replace,
-            g[a].subrows(r.start, r.len()).transpose(),
-            cg[bb].subrows(r.start, r.len()),
-            1.0,
-            Par::Seq,
-        );
-        out
+    // Each class and power of k touches only some dof groups (A3 with the
+    // parities of A4): cos rows: k^0 (u, w), k^1 v, k^2 w; sin rows: k^0 v,
+    // k^1 (u, w). Multiplying only those column blocks costs ~6x less than
+    // dense products.
+    let (uw, w, v) = (0..2 * n, n..2 * n, 2 * n..3 * n);
+    let cos_rows = 0..COS * nq;
+    let sin_rows = COS * nq..rows;
+    let cols = |class_cos: bool, a: usize| -> Option<std::ops::Range<usize>> {
+        match (class_cos, a) {
+            (true, 0) | (false, 1) => Some(uw.clone()),
+            (true, 1) | (false, 0) => Some(v.clone()),
+            (true, 2) => Some(w.clone()),
+            _ => None,
+        }
     };
-    let all = 0..rows;
-    let p0_cos = prod(0, 0, 0..COS * nq);
-    let p0_sin = prod(0, 0, COS * nq..rows);
-    let x01 = prod(0, 1, all.clone());
-    let x02 = prod(0, 2, all.clone());
-    let x11 = prod(1, 1, all.clone());
-    let x12 = prod(1, 2, all.clone());
-    let x22 = prod(2, 2, all);
-    let sym = |x: &Mat<f64>| x + x.transpose();
-    let p = [
-        &p0_cos + &p0_sin,
-        sym(&x01),
-        sym(&x02) + x11,
-        sym(&x12),
-        x22,
-    ];
+    let mut p: [Mat<f64>; 5] = std::array::from_fn(|_| Mat::zeros(nd, nd));
+    let mut p0_cos = Mat::<f64>::zeros(nd, nd);
+    let classes = if scope == Scope::All {
+        vec![(true, cos_rows), (false, sin_rows)]
+    } else {
+        vec![(true, cos_rows)]
+    };
+    for (class_cos, r) in classes {
+        #[allow(clippy::needless_range_loop)] // a, bb are powers of k, not just indices
+        for a in 0..powers {
+            for bb in a..powers {
+                let (Some(ca), Some(cb)) = (cols(class_cos, a), cols(class_cos, bb)) else {
+                    continue;
+                };
+                let mut x = Mat::<f64>::zeros(ca.len(), cb.len());
+                let ga = MatRef::from_column_major_slice(&g[a], rows, nd);
+                let cgb = MatRef::from_column_major_slice(&cg[bb], rows, nd);
+                matmul(
+                    &mut x,
+                    Accum::Replace,
+                    ga.submatrix(r.start, ca.start, r.len(), ca.len())
+                        .transpose(),
+                    cgb.submatrix(r.start, cb.start, r.len(), cb.len()),
+                    1.0,
+                    Par::Seq,
+                );
+                let j = a + bb;
+                for (ii, gi) in ca.clone().enumerate() {
+                    for (jj, gj) in cb.clone().enumerate() {
+                        let val = x[(ii, jj)];
+                        p[j][(gi, gj)] += val;
+                        if a != bb {
+                            p[j][(gj, gi)] += val;
+                        }
+                        if class_cos && j == 0 {
+                            p0_cos[(gi, gj)] += val;
+                        }
+                    }
+                }
+            }
+        }
+    }
     HarmonicMatrices {
         terms: n,
         p0_cos,

@@ -23,26 +23,21 @@ pub struct Inflation {
     pub n0: Vec<[f64; 2]>,
 }
 
-/// Sum of coefficient times basis fields at node `qn` of table `b`.
+/// Sum of coefficient times basis fields at node `qn` of table `b`
+/// (derivatives in s for the half meridian length l).
 pub fn fields_at(b: &BasisTables, qn: usize, l: f64, u: &[f64], v: &[f64], w: &[f64]) -> Fields {
     let n = b.terms;
-    let mut f = Fields::default();
-    for (grp, c) in [u, v, w].into_iter().enumerate() {
-        for (m, &cm) in c.iter().enumerate() {
-            if cm == 0.0 {
-                continue;
-            }
-            let d = energy::dof_fields(b, qn, grp * n + m, l);
-            f.u += cm * d.u;
-            f.u_s += cm * d.u_s;
-            f.v += cm * d.v;
-            f.v_s += cm * d.v_s;
-            f.w += cm * d.w;
-            f.w_s += cm * d.w_s;
-            f.w_ss += cm * d.w_ss;
-        }
+    let r = qn * n..qn * n + n;
+    let dot = |c: &[f64], t: &[f64]| c.iter().zip(&t[r.clone()]).map(|(a, b)| a * b).sum::<f64>();
+    Fields {
+        u: dot(u, &b.u),
+        u_s: dot(u, &b.u_x) / l,
+        v: dot(v, &b.v),
+        v_s: dot(v, &b.v_x) / l,
+        w: dot(w, &b.w),
+        w_s: dot(w, &b.w_x) / l,
+        w_ss: dot(w, &b.w_xx) / (l * l),
     }
-    f
 }
 
 /// Membrane forces (N_s, N_th) from the strains at a station.
@@ -66,6 +61,7 @@ pub fn inflate(d: &Design, basis: &BasisTables) -> Result<Inflation, ModelError>
             prestress: None,
             pressure_v2: 0.0,
         },
+        energy::Scope::Axisymmetric,
     );
     let k0 = m.block0();
     // V1 = int int w rho ds dtheta: 2 pi for theta, 2 for both halves

@@ -247,8 +247,8 @@ mod tests {
             l.a.st * e[0] + l.a.tt * e[1],
             l.a.shear * e[2],
         ];
-        for i in 0..3 {
-            assert!((n(i) - want[i]).abs() < 1e-9 * want[i].abs().max(1.0), "{i}");
+        for (i, w) in want.iter().enumerate() {
+            assert!((n(i) - w).abs() < 1e-9 * w.abs().max(1.0), "{i}");
         }
         // and a single ply does carry the shear coupling
         assert!((a[2] - b[2]).abs() > 1e-3 * a[2].abs());

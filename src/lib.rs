@@ -6,6 +6,7 @@
 //! ([`inflation`]) -> reports ([`output`]).
 
 pub mod basis;
+pub mod bench;
 pub mod cli;
 pub mod contact;
 pub mod design;
@@ -16,5 +17,6 @@ pub mod kinematics;
 pub mod laminate;
 pub mod loading;
 pub mod output;
+pub mod plot;
 pub mod tire;
 pub mod units;

@@ -23,6 +23,8 @@ pub struct LoadSolver<'a> {
     /// Tread s-stations: crown (observer), cell centres, shoulder (observer).
     pub stations: Vec<TreadStation>,
     pub ds: f64,
+    /// The inflation figures, reported with every load.
+    pub inflated: InflationFigures,
 }
 
 impl<'a> LoadSolver<'a> {
@@ -37,6 +39,7 @@ impl<'a> LoadSolver<'a> {
                 prestress: prestress.then_some(inflation.n0.as_slice()),
                 pressure_v2: if prestress { tire.pressure } else { 0.0 },
             },
+            energy::Scope::All,
         );
         let surface = TreadSurface::new(design, &inflation)?;
         let ns = tire.model.tread_cells_s;
@@ -55,7 +58,9 @@ impl<'a> LoadSolver<'a> {
             &points,
             design.midline.half_length,
         )?;
+        let inflated = InflationReport::new(design, &inflation)?.figures;
         Ok(LoadSolver {
+            inflated,
             design,
             inflation,
             surface,
@@ -82,9 +87,25 @@ impl<'a> LoadSolver<'a> {
         ((r0 - factor * h) / r0).clamp(-1.0, 1.0).acos()
     }
 
+    /// The deflection that sizes the unilateral grid: h rounded up on a
+    /// ladder of ratio 2^(1/4) from R0/1000. Between rungs the grid is fixed,
+    /// so the discrete potential is a smooth function of h there and
+    /// F = dPi*/dH holds to round-off (A9.4); across a rung the results move
+    /// by the grid's discretisation error only.
+    fn grid_deflection(&self, h: f64) -> f64 {
+        let base = 1e-3 * self.surface.r0;
+        let step = 0.25 * std::f64::consts::LN_2;
+        base * (((h / base).ln() / step).ceil() * step).exp()
+    }
+
     /// Solve for the plane raised by deflection `h` (from the inflated tire).
     pub fn at_deflection(&self, h: f64) -> Result<Contact, ModelError> {
-        if !(h > 0.0) || h >= 0.5 * self.surface.r0 {
+        self.solve_on(h, self.grid_deflection(h))
+    }
+
+    /// Solve at deflection h on the unilateral grid sized for deflection `hg`.
+    fn solve_on(&self, h: f64, hg: f64) -> Result<Contact, ModelError> {
+        if h.is_nan() || h <= 0.0 || h >= 0.5 * self.surface.r0 {
             return Err(ModelError::Contact(format!(
                 "--deflection: {h} m must be positive and below half the tread radius"
             )));
@@ -98,7 +119,7 @@ impl<'a> LoadSolver<'a> {
                     let c = contact::solve(
                         &self.compliance,
                         &self.surface,
-                        self.grid(self.theta_rigid(h, factor)),
+                        self.grid(self.theta_rigid(hg, factor)),
                         h,
                         Mode::Unilateral,
                     )?;
@@ -133,7 +154,13 @@ impl<'a> LoadSolver<'a> {
                 / ns as f64
         };
         let solve = |tc: f64| -> Result<(Contact, f64), ModelError> {
-            let c = contact::solve(&self.compliance, &self.surface, self.grid(tc), h, Mode::Rectangle)?;
+            let c = contact::solve(
+                &self.compliance,
+                &self.surface,
+                self.grid(tc),
+                h,
+                Mode::Rectangle,
+            )?;
             let e = edge_pressure(&c);
             Ok((c, e))
         };
@@ -181,8 +208,10 @@ impl<'a> LoadSolver<'a> {
     /// Solve for a given load: the deflection with `int p dA = F` (load is
     /// monotone in the deflection: bracket, then regula falsi).
     pub fn at_load(&self, load: f64) -> Result<Contact, ModelError> {
-        if !(load > 0.0) {
-            return Err(ModelError::Contact(format!("--load: {load} N must be positive")));
+        if load.is_nan() || load <= 0.0 {
+            return Err(ModelError::Contact(format!(
+                "--load: {load} N must be positive"
+            )));
         }
         // first guess from the stiffness at a small deflection
         let mut h_lo = 0.0;
@@ -199,10 +228,17 @@ impl<'a> LoadSolver<'a> {
             }
             c_hi = self.at_deflection(h_hi)?;
         }
+        // one grid for the whole search (sized by the upper bracket): the
+        // load is then a continuous, monotone function of h
+        let hg = self.grid_deflection(h_hi);
+        c_hi = self.solve_on(h_hi, hg)?;
         let mut f_hi = c_hi.load;
+        if h_lo > 0.0 {
+            f_lo = self.solve_on(h_lo, hg)?.load;
+        }
         for _ in 0..contact::MAX_ITERATIONS {
             let h = h_lo + (load - f_lo) / (f_hi - f_lo) * (h_hi - h_lo);
-            let c = self.at_deflection(h)?;
+            let c = self.solve_on(h, hg)?;
             if (c.load / load - 1.0).abs() < 1e-9 {
                 return Ok(c);
             }
@@ -212,7 +248,9 @@ impl<'a> LoadSolver<'a> {
                 (h_hi, f_hi) = (h, c.load);
             }
         }
-        Err(ModelError::Contact("--load: the deflection search did not converge".into()))
+        Err(ModelError::Contact(
+            "--load: the deflection search did not converge".into(),
+        ))
     }
 
     /// Ritz coefficients of the loading increment, one vector (3N) per harmonic.
@@ -243,7 +281,8 @@ impl StrainField {
                 x.iter()
                     .enumerate()
                     .map(|(k, xk)| {
-                        let (mut u, v, mut w) = (xk[..n].to_vec(), &xk[n..2 * n], xk[2 * n..].to_vec());
+                        let (mut u, mut w, v) =
+                            (xk[..n].to_vec(), xk[n..2 * n].to_vec(), &xk[2 * n..]);
                         if k == 0 {
                             u.iter_mut().zip(&inf.u).for_each(|(a, b)| *a += b);
                             w.iter_mut().zip(&inf.w).for_each(|(a, b)| *a += b);
@@ -258,12 +297,13 @@ impl StrainField {
     }
 
     /// Membrane strain (eps_s, eps_th, gam) and curvature change at station q
-    /// and angle theta, and their theta-derivatives.
-    fn at(&self, q: usize, theta: f64) -> [[f64; 3]; 4] {
+    /// and the angle of `trig` (cos and sin of k theta), and their
+    /// theta-derivatives.
+    fn at(&self, q: usize, trig: &(Vec<f64>, Vec<f64>)) -> [[f64; 3]; 4] {
         let mut out = [[0.0; 3]; 4];
         for (k, a) in self.amp[q].iter().enumerate() {
             let kf = k as f64;
-            let (s, c) = (kf * theta).sin_cos();
+            let (c, s) = (trig.0[k], trig.1[k]);
             let cosv = [a.eps_s, a.eps_th, a.kap_s, a.kap_th];
             out[0][0] += c * cosv[0];
             out[0][1] += c * cosv[1];
@@ -282,6 +322,9 @@ impl StrainField {
         out
     }
 }
+
+/// The most loaded cord: force, ply (1-based), s and theta.
+type CordPeak = (f64, usize, f64, f64);
 
 /// Loaded-tire figures (MODEL.md A7, "Loading"; increments over the inflated
 /// state unless stated).
@@ -360,7 +403,11 @@ fn zero_crossing(x: &[f64], y: &[f64]) -> f64 {
             return x[i - 1] + y[i - 1] / (y[i - 1] - y[i]) * (x[i] - x[i - 1]);
         }
     }
-    if y[0] <= 0.0 { x[0] } else { *x.last().expect("samples") }
+    if y[0] <= 0.0 {
+        x[0]
+    } else {
+        *x.last().expect("samples")
+    }
 }
 
 impl LoadSolver<'_> {
@@ -421,12 +468,16 @@ impl LoadSolver<'_> {
             for xk in &x {
                 for m in 0..n {
                     u[m] += xk[m];
-                    w[m] += xk[2 * n + m];
+                    w[m] += xk[n + m];
                 }
             }
             if with_inflation {
-                u.iter_mut().zip(&self.inflation.u).for_each(|(a, b)| *a += b);
-                w.iter_mut().zip(&self.inflation.w).for_each(|(a, b)| *a += b);
+                u.iter_mut()
+                    .zip(&self.inflation.u)
+                    .for_each(|(a, b)| *a += b);
+                w.iter_mut()
+                    .zip(&self.inflation.w)
+                    .for_each(|(a, b)| *a += b);
             }
             let f = fields_at(&b, 0, l, &u, &vec![0.0; n], &w);
             (if s < 0.0 { -f.u } else { f.u }, f.w)
@@ -475,7 +526,11 @@ impl LoadSolver<'_> {
                 contact_area_m2: area,
                 mean_contact_pressure_Pa: if area > 0.0 { load / area } else { 0.0 },
                 max_contact_pressure_Pa: p_max,
-                load_over_pressure_area: if area > 0.0 { load / (tire.pressure * area) } else { 0.0 },
+                load_over_pressure_area: if area > 0.0 {
+                    load / (tire.pressure * area)
+                } else {
+                    0.0
+                },
                 crown_deflection_m: crown_deflection,
                 sidewall_bulge_m: bulge,
                 max_cord_tension_N: cord.0,
@@ -486,7 +541,7 @@ impl LoadSolver<'_> {
                 contact_iterations: c.iterations,
                 potential_energy_J: c.energy,
             },
-            inflation: InflationReport::new(d, &self.inflation)?.figures,
+            inflation: self.inflated.clone(),
             meridional_terms: n,
             harmonics: tire.model.harmonics,
             footprint,
@@ -496,11 +551,12 @@ impl LoadSolver<'_> {
 
     /// Largest total cord force (value, ply 1-based, s, theta) and largest
     /// interply shear stress, over a grid of the meridian and circumference.
-    fn cord_loads(&self, x: &[Vec<f64>]) -> Result<((f64, usize, f64, f64), f64), ModelError> {
+    fn cord_loads(&self, x: &[Vec<f64>]) -> Result<(CordPeak, f64), ModelError> {
         let d = self.design;
         let plies = &d.tire.plies;
         let l = d.midline.half_length;
-        let (ms, mth) = (33, 73);
+        // 24 stations crown to bead, 7.5 deg steps round the tire
+        let (ms, mth) = (25, 49);
         let hs = 1e-4 * l;
         // each station with its neighbours for the s-derivative
         let mut s_all = vec![];
@@ -525,12 +581,20 @@ impl LoadSolver<'_> {
             ];
             (lams[q].ply_stress(strain, sign), strain, sign)
         };
+        let nk = x.len();
+        let thetas: Vec<f64> = (0..mth)
+            .map(|jt| std::f64::consts::PI * jt as f64 / (mth - 1) as f64)
+            .collect();
+        let trig: Vec<_> = thetas
+            .iter()
+            .map(|&t| crate::basis::harmonic_trig(t, nk))
+            .collect();
         for i in 0..ms {
             let q = 3 * i + 1;
             let rho = field.points[q].rho;
-            for jt in 0..mth {
-                let th = std::f64::consts::PI * jt as f64 / (mth - 1) as f64;
-                let (em, e0, ep) = (field.at(q - 1, th), field.at(q, th), field.at(q + 1, th));
+            for (jt, &th) in thetas.iter().enumerate() {
+                let tr = &trig[jt];
+                let (em, e0, ep) = (field.at(q - 1, tr), field.at(q, tr), field.at(q + 1, tr));
                 let mut tau_s = 0.0;
                 let mut tau_t = 0.0;
                 // plies from the outermost inward; interface below ply k

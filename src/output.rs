@@ -1,9 +1,12 @@
 //! Human-readable tables and JSON for the reports.
 
 use crate::inflation::InflationReport;
-use crate::loading::LoadReport;
+use crate::loading::{LoadFigures, LoadReport};
 use crate::units::{Dim, to_unit};
+use anyhow::{Context, Result};
+use serde::Serialize;
 use std::fmt::Write;
+use std::path::Path;
 
 /// One row of a person-readable table: label, SI value, SI unit, and the
 /// customary unit shown beside it.
@@ -104,8 +107,22 @@ pub fn load_table(rep: &LoadReport) -> String {
         "loaded tire {} ({} contact, N = {}, K = {}, {} contact iterations)",
         rep.tire, rep.contact, rep.meridional_terms, rep.harmonics, r.contact_iterations
     );
-    row(&mut s, "pressure", rep.inflation.pressure_Pa, Dim::Pressure, "Pa", Some("psi"));
-    row(&mut s, "deflection", r.deflection_m, Dim::Length, "m", Some("in"));
+    row(
+        &mut s,
+        "pressure",
+        rep.inflation.pressure_Pa,
+        Dim::Pressure,
+        "Pa",
+        Some("psi"),
+    );
+    row(
+        &mut s,
+        "deflection",
+        r.deflection_m,
+        Dim::Length,
+        "m",
+        Some("in"),
+    );
     row(&mut s, "load", r.load_N, Dim::Force, "N", Some("lbf"));
     let k_lbf_in = r.vertical_stiffness_N_per_m * 0.0254 / 4.448_221_615_260_5;
     let _ = writeln!(
@@ -113,8 +130,22 @@ pub fn load_table(rep: &LoadReport) -> String {
         "  {:<30} {:>12.5e} N/m     ({k_lbf_in:.1} lbf/in)",
         "vertical stiffness", r.vertical_stiffness_N_per_m
     );
-    row(&mut s, "patch half-length", r.patch_half_length_m, Dim::Length, "m", Some("in"));
-    row(&mut s, "patch width", r.patch_width_m, Dim::Length, "m", Some("in"));
+    row(
+        &mut s,
+        "patch half-length",
+        r.patch_half_length_m,
+        Dim::Length,
+        "m",
+        Some("in"),
+    );
+    row(
+        &mut s,
+        "patch width",
+        r.patch_width_m,
+        Dim::Length,
+        "m",
+        Some("in"),
+    );
     let _ = writeln!(
         s,
         "  {:<30} {:>12.5e} m^2     ({:.3} in^2)",
@@ -122,12 +153,51 @@ pub fn load_table(rep: &LoadReport) -> String {
         r.contact_area_m2,
         r.contact_area_m2 / 0.0254f64.powi(2)
     );
-    row(&mut s, "mean contact pressure", r.mean_contact_pressure_Pa, Dim::Pressure, "Pa", Some("psi"));
-    row(&mut s, "max contact pressure", r.max_contact_pressure_Pa, Dim::Pressure, "Pa", Some("psi"));
-    let _ = writeln!(s, "  {:<30} {:>12.4}", "load / (pressure x area)", r.load_over_pressure_area);
-    row(&mut s, "crown deflection", r.crown_deflection_m, Dim::Length, "m", Some("in"));
-    row(&mut s, "sidewall bulge", r.sidewall_bulge_m, Dim::Length, "m", Some("in"));
-    row(&mut s, "max cord tension", r.max_cord_tension_N, Dim::Force, "N", Some("lbf"));
+    row(
+        &mut s,
+        "mean contact pressure",
+        r.mean_contact_pressure_Pa,
+        Dim::Pressure,
+        "Pa",
+        Some("psi"),
+    );
+    row(
+        &mut s,
+        "max contact pressure",
+        r.max_contact_pressure_Pa,
+        Dim::Pressure,
+        "Pa",
+        Some("psi"),
+    );
+    let _ = writeln!(
+        s,
+        "  {:<30} {:>12.4}",
+        "load / (pressure x area)", r.load_over_pressure_area
+    );
+    row(
+        &mut s,
+        "crown deflection",
+        r.crown_deflection_m,
+        Dim::Length,
+        "m",
+        Some("in"),
+    );
+    row(
+        &mut s,
+        "sidewall bulge",
+        r.sidewall_bulge_m,
+        Dim::Length,
+        "m",
+        Some("in"),
+    );
+    row(
+        &mut s,
+        "max cord tension",
+        r.max_cord_tension_N,
+        Dim::Force,
+        "N",
+        Some("lbf"),
+    );
     let _ = writeln!(
         s,
         "  {:<30} ply {} at s = {:.4} m, theta = {:.1} deg",
@@ -136,6 +206,71 @@ pub fn load_table(rep: &LoadReport) -> String {
         r.max_cord_tension_s_m,
         r.max_cord_tension_theta_rad.to_degrees()
     );
-    row(&mut s, "max interply shear", r.max_interply_shear_Pa, Dim::Pressure, "Pa", Some("psi"));
+    row(
+        &mut s,
+        "max interply shear",
+        r.max_interply_shear_Pa,
+        Dim::Pressure,
+        "Pa",
+        Some("psi"),
+    );
     s
+}
+
+/// Write through a temporary file beside `path`, then rename: a failed or
+/// interrupted write never leaves a half file in place of a good one.
+pub fn atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let name = path
+        .file_name()
+        .with_context(|| format!("{} is not a file path", path.display()))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(".tmp");
+    let tmp = path.with_file_name(tmp_name);
+    write(&tmp).with_context(|| format!("writing {}", path.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))?;
+    Ok(())
+}
+
+/// Serialize rows to a CSV file (atomically).
+pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
+    atomically(path, |tmp| {
+        let mut w = csv::Writer::from_path(tmp)?;
+        for r in rows {
+            w.serialize(r)?;
+        }
+        w.flush()?;
+        Ok(())
+    })
+}
+
+/// One point of the load-deflection curve.
+#[derive(Clone, Debug, Serialize)]
+#[allow(non_snake_case)]
+pub struct CurveRow {
+    pub deflection_m: f64,
+    pub load_N: f64,
+    pub vertical_stiffness_N_per_m: f64,
+    pub patch_half_length_m: f64,
+    pub patch_width_m: f64,
+    pub contact_area_m2: f64,
+    pub crown_deflection_m: f64,
+    pub sidewall_bulge_m: f64,
+    pub max_cord_tension_N: f64,
+}
+
+impl From<&LoadFigures> for CurveRow {
+    fn from(f: &LoadFigures) -> CurveRow {
+        CurveRow {
+            deflection_m: f.deflection_m,
+            load_N: f.load_N,
+            vertical_stiffness_N_per_m: f.vertical_stiffness_N_per_m,
+            patch_half_length_m: f.patch_half_length_m,
+            patch_width_m: f.patch_width_m,
+            contact_area_m2: f.contact_area_m2,
+            crown_deflection_m: f.crown_deflection_m,
+            sidewall_bulge_m: f.sidewall_bulge_m,
+            max_cord_tension_N: f.max_cord_tension_N,
+        }
+    }
 }

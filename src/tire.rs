@@ -129,17 +129,19 @@ pub struct ModelOptions {
 }
 
 impl ModelOptions {
-    /// Converged defaults (README "Discretisation").
-    pub const DEFAULT_N: usize = 24;
-    pub const DEFAULT_K: usize = 24;
-    pub const DEFAULT_TREAD_S: usize = 10;
-    pub const DEFAULT_TREAD_THETA: usize = 40;
+    /// Converged defaults, from the study in the README ("Discretisation"):
+    /// doubling N and K from here moves the load by 0.06 % and the patch
+    /// length by 0.6 % on the cooper tire at 1 in.
+    pub const DEFAULT_N: usize = 16;
+    pub const DEFAULT_K: usize = 32;
+    pub const DEFAULT_TREAD_S: usize = 8;
+    pub const DEFAULT_TREAD_THETA: usize = 32;
 
-    /// Default quadrature for N terms: the highest basis function has N
-    /// half-waves on the half meridian; 4 Gauss points per half-wave integrate
-    /// the products of basis functions and smooth coefficients to round-off.
+    /// Default quadrature for N terms: products of two basis functions have
+    /// up to 2N half-waves on the half meridian; 3N Gauss points integrate
+    /// them to 6 digits (4N changes no printed figure).
     pub fn default_quadrature(n: usize) -> usize {
-        (4 * n).max(48)
+        (3 * n).max(48)
     }
 }
 

@@ -90,18 +90,42 @@ fn bad_tire_files_name_the_key() {
             &["plies.cord_modulus", "\"3.4 GPz\" is not a pressure"],
         ),
         ("count = 4", "count = 3", &["plies.count", "even"]),
-        ("gauge = \"1.0 mm\"", "gauge = \"0.3 mm\"", &["cord volume fraction"]),
-        ("land_ratio = 0.7", "land_ratio = 0.7\ncolour = 1", &["colour", "line"]),
-        ("pressure = \"20 psi\"", "pressure = \"-20 psi\"", &["inflation.pressure", "positive"]),
+        (
+            "gauge = \"1.0 mm\"",
+            "gauge = \"0.3 mm\"",
+            &["cord volume fraction"],
+        ),
+        (
+            "land_ratio = 0.7",
+            "land_ratio = 0.7\ncolour = 1",
+            &["colour", "line"],
+        ),
+        (
+            "pressure = \"20 psi\"",
+            "pressure = \"-20 psi\"",
+            &["inflation.pressure", "positive"],
+        ),
         ("pressure = \"20 psi\"", "", &["pressure"]),
         (
             "bead_half_width = \"2.5 in\"",
             "bead_half_width = \"9 in\"",
             &["bead_half_width", "reachable"],
         ),
-        ("profile = \"netting\"", "profile = \"spline\"", &["carcass.profile", "netting"]),
-        ("angle_law = \"pantograph\"", "angle_law = \"radial\"", &["plies.angle_law"]),
-        ("crown_angle = \"36 deg\"", "crown_angle = \"95 deg\"", &["plies.crown_angle"]),
+        (
+            "profile = \"netting\"",
+            "profile = \"spline\"",
+            &["carcass.profile", "netting"],
+        ),
+        (
+            "angle_law = \"pantograph\"",
+            "angle_law = \"radial\"",
+            &["plies.angle_law"],
+        ),
+        (
+            "crown_angle = \"36 deg\"",
+            "crown_angle = \"95 deg\"",
+            &["plies.crown_angle"],
+        ),
         ("name = ", "name = 3 #", &["name"]),
     ];
     for (from, to, needles) in cases {
@@ -121,7 +145,103 @@ fn bad_flags_and_names_are_clear_errors() {
     let out = tiresweep(&["inflate", "--tire", "no-such-tire"]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("no-such-tire") && err.contains("cooper-8.00-14"), "{err}");
+    assert!(
+        err.contains("no-such-tire") && err.contains("cooper-8.00-14"),
+        "{err}"
+    );
     let out = tiresweep(&["inflate", "--format", "xml"]);
     assert_ne!(out.status.code(), Some(0));
+}
+
+#[test]
+fn load_json_has_the_contract_keys_and_writes_its_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let (fp, svg) = (dir.path().join("fp.csv"), dir.path().join("fp.svg"));
+    let out = tiresweep(&[
+        "load",
+        "--deflection",
+        "1.0 in",
+        "--format",
+        "json",
+        "--footprint",
+        fp.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "deflection_m",
+        "load_N",
+        "vertical_stiffness_N_per_m",
+        "patch_half_length_m",
+        "patch_length_m",
+        "patch_width_m",
+        "contact_area_m2",
+        "mean_contact_pressure_Pa",
+        "max_contact_pressure_Pa",
+        "crown_deflection_m",
+        "sidewall_bulge_m",
+        "max_cord_tension_N",
+        "max_cord_tension_ply",
+        "max_cord_tension_s_m",
+        "max_cord_tension_theta_rad",
+        "max_interply_shear_Pa",
+        "contact_iterations",
+        "crown_growth_m",
+        "pressure_Pa",
+    ] {
+        assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}");
+    }
+    // of the order of 1000 lbf at 1 in, a patch a few inches long
+    let lbf = v["load_N"].as_f64().unwrap() / 4.4482216152605;
+    assert!((500.0..2000.0).contains(&lbf), "{lbf} lbf");
+    let half_in = v["patch_half_length_m"].as_f64().unwrap() / 0.0254;
+    assert!((2.0..6.0).contains(&half_in), "{half_in} in");
+    // the footprint CSV integrates (pressure x nominal cell count) to a
+    // positive pressure field, and the plot is an SVG with the footprint drawn
+    let text = std::fs::read_to_string(&fp).unwrap();
+    assert!(text.starts_with("x_m,y_m,s_m,theta_rad,pressure_Pa"));
+    assert!(
+        text.lines()
+            .skip(1)
+            .all(|l| l.split(',').nth(4).unwrap().parse::<f64>().unwrap() >= 0.0)
+    );
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.starts_with("<svg") && svg_text.matches("<rect").count() > 100);
+}
+
+#[test]
+fn bad_load_flags_are_clear_errors_and_clobber_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let fp = dir.path().join("fp.csv");
+    std::fs::write(&fp, "keep me").unwrap();
+    for (args, needle) in [
+        (vec!["load", "--deflection", "1.0 psi"], "--deflection"),
+        (vec!["load", "--deflection", "-1 in"], "--deflection"),
+        (vec!["load", "--load", "100 in"], "--load"),
+        (vec!["load", "--load", "0 lbf"], "--load"),
+        (vec!["load", "--load", "1e9 N"], "--load"),
+    ] {
+        let mut a = args.clone();
+        a.extend(["--footprint", fp.to_str().unwrap()]);
+        let out = tiresweep(&a);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"));
+    }
+    assert_eq!(std::fs::read_to_string(&fp).unwrap(), "keep me");
+    // --deflection and --load together, or neither
+    assert_ne!(tiresweep(&["load"]).status.code(), Some(0));
+    assert_ne!(
+        tiresweep(&["load", "--deflection", "1in", "--load", "1000lbf"])
+            .status
+            .code(),
+        Some(0)
+    );
 }

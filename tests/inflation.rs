@@ -240,7 +240,11 @@ fn netting_worked_case() {
     let within = |got: f64, want: f64, what: &str| {
         assert!((got / want - 1.0).abs() < 0.03, "{what}: {got} vs {want}");
     };
-    within(r.figures.crown_N_s_N_per_m / lbf_in, 53.57, "crown N_s (lbf/in)");
+    within(
+        r.figures.crown_N_s_N_per_m / lbf_in,
+        53.57,
+        "crown N_s (lbf/in)",
+    );
     within(
         r.figures.crown_N_theta_N_per_m / lbf_in,
         109.26,
@@ -263,7 +267,10 @@ fn crown_growth_converges_under_doubling_n() {
     let mut t = Tire::load("cooper-8.00-14").unwrap();
     let growth = |t: &Tire| {
         let (d, inf) = solve(t);
-        InflationReport::new(&d, &inf).unwrap().figures.crown_growth_m
+        InflationReport::new(&d, &inf)
+            .unwrap()
+            .figures
+            .crown_growth_m
     };
     let base = growth(&t);
     t.model.meridional_terms *= 2;

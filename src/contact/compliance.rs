@@ -10,7 +10,7 @@
 
 use crate::basis::BasisTables;
 use crate::design::ModelError;
-use crate::energy::HarmonicMatrices;
+use crate::energy::{self, HarmonicMatrices};
 use crate::geometry::MidlinePoint;
 use faer::linalg::solvers::Llt;
 use faer::prelude::*;
@@ -36,12 +36,11 @@ pub struct Compliance {
 /// cos(theta) cos(k theta) and sin(theta) sin(k theta) for k = 0..=K.
 pub fn theta_factors(theta: f64, harmonics: usize) -> (Vec<f64>, Vec<f64>) {
     let (st, ct) = theta.sin_cos();
-    (0..=harmonics)
-        .map(|k| {
-            let (sk, ck) = (k as f64 * theta).sin_cos();
-            (ct * ck, st * sk)
-        })
-        .unzip()
+    let (ck, sk) = crate::basis::harmonic_trig(theta, harmonics + 1);
+    (
+        ck.iter().map(|c| ct * c).collect(),
+        sk.iter().map(|s| st * s).collect(),
+    )
 }
 
 impl Compliance {
@@ -55,15 +54,18 @@ impl Compliance {
     ) -> Result<Compliance, ModelError> {
         let n = m.terms;
         let ms = stations.len();
-        let xi: Vec<f64> = stations.iter().map(|p| (p.s / half_length).clamp(0.0, 1.0)).collect();
+        let xi: Vec<f64> = stations
+            .iter()
+            .map(|p| (p.s / half_length).clamp(0.0, 1.0))
+            .collect();
         let b = BasisTables::at(n, xi, vec![1.0; ms]);
         let mut load = Mat::<f64>::zeros(3 * n, 2 * ms);
         for (i, p) in stations.iter().enumerate() {
             let (sp, cp) = p.phi.sin_cos();
             for j in 0..n {
-                load[(j, i)] = -sp * b.u[i * n + j];
-                load[(2 * n + j, i)] = cp * b.w[i * n + j];
-                load[(n + j, ms + i)] = -b.v[i * n + j];
+                load[(energy::U * n + j, i)] = -sp * b.u[i * n + j];
+                load[(energy::W * n + j, i)] = cp * b.w[i * n + j];
+                load[(energy::V * n + j, ms + i)] = -b.v[i * n + j];
             }
         }
         let nk = harmonics + 1;
@@ -73,26 +75,22 @@ impl Compliance {
             let yk = if k == 0 {
                 // (u, w) dofs only; beta has no k = 0 part (sin 0 = 0)
                 let k0 = m.block0();
-                let f: Llt<f64> = k0
-                    .llt(Side::Lower)
-                    .map_err(|_| ModelError::NotPositiveDefinite { stage: "loading, k = 0" })?;
-                let idx = |r: usize| if r < n { r } else { r + n };
-                let rhs = Mat::from_fn(2 * n, ms, |r, c| load[(idx(r), c)]);
-                let sol = f.solve(&rhs);
+                let f: Llt<f64> =
+                    k0.llt(Side::Lower)
+                        .map_err(|_| ModelError::NotPositiveDefinite {
+                            stage: "loading, k = 0",
+                        })?;
+                let sol = f.solve(load.submatrix(0, 0, 2 * n, ms));
                 let mut full = Mat::<f64>::zeros(3 * n, 2 * ms);
-                for r in 0..2 * n {
-                    for c in 0..ms {
-                        full[(idx(r), c)] = sol[(r, c)];
-                    }
-                }
+                full.submatrix_mut(0, 0, 2 * n, ms).copy_from(&sol);
                 full
             } else {
                 let kk = m.block(k);
-                let f: Llt<f64> = kk.llt(Side::Lower).map_err(|_| {
-                    ModelError::NotPositiveDefinite {
-                        stage: "loading (a harmonic block)",
-                    }
-                })?;
+                let f: Llt<f64> =
+                    kk.llt(Side::Lower)
+                        .map_err(|_| ModelError::NotPositiveDefinite {
+                            stage: "loading (a harmonic block)",
+                        })?;
                 f.solve(&load)
             };
             let s = load.transpose() * &yk;
@@ -107,8 +105,7 @@ impl Compliance {
             }
             y.push(yk);
         }
-        let [s_aa, s_ab, s_ba, s_bb]: [Vec<f64>; 4] =
-            s_blocks.try_into().expect("four blocks");
+        let [s_aa, s_ab, s_ba, s_bb]: [Vec<f64>; 4] = s_blocks.try_into().expect("four blocks");
         Ok(Compliance {
             terms: n,
             harmonics,
@@ -134,14 +131,68 @@ impl Compliance {
         let (cb, sb) = b;
         let mut sum = 0.0;
         for k in 0..nk {
-            sum += ca[k] * (cb[k] * aa[k] + sb[k] * ab[k]) + sa[k] * (cb[k] * ba[k] + sb[k] * bb[k]);
+            sum +=
+                ca[k] * (cb[k] * aa[k] + sb[k] * ab[k]) + sa[k] * (cb[k] * ba[k] + sb[k] * bb[k]);
         }
         sum
     }
 
+    /// theta factors of a set of angles as a (2 (K+1)) x m matrix, rows
+    /// `cos(theta) cos(k theta)` (k = 0..=K) then `sin(theta) sin(k theta)`.
+    pub fn theta_matrix(&self, tf: &[&(Vec<f64>, Vec<f64>)]) -> Mat<f64> {
+        let nk = self.harmonics + 1;
+        Mat::from_fn(2 * nk, tf.len(), |r, j| {
+            if r < nk { tf[j].0[r] } else { tf[j].1[r - nk] }
+        })
+    }
+
+    /// The compliance block between the angles of `left` at s-station i and
+    /// the angles of `right` at station i2: `left^T D_ii2 right`, one matrix
+    /// product (theta matrices from [`Compliance::theta_matrix`]).
+    pub fn block(&self, i: usize, i2: usize, left: &Mat<f64>, right: &Mat<f64>) -> Mat<f64> {
+        let nk = self.harmonics + 1;
+        let at = (i * self.ms + i2) * nk;
+        let (aa, ab) = (&self.s_aa[at..at + nk], &self.s_ab[at..at + nk]);
+        let (ba, bb) = (&self.s_ba[at..at + nk], &self.s_bb[at..at + nk]);
+        let mut e = Mat::<f64>::zeros(2 * nk, right.ncols());
+        for j in 0..right.ncols() {
+            let t = right
+                .col(j)
+                .try_as_col_major()
+                .expect("owned column")
+                .as_slice();
+            let (tc, ts) = t.split_at(nk);
+            let out = e
+                .col_mut(j)
+                .try_as_col_major_mut()
+                .expect("owned column")
+                .as_slice_mut();
+            let (oc, os) = out.split_at_mut(nk);
+            for k in 0..nk {
+                oc[k] = aa[k] * tc[k] + ab[k] * ts[k];
+                os[k] = ba[k] * tc[k] + bb[k] * ts[k];
+            }
+        }
+        let mut out = Mat::<f64>::zeros(left.ncols(), right.ncols());
+        faer::linalg::matmul::matmul(
+            &mut out,
+            faer::Accum::Replace,
+            left.transpose(),
+            &e,
+            1.0,
+            faer::Par::Seq,
+        );
+        out
+    }
+
     /// Carcass coefficients of harmonic k under upward forces `f[i][j]` at
     /// stations i with theta factors `tf[j]`: `x_k = -Y_k (sum_j f_ij T(k, j))`.
-    pub fn coefficients(&self, k: usize, forces: &[(usize, usize, f64)], tf: &[(Vec<f64>, Vec<f64>)]) -> Vec<f64> {
+    pub fn coefficients(
+        &self,
+        k: usize,
+        forces: &[(usize, usize, f64)],
+        tf: &[(Vec<f64>, Vec<f64>)],
+    ) -> Vec<f64> {
         let ms = self.ms;
         let mut w = vec![0.0; 2 * ms];
         for &(i, j, f) in forces {

@@ -39,7 +39,13 @@ impl Grid {
     }
 
     /// The uniform theta cells over [0, theta_max].
-    pub fn with_theta(stations: Vec<TreadStation>, ds: f64, nt: usize, theta_max: f64, harmonics: usize) -> Grid {
+    pub fn with_theta(
+        stations: Vec<TreadStation>,
+        ds: f64,
+        nt: usize,
+        theta_max: f64,
+        harmonics: usize,
+    ) -> Grid {
         let dtheta = theta_max / nt as f64;
         let mut theta = vec![0.0];
         theta.extend((0..nt).map(|j| (j as f64 + 0.5) * dtheta));
@@ -98,11 +104,20 @@ struct Reduced {
     df_dh: Vec<f64>,
 }
 
-fn solve_set(c: &Mat<f64>, springs: &[f64], hx: &[f64], active: &[usize]) -> Result<Reduced, ModelError> {
+fn solve_set(
+    c: &Mat<f64>,
+    springs: &[f64],
+    hx: &[f64],
+    active: &[usize],
+) -> Result<Reduced, ModelError> {
     let na = active.len();
     let m = Mat::from_fn(na, na, |a, b| {
         let v = c[(active[a], active[b])];
-        if a == b { v + 1.0 / springs[active[a]] } else { v }
+        if a == b {
+            v + 1.0 / springs[active[a]]
+        } else {
+            v
+        }
     });
     let llt = m
         .llt(Side::Lower)
@@ -115,6 +130,14 @@ fn solve_set(c: &Mat<f64>, springs: &[f64], hx: &[f64], active: &[usize]) -> Res
     })
 }
 
+/// C f, one faer product.
+fn mat_vec(c: &Mat<f64>, f: &[f64]) -> Vec<f64> {
+    let fv = faer::ColRef::from_slice(f);
+    let mut out = faer::Col::<f64>::zeros(c.nrows());
+    faer::linalg::matmul::matmul(&mut out, faer::Accum::Replace, c, fv, 1.0, faer::Par::Seq);
+    out.iter().copied().collect()
+}
+
 /// Contact mode of the solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mode {
@@ -125,17 +148,39 @@ pub enum Mode {
 }
 
 /// Solve the contact on a grid for the plane raised by `h`.
-pub fn solve(comp: &Compliance, surf: &TreadSurface, grid: Grid, h: f64, mode: Mode) -> Result<Contact, ModelError> {
+pub fn solve(
+    comp: &Compliance,
+    surf: &TreadSurface,
+    grid: Grid,
+    h: f64,
+    mode: Mode,
+) -> Result<Contact, ModelError> {
     let (ns, nt) = (grid.ns(), grid.nt());
-    let cells: Vec<(usize, usize)> = (1..=ns).flat_map(|i| (1..=nt).map(move |j| (i, j))).collect();
+    let cells: Vec<(usize, usize)> = (1..=ns)
+        .flat_map(|i| (1..=nt).map(move |j| (i, j)))
+        .collect();
     let np = cells.len();
-    let c = Mat::from_fn(np, np, |p, q| {
-        let ((i, j), (i2, j2)) = (cells[p], cells[q]);
-        let (a, b) = (&grid.tf[j], &grid.tf[j2]);
-        comp.pair(i, (&a.0, &a.1), i2, (&b.0, &b.1))
-    });
-    let springs: Vec<f64> = cells.iter().map(|&(i, j)| grid.spring(surf, i, j)).collect();
-    let hx: Vec<f64> = cells.iter().map(|&(i, j)| grid.intrusion(surf, h, i, j)).collect();
+    // C over the cells (i-major), block by block of s-station pairs
+    let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
+    let mut c = Mat::<f64>::zeros(np, np);
+    for i in 1..=ns {
+        for i2 in i..=ns {
+            let b = comp.block(i, i2, &t, &t);
+            let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
+            c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
+            if i2 != i {
+                c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
+            }
+        }
+    }
+    let springs: Vec<f64> = cells
+        .iter()
+        .map(|&(i, j)| grid.spring(surf, i, j))
+        .collect();
+    let hx: Vec<f64> = cells
+        .iter()
+        .map(|&(i, j)| grid.intrusion(surf, h, i, j))
+        .collect();
     let mut active: Vec<usize> = match mode {
         Mode::Rectangle => (0..np).collect(),
         Mode::Unilateral => (0..np).filter(|&p| hx[p] > 0.0).collect(),
@@ -155,12 +200,8 @@ pub fn solve(comp: &Compliance, surf: &TreadSurface, grid: Grid, h: f64, mode: M
             break (f, Some((red, active.clone())));
         }
         // compression everywhere; the consistent set is {delta > 0}
-        let next: Vec<usize> = (0..np)
-            .filter(|&p| {
-                let cf: f64 = active.iter().map(|&q| c[(p, q)] * f[q]).sum();
-                hx[p] - cf > 0.0
-            })
-            .collect();
+        let cf = mat_vec(&c, &f);
+        let next: Vec<usize> = (0..np).filter(|&p| hx[p] - cf[p] > 0.0).collect();
         if next == active {
             break (f, Some((red, active.clone())));
         }
@@ -173,11 +214,15 @@ pub fn solve(comp: &Compliance, surf: &TreadSurface, grid: Grid, h: f64, mode: M
         active = next;
     };
     let load: f64 = f.iter().sum();
-    let cf: Vec<f64> = (0..np).map(|p| (0..np).map(|q| c[(p, q)] * f[q]).sum()).collect();
+    let cf = mat_vec(&c, &f);
     let energy = 0.5 * (0..np).map(|p| f[p] * cf[p]).sum::<f64>()
         + (0..np).map(|p| 0.5 * f[p] * f[p] / springs[p]).sum::<f64>();
     let stiffness = reduced.map_or(0.0, |(r, _)| r.df_dh.iter().sum());
-    let forces: Vec<(usize, usize, f64)> = cells.iter().zip(&f).map(|(&(i, j), &fv)| (i, j, fv)).collect();
+    let forces: Vec<(usize, usize, f64)> = cells
+        .iter()
+        .zip(&f)
+        .map(|(&(i, j), &fv)| (i, j, fv))
+        .collect();
     // compression at the cells, and along the observation lines (centre
     // line s = 0, theta = 0, the shoulder and theta_max)
     let mt = nt + 2;
@@ -185,22 +230,29 @@ pub fn solve(comp: &Compliance, surf: &TreadSurface, grid: Grid, h: f64, mode: M
     for (p, &(i, j)) in cells.iter().enumerate() {
         delta[i * mt + j] = hx[p] - cf[p];
     }
-    let loaded: Vec<&(usize, usize, f64)> = forces.iter().filter(|x| x.2 != 0.0).collect();
+    let all_theta = comp.theta_matrix(&grid.tf.iter().collect::<Vec<_>>());
+    let ends = comp.theta_matrix(&[&grid.tf[0], &grid.tf[nt + 1]]);
     for i in 0..ns + 2 {
-        for j in 0..mt {
-            let edge = i == 0 || j == 0 || i == ns + 1 || j == nt + 1;
-            if !edge {
+        // all angles on the crown and shoulder lines, the two ends elsewhere
+        let full = i == 0 || i == ns + 1;
+        let (left, js): (&Mat<f64>, Vec<usize>) = if full {
+            (&all_theta, (0..mt).collect())
+        } else {
+            (&ends, vec![0, nt + 1])
+        };
+        let mut disp = vec![0.0; js.len()];
+        for i2 in 1..=ns {
+            let fi: Vec<f64> = (1..=nt).map(|j| f[(i2 - 1) * nt + (j - 1)]).collect();
+            if fi.iter().all(|&v| v == 0.0) {
                 continue;
             }
-            let a = &grid.tf[j];
-            let disp: f64 = loaded
-                .iter()
-                .map(|&&(i2, j2, fv)| {
-                    let b = &grid.tf[j2];
-                    comp.pair(i, (&a.0, &a.1), i2, (&b.0, &b.1)) * fv
-                })
-                .sum();
-            delta[i * mt + j] = grid.intrusion(surf, h, i, j) - disp;
+            let b = comp.block(i, i2, left, &t);
+            for (r, d) in disp.iter_mut().enumerate() {
+                *d += (0..nt).map(|j| b[(r, j)] * fi[j]).sum::<f64>();
+            }
+        }
+        for (r, &j) in js.iter().enumerate() {
+            delta[i * mt + j] = grid.intrusion(surf, h, i, j) - disp[r];
         }
     }
     Ok(Contact {

@@ -118,7 +118,7 @@ impl Midline {
     /// if phi never reaches 90 deg.
     pub fn max_width_point(&self) -> MidlinePoint {
         let l = self.half_length;
-        let n = 400;
+        let n = 100;
         let samples: Vec<MidlinePoint> = (0..=n)
             .map(|i| self.point(l * i as f64 / n as f64))
             .collect();

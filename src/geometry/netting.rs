@@ -13,8 +13,11 @@
 use super::{GeometryError, Midline, MidlinePoint, Shape};
 use crate::tire::{AngleLaw, NettingClosure};
 
-/// Steps per traced meridian.
-const STEPS: usize = 4000;
+/// RK4 steps of the stored meridian table (error ~1e-11 of the radius).
+const STEPS: usize = 600;
+/// Trace step while shooting, per unit of (rho_c - rho_b) (about 230 steps
+/// per meridian; shape error ~1e-8, far below the shooting tolerance).
+const TRACE_STEPS: f64 = 150.0;
 
 #[derive(Clone, Debug)]
 pub(super) struct Netting {
@@ -79,10 +82,10 @@ impl Law {
     fn trace(&self, rho_b: f64) -> Option<(f64, f64)> {
         // step size from a generous bound on the length (half a circle of
         // the crown-to-bead radius difference, times a safety factor)
-        let h = 4.0 * (self.rho_c - rho_b) / STEPS as f64;
+        let h = (self.rho_c - rho_b) / TRACE_STEPS;
         let mut y = [self.rho_c, 0.0, 0.0];
         let mut s = 0.0;
-        for _ in 0..4 * STEPS {
+        for _ in 0..(20.0 * TRACE_STEPS) as usize {
             let next = self.rk4(y, h);
             if next[2] >= std::f64::consts::PI || next[2].is_nan() {
                 return None;
@@ -130,21 +133,64 @@ pub fn netting_profile(
             l
         }
         NettingClosure::BeadHalfWidth(z_b) => {
-            // z at the bead falls as rho_m rises; shoot by bisection.
+            // z at the bead falls as rho_m rises, until the net turns back
+            // before the bead. Bisect until the root is bracketed by traceable
+            // shapes, then regula falsi (Illinois).
             let eps = 1e-9 * rho_c;
+            let tol = 1e-10 * rho_c;
+            let z_at = |rm: f64| make(rm).trace(rho_b).map(|t| t.1 - z_b);
             let (mut lo, mut hi) = (rho_b + eps, rho_c - eps);
-            let widest = make(lo).trace(rho_b).map(|t| t.1);
-            for _ in 0..56 {
-                let mid = 0.5 * (lo + hi);
-                match make(mid).trace(rho_b) {
-                    Some((_, z)) if z >= z_b => lo = mid,
-                    _ => hi = mid,
+            let widest = z_at(lo);
+            let mut f_lo = widest.unwrap_or(f64::NAN);
+            let mut f_hi = f64::NAN;
+            if f_lo >= 0.0 {
+                for _ in 0..60 {
+                    match z_at(hi) {
+                        Some(f) if f < 0.0 => {
+                            f_hi = f;
+                            break;
+                        }
+                        Some(f) => {
+                            (lo, f_lo) = (hi, f);
+                            hi = 0.5 * (hi + rho_c);
+                        }
+                        None => hi = 0.5 * (lo + hi),
+                    }
+                    if hi - lo < eps {
+                        break;
+                    }
                 }
             }
-            let l = make(lo);
-            match l.trace(rho_b) {
-                Some((_, z)) if (z - z_b).abs() <= 1e-7 * rho_c => l,
-                _ => {
+            let mut found = None;
+            if f_lo.abs() <= tol {
+                found = Some(lo);
+            } else if f_lo > 0.0 && f_hi < 0.0 {
+                let mut side = 0;
+                for _ in 0..100 {
+                    let m = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+                    let f = z_at(m).expect("inside a traceable bracket");
+                    if f.abs() <= tol || hi - lo < eps {
+                        found = Some(m);
+                        break;
+                    }
+                    if f > 0.0 {
+                        (lo, f_lo) = (m, f);
+                        if side == 1 {
+                            f_hi *= 0.5;
+                        }
+                        side = 1;
+                    } else {
+                        (hi, f_hi) = (m, f);
+                        if side == -1 {
+                            f_lo *= 0.5;
+                        }
+                        side = -1;
+                    }
+                }
+            }
+            match found {
+                Some(rm) => make(rm),
+                None => {
                     // the narrowest shape turns back exactly at the bead:
                     // bisect on success of the trace
                     let (mut ok, mut bad) = (rho_b + eps, rho_c - eps);
@@ -163,7 +209,7 @@ pub fn netting_profile(
                          reachable bead half-widths lie between {:.4} m and {:.4} m",
                         beta_c.to_degrees(),
                         narrowest.unwrap_or(f64::NAN),
-                        widest.unwrap_or(f64::NAN),
+                        widest.map_or(f64::NAN, |f| f + z_b),
                     )));
                 }
             }

@@ -1,0 +1,80 @@
+//! `tiresweep bench`: phase timings of one load solve, for the README's
+//! performance figures (benchmarks, not tests: these machines are noisy).
+
+use crate::basis::BasisTables;
+use crate::design::Design;
+use crate::loading::LoadSolver;
+use crate::tire::Tire;
+use anyhow::Result;
+use std::fmt::Write;
+use std::time::Instant;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Median wall time of each phase over `repeat` runs.
+pub fn load_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
+    let m = &t.model;
+    let mut times: [Vec<f64>; 5] = Default::default();
+    let mut last = None;
+    for _ in 0..repeat {
+        let t0 = Instant::now();
+        let basis = BasisTables::new(m.meridional_terms, m.quadrature_points);
+        let t1 = Instant::now();
+        let d = Design::new(t, &basis)?;
+        let t2 = Instant::now();
+        let s = LoadSolver::new(&d, &basis)?;
+        let t3 = Instant::now();
+        let c = s.at_deflection(h)?;
+        let t4 = Instant::now();
+        let r = s.report(&c)?;
+        let t5 = Instant::now();
+        for (v, (a, b)) in times
+            .iter_mut()
+            .zip([(t0, t1), (t1, t2), (t2, t3), (t3, t4), (t4, t5)])
+        {
+            v.push((b - a).as_secs_f64() * 1e3);
+        }
+        last = Some((
+            r.figures.load_N,
+            c.forces.iter().filter(|f| f.2 > 0.0).count(),
+            c.iterations,
+        ));
+    }
+    let (load, active, iterations) = last.expect("repeat >= 1");
+    let names = [
+        "basis tables (once per sweep)",
+        "geometry + laminate at nodes",
+        "inflate + assemble + factor + compliance",
+        "contact solve",
+        "report (cord loads, interply shear)",
+    ];
+    let med: Vec<f64> = times.iter().map(|v| median(v.clone())).collect();
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{} at {:.4} m: N = {}, K = {}, Q = {}, tread cells {} x {}; load {:.1} N, {} cells in contact, {} iterations",
+        t.name,
+        h,
+        m.meridional_terms,
+        m.harmonics,
+        m.quadrature_points,
+        m.tread_cells_s,
+        m.tread_cells_theta,
+        load,
+        active,
+        iterations
+    );
+    for (n, t) in names.iter().zip(&med) {
+        let _ = writeln!(out, "  {n:<45} {t:>9.3} ms");
+    }
+    let _ = writeln!(
+        out,
+        "  {:<45} {:>9.3} ms",
+        "single load solve (geometry .. contact)",
+        med[1] + med[2] + med[3]
+    );
+    Ok(out)
+}

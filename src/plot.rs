@@ -1,0 +1,197 @@
+//! SVG pictures with plotters: the footprint pressure map and the midlines at
+//! theta = 0 (seed Figs. 8-11), and x-y curves.
+
+use crate::loading::LoadReport;
+use anyhow::{Result, anyhow};
+use plotters::prelude::*;
+use std::path::Path;
+
+fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("drawing the plot: {e}")
+}
+
+/// Footprint pressure map (left) and undeformed/deformed midlines (right).
+pub fn load_plot(r: &LoadReport, path: &Path) -> Result<()> {
+    let root = SVGBackend::new(path, (1100, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (left, right) = root.split_horizontally(600);
+    let in_ = 0.0254;
+    let cells = &r.footprint;
+    let p_max = cells
+        .iter()
+        .map(|c| c.pressure_Pa)
+        .fold(0.0, f64::max)
+        .max(1.0);
+    let xr = cells.iter().map(|c| c.x_m.abs()).fold(0.0, f64::max) / in_ * 1.1 + 0.1;
+    let yr = cells.iter().map(|c| c.y_m.abs()).fold(0.0, f64::max) / in_ * 1.2 + 0.1;
+    let mut chart = ChartBuilder::on(&left)
+        .caption(
+            format!(
+                "{}: footprint, {:.0} lbf at {:.2} in (max {:.1} psi)",
+                r.tire,
+                r.figures.load_N / 4.448_221_615_260_5,
+                r.figures.deflection_m / in_,
+                p_max / 6894.757
+            ),
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(-xr..xr, -yr..yr)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("along the road (in)")
+        .y_desc("across (in)")
+        .draw()
+        .map_err(err)?;
+    // cell half-sizes from the grid spacing of the data
+    // x = rho_t sin(theta) differs slightly from s-station to s-station:
+    // take the cell length from the theta spacing at the tread radius
+    let theta_max = cells.iter().map(|c| c.theta_rad.abs()).fold(0.0, f64::max);
+    let radius = xr / 1.1 / theta_max.sin().max(1e-9);
+    let dx = half_spacing(cells.iter().map(|c| c.theta_rad)) * radius;
+    let dy = mean_half_spacing(cells.iter().map(|c| c.y_m / in_));
+    chart
+        .draw_series(cells.iter().filter(|c| c.pressure_Pa > 0.0).map(|c| {
+            let (x, y) = (c.x_m / in_, c.y_m / in_);
+            let colour = ViridisRGB::get_color(c.pressure_Pa / p_max);
+            Rectangle::new([(x - dx, y - dy), (x + dx, y + dy)], colour.filled())
+        }))
+        .map_err(err)?;
+    let m = &r.midline;
+    let rho = |v: &[f64]| v.iter().map(|x| x / in_).collect::<Vec<_>>();
+    let (r0, r1) = (rho(&m.rho_m), rho(&m.rho_deformed_m));
+    let (z0, z1) = (rho(&m.z_m), rho(&m.z_deformed_m));
+    let lo = r0.iter().chain(&r1).cloned().fold(f64::INFINITY, f64::min) - 0.5;
+    let hi = r0
+        .iter()
+        .chain(&r1)
+        .cloned()
+        .fold(f64::NEG_INFINITY, f64::max)
+        + 0.5;
+    let zw = z0.iter().chain(&z1).map(|z| z.abs()).fold(0.0, f64::max) + 0.5;
+    let mut chart = ChartBuilder::on(&right)
+        .caption("midline at the patch centre", ("sans-serif", 16))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(-zw..zw, lo..hi)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("lateral z (in)")
+        .y_desc("radius rho (in)")
+        .draw()
+        .map_err(err)?;
+    chart
+        .draw_series(LineSeries::new(
+            z0.iter().cloned().zip(r0.iter().cloned()),
+            &BLUE,
+        ))
+        .map_err(err)?
+        .label("undeformed")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
+    chart
+        .draw_series(LineSeries::new(
+            z1.iter().cloned().zip(r1.iter().cloned()),
+            &RED,
+        ))
+        .map_err(err)?
+        .label("inflated and loaded")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Half the mean spacing between distinct values (rows of unequal spacing
+/// then neither gap nor overlap much).
+fn mean_half_spacing(v: impl Iterator<Item = f64>) -> f64 {
+    let mut xs: Vec<f64> = v.collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    match xs.len() {
+        0 | 1 => 0.1,
+        n => 0.5 * (xs[n - 1] - xs[0]) / (n - 1) as f64,
+    }
+}
+
+/// Half the smallest positive spacing between distinct values.
+fn half_spacing(v: impl Iterator<Item = f64>) -> f64 {
+    let mut xs: Vec<f64> = v.collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    xs.windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min)
+        .min(1.0)
+        * 0.5
+}
+
+/// One or more x-y curves with axis labels.
+pub fn curves(
+    path: &Path,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[(&str, Vec<(f64, f64)>)],
+) -> Result<()> {
+    let root = SVGBackend::new(path, (800, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let all = series.iter().flat_map(|s| s.1.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in all {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    let pad = |a: f64, b: f64| {
+        let d = (b - a).abs().max(1e-12) * 0.05;
+        (a - d, b + d)
+    };
+    let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()
+        .map_err(err)?;
+    for (i, (name, pts)) in series.iter().enumerate() {
+        let colour = Palette99::pick(i).to_rgba();
+        chart
+            .draw_series(LineSeries::new(pts.iter().cloned(), colour.stroke_width(2)))
+            .map_err(err)?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
+    }
+    if series.len() > 1 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(err)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}

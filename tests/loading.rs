@@ -1,0 +1,229 @@
+//! Model A, stage 2 (the loaded tire): the public checks A9.4-A9.6 of MODEL.md,
+//! contact consistency, symmetry and the seed's rectangle.
+
+use tiresweep::basis::BasisTables;
+use tiresweep::contact::{self, Mode};
+use tiresweep::design::Design;
+use tiresweep::loading::{LoadReport, LoadSolver};
+use tiresweep::tire::{ContactMode, Tire};
+
+const IN: f64 = 0.0254;
+const PSI: f64 = 6894.757293168361;
+
+fn cooper() -> Tire {
+    Tire::load("cooper-8.00-14").unwrap()
+}
+
+/// Run `f` on the load solver of tire `t`.
+fn with_solver<R>(t: &Tire, f: impl FnOnce(&LoadSolver) -> R) -> R {
+    let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+    let d = Design::new(t, &basis).unwrap();
+    let s = LoadSolver::new(&d, &basis).unwrap();
+    f(&s)
+}
+
+fn report(t: &Tire, h: f64) -> LoadReport {
+    with_solver(t, |s| s.report(&s.at_deflection(h).unwrap()).unwrap())
+}
+
+/// A9.4: F = dPi*/dH (central difference) and F = integral of the contact
+/// pressure. In seed mode the patch half-angle follows the edge-pressure rule,
+/// not the energy, so there the identity holds at the fixed rectangle.
+#[test]
+fn load_is_the_derivative_of_the_minimised_potential() {
+    for contact in [ContactMode::Unilateral, ContactMode::Seed] {
+        let mut t = cooper();
+        t.model.contact = contact;
+        with_solver(&t, |s| {
+            for h in [0.5 * IN, 1.0 * IN] {
+                let c = s.at_deflection(h).unwrap();
+                let dh = 1e-5 * h;
+                let energy = |hh: f64| match contact {
+                    ContactMode::Unilateral => s.at_deflection(hh).unwrap().energy,
+                    ContactMode::Seed => {
+                        contact::solve(
+                            &s.compliance,
+                            &s.surface,
+                            c.grid.clone(),
+                            hh,
+                            Mode::Rectangle,
+                        )
+                        .unwrap()
+                        .energy
+                    }
+                };
+                let de = (energy(h + dh) - energy(h - dh)) / (2.0 * dh);
+                assert!(
+                    (de / c.load - 1.0).abs() < 1e-6,
+                    "{contact:?} at {h}: dPi/dH = {de}, F = {}",
+                    c.load
+                );
+                // the footprint's pressure times the cell areas
+                let r = s.report(&c).unwrap();
+                let integral: f64 = c
+                    .forces
+                    .iter()
+                    .map(|&(i, j, _)| {
+                        let p = r
+                            .footprint
+                            .iter()
+                            .find(|x| {
+                                x.s_m == c.grid.stations[i].s && x.theta_rad == c.grid.theta[j]
+                            })
+                            .map_or(0.0, |x| x.pressure_Pa);
+                        p * c.grid.area(i, j)
+                    })
+                    .sum();
+                assert!((integral / c.load - 1.0).abs() < 1e-12);
+            }
+        });
+    }
+}
+
+/// A9.5: with prestress the load at a fixed deflection rises markedly with
+/// pressure; with prestress and V2 off it barely changes.
+#[test]
+fn pressure_stiffening() {
+    let load = |p: f64, prestress: bool| {
+        let mut t = cooper();
+        t.pressure = p * PSI;
+        t.model.prestress = prestress;
+        report(&t, IN).figures
+    };
+    let (a, b) = (load(10.0, true), load(30.0, true));
+    assert!(b.load_N / a.load_N > 1.5, "{} -> {}", a.load_N, b.load_N);
+    let (c, d) = (load(10.0, false), load(30.0, false));
+    assert!(
+        (d.load_N / c.load_N - 1.0).abs() < 0.1,
+        "{} -> {}",
+        c.load_N,
+        d.load_N
+    );
+    // F / (p A) is of order one
+    for f in [a, b] {
+        assert!(
+            (0.5..3.0).contains(&f.load_over_pressure_area),
+            "{}",
+            f.load_over_pressure_area
+        );
+    }
+}
+
+/// Unilateral contact: no tension anywhere, compression exactly where there
+/// is pressure (a consistent contact set), and load control hits its target.
+#[test]
+fn unilateral_contact_is_consistent() {
+    let t = cooper();
+    with_solver(&t, |s| {
+        let c = s.at_deflection(IN).unwrap();
+        let mt = c.grid.nt() + 2;
+        let mut touching = 0;
+        for &(i, j, f) in &c.forces {
+            let delta = c.delta[i * mt + j];
+            assert!(f >= 0.0, "tension {f} at ({i}, {j})");
+            if f > 0.0 {
+                touching += 1;
+                assert!(delta > 0.0);
+                assert!((f / (c.grid.spring(&s.surface, i, j) * delta) - 1.0).abs() < 1e-9);
+            } else {
+                assert!(
+                    delta <= 1e-12,
+                    "gap closed without pressure at ({i}, {j}): {delta}"
+                );
+            }
+        }
+        assert!(touching > 20);
+        // Maxwell-Betti reciprocity of the tread compliance
+        let (a, b) = (&c.grid.tf[3], &c.grid.tf[17]);
+        let c12 = s.compliance.pair(2, (&a.0, &a.1), 7, (&b.0, &b.1));
+        let c21 = s.compliance.pair(7, (&b.0, &b.1), 2, (&a.0, &a.1));
+        assert!((c12 / c21 - 1.0).abs() < 1e-9 && c12 > 0.0);
+        // load control
+        let target = 1000.0 * 4.4482216152605;
+        let by_load = s.at_load(target).unwrap();
+        assert!((by_load.load / target - 1.0).abs() < 1e-8);
+        assert!(by_load.height > 0.5 * IN && by_load.height < 2.0 * IN);
+    });
+}
+
+/// The footprint map is symmetric fore-aft and left-right, and the deformed
+/// midline at theta = 0 is symmetric about the midplane.
+#[test]
+fn footprint_and_midline_are_symmetric() {
+    let r = report(&cooper(), IN);
+    let key = |x: f64, y: f64| ((x * 1e6).round() as i64, (y * 1e6).round() as i64);
+    let map: std::collections::HashMap<_, _> = r
+        .footprint
+        .iter()
+        .map(|c| (key(c.x_m, c.y_m), c.pressure_Pa))
+        .collect();
+    for c in &r.footprint {
+        for (sx, sy) in [(-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
+            assert_eq!(map[&key(sx * c.x_m, sy * c.y_m)], c.pressure_Pa);
+        }
+    }
+    let m = &r.midline;
+    let n = m.s_m.len();
+    for i in 0..n {
+        let j = n - 1 - i;
+        assert!((m.rho_deformed_m[i] - m.rho_deformed_m[j]).abs() < 1e-12);
+        assert!((m.z_deformed_m[i] + m.z_deformed_m[j]).abs() < 1e-12);
+    }
+    // and the patch is longer than wide at 1 in, the tire pressed flat at the crown
+    let f = &r.figures;
+    assert!(f.crown_deflection_m > 0.8 * IN && f.crown_deflection_m < IN);
+    assert!(f.sidewall_bulge_m > 0.0);
+}
+
+/// Seed mode: a rectangle of the full tread width over |theta| <= theta_c,
+/// with the mean column pressure across the width at its edge vanishing.
+#[test]
+fn seed_mode_gives_a_rectangular_patch() {
+    let mut t = cooper();
+    t.model.contact = ContactMode::Seed;
+    with_solver(&t, |s| {
+        let c = s.at_deflection(IN).unwrap();
+        let (ns, nt) = (c.grid.ns(), c.grid.nt());
+        assert_eq!(c.forces.len(), ns * nt);
+        let r = s.report(&c).unwrap();
+        assert!((r.figures.patch_width_m / t.tread.width - 1.0).abs() < 1e-9);
+        let tc = c.grid.theta[nt + 1];
+        assert!((r.figures.patch_half_length_m / (s.surface.r0 * tc.sin()) - 1.0).abs() < 1e-12);
+        let mt = nt + 2;
+        let edge: f64 = (1..=ns)
+            .map(|i| c.delta[i * mt + nt + 1] / c.grid.stations[i].q)
+            .sum();
+        let centre: f64 = (1..=ns)
+            .map(|i| c.delta[i * mt] / c.grid.stations[i].q)
+            .sum();
+        assert!(
+            edge.abs() < 1e-6 * centre.abs(),
+            "edge {edge} centre {centre}"
+        );
+        assert!(c.iterations >= 2);
+    });
+}
+
+/// A9.6: doubling N and K moves the load and the patch length by under 1 %.
+#[test]
+fn load_and_patch_converge_under_doubling() {
+    let t = cooper();
+    let base = report(&t, IN).figures;
+    let mut fine = t.clone();
+    fine.model.meridional_terms *= 2;
+    fine.model.quadrature_points *= 2;
+    fine.model.harmonics *= 2;
+    let f = report(&fine, IN).figures;
+    assert!(
+        (f.load_N / base.load_N - 1.0).abs() < 0.01,
+        "{} {}",
+        base.load_N,
+        f.load_N
+    );
+    assert!(
+        (f.patch_length_m / base.patch_length_m - 1.0).abs() < 0.01,
+        "{} {}",
+        base.patch_length_m,
+        f.patch_length_m
+    );
+}
