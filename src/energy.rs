@@ -82,7 +82,9 @@ impl HarmonicMatrices {
             f *= kf;
             out += &self.p[j] * faer::Scale(f);
         }
-        out * faer::Scale(std::f64::consts::PI)
+        let out = out * faer::Scale(std::f64::consts::PI);
+        crate::simd::settle();
+        out
     }
 
     /// The k = 0 block over (u, w) dofs (2N x 2N).
@@ -293,6 +295,7 @@ pub fn assemble(
                     1.0,
                     Par::Seq,
                 );
+                crate::simd::settle();
                 let j = a + bb;
                 for (ii, gi) in ca.clone().enumerate() {
                     for (jj, gj) in cb.clone().enumerate() {

@@ -79,6 +79,7 @@ pub fn inflate(d: &Design, basis: &BasisTables) -> Result<Inflation, ModelError>
         .llt(Side::Lower)
         .map_err(|_| ModelError::NotPositiveDefinite { stage: "inflation" })?
         .solve(&f);
+    crate::simd::settle();
     let u: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
     let w: Vec<f64> = (0..n).map(|i| x[(n + i, 0)]).collect();
     let zero = vec![0.0; n];

@@ -18,5 +18,6 @@ pub mod laminate;
 pub mod loading;
 pub mod output;
 pub mod plot;
+pub mod simd;
 pub mod tire;
 pub mod units;

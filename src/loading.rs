@@ -134,7 +134,14 @@ impl<'a> LoadSolver<'a> {
                     "the contact patch keeps reaching the edge of the tread grid".into(),
                 ))
             }
-            ContactMode::Seed => self.seed_rectangle(h),
+            ContactMode::Seed => {
+                // the rectangle moves with h: dF/dH by central difference
+                let mut c = self.seed_rectangle(h)?;
+                let dh = 0.005 * h;
+                let (lo, hi) = (self.seed_rectangle(h - dh)?, self.seed_rectangle(h + dh)?);
+                c.stiffness = (hi.load - lo.load) / (2.0 * dh);
+                Ok(c)
+            }
         }
     }
 
@@ -333,6 +340,8 @@ type CordPeak = (f64, usize, f64, f64);
 pub struct LoadFigures {
     pub deflection_m: f64,
     pub load_N: f64,
+    /// dF/dH: exact at the converged contact set (unilateral), by central
+    /// difference (seed, whose rectangle moves with H).
     pub vertical_stiffness_N_per_m: f64,
     pub patch_half_length_m: f64,
     pub patch_length_m: f64,

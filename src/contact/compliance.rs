@@ -94,6 +94,7 @@ impl Compliance {
                 f.solve(&load)
             };
             let s = load.transpose() * &yk;
+            crate::simd::settle();
             for i in 0..ms {
                 for i2 in 0..ms {
                     let at = (i * ms + i2) * nk + k;
@@ -182,6 +183,7 @@ impl Compliance {
             1.0,
             faer::Par::Seq,
         );
+        crate::simd::settle();
         out
     }
 

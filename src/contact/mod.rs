@@ -124,6 +124,7 @@ fn solve_set(
         .map_err(|_| ModelError::NotPositiveDefinite { stage: "contact" })?;
     let rhs = Mat::from_fn(na, 2, |a, col| if col == 0 { hx[active[a]] } else { 1.0 });
     let x = llt.solve(&rhs);
+    crate::simd::settle();
     Ok(Reduced {
         f: (0..na).map(|a| x[(a, 0)]).collect(),
         df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
@@ -135,6 +136,7 @@ fn mat_vec(c: &Mat<f64>, f: &[f64]) -> Vec<f64> {
     let fv = faer::ColRef::from_slice(f);
     let mut out = faer::Col::<f64>::zeros(c.nrows());
     faer::linalg::matmul::matmul(&mut out, faer::Accum::Replace, c, fv, 1.0, faer::Par::Seq);
+    crate::simd::settle();
     out.iter().copied().collect()
 }
 

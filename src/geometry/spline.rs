@@ -104,6 +104,7 @@ impl BSpline {
         let a = Mat::from_fn(n, n, |i, j| Self::basis(&knots, p, n, j, t[i]));
         let b = Mat::from_fn(n, 2, |i, c| pts[i][c]);
         let x = a.partial_piv_lu().solve(&b);
+        crate::simd::settle();
         let coeffs: Vec<[f64; 2]> = (0..n).map(|i| [x[(i, 0)], x[(i, 1)]]).collect();
         if coeffs.iter().flatten().any(|v| !v.is_finite()) {
             return Err(GeometryError::BadTable(
