@@ -5,11 +5,15 @@ use crate::basis::BasisTables;
 use crate::design::Design;
 use crate::inflation::{InflationReport, inflate};
 use crate::loading::LoadSolver;
+use crate::sweep::run::{RunOptions, Shard};
+use crate::sweep::spec::Sense;
+use crate::sweep::table::Results;
 use crate::tire::{self, Tire};
 use crate::units::{self, Dim};
-use crate::{output, plot};
+use crate::{output, plot, sweep};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -28,6 +32,13 @@ pub struct Cli {
 pub enum Format {
     Table,
     Json,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Backend {
+    /// The best available: the CPU path (no GPU backend is built yet).
+    Auto,
+    Cpu,
 }
 
 #[derive(Subcommand, Debug)]
@@ -70,6 +81,46 @@ pub enum Command {
         /// Draw the footprint pressure map and the midlines at theta = 0 (SVG).
         #[arg(long)]
         plot: Option<std::path::PathBuf>,
+    },
+    /// Evaluate a design space (sweep file) into results, Pareto table and plot.
+    Sweep {
+        /// The sweep file (TOML).
+        file: PathBuf,
+        /// Output directory (default: out/<sweep file name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        #[arg(long, value_enum, default_value_t = Backend::Auto)]
+        backend: Backend,
+        /// Evaluate shard I of N (ids with id % N == I), into DIR/shard-I-of-N.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Shard count for Kubernetes Indexed Jobs (with JOB_COMPLETION_INDEX).
+        #[arg(long)]
+        shard_count: Option<usize>,
+        /// Skip the designs already in DIR/results.csv.
+        #[arg(long)]
+        resume: bool,
+    },
+    /// Unite shard outputs into one results table and recompute the front.
+    Merge {
+        /// Shard output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Recompute a Pareto front from any results file.
+    Pareto {
+        results: PathBuf,
+        /// NAME=min or NAME=max, one per objective.
+        #[arg(long = "objective", required = true)]
+        objectives: Vec<String>,
+        /// Write here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Time a single load solve by phase (median of repeats, one thread).
     Bench {
@@ -178,6 +229,85 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             }
             if let Some(path) = plot {
                 output::atomically(&path, |tmp| plot::load_plot(&r, tmp))?;
+            }
+        }
+        Command::Sweep {
+            file,
+            out,
+            threads,
+            backend: _,
+            shard,
+            shard_count,
+            resume,
+        } => {
+            let shard = match shard {
+                Some(s) => Shard::parse(&s)?,
+                None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
+            };
+            let spec = sweep::load_spec(&file)?;
+            if threads == Some(0) {
+                anyhow::bail!("--threads: need at least 1");
+            }
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from("out").join(file.file_stem().unwrap_or_else(|| "sweep".as_ref()))
+            });
+            let opts = RunOptions {
+                out,
+                threads,
+                shard,
+                resume,
+                progress: std::io::stderr().is_terminal(),
+            };
+            let s = sweep::run::run(&spec, &opts)?;
+            eprintln!(
+                "{} designs ({} this run, {} ok, {} failed) in {:.1} s, {:.0} designs/s on {} threads; {} on the Pareto front; in {}",
+                s.designs_in_shard,
+                s.designs_evaluated_this_run,
+                s.designs_ok,
+                s.designs_failed,
+                s.seconds,
+                s.designs_per_second,
+                s.threads,
+                s.pareto_designs,
+                sweep::run::shard_dir(&opts.out, shard).display()
+            );
+        }
+        Command::Merge { dirs, out } => {
+            let s = sweep::merge(&dirs, &out)?;
+            eprintln!(
+                "merged {} designs ({} ok); {} on the Pareto front; in {}",
+                s.designs_total,
+                s.designs_ok,
+                s.pareto_designs,
+                out.display()
+            );
+        }
+        Command::Pareto {
+            results,
+            objectives,
+            out,
+        } => {
+            let r = Results::read(&results)?;
+            let objs = objectives
+                .iter()
+                .map(|o| {
+                    let (n, s) = o.split_once('=').with_context(|| {
+                        format!("--objective: expected NAME=min or NAME=max, got {o:?}")
+                    })?;
+                    r.col(n).map_err(|e| anyhow::anyhow!("--objective: {e}"))?;
+                    let sense = match s {
+                        "min" => Sense::Min,
+                        "max" => Sense::Max,
+                        _ => anyhow::bail!("--objective: {s:?} is not min or max in {o:?}"),
+                    };
+                    Ok((n.to_string(), sense))
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let feasible = r.feasible(&[]);
+            let front = r.front(&feasible, &objs)?;
+            match out {
+                Some(p) => r.write_rows(&p, &front)?,
+                None => r.print_rows(&front)?,
             }
         }
         Command::Bench {

@@ -171,7 +171,7 @@ pub struct ProfileTable {
 }
 
 /// Stage-1 scalar figures (MODEL.md A7, "Inflation").
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Default, Serialize)]
 #[allow(non_snake_case)]
 pub struct InflationFigures {
     pub pressure_Pa: f64,

@@ -335,7 +335,7 @@ type CordPeak = (f64, usize, f64, f64);
 
 /// Loaded-tire figures (MODEL.md A7, "Loading"; increments over the inflated
 /// state unless stated).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Default, Serialize)]
 #[allow(non_snake_case)]
 pub struct LoadFigures {
     pub deflection_m: f64,

@@ -195,3 +195,90 @@ pub fn curves(
     root.present().map_err(err)?;
     Ok(())
 }
+
+/// Scatter of the feasible designs (grey) and the Pareto front (coloured by
+/// the third objective when there is one).
+pub fn scatter_front(
+    path: &Path,
+    x_desc: &str,
+    y_desc: &str,
+    colour_desc: Option<&str>,
+    feasible: &[(f64, f64, f64)],
+    front: &[(f64, f64, f64)],
+) -> Result<()> {
+    let root = SVGBackend::new(path, (800, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let all = feasible.iter().chain(front);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for p in all {
+        x0 = x0.min(p.0);
+        x1 = x1.max(p.0);
+        y0 = y0.min(p.1);
+        y1 = y1.max(p.1);
+    }
+    if !x0.is_finite() {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    let pad = |a: f64, b: f64| {
+        let d = (b - a).abs().max(1e-12 * a.abs().max(1.0)) * 0.05;
+        (a - d, b + d)
+    };
+    let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
+    let title = match colour_desc {
+        Some(c) => format!("Pareto front (colour: {c})"),
+        None => "Pareto front".to_string(),
+    };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 16))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()
+        .map_err(err)?;
+    chart
+        .draw_series(
+            feasible
+                .iter()
+                .map(|p| Circle::new((p.0, p.1), 3, RGBColor(180, 180, 180).filled())),
+        )
+        .map_err(err)?
+        .label("feasible designs")
+        .legend(|(x, y)| Circle::new((x + 10, y), 3, RGBColor(180, 180, 180).filled()));
+    let (z0, z1) = front
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.2), b.max(p.2))
+        });
+    chart
+        .draw_series(front.iter().map(|p| {
+            let t = if z1 > z0 { (p.2 - z0) / (z1 - z0) } else { 0.5 };
+            let colour = if colour_desc.is_some() {
+                ViridisRGB::get_color(t)
+            } else {
+                RED
+            };
+            Circle::new((p.0, p.1), 5, colour.filled())
+        }))
+        .map_err(err)?
+        .label("Pareto front")
+        .legend(|(x, y)| Circle::new((x + 10, y), 5, RED.filled()));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}

@@ -8,6 +8,52 @@
 use crate::units::{self, Dim};
 use serde::Deserialize;
 
+/// What a tire-file key holds (for sweep axes addressed by dotted path).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KeyKind {
+    Quantity(Dim),
+    Integer,
+    Bool,
+    Text,
+}
+
+/// Every scalar key of the tire file and what it holds.
+pub const KEYS: &[(&str, KeyKind)] = &[
+    ("carcass.profile", KeyKind::Text),
+    ("carcass.crown_radius", KeyKind::Quantity(Dim::Length)),
+    ("carcass.bead_radius", KeyKind::Quantity(Dim::Length)),
+    ("carcass.bead_half_width", KeyKind::Quantity(Dim::Length)),
+    ("carcass.max_width_radius", KeyKind::Quantity(Dim::Length)),
+    ("plies.count", KeyKind::Integer),
+    ("plies.crown_angle", KeyKind::Quantity(Dim::Angle)),
+    ("plies.cord_modulus", KeyKind::Quantity(Dim::Pressure)),
+    ("plies.cord_diameter", KeyKind::Quantity(Dim::Length)),
+    ("plies.end_count", KeyKind::Quantity(Dim::PerLength)),
+    ("plies.gauge", KeyKind::Quantity(Dim::Length)),
+    ("plies.angle_law", KeyKind::Text),
+    ("plies.cord_poisson", KeyKind::Quantity(Dim::Dimensionless)),
+    ("rubber.shear_modulus", KeyKind::Quantity(Dim::Pressure)),
+    ("rubber.poisson", KeyKind::Quantity(Dim::Dimensionless)),
+    ("tread.crown_thickness", KeyKind::Quantity(Dim::Length)),
+    ("tread.width", KeyKind::Quantity(Dim::Length)),
+    ("tread.surface_radius", KeyKind::Quantity(Dim::Length)),
+    ("tread.modulus", KeyKind::Quantity(Dim::Pressure)),
+    ("tread.land_ratio", KeyKind::Quantity(Dim::Dimensionless)),
+    ("inflation.pressure", KeyKind::Quantity(Dim::Pressure)),
+    ("model.meridional_terms", KeyKind::Integer),
+    ("model.harmonics", KeyKind::Integer),
+    ("model.quadrature_points", KeyKind::Integer),
+    ("model.prestress", KeyKind::Bool),
+    ("model.contact", KeyKind::Text),
+    ("model.tread_cells_s", KeyKind::Integer),
+    ("model.tread_cells_theta", KeyKind::Integer),
+];
+
+/// The kind of a dotted tire-file key, if it is one.
+pub fn key_kind(path: &str) -> Option<KeyKind> {
+    KEYS.iter().find(|(k, _)| *k == path).map(|k| k.1)
+}
+
 /// A tire file that could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum TireError {

@@ -1,0 +1,156 @@
+//! Exact Pareto filter (MODEL.md "Sweeps"): a point is on the front unless
+//! another is at least as good in every objective and strictly better in
+//! one; identical points are all kept (weak non-dominance).
+//!
+//! Sort-based: in lexicographic order a dominator always comes before the
+//! point it dominates, so one sweep suffices. Two objectives: a running
+//! minimum, O(n log n). Three: a staircase of (f2, f3) in a B-tree,
+//! O(n log n). More: each point against the front so far (Kung's idea,
+//! O(n * front)).
+
+use std::cmp::Ordering;
+use std::collections::BTreeMap;
+
+/// Indices of the non-dominated rows of `points` (all objectives minimised;
+/// negate the ones to maximise), in increasing index order.
+pub fn front(points: &[Vec<f64>]) -> Vec<usize> {
+    let n = points.len();
+    if n == 0 {
+        return vec![];
+    }
+    let d = points[0].len();
+    let mut order: Vec<usize> = (0..n).collect();
+    let lex = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| *o != Ordering::Equal)
+            .unwrap_or(Ordering::Equal)
+    };
+    order.sort_by(|&a, &b| lex(&points[a], &points[b]));
+    let mut keep = vec![false; n];
+    // groups of identical points share one verdict and never dominate each other
+    let mut g = 0;
+    let mut staircase = Staircase::default();
+    let mut best2 = f64::INFINITY;
+    let mut kept: Vec<usize> = vec![];
+    while g < n {
+        let mut e = g + 1;
+        while e < n && lex(&points[order[e]], &points[order[g]]) == Ordering::Equal {
+            e += 1;
+        }
+        let p = &points[order[g]];
+        let dominated = match d {
+            0 => false,
+            1 => g > 0,
+            2 => best2 <= p[1],
+            3 => staircase.dominates(p[1], p[2]),
+            _ => kept.iter().any(|&q| weakly_better(&points[q], p)),
+        };
+        if !dominated {
+            for &i in &order[g..e] {
+                keep[i] = true;
+            }
+            match d {
+                2 => best2 = best2.min(p[1]),
+                3 => staircase.insert(p[1], p[2]),
+                _ => kept.push(order[g]),
+            }
+        }
+        g = e;
+    }
+    (0..n).filter(|&i| keep[i]).collect()
+}
+
+/// q <= p in every objective (q != p is known from the sort).
+fn weakly_better(q: &[f64], p: &[f64]) -> bool {
+    q.iter().zip(p).all(|(a, b)| a <= b)
+}
+
+/// Non-dominated (f2, f3) pairs seen so far: f2 increasing, f3 decreasing.
+#[derive(Default)]
+struct Staircase {
+    steps: BTreeMap<Key, f64>,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+struct Key(f64);
+impl Eq for Key {}
+impl PartialOrd for Key {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Key {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+
+impl Staircase {
+    /// Is there a seen pair with f2 <= a and f3 <= b?
+    fn dominates(&self, a: f64, b: f64) -> bool {
+        self.steps
+            .range(..=Key(a))
+            .next_back()
+            .is_some_and(|(_, &f3)| f3 <= b)
+    }
+
+    fn insert(&mut self, a: f64, b: f64) {
+        // drop the steps the new pair covers
+        let covered: Vec<Key> = self
+            .steps
+            .range(Key(a)..)
+            .take_while(|(_, f3)| **f3 >= b)
+            .map(|(k, _)| *k)
+            .collect();
+        for k in covered {
+            self.steps.remove(&k);
+        }
+        self.steps.insert(Key(a), b);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    fn brute(points: &[Vec<f64>]) -> Vec<usize> {
+        (0..points.len())
+            .filter(|&i| {
+                !points.iter().any(|q| {
+                    q.iter().zip(&points[i]).all(|(a, b)| a <= b)
+                        && q.iter().zip(&points[i]).any(|(a, b)| a < b)
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn matches_brute_force_with_ties_and_duplicates() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for d in 1..=5 {
+            for trial in 0..60 {
+                let n = 1 + trial * 7 % 200;
+                // small integer grid: many ties and exact duplicates
+                let span = if trial % 2 == 0 { 5 } else { 1000 };
+                let pts: Vec<Vec<f64>> = (0..n)
+                    .map(|_| (0..d).map(|_| rng.random_range(0..span) as f64).collect())
+                    .collect();
+                assert_eq!(front(&pts), brute(&pts), "d {d} trial {trial}");
+            }
+        }
+    }
+
+    #[test]
+    fn keeps_identical_points_and_drops_dominated_ones() {
+        let pts = vec![
+            vec![1.0, 2.0],
+            vec![1.0, 2.0],
+            vec![2.0, 2.0],
+            vec![0.5, 3.0],
+        ];
+        assert_eq!(front(&pts), vec![0, 1, 3]);
+    }
+}

@@ -1,0 +1,368 @@
+//! Running a sweep: batched parallel evaluation (rayon over designs, faer
+//! sequential inside each), rows appended and flushed as they finish, resume,
+//! shards, and the final Pareto table, plot and summary.
+
+use super::space::Space;
+use super::spec::{LoadCase, Sense, SweepSpec};
+use super::table::{self, Results};
+use crate::basis::BasisTables;
+use crate::design::Design;
+use crate::loading::{LoadFigures, LoadSolver};
+use crate::output;
+use crate::tire::Tire;
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// Names of the per-design outputs, in column order.
+pub fn output_names(with_obstacle: bool) -> Vec<String> {
+    let mut names = keys(&LoadFigures::default());
+    names.extend(keys(&crate::inflation::InflationFigures::default()));
+    if with_obstacle {
+        names.extend(crate::obstacle::SWEEP_OUTPUTS.iter().map(|s| s.to_string()));
+    }
+    names
+}
+
+fn keys<T: Serialize>(t: &T) -> Vec<String> {
+    match serde_json::to_value(t).expect("plain struct") {
+        serde_json::Value::Object(m) => m.keys().cloned().collect(),
+        _ => unreachable!("figures serialize to objects"),
+    }
+}
+
+fn values<T: Serialize>(t: &T) -> Vec<f64> {
+    match serde_json::to_value(t).expect("plain struct") {
+        serde_json::Value::Object(m) => {
+            m.values().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect()
+        }
+        _ => unreachable!("figures serialize to objects"),
+    }
+}
+
+/// One slice of the design ids: `id % count == index`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    /// `I/N` as given to --shard.
+    pub fn parse(s: &str) -> Result<Shard> {
+        let (i, n) = s
+            .split_once('/')
+            .with_context(|| format!("--shard: expected I/N (e.g. 0/4), got {s:?}"))?;
+        let (index, count): (usize, usize) = (
+            i.trim()
+                .parse()
+                .with_context(|| format!("--shard: bad index in {s:?}"))?,
+            n.trim()
+                .parse()
+                .with_context(|| format!("--shard: bad count in {s:?}"))?,
+        );
+        if count == 0 || index >= count {
+            bail!("--shard: need 0 <= I < N, got {s:?}");
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The shard from the batch system: Slurm job arrays
+    /// (`SLURM_ARRAY_TASK_ID`, `SLURM_ARRAY_TASK_COUNT`, `SLURM_ARRAY_TASK_MIN`)
+    /// or Kubernetes Indexed Jobs (`JOB_COMPLETION_INDEX` with `shard_count`).
+    pub fn from_env(
+        env: &dyn Fn(&str) -> Option<String>,
+        shard_count: Option<usize>,
+    ) -> Result<Shard> {
+        let num = |k: &str| -> Result<Option<usize>> {
+            env(k)
+                .map(|v| {
+                    v.trim()
+                        .parse()
+                        .with_context(|| format!("{k}={v:?} is not a number"))
+                })
+                .transpose()
+        };
+        if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
+            let count = num("SLURM_ARRAY_TASK_COUNT")?
+                .context("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not")?;
+            let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+            let index = id
+                .checked_sub(min)
+                .context("SLURM_ARRAY_TASK_ID is below SLURM_ARRAY_TASK_MIN")?;
+            return Shard::parse(&format!("{index}/{count}"));
+        }
+        if let Some(index) = num("JOB_COMPLETION_INDEX")? {
+            let count = shard_count.context(
+                "JOB_COMPLETION_INDEX is set: give --shard-count (the Job's completions)",
+            )?;
+            return Shard::parse(&format!("{index}/{count}"));
+        }
+        if let Some(n) = shard_count {
+            bail!(
+                "--shard-count {n} needs JOB_COMPLETION_INDEX (a Kubernetes Indexed Job) or --shard"
+            );
+        }
+        Ok(Shard::ALL)
+    }
+
+    pub fn contains(&self, id: usize) -> bool {
+        id % self.count == self.index
+    }
+}
+
+/// How to run.
+pub struct RunOptions {
+    pub out: PathBuf,
+    pub threads: Option<usize>,
+    pub shard: Shard,
+    pub resume: bool,
+    /// Show a progress bar (only drawn on a terminal).
+    pub progress: bool,
+}
+
+/// `summary.json`.
+#[derive(Serialize)]
+pub struct Summary {
+    pub sweep: String,
+    pub tire: String,
+    pub designs_total: usize,
+    pub shard: String,
+    pub designs_in_shard: usize,
+    pub designs_evaluated_this_run: usize,
+    pub designs_resumed: usize,
+    pub designs_ok: usize,
+    pub designs_failed: usize,
+    pub designs_feasible: usize,
+    pub pareto_designs: usize,
+    pub seconds: f64,
+    pub designs_per_second: f64,
+    pub backend: &'static str,
+    pub threads: usize,
+    pub meridional_terms: usize,
+    pub harmonics: usize,
+    pub quadrature_points: usize,
+    pub tread_cells: [usize; 2],
+    pub objectives: Vec<String>,
+}
+
+/// Evaluate one design: its output values or the error text.
+pub fn evaluate(
+    spec: &SweepSpec,
+    tire: toml::Table,
+    basis: &BasisCache,
+) -> std::result::Result<Vec<f64>, String> {
+    let t = Tire::from_table(tire).map_err(|e| e.to_string())?;
+    let b = basis.get(t.model.meridional_terms, t.model.quadrature_points);
+    let d = Design::new(&t, &b).map_err(|e| e.to_string())?;
+    let s = LoadSolver::new(&d, &b).map_err(|e| e.to_string())?;
+    let c = match spec.load {
+        LoadCase::Deflection(h) => s.at_deflection(h),
+        LoadCase::Load(f) => s.at_load(f),
+    }
+    .map_err(|e| e.to_string())?;
+    let r = s.report(&c).map_err(|e| e.to_string())?;
+    let mut out = values(&r.figures);
+    out.extend(values(&r.inflation));
+    if let Some(ob) = &spec.obstacle {
+        let traversal = crate::obstacle::sweep_outputs(ob, &t, &s, &c)
+            .map_err(|e| format!("obstacle: {e:#}"))?;
+        out.extend(traversal);
+    }
+    Ok(out)
+}
+
+/// Basis tables shared by every design with the same (N, Q).
+#[derive(Default)]
+pub struct BasisCache {
+    tables: Mutex<HashMap<(usize, usize), Arc<BasisTables>>>,
+}
+
+impl BasisCache {
+    pub fn get(&self, n: usize, q: usize) -> Arc<BasisTables> {
+        let mut m = self.tables.lock().expect("basis cache");
+        m.entry((n, q))
+            .or_insert_with(|| Arc::new(BasisTables::new(n, q)))
+            .clone()
+    }
+}
+
+/// The output directory of a shard: `DIR/shard-I-of-N` when sharded.
+pub fn shard_dir(out: &Path, shard: Shard) -> PathBuf {
+    if shard.count > 1 {
+        out.join(format!("shard-{}-of-{}", shard.index, shard.count))
+    } else {
+        out.to_path_buf()
+    }
+}
+
+/// Run (or resume) a sweep.
+pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
+    let start = Instant::now();
+    let dir = shard_dir(&opts.out, opts.shard);
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let results_path = dir.join("results.csv");
+    let spec_copy = dir.join("sweep.toml");
+    let columns = table::columns(spec);
+    if results_path.exists() && !opts.resume {
+        bail!(
+            "{} exists: pass --resume to continue that sweep, or choose another --out",
+            results_path.display()
+        );
+    }
+    if opts.resume && spec_copy.exists() {
+        let old = std::fs::read_to_string(&spec_copy)?;
+        if old != spec.text {
+            bail!(
+                "--resume: {} holds a different sweep file; resume with that file or choose another --out",
+                spec_copy.display()
+            );
+        }
+    }
+    output::atomically(&spec_copy, |tmp| Ok(std::fs::write(tmp, &spec.text)?))?;
+    let done = if opts.resume && results_path.exists() {
+        table::repair_and_ids(&results_path, &columns)?
+    } else {
+        std::collections::HashSet::new()
+    };
+    let total = spec.total();
+    let todo: Vec<usize> = (0..total)
+        .filter(|&id| opts.shard.contains(id) && !done.contains(&id))
+        .collect();
+    let in_shard = (0..total).filter(|&id| opts.shard.contains(id)).count();
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&results_path)
+        .with_context(|| format!("cannot open {}", results_path.display()))?;
+    if done.is_empty() && file.metadata()?.len() == 0 {
+        writeln!(file, "{}", table::header_line(&columns))?;
+    }
+    let threads = opts
+        .threads
+        .unwrap_or_else(rayon::current_num_threads)
+        .max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let space = Space::new(spec);
+    let basis = BasisCache::default();
+    let bar = if opts.progress {
+        let b =
+            ProgressBar::with_draw_target(Some(todo.len() as u64), ProgressDrawTarget::stderr());
+        b.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} designs  {per_sec}  eta {eta}")
+                .expect("template"),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    // batches a few times the thread count: parallel inside, written in id
+    // order after each; a kill loses at most the batch in flight
+    let batch = 8 * threads;
+    for chunk in todo.chunks(batch) {
+        let rows: Vec<String> = pool.install(|| {
+            chunk
+                .par_iter()
+                .map(|&id| {
+                    let values = space.values(spec, id);
+                    let result = evaluate(spec, spec.tire_table(&values), &basis);
+                    bar.inc(1);
+                    table::row_line(spec, id, &values, &result, columns.len())
+                })
+                .collect()
+        });
+        for r in rows {
+            writeln!(file, "{r}")?;
+        }
+        file.flush()?;
+    }
+    bar.finish_and_clear();
+    drop(file);
+    let results = Results::read(&results_path)?;
+    let elapsed = start.elapsed().as_secs_f64();
+    finish(
+        spec,
+        &dir,
+        &results,
+        |n_ok, n_failed, n_feasible, n_front| {
+            let tire = Tire::from_table(spec.base.clone()).expect("validated");
+            Summary {
+                sweep: spec_copy.display().to_string(),
+                tire: spec.tire_name.clone(),
+                designs_total: total,
+                shard: format!("{}/{}", opts.shard.index, opts.shard.count),
+                designs_in_shard: in_shard,
+                designs_evaluated_this_run: todo.len(),
+                designs_resumed: done.len(),
+                designs_ok: n_ok,
+                designs_failed: n_failed,
+                designs_feasible: n_feasible,
+                pareto_designs: n_front,
+                seconds: elapsed,
+                designs_per_second: todo.len() as f64 / elapsed.max(1e-9),
+                backend: "cpu",
+                threads,
+                meridional_terms: tire.model.meridional_terms,
+                harmonics: tire.model.harmonics,
+                quadrature_points: tire.model.quadrature_points,
+                tread_cells: [tire.model.tread_cells_s, tire.model.tread_cells_theta],
+                objectives: spec
+                    .objectives
+                    .iter()
+                    .map(|o| format!("{}={}", o.0, sense_name(o.1)))
+                    .collect(),
+            }
+        },
+    )
+}
+
+pub fn sense_name(s: Sense) -> &'static str {
+    match s {
+        Sense::Min => "min",
+        Sense::Max => "max",
+    }
+}
+
+/// Write pareto.csv, pareto.svg and summary.json for a complete results table.
+pub fn finish(
+    spec: &SweepSpec,
+    dir: &Path,
+    results: &Results,
+    summary: impl FnOnce(usize, usize, usize, usize) -> Summary,
+) -> Result<Summary> {
+    let feasible = results.feasible(&spec.constraints);
+    let front = results.front(&feasible, &spec.objectives)?;
+    results.write_rows(&dir.join("pareto.csv"), &front)?;
+    if spec.objectives.len() >= 2 {
+        table::plot_front(
+            &dir.join("pareto.svg"),
+            results,
+            &feasible,
+            &front,
+            &spec.objectives,
+        )?;
+    }
+    let s = summary(
+        results.ok_count(),
+        results.failed_count(),
+        feasible.len(),
+        front.len(),
+    );
+    output::atomically(&dir.join("summary.json"), |tmp| {
+        Ok(std::fs::write(
+            tmp,
+            serde_json::to_string_pretty(&s)? + "\n",
+        )?)
+    })?;
+    Ok(s)
+}

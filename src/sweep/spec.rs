@@ -1,0 +1,395 @@
+//! The sweep file (README "Sweep file"): read, then validated against the tire
+//! and the output names before any design runs.
+
+use crate::tire::{self, KeyKind, Tire};
+use crate::units::{self, Dim};
+use anyhow::{Context, Result, anyhow, bail};
+
+/// The load case of every design.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LoadCase {
+    Deflection(f64),
+    Load(f64),
+}
+
+/// How designs are drawn from the axes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    Grid,
+    Lhs,
+    Sobol,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sense {
+    Min,
+    Max,
+}
+
+/// The values an axis takes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AxisValues {
+    /// Discrete values as written (numbers or unit strings).
+    List(Vec<toml::Value>),
+    /// A range in SI; `steps` points for a grid, continuous for LHS/Sobol.
+    Range {
+        from: f64,
+        to: f64,
+        steps: Option<usize>,
+    },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// Dotted tire-file key, e.g. `plies.crown_angle`.
+    pub path: String,
+    pub kind: KeyKind,
+    pub values: AxisValues,
+}
+
+/// A feasibility window on an output.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraint {
+    pub name: String,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// A validated sweep.
+#[derive(Clone, Debug)]
+pub struct SweepSpec {
+    /// The sweep file's text (copied into the output directory).
+    pub text: String,
+    pub tire_name: String,
+    /// The base tire as a TOML table; axes set keys in it.
+    pub base: toml::Table,
+    pub load: LoadCase,
+    pub axes: Vec<Axis>,
+    pub method: Method,
+    pub samples: usize,
+    pub seed: u64,
+    pub objectives: Vec<(String, Sense)>,
+    pub constraints: Vec<Constraint>,
+    /// `[obstacle]` section, if any (model B for every design).
+    pub obstacle: Option<toml::Table>,
+}
+
+mod raw {
+    use serde::Deserialize;
+
+    // toml tables keep the file's order (feature preserve_order): the axes'
+    // order fixes the grid's design ids, the objectives' the plot axes.
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Sweep {
+        pub tire: String,
+        pub load: Load,
+        pub axes: toml::Table,
+        #[serde(default)]
+        pub sampling: Sampling,
+        #[serde(default)]
+        pub objectives: toml::Table,
+        #[serde(default)]
+        pub constraints: toml::Table,
+        pub obstacle: Option<toml::Table>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Load {
+        pub deflection: Option<toml::Value>,
+        pub load: Option<toml::Value>,
+    }
+
+    #[derive(Deserialize, Default)]
+    #[serde(deny_unknown_fields)]
+    pub struct Sampling {
+        pub method: Option<String>,
+        pub samples: Option<i64>,
+        pub seed: Option<i64>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Window {
+        pub min: Option<toml::Value>,
+        pub max: Option<toml::Value>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Range {
+        pub from: toml::Value,
+        pub to: toml::Value,
+        pub steps: Option<i64>,
+    }
+}
+
+/// A number or unit string as SI for dimension `dim`.
+pub fn si(v: &toml::Value, dim: Dim, key: &str) -> Result<f64> {
+    match v {
+        toml::Value::Float(f) => Ok(*f),
+        toml::Value::Integer(i) => Ok(*i as f64),
+        toml::Value::String(s) => units::parse(s, dim).map_err(|e| anyhow!("{key}: {e}")),
+        other => bail!("{key}: expected a number or a unit string, got {other}"),
+    }
+}
+
+/// Set a dotted key in a TOML table, creating sections as needed.
+pub fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) {
+    let mut parts: Vec<&str> = path.split('.').collect();
+    let last = parts.pop().expect("non-empty path");
+    let mut t = table;
+    for p in parts {
+        t = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .expect("tire-file sections are tables");
+    }
+    t.insert(last.to_string(), value);
+}
+
+impl Axis {
+    /// Number of grid points.
+    pub fn grid_len(&self) -> usize {
+        match &self.values {
+            AxisValues::List(v) => v.len(),
+            AxisValues::Range { steps, .. } => steps.unwrap_or(0),
+        }
+    }
+
+    /// The TOML value of grid point i.
+    pub fn grid_value(&self, i: usize) -> toml::Value {
+        match &self.values {
+            AxisValues::List(v) => v[i].clone(),
+            AxisValues::Range { from, to, steps } => {
+                let n = steps.expect("grid ranges have steps");
+                let t = if n == 1 {
+                    0.0
+                } else {
+                    i as f64 / (n - 1) as f64
+                };
+                self.number(from + t * (to - from))
+            }
+        }
+    }
+
+    /// The TOML value at fraction u in [0, 1) (LHS, Sobol).
+    pub fn sample_value(&self, u: f64) -> toml::Value {
+        match &self.values {
+            AxisValues::List(v) => v[((u * v.len() as f64) as usize).min(v.len() - 1)].clone(),
+            AxisValues::Range { from, to, .. } => self.number(from + u * (to - from)),
+        }
+    }
+
+    fn number(&self, x: f64) -> toml::Value {
+        match self.kind {
+            KeyKind::Integer => toml::Value::Integer(x.round() as i64),
+            _ => toml::Value::Float(x),
+        }
+    }
+
+    /// The value in SI for the results table.
+    pub fn si_value(&self, v: &toml::Value) -> f64 {
+        match (self.kind, v) {
+            (KeyKind::Quantity(d), _) => si(v, d, &self.path).unwrap_or(f64::NAN),
+            (_, toml::Value::Integer(i)) => *i as f64,
+            (_, toml::Value::Float(f)) => *f,
+            (_, toml::Value::Boolean(b)) => f64::from(u8::from(*b)),
+            _ => f64::NAN,
+        }
+    }
+}
+
+impl SweepSpec {
+    /// Read and validate a sweep file against the tire and the output names.
+    pub fn from_file(path: &std::path::Path, outputs: &[String]) -> Result<SweepSpec> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read sweep file {}", path.display()))?;
+        Self::from_str(&text, outputs).with_context(|| format!("sweep file {}", path.display()))
+    }
+
+    pub fn from_str(text: &str, outputs: &[String]) -> Result<SweepSpec> {
+        let r: raw::Sweep = toml::from_str(text).map_err(|e| anyhow!("{e}"))?;
+        let tire_text = Tire::source_text(&r.tire).map_err(|e| anyhow!("tire: {e}"))?;
+        let base: toml::Table = tire_text
+            .parse()
+            .map_err(|e| anyhow!("tire {}: {e}", r.tire))?;
+        Tire::from_table(base.clone()).map_err(|e| anyhow!("tire {}: {e}", r.tire))?;
+        let load = match (&r.load.deflection, &r.load.load) {
+            (Some(d), None) => LoadCase::Deflection(si(d, Dim::Length, "load.deflection")?),
+            (None, Some(f)) => LoadCase::Load(si(f, Dim::Force, "load.load")?),
+            _ => bail!("[load]: give exactly one of deflection, load"),
+        };
+        match load {
+            LoadCase::Deflection(v) | LoadCase::Load(v) if v.is_nan() || v <= 0.0 => {
+                bail!("[load]: must be positive, got {v}")
+            }
+            _ => {}
+        }
+        let method = match r.sampling.method.as_deref() {
+            None | Some("grid") => Method::Grid,
+            Some("lhs") => Method::Lhs,
+            Some("sobol") => Method::Sobol,
+            Some(m) => bail!("sampling.method: {m:?} is not one of \"grid\", \"lhs\", \"sobol\""),
+        };
+        let samples = match (method, r.sampling.samples) {
+            (Method::Grid, _) => 0,
+            (_, Some(n)) if n >= 1 => n as usize,
+            (_, Some(n)) => bail!("sampling.samples: must be >= 1, got {n}"),
+            (_, None) => bail!("sampling.samples: needed for method lhs or sobol"),
+        };
+        let seed = match r.sampling.seed {
+            None => 0,
+            Some(s) if s >= 0 => s as u64,
+            Some(s) => bail!("sampling.seed: must be >= 0, got {s}"),
+        };
+        if r.axes.is_empty() {
+            bail!("[axes]: give at least one axis");
+        }
+        let mut axes = vec![];
+        for (path, v) in &r.axes {
+            axes.push(parse_axis(path, v, method, &base)?);
+        }
+        let known = |name: &str, what: &str| -> Result<()> {
+            if outputs.iter().any(|o| o == name) {
+                Ok(())
+            } else {
+                bail!(
+                    "{what}: {name:?} is not an output; outputs are: {}",
+                    outputs.join(", ")
+                )
+            }
+        };
+        let mut objectives = vec![];
+        for (name, sense) in &r.objectives {
+            known(name, "objectives")?;
+            let s = match sense.as_str() {
+                Some("min") => Sense::Min,
+                Some("max") => Sense::Max,
+                _ => bail!("objectives.{name}: {sense} is not \"min\" or \"max\""),
+            };
+            objectives.push((name.clone(), s));
+        }
+        let mut constraints = vec![];
+        for (name, w) in &r.constraints {
+            known(name, "constraints")?;
+            let w: raw::Window = w
+                .clone()
+                .try_into()
+                .map_err(|e: toml::de::Error| anyhow!("constraints.{name}: {e}"))?;
+            let num = |v: &Option<toml::Value>, b: &str| -> Result<Option<f64>> {
+                v.as_ref()
+                    .map(|v| match v {
+                        toml::Value::Float(f) => Ok(*f),
+                        toml::Value::Integer(i) => Ok(*i as f64),
+                        _ => bail!(
+                            "constraints.{name}.{b}: expected a number in the output's SI unit"
+                        ),
+                    })
+                    .transpose()
+            };
+            let (min, max) = (num(&w.min, "min")?, num(&w.max, "max")?);
+            if min.is_none() && max.is_none() {
+                bail!("constraints.{name}: give min, max or both");
+            }
+            constraints.push(Constraint {
+                name: name.clone(),
+                min,
+                max,
+            });
+        }
+        Ok(SweepSpec {
+            text: text.to_string(),
+            tire_name: r.tire,
+            base,
+            load,
+            axes,
+            method,
+            samples,
+            seed,
+            objectives,
+            constraints,
+            obstacle: r.obstacle,
+        })
+    }
+
+    /// Number of designs in the space.
+    pub fn total(&self) -> usize {
+        match self.method {
+            Method::Grid => self.axes.iter().map(Axis::grid_len).product(),
+            _ => self.samples,
+        }
+    }
+
+    /// The tire table of a design (axis values set in the base tire).
+    pub fn tire_table(&self, values: &[toml::Value]) -> toml::Table {
+        let mut t = self.base.clone();
+        for (a, v) in self.axes.iter().zip(values) {
+            set_path(&mut t, &a.path, v.clone());
+        }
+        t
+    }
+}
+
+fn parse_axis(path: &str, v: &toml::Value, method: Method, base: &toml::Table) -> Result<Axis> {
+    let kind = tire::key_kind(path).ok_or_else(|| {
+        let keys: Vec<&str> = tire::KEYS.iter().map(|k| k.0).collect();
+        anyhow!(
+            "axes: {path:?} is not a tire-file key; keys are: {}",
+            keys.join(", ")
+        )
+    })?;
+    let key = format!("axes.{path:?}");
+    let values = match v {
+        toml::Value::Array(list) => {
+            if list.is_empty() {
+                bail!("{key}: the list is empty");
+            }
+            AxisValues::List(list.clone())
+        }
+        toml::Value::Table(t) => {
+            let r: raw::Range = t
+                .clone()
+                .try_into()
+                .map_err(|e: toml::de::Error| anyhow!("{key}: {e}"))?;
+            let dim = match kind {
+                KeyKind::Quantity(d) => d,
+                KeyKind::Integer => Dim::Dimensionless,
+                _ => bail!("{key}: a range needs a numeric key; give a list"),
+            };
+            let (from, to) = (si(&r.from, dim, &key)?, si(&r.to, dim, &key)?);
+            let steps = match r.steps {
+                None => None,
+                Some(n) if n >= 1 => Some(n as usize),
+                Some(n) => bail!("{key}: steps must be >= 1, got {n} (an empty range)"),
+            };
+            if method == Method::Grid && steps.is_none() {
+                bail!("{key}: a grid range needs steps");
+            }
+            if !(from.is_finite() && to.is_finite()) || (from == to && steps.unwrap_or(2) > 1) {
+                bail!("{key}: the range from {from} to {to} is empty");
+            }
+            AxisValues::Range { from, to, steps }
+        }
+        other => AxisValues::List(vec![other.clone()]),
+    };
+    let axis = Axis {
+        path: path.to_string(),
+        kind,
+        values,
+    };
+    // every value the axis can take must make a valid tire on its own
+    let probes: Vec<toml::Value> = match &axis.values {
+        AxisValues::List(l) => l.clone(),
+        AxisValues::Range { steps: Some(n), .. } => (0..*n).map(|i| axis.grid_value(i)).collect(),
+        AxisValues::Range { .. } => vec![axis.sample_value(0.0), axis.sample_value(1.0)],
+    };
+    for p in probes {
+        let mut t = base.clone();
+        set_path(&mut t, path, p.clone());
+        Tire::from_table(t).map_err(|e| anyhow!("{key} = {p}: {e}"))?;
+    }
+    Ok(axis)
+}

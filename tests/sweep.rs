@@ -1,0 +1,402 @@
+//! The sweep engine: resume after a kill, shards and merge, the Pareto
+//! subcommand, design ids and sampling plans, and bad sweep files.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn tiresweep(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tiresweep"));
+    c.args(args);
+    for k in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "JOB_COMPLETION_INDEX",
+    ] {
+        c.env_remove(k);
+    }
+    c.envs(env.iter().copied());
+    c.output().expect("binary runs")
+}
+
+/// A coarse tire (fast designs) and a sweep of 3 x 2 x 2 = 12 designs over it.
+fn fixture(dir: &Path, sampling: &str) -> PathBuf {
+    let tire = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/tires/cooper-8.00-14.toml"
+    ))
+    .unwrap()
+        + "\n[model]\nmeridional_terms = 8\nharmonics = 10\nquadrature_points = 24\ntread_cells_s = 4\ntread_cells_theta = 10\n";
+    std::fs::write(dir.join("coarse.toml"), tire).unwrap();
+    let sweep = format!(
+        r#"
+tire = "{}"
+[load]
+deflection = "1.0 in"
+[axes]
+"plies.crown_angle" = {{ from = "34 deg", to = "40 deg", steps = 3 }}
+"plies.count" = [4, 6]
+"inflation.pressure" = ["20 psi", "28 psi"]
+{sampling}
+[objectives]
+max_cord_tension_N = "min"
+load_N = "max"
+"#,
+        dir.join("coarse.toml").display()
+    );
+    let path = dir.join("sweep.toml");
+    std::fs::write(&path, sweep).unwrap();
+    path
+}
+
+const GRID: &str = "[sampling]\nmethod = \"grid\"";
+
+fn rows(path: &Path) -> BTreeSet<String> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect()
+}
+
+fn run_ok(args: &[&str], env: &[(&str, &str)]) {
+    let out = tiresweep(args, env);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn resume_after_a_kill_gives_the_same_rows() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let (full, cut) = (d.path().join("full"), d.path().join("cut"));
+    let s = sweep.to_str().unwrap();
+    run_ok(&["sweep", s, "--out", full.to_str().unwrap()], &[]);
+    let whole = std::fs::read_to_string(full.join("results.csv")).unwrap();
+    assert_eq!(whole.lines().count(), 13);
+    assert!(whole.lines().skip(1).all(|l| l.ends_with(",ok")));
+    // a run killed mid-write: five complete rows and half of the sixth
+    std::fs::create_dir_all(&cut).unwrap();
+    std::fs::copy(full.join("sweep.toml"), cut.join("sweep.toml")).unwrap();
+    let lines: Vec<&str> = whole.lines().collect();
+    let partial = format!(
+        "{}\n{}",
+        lines[..6].join("\n"),
+        &lines[6][..lines[6].len() / 2]
+    );
+    std::fs::write(cut.join("results.csv"), partial).unwrap();
+    // without --resume the existing output is refused and left as it was
+    let out = tiresweep(&["sweep", s, "--out", cut.to_str().unwrap()], &[]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
+    run_ok(
+        &["sweep", s, "--out", cut.to_str().unwrap(), "--resume"],
+        &[],
+    );
+    assert_eq!(
+        rows(&cut.join("results.csv")),
+        rows(&full.join("results.csv"))
+    );
+    assert_eq!(
+        rows(&cut.join("pareto.csv")),
+        rows(&full.join("pareto.csv"))
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cut.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["designs_resumed"], 5);
+    assert_eq!(summary["designs_evaluated_this_run"], 7);
+    // and a real kill at a random moment, then resume
+    let killed = d.path().join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tiresweep"))
+        .args([
+            "sweep",
+            s,
+            "--out",
+            killed.to_str().unwrap(),
+            "--threads",
+            "1",
+        ])
+        .spawn()
+        .unwrap();
+    let results = killed.join("results.csv");
+    for _ in 0..2000 {
+        if std::fs::read_to_string(&results).is_ok_and(|t| t.lines().count() > 2) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    run_ok(
+        &["sweep", s, "--out", killed.to_str().unwrap(), "--resume"],
+        &[],
+    );
+    assert_eq!(rows(&results), rows(&full.join("results.csv")));
+}
+
+#[test]
+fn shards_merge_into_the_unsharded_sweep() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let s = sweep.to_str().unwrap();
+    let (full, sharded, merged) = (
+        d.path().join("full"),
+        d.path().join("sh"),
+        d.path().join("merged"),
+    );
+    run_ok(&["sweep", s, "--out", full.to_str().unwrap()], &[]);
+    let sh = sharded.to_str().unwrap();
+    run_ok(&["sweep", s, "--out", sh, "--shard", "0/3"], &[]);
+    // shard 1 from a Slurm array numbered from 4, shard 2 from an Indexed Job
+    run_ok(
+        &["sweep", s, "--out", sh],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "5"),
+            ("SLURM_ARRAY_TASK_MIN", "4"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ],
+    );
+    let dirs: Vec<PathBuf> = (0..3)
+        .map(|i| sharded.join(format!("shard-{i}-of-3")))
+        .collect();
+    let ds: Vec<&str> = dirs.iter().map(|p| p.to_str().unwrap()).collect();
+    // a missing shard is an error naming the missing designs
+    let out = tiresweep(
+        &["merge", ds[0], ds[1], "--out", merged.to_str().unwrap()],
+        &[],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing"));
+    run_ok(
+        &["sweep", s, "--out", sh, "--shard-count", "3"],
+        &[("JOB_COMPLETION_INDEX", "2")],
+    );
+    // each shard holds ids with id % 3 == i
+    for (i, dir) in dirs.iter().enumerate() {
+        let t = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+        assert!(
+            t.lines()
+                .skip(1)
+                .all(|l| l.split(',').next().unwrap().parse::<usize>().unwrap() % 3 == i)
+        );
+    }
+    // the same shard twice is a duplicate
+    let out = tiresweep(
+        &[
+            "merge",
+            ds[0],
+            ds[0],
+            ds[1],
+            ds[2],
+            "--out",
+            merged.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("appears 2 times"));
+    run_ok(
+        &[
+            "merge",
+            ds[0],
+            ds[1],
+            ds[2],
+            "--out",
+            merged.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(
+        rows(&merged.join("results.csv")),
+        rows(&full.join("results.csv"))
+    );
+    assert_eq!(
+        rows(&merged.join("pareto.csv")),
+        rows(&full.join("pareto.csv"))
+    );
+    assert!(merged.join("pareto.svg").exists());
+    // the pareto subcommand recomputes the same front from the results
+    let out = tiresweep(
+        &[
+            "pareto",
+            merged.join("results.csv").to_str().unwrap(),
+            "--objective",
+            "max_cord_tension_N=min",
+            "--objective",
+            "load_N=max",
+        ],
+        &[],
+    );
+    let printed: BTreeSet<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(String::from)
+        .collect();
+    assert_eq!(printed, rows(&full.join("pareto.csv")));
+}
+
+#[test]
+fn grid_ids_put_the_last_axis_fastest() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let out = d.path().join("o");
+    run_ok(
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let r = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let mut by_id: Vec<Vec<String>> = r
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    by_id.sort_by_key(|f| f[0].parse::<usize>().unwrap());
+    // columns: id, crown angle, ply count, pressure
+    assert_eq!(by_id[0][1..3], by_id[1][1..3]);
+    assert_ne!(by_id[0][3], by_id[1][3]);
+    assert_eq!(by_id[1][2], "4");
+    assert_eq!(by_id[2][2], "6");
+    let angle = |i: usize| by_id[i][1].parse::<f64>().unwrap().to_degrees();
+    assert!((angle(0) - 34.0).abs() < 1e-9 && (angle(11) - 40.0).abs() < 1e-9);
+    // SI: 20 psi in Pa
+    assert!((by_id[0][3].parse::<f64>().unwrap() - 137_895.145_863_367).abs() < 1e-6);
+}
+
+#[test]
+fn latin_hypercube_fills_every_stratum_once() {
+    let d = tempfile::tempdir().unwrap();
+    let n = 10;
+    let sweep = fixture(
+        d.path(),
+        &format!("[sampling]\nmethod = \"lhs\"\nsamples = {n}\nseed = 3"),
+    );
+    // the fixture's grid range doubles as a continuous LHS range
+    let out = d.path().join("o");
+    run_ok(
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let r = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let (lo, hi) = (34f64.to_radians(), 40f64.to_radians());
+    let mut strata: Vec<usize> = r
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let a: f64 = l.split(',').nth(1).unwrap().parse().unwrap();
+            ((a - lo) / (hi - lo) * n as f64) as usize
+        })
+        .collect();
+    strata.sort();
+    assert_eq!(strata, (0..n).collect::<Vec<_>>());
+}
+
+#[test]
+fn sobol_plan_is_reproducible_and_in_range() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(
+        d.path(),
+        "[sampling]\nmethod = \"sobol\"\nsamples = 8\nseed = 1",
+    );
+    let (a, b) = (d.path().join("a"), d.path().join("b"));
+    for o in [&a, &b] {
+        run_ok(
+            &[
+                "sweep",
+                sweep.to_str().unwrap(),
+                "--out",
+                o.to_str().unwrap(),
+                "--threads",
+                "1",
+            ],
+            &[],
+        );
+    }
+    assert_eq!(rows(&a.join("results.csv")), rows(&b.join("results.csv")));
+    let r = std::fs::read_to_string(a.join("results.csv")).unwrap();
+    let angles: BTreeSet<String> = r
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().to_string())
+        .collect();
+    assert_eq!(angles.len(), 8, "distinct sample points");
+}
+
+#[test]
+fn bad_sweep_files_fail_before_any_design_runs() {
+    let d = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(fixture(d.path(), GRID)).unwrap();
+    let out = d.path().join("o");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("results.csv"), "precious").unwrap();
+    let cases = [
+        (
+            "\"plies.count\" = [4, 6]",
+            "\"plies.colour\" = [4, 6]",
+            "plies.colour",
+        ),
+        (
+            "\"inflation.pressure\" = [\"20 psi\", \"28 psi\"]",
+            "\"inflation.pressure\" = [\"20 in\"]",
+            "is not a pressure",
+        ),
+        ("steps = 3", "steps = 0", "empty range"),
+        ("\"plies.count\" = [4, 6]", "\"plies.count\" = []", "empty"),
+        (
+            "max_cord_tension_N = \"min\"",
+            "max_cord_strain = \"min\"",
+            "max_cord_strain",
+        ),
+        (
+            "\"plies.count\" = [4, 6]",
+            "\"plies.count\" = [4, 5]",
+            "even",
+        ),
+        ("load_N = \"max\"", "load_N = \"most\"", "objectives.load_N"),
+        (
+            "deflection = \"1.0 in\"",
+            "deflection = \"1.0 psi\"",
+            "load.deflection",
+        ),
+    ];
+    for (from, to, needle) in cases {
+        assert!(good.contains(from), "{from}");
+        let path = d.path().join("bad.toml");
+        std::fs::write(&path, good.replacen(from, to, 1)).unwrap();
+        let o = tiresweep(
+            &[
+                "sweep",
+                path.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--resume",
+            ],
+            &[],
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
+        assert!(err.contains(needle), "{to}: expected {needle:?} in {err}");
+        assert!(!err.contains("panicked"));
+        assert_eq!(
+            std::fs::read_to_string(out.join("results.csv")).unwrap(),
+            "precious"
+        );
+        assert!(!out.join("sweep.toml").exists());
+    }
+    for bad in ["3", "1/0", "4/3"] {
+        let o = tiresweep(&["sweep", "x.toml", "--shard", bad], &[]);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"));
+    }
+}
