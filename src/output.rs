@@ -274,3 +274,124 @@ impl From<&LoadFigures> for CurveRow {
         }
     }
 }
+
+/// The time history of a traversal as CSV (README "Obstacle traversal").
+pub fn write_history(path: &Path, run: &crate::obstacle::Run) -> Result<()> {
+    atomically(path, |tmp| {
+        let mut w = csv::Writer::from_path(tmp)?;
+        let n = run.history.first().map_or(0, |s| s.deltas.len());
+        let mut header: Vec<String> = [
+            "t_s",
+            "x_m",
+            "z_m",
+            "z_acc_m_per_s2",
+            "fx_N",
+            "fz_N",
+            "obstacle_height_m",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        header.extend((1..=n).map(|i| format!("delta_{i}_m")));
+        w.write_record(&header)?;
+        for s in &run.history {
+            let mut rec: Vec<String> = [s.t, s.x, s.z, s.z_acc, s.fx, s.fz, s.ground]
+                .iter()
+                .map(|v| format!("{v}"))
+                .collect();
+            rec.extend(s.deltas.iter().map(|v| format!("{v}")));
+            w.write_record(&rec)?;
+        }
+        w.flush()?;
+        Ok(())
+    })
+}
+
+/// The short table printed by `tiresweep obstacle`.
+pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
+    let f = &r.figures;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{} over {} at {:.2} ft/s, {} segments over +-{:.1} deg, K from {}",
+        r.tire,
+        r.obstacle,
+        r.speed_m_per_s / 0.3048,
+        r.segments,
+        r.active_half_angle_rad.to_degrees(),
+        r.calibration
+    );
+    let k_lbf_in = r.K_N_per_m * 0.0254 / 4.448_221_615_260_5;
+    let _ = writeln!(
+        s,
+        "  {:<30} {:>12.5e} N/m     ({k_lbf_in:.1} lbf/in)",
+        "segment spring K", r.K_N_per_m
+    );
+    row(
+        &mut s,
+        "static load",
+        r.static_load_N,
+        Dim::Force,
+        "N",
+        Some("lbf"),
+    );
+    row(
+        &mut s,
+        "static deflection",
+        f.static_deflection_m,
+        Dim::Length,
+        "m",
+        Some("in"),
+    );
+    row(
+        &mut s,
+        "peak propelling force fx",
+        f.peak_fx_N,
+        Dim::Force,
+        "N",
+        Some("lbf"),
+    );
+    row(
+        &mut s,
+        "peak restraining force fx",
+        f.min_fx_N,
+        Dim::Force,
+        "N",
+        Some("lbf"),
+    );
+    row(
+        &mut s,
+        "peak vertical force fz",
+        f.peak_fz_N,
+        Dim::Force,
+        "N",
+        Some("lbf"),
+    );
+    row(
+        &mut s,
+        "highest axle z",
+        f.peak_z_m,
+        Dim::Length,
+        "m",
+        Some("in"),
+    );
+    row(
+        &mut s,
+        "lowest axle z",
+        f.min_z_m,
+        Dim::Length,
+        "m",
+        Some("in"),
+    );
+    let _ = writeln!(
+        s,
+        "  {:<30} {:>12.4} s",
+        "response duration", f.response_duration_s
+    );
+    let _ = writeln!(
+        s,
+        "  {:<30} {:>12.4} s",
+        "obstacle under the axle", f.obstacle_duration_s
+    );
+    s
+}

@@ -282,3 +282,72 @@ pub fn scatter_front(
     root.present().map_err(err)?;
     Ok(())
 }
+
+/// The seed's Fig. 17 quantities against time: obstacle height under the
+/// axle, vertical axle displacement, horizontal force.
+pub fn history(
+    path: &Path,
+    r: &crate::obstacle::ObstacleReport,
+    run: &crate::obstacle::Run,
+) -> Result<()> {
+    let root = SVGBackend::new(path, (900, 760)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (title, body) = root.split_vertically(30);
+    title
+        .draw(&Text::new(
+            format!(
+                "{} over {} at {:.1} ft/s, {:.0} lbf, {} segments",
+                r.tire,
+                r.obstacle,
+                r.speed_m_per_s / 0.3048,
+                r.static_load_N / 4.448_221_615_260_5,
+                r.segments
+            ),
+            (20, 8),
+            ("sans-serif", 16),
+        ))
+        .map_err(err)?;
+    let panels = body.split_evenly((3, 1));
+    let h = &run.history;
+    let t: Vec<f64> = h.iter().map(|s| s.t).collect();
+    let series: [(&str, Vec<f64>); 3] = [
+        (
+            "obstacle height under the axle (in)",
+            h.iter().map(|s| s.ground / 0.0254).collect(),
+        ),
+        (
+            "vertical axle displacement z (in)",
+            h.iter().map(|s| s.z / 0.0254).collect(),
+        ),
+        (
+            "horizontal force on the axle fx (lbf)",
+            h.iter().map(|s| s.fx / 4.448_221_615_260_5).collect(),
+        ),
+    ];
+    let t1 = t.last().copied().unwrap_or(1.0).max(1e-6);
+    for (area, (name, v)) in panels.iter().zip(series.iter()) {
+        let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let pad = ((hi - lo).abs() * 0.08).max(1e-3);
+        let mut chart = ChartBuilder::on(area)
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..t1, (lo - pad)..(hi + pad))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc(*name)
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series(LineSeries::new(
+                t.iter().cloned().zip(v.iter().cloned()),
+                BLUE.stroke_width(2),
+            ))
+            .map_err(err)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}

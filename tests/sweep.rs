@@ -400,3 +400,72 @@ fn bad_sweep_files_fail_before_any_design_runs() {
         assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"));
     }
 }
+
+#[test]
+fn obstacle_section_adds_traversal_outputs_usable_as_objectives() {
+    let d = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(fixture(d.path(), GRID)).unwrap();
+    let text = base.replace(
+        "[objectives]\nmax_cord_tension_N = \"min\"\nload_N = \"max\"",
+        "[objectives]\nmax_cord_tension_N = \"min\"\nobstacle_peak_fz_N = \"min\"\n\n[obstacle]\nobstacle = \"rect:2in:8in\"\nspeed = \"2 ft/s\"\nload = \"1000 lbf\"\nsegments = 10",
+    );
+    assert_ne!(text, base);
+    let path = d.path().join("ob.toml");
+    std::fs::write(&path, &text).unwrap();
+    let out = d.path().join("o");
+    run_ok(
+        &[
+            "sweep",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let r = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let header: Vec<&str> = r.lines().next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (k, fz, dur) = (
+        col("obstacle_K_N_per_m"),
+        col("obstacle_peak_fz_N"),
+        col("obstacle_response_duration_s"),
+    );
+    let mut ks = vec![];
+    for line in r.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(*f.last().unwrap(), "ok");
+        let peak: f64 = f[fz].parse().unwrap();
+        assert!(
+            peak > 1000.0 * 4.448,
+            "the block raises the vertical force above the static load"
+        );
+        assert!(f[dur].parse::<f64>().unwrap() > 0.3);
+        ks.push(f[k].parse::<f64>().unwrap());
+    }
+    // K follows each design's shell model: a stiffer (higher pressure) tire, a stiffer spring
+    assert!(
+        ks.iter().cloned().fold(0.0, f64::max)
+            > 1.2 * ks.iter().cloned().fold(f64::INFINITY, f64::min)
+    );
+    assert!(
+        std::fs::read_to_string(out.join("pareto.csv"))
+            .unwrap()
+            .lines()
+            .count()
+            > 1
+    );
+    // a bad [obstacle] key fails before any design runs
+    std::fs::write(&path, text.replace("segments = 10", "segmnets = 10")).unwrap();
+    let o = tiresweep(
+        &[
+            "sweep",
+            path.to_str().unwrap(),
+            "--out",
+            d.path().join("p").to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("obstacle.segmnets"));
+    assert!(!d.path().join("p").exists());
+}

@@ -300,6 +300,9 @@ impl SweepSpec {
                 max,
             });
         }
+        if let Some(ob) = &r.obstacle {
+            crate::obstacle::SweepObstacle::from_table(ob)?;
+        }
         Ok(SweepSpec {
             text: text.to_string(),
             tire_name: r.tire,
