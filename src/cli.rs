@@ -124,33 +124,8 @@ pub enum Command {
     },
     /// Tow the tire over a rigid obstacle (model B, Lessem & Green 1968).
     Obstacle {
-        #[arg(long, default_value = "wes-9.00-14-2pr")]
-        tire: String,
-        /// Total static wheel load, carriage weight plus pneumatic load.
-        #[arg(long, default_value = "1000 lbf", allow_hyphen_values = true)]
-        load: String,
-        /// Inflation pressure for the shell calibration.
-        #[arg(long, allow_hyphen_values = true)]
-        pressure: Option<String>,
-        #[arg(long, default_value = "2 ft/s", allow_hyphen_values = true)]
-        speed: String,
-        /// rect:H:L, trap:H:TOP:RAMP, ramp:H:L, halfround:R, step:H, or a CSV file of x,height.
-        #[arg(long, default_value = "rect:2in:8in")]
-        obstacle: String,
-        #[arg(long, default_value_t = 10)]
-        segments: usize,
-        /// Half-angle of the active region.
-        #[arg(long, default_value = "40 deg", allow_hyphen_values = true)]
-        active_angle: String,
-        /// "shell" (model A of the tire at 1 in), "shell@D", or "point:F@D".
-        #[arg(long, default_value = "shell")]
-        calibrate: String,
-        /// Carriage constants (a [carriage] section); defaults are assumed values.
-        #[arg(long)]
-        carriage: Option<String>,
-        /// Time step of the RK4 integration.
-        #[arg(long, default_value = "0.25 ms")]
-        time_step: String,
+        #[command(flatten)]
+        args: crate::obstacle::cli::Args,
         #[arg(long, default_value = "history.csv")]
         out: PathBuf,
         #[arg(long, default_value = "history.svg")]
@@ -347,32 +322,12 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             }
         }
         Command::Obstacle {
-            tire,
-            load,
-            pressure,
-            speed,
-            obstacle,
-            segments,
-            active_angle,
-            calibrate,
-            carriage,
-            time_step,
+            args,
             out,
             plot: plot_path,
             format,
         } => {
-            let r = crate::obstacle::cli::run(&crate::obstacle::cli::Args {
-                tire,
-                load,
-                pressure,
-                speed,
-                obstacle,
-                segments,
-                active_angle,
-                calibrate,
-                carriage,
-                time_step,
-            })?;
+            let r = crate::obstacle::cli::run(&args)?;
             output::write_history(&out, &r.run)?;
             output::atomically(&plot_path, |tmp| plot::history(tmp, &r.report, &r.run))?;
             match format {

@@ -20,6 +20,7 @@ pub mod obstacle;
 pub mod output;
 pub mod pareto;
 pub mod plot;
+pub mod roots;
 pub mod simd;
 pub mod sweep;
 pub mod tire;

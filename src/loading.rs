@@ -160,56 +160,32 @@ impl<'a> LoadSolver<'a> {
                 .sum::<f64>()
                 / ns as f64
         };
-        let solve = |tc: f64| -> Result<(Contact, f64), ModelError> {
-            let c = contact::solve(
-                &self.compliance,
-                &self.surface,
-                self.grid(tc),
-                h,
-                Mode::Rectangle,
-            )?;
-            let e = edge_pressure(&c);
-            Ok((c, e))
+        let solve = |tc: f64| -> Result<(f64, Contact), ModelError> {
+            let grid = self.grid(tc);
+            let c = contact::solve(&self.compliance, &self.surface, grid, h, Mode::Rectangle)?;
+            Ok((edge_pressure(&c), c))
         };
         let tg = self.theta_rigid(h, 1.0);
-        let (mut a, mut b) = (0.3 * tg, 1.5 * tg);
-        let (_, mut fa) = solve(a)?;
-        let (_, mut fb) = solve(b)?;
+        let (a, b) = (0.3 * tg, 1.5 * tg);
+        let (fa, fb) = (solve(a)?.0, solve(b)?.0);
         if fa <= 0.0 || fb >= 0.0 {
             return Err(ModelError::Contact(format!(
                 "seed contact: the edge pressure does not change sign between half-angles \
                  {a:.4} and {b:.4} rad"
             )));
         }
-        let mut side = 0;
-        for it in 1..=contact::MAX_ITERATIONS {
-            let t = (a * fb - b * fa) / (fb - fa);
-            let (c, f) = solve(t)?;
-            if f.abs() < 1e-9 * self.surface.modulus * h / self.design.tire.tread.crown_thickness
-                || (b - a) < 1e-10
-            {
-                let mut c = c;
+        let tol = 1e-9 * self.surface.modulus * h / self.design.tire.tread.crown_thickness;
+        match crate::roots::illinois(solve, (a, fa), (b, fb), tol, 1e-10, contact::MAX_ITERATIONS)?
+        {
+            Some((_, mut c, it)) => {
                 c.iterations = it;
-                return Ok(c);
+                Ok(c)
             }
-            if f > 0.0 {
-                (a, fa) = (t, f);
-                if side == 1 {
-                    fb *= 0.5;
-                }
-                side = 1;
-            } else {
-                (b, fb) = (t, f);
-                if side == -1 {
-                    fa *= 0.5;
-                }
-                side = -1;
-            }
+            None => Err(ModelError::Contact(format!(
+                "seed contact: the patch half-angle did not converge in {} iterations",
+                contact::MAX_ITERATIONS
+            ))),
         }
-        Err(ModelError::Contact(format!(
-            "seed contact: the patch half-angle did not converge in {} iterations",
-            contact::MAX_ITERATIONS
-        )))
     }
 
     /// Solve for a given load: the deflection with `int p dA = F` (load is

@@ -67,17 +67,13 @@ pub fn inflation_table(rep: &InflationReport) -> String {
         "m",
         Some("mm"),
     );
-    let per_in = |v: f64| v * 0.0254 / 4.448_221_615_260_5;
+    // membrane forces per length share the unit of a stiffness
     for (label, v) in [
         ("crown N_s", r.crown_N_s_N_per_m),
         ("crown N_theta", r.crown_N_theta_N_per_m),
         ("bead N_s", r.bead_N_s_N_per_m),
     ] {
-        let _ = writeln!(
-            s,
-            "  {label:<30} {v:>12.5e} N/m     ({:.3} lbf/in)",
-            per_in(v)
-        );
+        row(&mut s, label, v, Dim::Stiffness, "N/m", Some("lbf/in"));
     }
     row(
         &mut s,
@@ -124,11 +120,13 @@ pub fn load_table(rep: &LoadReport) -> String {
         Some("in"),
     );
     row(&mut s, "load", r.load_N, Dim::Force, "N", Some("lbf"));
-    let k_lbf_in = r.vertical_stiffness_N_per_m * 0.0254 / 4.448_221_615_260_5;
-    let _ = writeln!(
-        s,
-        "  {:<30} {:>12.5e} N/m     ({k_lbf_in:.1} lbf/in)",
-        "vertical stiffness", r.vertical_stiffness_N_per_m
+    row(
+        &mut s,
+        "vertical stiffness",
+        r.vertical_stiffness_N_per_m,
+        Dim::Stiffness,
+        "N/m",
+        Some("lbf/in"),
     );
     row(
         &mut s,
@@ -321,11 +319,13 @@ pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
         r.active_half_angle_rad.to_degrees(),
         r.calibration
     );
-    let k_lbf_in = r.K_N_per_m * 0.0254 / 4.448_221_615_260_5;
-    let _ = writeln!(
-        s,
-        "  {:<30} {:>12.5e} N/m     ({k_lbf_in:.1} lbf/in)",
-        "segment spring K", r.K_N_per_m
+    row(
+        &mut s,
+        "segment spring K",
+        r.K_N_per_m,
+        Dim::Stiffness,
+        "N/m",
+        Some("lbf/in"),
     );
     row(
         &mut s,

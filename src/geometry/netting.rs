@@ -165,28 +165,11 @@ pub fn netting_profile(
             if f_lo.abs() <= tol {
                 found = Some(lo);
             } else if f_lo > 0.0 && f_hi < 0.0 {
-                let mut side = 0;
-                for _ in 0..100 {
-                    let m = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-                    let f = z_at(m).expect("inside a traceable bracket");
-                    if f.abs() <= tol || hi - lo < eps {
-                        found = Some(m);
-                        break;
-                    }
-                    if f > 0.0 {
-                        (lo, f_lo) = (m, f);
-                        if side == 1 {
-                            f_hi *= 0.5;
-                        }
-                        side = 1;
-                    } else {
-                        (hi, f_hi) = (m, f);
-                        if side == -1 {
-                            f_lo *= 0.5;
-                        }
-                        side = -1;
-                    }
-                }
+                let z = |rm: f64| z_at(rm).ok_or(()).map(|f| (f, ()));
+                found = crate::roots::illinois(z, (lo, f_lo), (hi, f_hi), tol, eps, 100)
+                    .ok()
+                    .flatten()
+                    .map(|r| r.0);
             }
             match found {
                 Some(rm) => make(rm),

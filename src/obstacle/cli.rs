@@ -9,17 +9,35 @@ use crate::loading::LoadSolver;
 use crate::units::{self, Dim};
 use anyhow::{Result, anyhow, bail};
 
-/// The command's flags as given.
+/// The command's flags as given (checked by [`run`] before any work).
+#[derive(clap::Args, Debug)]
 pub struct Args {
+    #[arg(long, default_value = "wes-9.00-14-2pr")]
     pub tire: String,
+    /// Total static wheel load, carriage weight plus pneumatic load.
+    #[arg(long, default_value = "1000 lbf", allow_hyphen_values = true)]
     pub load: String,
+    /// Inflation pressure for the shell calibration.
+    #[arg(long, allow_hyphen_values = true)]
     pub pressure: Option<String>,
+    #[arg(long, default_value = "2 ft/s", allow_hyphen_values = true)]
     pub speed: String,
+    /// rect:H:L, trap:H:TOP:RAMP, ramp:H:L, halfround:R, step:H, or a CSV file of x,height.
+    #[arg(long, default_value = "rect:2in:8in")]
     pub obstacle: String,
+    #[arg(long, default_value_t = 10)]
     pub segments: usize,
+    /// Half-angle of the active region.
+    #[arg(long, default_value = "40 deg", allow_hyphen_values = true)]
     pub active_angle: String,
+    /// "shell" (model A of the tire at 1 in), "shell@D", or "point:F@D".
+    #[arg(long, default_value = "shell")]
     pub calibrate: String,
+    /// Carriage constants (a [carriage] section); defaults are assumed values.
+    #[arg(long)]
     pub carriage: Option<String>,
+    /// Time step of the RK4 integration.
+    #[arg(long, default_value = "0.25 ms")]
     pub time_step: String,
 }
 

@@ -120,7 +120,7 @@ impl Obstacle {
         if x.windows(2).any(|w| w[1] <= w[0]) {
             bail!("--obstacle {path}: x must increase");
         }
-        if y.iter().any(|&v| !(v >= 0.0)) {
+        if y.iter().any(|v| v.is_nan() || *v < 0.0) {
             bail!("--obstacle {path}: heights must be >= 0 (rigid obstacles on flat ground)");
         }
         let x0 = x[0];

@@ -94,31 +94,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
     crate::output::atomically(&out.join("sweep.toml"), |tmp| {
         Ok(std::fs::write(tmp, &text)?)
     })?;
-    let tire = crate::tire::Tire::from_table(spec.base.clone())?;
-    run::finish(&spec, out, &m, |ok, failed, feasible, front| Summary {
-        sweep: out.join("sweep.toml").display().to_string(),
-        tire: spec.tire_name.clone(),
-        designs_total: total,
+    run::finish(&spec, out, &m, |counts| Summary {
         shard: "merged".into(),
-        designs_in_shard: total,
-        designs_evaluated_this_run: 0,
         designs_resumed: total,
-        designs_ok: ok,
-        designs_failed: failed,
-        designs_feasible: feasible,
-        pareto_designs: front,
-        seconds: 0.0,
-        designs_per_second: 0.0,
-        backend: "cpu",
-        threads: 0,
-        meridional_terms: tire.model.meridional_terms,
-        harmonics: tire.model.harmonics,
-        quadrature_points: tire.model.quadrature_points,
-        tread_cells: [tire.model.tread_cells_s, tire.model.tread_cells_theta],
-        objectives: spec
-            .objectives
-            .iter()
-            .map(|o| format!("{}={}", o.0, run::sense_name(o.1)))
-            .collect(),
+        ..Summary::of(&spec, &out.join("sweep.toml"), counts)
     })
 }

@@ -290,40 +290,52 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     drop(file);
     let results = Results::read(&results_path)?;
     let elapsed = start.elapsed().as_secs_f64();
-    finish(
-        spec,
-        &dir,
-        &results,
-        |n_ok, n_failed, n_feasible, n_front| {
-            let tire = Tire::from_table(spec.base.clone()).expect("validated");
-            Summary {
-                sweep: spec_copy.display().to_string(),
-                tire: spec.tire_name.clone(),
-                designs_total: total,
-                shard: format!("{}/{}", opts.shard.index, opts.shard.count),
-                designs_in_shard: in_shard,
-                designs_evaluated_this_run: todo.len(),
-                designs_resumed: done.len(),
-                designs_ok: n_ok,
-                designs_failed: n_failed,
-                designs_feasible: n_feasible,
-                pareto_designs: n_front,
-                seconds: elapsed,
-                designs_per_second: todo.len() as f64 / elapsed.max(1e-9),
-                backend: "cpu",
-                threads,
-                meridional_terms: tire.model.meridional_terms,
-                harmonics: tire.model.harmonics,
-                quadrature_points: tire.model.quadrature_points,
-                tread_cells: [tire.model.tread_cells_s, tire.model.tread_cells_theta],
-                objectives: spec
-                    .objectives
-                    .iter()
-                    .map(|o| format!("{}={}", o.0, sense_name(o.1)))
-                    .collect(),
-            }
-        },
-    )
+    finish(spec, &dir, &results, |counts| Summary {
+        shard: format!("{}/{}", opts.shard.index, opts.shard.count),
+        designs_in_shard: in_shard,
+        designs_evaluated_this_run: todo.len(),
+        designs_resumed: done.len(),
+        seconds: elapsed,
+        designs_per_second: todo.len() as f64 / elapsed.max(1e-9),
+        threads,
+        ..Summary::of(spec, &spec_copy, counts)
+    })
+}
+
+impl Summary {
+    /// The summary of a results table; the run-specific fields are set by
+    /// the caller.
+    pub fn of(spec: &SweepSpec, sweep_file: &Path, counts: [usize; 4]) -> Summary {
+        let [ok, failed, feasible, front] = counts;
+        let tire = Tire::from_table(spec.base.clone()).expect("validated with the sweep");
+        let total = spec.total();
+        Summary {
+            sweep: sweep_file.display().to_string(),
+            tire: spec.tire_name.clone(),
+            designs_total: total,
+            shard: "0/1".into(),
+            designs_in_shard: total,
+            designs_evaluated_this_run: 0,
+            designs_resumed: 0,
+            designs_ok: ok,
+            designs_failed: failed,
+            designs_feasible: feasible,
+            pareto_designs: front,
+            seconds: 0.0,
+            designs_per_second: 0.0,
+            backend: "cpu",
+            threads: 0,
+            meridional_terms: tire.model.meridional_terms,
+            harmonics: tire.model.harmonics,
+            quadrature_points: tire.model.quadrature_points,
+            tread_cells: [tire.model.tread_cells_s, tire.model.tread_cells_theta],
+            objectives: spec
+                .objectives
+                .iter()
+                .map(|o| format!("{}={}", o.0, sense_name(o.1)))
+                .collect(),
+        }
+    }
 }
 
 pub fn sense_name(s: Sense) -> &'static str {
@@ -338,7 +350,7 @@ pub fn finish(
     spec: &SweepSpec,
     dir: &Path,
     results: &Results,
-    summary: impl FnOnce(usize, usize, usize, usize) -> Summary,
+    summary: impl FnOnce([usize; 4]) -> Summary,
 ) -> Result<Summary> {
     let feasible = results.feasible(&spec.constraints);
     let front = results.front(&feasible, &spec.objectives)?;
@@ -352,12 +364,12 @@ pub fn finish(
             &spec.objectives,
         )?;
     }
-    let s = summary(
+    let s = summary([
         results.ok_count(),
         results.failed_count(),
         feasible.len(),
         front.len(),
-    );
+    ]);
     output::atomically(&dir.join("summary.json"), |tmp| {
         Ok(std::fs::write(
             tmp,
