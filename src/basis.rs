@@ -99,29 +99,33 @@ impl BasisTables {
 
     /// Tables at given points xi (weights only matter for integration).
     pub fn at(terms: usize, xi: Vec<f64>, weight: Vec<f64>) -> BasisTables {
+        let size = xi.len() * terms;
+        let table = || Vec::with_capacity(size);
         let mut t = BasisTables {
             terms,
             xi: xi.clone(),
             weight,
-            u: vec![],
-            u_x: vec![],
-            v: vec![],
-            v_x: vec![],
-            w: vec![],
-            w_x: vec![],
-            w_xx: vec![],
+            u: table(),
+            u_x: table(),
+            v: table(),
+            v_x: table(),
+            w: table(),
+            w_x: table(),
+            w_xx: table(),
         };
         for &x in &xi {
             for j in 1..=terms {
                 let (a, sg) = (j as f64 * PI, if j % 2 == 0 { 1.0 } else { -1.0 });
                 let b = (2 * j - 1) as f64 * PI / 2.0;
-                t.u.push((a * x).sin());
-                t.u_x.push(a * (a * x).cos());
-                t.v.push((b * x).cos());
-                t.v_x.push(-b * (b * x).sin());
-                t.w.push(1.0 - sg * (a * x).cos());
-                t.w_x.push(sg * a * (a * x).sin());
-                t.w_xx.push(sg * a * a * (a * x).cos());
+                let (sa, ca) = (a * x).sin_cos();
+                let (sb, cb) = (b * x).sin_cos();
+                t.u.push(sa);
+                t.u_x.push(a * ca);
+                t.v.push(cb);
+                t.v_x.push(-b * sb);
+                t.w.push(1.0 - sg * ca);
+                t.w_x.push(sg * a * sa);
+                t.w_xx.push(sg * a * a * ca);
             }
         }
         t

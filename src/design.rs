@@ -22,6 +22,14 @@ pub enum ModelError {
     Contact(String),
 }
 
+/// What the midline of a tire depends on: its profile and cord path.
+pub fn midline_key(tire: &Tire) -> String {
+    format!(
+        "{:?}|{:?}|{:?}",
+        tire.profile, tire.plies.crown_angle, tire.plies.angle_law
+    )
+}
+
 /// A tire with its midline and node tables.
 #[derive(Clone, Debug)]
 pub struct Design {
@@ -32,7 +40,16 @@ pub struct Design {
 
 impl Design {
     pub fn new(tire: &Tire, basis: &BasisTables) -> Result<Design, ModelError> {
-        let midline = Midline::of_tire(tire)?;
+        Self::with_midline(tire, basis, Midline::of_tire(tire)?)
+    }
+
+    /// With a midline already built for this tire (sweeps reuse one midline
+    /// for every design that shares the profile and cord angle).
+    pub fn with_midline(
+        tire: &Tire,
+        basis: &BasisTables,
+        midline: Midline,
+    ) -> Result<Design, ModelError> {
         let l = midline.half_length;
         let rho_c = midline.point(0.0).rho;
         let points: Vec<_> = basis.xi.iter().map(|x| midline.point(x * l)).collect();

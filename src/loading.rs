@@ -446,25 +446,30 @@ impl LoadSolver<'_> {
         let n = tire.model.meridional_terms;
         let l = d.midline.half_length;
         // loading displacement (u, w) at theta = 0, s >= 0
+        // (u, w) at theta = 0 sum over the harmonics (cos 0 = 1): the
+        // loading increment, and with the inflated state added
+        let mut u_load = vec![0.0; n];
+        let mut w_load = vec![0.0; n];
+        for xk in &x {
+            for m in 0..n {
+                u_load[m] += xk[m];
+                w_load[m] += xk[n + m];
+            }
+        }
+        let add = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p + q).collect::<Vec<f64>>();
+        let (u_tot, w_tot) = (
+            add(&u_load, &self.inflation.u),
+            add(&w_load, &self.inflation.w),
+        );
+        let zero = vec![0.0; n];
         let disp_at = |s: f64, with_inflation: bool| -> (f64, f64) {
             let b = BasisTables::at(n, vec![(s.abs() / l).min(1.0)], vec![1.0]);
-            let mut u = vec![0.0; n];
-            let mut w = vec![0.0; n];
-            for xk in &x {
-                for m in 0..n {
-                    u[m] += xk[m];
-                    w[m] += xk[n + m];
-                }
-            }
-            if with_inflation {
-                u.iter_mut()
-                    .zip(&self.inflation.u)
-                    .for_each(|(a, b)| *a += b);
-                w.iter_mut()
-                    .zip(&self.inflation.w)
-                    .for_each(|(a, b)| *a += b);
-            }
-            let f = fields_at(&b, 0, l, &u, &vec![0.0; n], &w);
+            let (u, w) = if with_inflation {
+                (&u_tot, &w_tot)
+            } else {
+                (&u_load, &w_load)
+            };
+            let f = fields_at(&b, 0, l, u, &zero, w);
             (if s < 0.0 { -f.u } else { f.u }, f.w)
         };
         let (_, w0) = disp_at(0.0, false);
@@ -540,8 +545,8 @@ impl LoadSolver<'_> {
         let d = self.design;
         let plies = &d.tire.plies;
         let l = d.midline.half_length;
-        // 24 stations crown to bead, 7.5 deg steps round the tire
-        let (ms, mth) = (25, 49);
+        // 16 intervals crown to bead, 5 deg steps round the tire
+        let (ms, mth) = (17, 37);
         let hs = 1e-4 * l;
         // each station with its neighbours for the s-derivative
         let mut s_all = vec![];

@@ -181,7 +181,7 @@ impl ModelOptions {
     pub const DEFAULT_N: usize = 16;
     pub const DEFAULT_K: usize = 32;
     pub const DEFAULT_TREAD_S: usize = 8;
-    pub const DEFAULT_TREAD_THETA: usize = 32;
+    pub const DEFAULT_TREAD_THETA: usize = 24;
 
     /// Default quadrature for N terms: products of two basis functions have
     /// up to 2N half-waves on the half meridian; 3N Gauss points integrate

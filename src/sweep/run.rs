@@ -7,6 +7,7 @@ use super::spec::{LoadCase, Sense, SweepSpec};
 use super::table::{self, Results};
 use crate::basis::BasisTables;
 use crate::design::Design;
+use crate::geometry::Midline;
 use crate::loading::{LoadFigures, LoadSolver};
 use crate::output;
 use crate::tire::Tire;
@@ -158,11 +159,11 @@ pub struct Summary {
 pub fn evaluate(
     spec: &SweepSpec,
     tire: toml::Table,
-    basis: &BasisCache,
+    cache: &Cache,
 ) -> std::result::Result<Vec<f64>, String> {
     let t = Tire::from_table(tire).map_err(|e| e.to_string())?;
-    let b = basis.get(t.model.meridional_terms, t.model.quadrature_points);
-    let d = Design::new(&t, &b).map_err(|e| e.to_string())?;
+    let b = cache.basis(t.model.meridional_terms, t.model.quadrature_points);
+    let d = Design::with_midline(&t, &b, cache.midline(&t)?).map_err(|e| e.to_string())?;
     let s = LoadSolver::new(&d, &b).map_err(|e| e.to_string())?;
     let c = match spec.load {
         LoadCase::Deflection(h) => s.at_deflection(h),
@@ -180,18 +181,33 @@ pub fn evaluate(
     Ok(out)
 }
 
-/// Basis tables shared by every design with the same (N, Q).
+/// What designs of a sweep share: basis tables for each (N, Q), and the
+/// midline for each profile and cord path (a netting shape is shot for once).
 #[derive(Default)]
-pub struct BasisCache {
+pub struct Cache {
     tables: Mutex<HashMap<(usize, usize), Arc<BasisTables>>>,
+    midlines: Mutex<HashMap<String, Midline>>,
 }
 
-impl BasisCache {
-    pub fn get(&self, n: usize, q: usize) -> Arc<BasisTables> {
+impl Cache {
+    pub fn basis(&self, n: usize, q: usize) -> Arc<BasisTables> {
         let mut m = self.tables.lock().expect("basis cache");
         m.entry((n, q))
             .or_insert_with(|| Arc::new(BasisTables::new(n, q)))
             .clone()
+    }
+
+    pub fn midline(&self, t: &Tire) -> std::result::Result<Midline, String> {
+        let key = crate::design::midline_key(t);
+        if let Some(m) = self.midlines.lock().expect("midline cache").get(&key) {
+            return Ok(m.clone());
+        }
+        let m = Midline::of_tire(t).map_err(|e| e.to_string())?;
+        self.midlines
+            .lock()
+            .expect("midline cache")
+            .insert(key, m.clone());
+        Ok(m)
     }
 }
 
@@ -254,7 +270,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         .num_threads(threads)
         .build()?;
     let space = Space::new(spec);
-    let basis = BasisCache::default();
+    let cache = Cache::default();
     let bar = if opts.progress {
         let b =
             ProgressBar::with_draw_target(Some(todo.len() as u64), ProgressDrawTarget::stderr());
@@ -266,16 +282,16 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     } else {
         ProgressBar::hidden()
     };
-    // batches a few times the thread count: parallel inside, written in id
+    // batches of 32 designs per thread: parallel inside, written in id
     // order after each; a kill loses at most the batch in flight
-    let batch = 8 * threads;
+    let batch = 32 * threads;
     for chunk in todo.chunks(batch) {
         let rows: Vec<String> = pool.install(|| {
             chunk
                 .par_iter()
                 .map(|&id| {
                     let values = space.values(spec, id);
-                    let result = evaluate(spec, spec.tire_table(&values), &basis);
+                    let result = evaluate(spec, spec.tire_table(&values), &cache);
                     bar.inc(1);
                     table::row_line(spec, id, &values, &result, columns.len())
                 })
