@@ -1,5 +1,10 @@
-use tiresweep::*;
-fn run(n: usize, k: usize, q: usize, ns: usize, nt: usize) -> (f64, f64, f64) {
+//! Discretisation study (README "Discretisation and convergence"): load and
+//! patch length of the cooper tire at 1 in for given N K Q ns nt quintuples:
+//! `cargo run --release --example study -- 16 32 48 8 24  32 64 96 8 24`.
+
+use tiresweep::{basis, design, loading, tire};
+
+fn run(n: usize, k: usize, q: usize, ns: usize, nt: usize) -> (f64, f64) {
     let mut t = tire::Tire::load("cooper-8.00-14").unwrap();
     t.model.meridional_terms = n;
     t.model.harmonics = k;
@@ -9,24 +14,20 @@ fn run(n: usize, k: usize, q: usize, ns: usize, nt: usize) -> (f64, f64, f64) {
     let basis = basis::BasisTables::new(n, q);
     let d = design::Design::new(&t, &basis).unwrap();
     let s = loading::LoadSolver::new(&d, &basis).unwrap();
-    let c = s.at_deflection(0.0254).unwrap();
-    let r = s.report(&c).unwrap();
-    (
-        r.figures.load_N,
-        r.figures.patch_length_m,
-        r.figures.patch_width_m,
-    )
+    let r = s.report(&s.at_deflection(0.0254).unwrap()).unwrap();
+    (r.figures.load_N, r.figures.patch_length_m)
 }
+
 fn main() {
     let args: Vec<usize> = std::env::args()
         .skip(1)
-        .map(|a| a.parse().unwrap())
+        .map(|a| a.parse().expect("integers: N K Q ns nt ..."))
         .collect();
-    for c in args.chunks(5) {
-        let (f, pl, pw) = run(c[0], c[1], c[2], c[3], c[4]);
+    for c in args.chunks(5).filter(|c| c.len() == 5) {
+        let (f, pl) = run(c[0], c[1], c[2], c[3], c[4]);
         println!(
-            "N={} K={} Q={} ns={} nt={}: load {:.2} patch {:.5} width {:.5}",
-            c[0], c[1], c[2], c[3], c[4], f, pl, pw
+            "N={} K={} Q={} cells {}x{}: load {f:.1} N, patch length {pl:.5} m",
+            c[0], c[1], c[2], c[3], c[4]
         );
     }
 }

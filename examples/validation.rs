@@ -49,6 +49,37 @@ fn main() {
         100.0 * es,
         100.0 * et
     );
+    // the cooper midline as a 12-point table (0.0001 in), as in tests/inflation.rs
+    let m = tiresweep::geometry::Midline::of_tire(&cooper).unwrap();
+    let pts: Vec<_> = (0..12)
+        .map(|i| m.point(m.half_length * i as f64 / 11.0))
+        .collect();
+    let list = |f: &dyn Fn(&tiresweep::geometry::MidlinePoint) -> f64| {
+        pts.iter()
+            .map(|p| format!("\"{} in\"", (f(p) / IN * 1e4).round() / 1e4))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let text = Tire::source_text("cooper-8.00-14")
+        .unwrap()
+        .replace(
+            "profile = \"netting\"",
+            &format!(
+                "profile = \"table\"\nrho = [{}]\nz = [{}]",
+                list(&|p| p.rho),
+                list(&|p| p.z)
+            ),
+        )
+        .lines()
+        .filter(|l| !l.starts_with("crown_radius") && !l.starts_with("bead_"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let (es, et) = membrane_deviation(&Tire::from_toml_str(&text).unwrap());
+    println!(
+        "A9.2 table profile: max |N_s| dev {:.3} %, |N_th| dev {:.3} %",
+        100.0 * es,
+        100.0 * et
+    );
 
     // A9.3 netting case, as in tests/inflation.rs
     let text = Tire::source_text("cooper-8.00-14")
