@@ -72,18 +72,36 @@ pub struct HarmonicMatrices {
 }
 
 impl HarmonicMatrices {
-    /// Stiffness block of harmonic k >= 1 (3N x 3N).
+    /// Stiffness block of harmonic k >= 1 (3N x 3N): `pi sum_j k^j P_j`,
+    /// one pass down each column.
     pub fn block(&self, k: usize) -> Mat<f64> {
         assert!(k >= 1, "use block0 for k = 0");
         let kf = k as f64;
-        let mut out = self.p[0].clone();
-        let mut f = 1.0;
-        for j in 1..5 {
-            f *= kf;
-            out += &self.p[j] * faer::Scale(f);
+        let pi = std::f64::consts::PI;
+        let f = [pi, pi * kf, pi * kf * kf, pi * kf.powi(3), pi * kf.powi(4)];
+        let nd = self.p[0].nrows();
+        fn col(m: &Mat<f64>, j: usize) -> &[f64] {
+            m.col(j)
+                .try_as_col_major()
+                .expect("owned column")
+                .as_slice()
         }
-        let out = out * faer::Scale(std::f64::consts::PI);
-        crate::simd::settle();
+        let mut out = Mat::<f64>::zeros(nd, nd);
+        for j in 0..nd {
+            let c: [&[f64]; 5] = std::array::from_fn(|a| col(&self.p[a], j));
+            let o = out
+                .col_mut(j)
+                .try_as_col_major_mut()
+                .expect("owned column")
+                .as_slice_mut();
+            for (i, v) in o.iter_mut().enumerate() {
+                *v = f[0] * c[0][i]
+                    + f[1] * c[1][i]
+                    + f[2] * c[2][i]
+                    + f[3] * c[3][i]
+                    + f[4] * c[4][i];
+            }
+        }
         out
     }
 

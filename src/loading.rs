@@ -259,18 +259,23 @@ impl StrainField {
         let xi: Vec<f64> = s.iter().map(|s| (s / l).clamp(0.0, 1.0)).collect();
         let b = BasisTables::at(n, xi.clone(), vec![1.0; xi.len()]);
         let points: Vec<_> = xi.iter().map(|x| d.midline.point(x * l)).collect();
+        // the inflated state joins harmonic 0
+        let mut x0 = x[0].clone();
+        x0[..n].iter_mut().zip(&inf.u).for_each(|(a, b)| *a += b);
+        x0[n..2 * n]
+            .iter_mut()
+            .zip(&inf.w)
+            .for_each(|(a, b)| *a += b);
+        let coeffs: Vec<&[f64]> = std::iter::once(x0.as_slice())
+            .chain(x[1..].iter().map(Vec::as_slice))
+            .collect();
         let amp = (0..xi.len())
             .map(|q| {
-                x.iter()
+                coeffs
+                    .iter()
                     .enumerate()
                     .map(|(k, xk)| {
-                        let (mut u, mut w, v) =
-                            (xk[..n].to_vec(), xk[n..2 * n].to_vec(), &xk[2 * n..]);
-                        if k == 0 {
-                            u.iter_mut().zip(&inf.u).for_each(|(a, b)| *a += b);
-                            w.iter_mut().zip(&inf.w).for_each(|(a, b)| *a += b);
-                        }
-                        let f = fields_at(&b, q, l, &u, v, &w);
+                        let f = fields_at(&b, q, l, &xk[..n], &xk[2 * n..], &xk[n..2 * n]);
                         kinematics::strains(k as f64, &points[q], &f)
                     })
                     .collect()

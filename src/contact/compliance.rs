@@ -12,9 +12,11 @@ use crate::basis::BasisTables;
 use crate::design::ModelError;
 use crate::energy::{self, HarmonicMatrices};
 use crate::geometry::MidlinePoint;
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Llt;
+use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::prelude::*;
-use faer::{Mat, Side};
+use faer::{Accum, Mat, Par, Side};
 
 /// Per-harmonic factors and s-blocks for a fixed set of s-stations.
 pub struct Compliance {
@@ -24,8 +26,8 @@ pub struct Compliance {
     pub ms: usize,
     /// `[alpha beta]` load vectors, 3N x 2ms (k = 0 uses the u, w rows).
     pub load: Mat<f64>,
-    /// Y_k = K_k^{-1} [alpha beta] (3N x 2ms; for k = 0 the v rows are zero).
-    pub y: Vec<Mat<f64>>,
+    /// Cholesky factors of the harmonic blocks (k = 0: 2N x 2N).
+    pub factors: Vec<Llt<f64>>,
     /// S blocks, `[(i * ms + i2) * nk + k]`: alpha-alpha, alpha-beta, beta-alpha, beta-beta.
     s_aa: Vec<f64>,
     s_ab: Vec<f64>,
@@ -69,42 +71,36 @@ impl Compliance {
             }
         }
         let nk = harmonics + 1;
-        let mut y = Vec::with_capacity(nk);
+        let mut factors = Vec::with_capacity(nk);
         let mut s_blocks = vec![vec![0.0; ms * ms * nk]; 4];
         for k in 0..nk {
-            let yk = if k == 0 {
+            // S_k = G^T K^-1 G = (L^-1 G)^T (L^-1 G): one triangular solve
+            let (kk, rows, cols, stage) = if k == 0 {
                 // (u, w) dofs only; beta has no k = 0 part (sin 0 = 0)
-                let k0 = m.block0();
-                let f: Llt<f64> =
-                    k0.llt(Side::Lower)
-                        .map_err(|_| ModelError::NotPositiveDefinite {
-                            stage: "loading, k = 0",
-                        })?;
-                let sol = f.solve(load.submatrix(0, 0, 2 * n, ms));
-                let mut full = Mat::<f64>::zeros(3 * n, 2 * ms);
-                full.submatrix_mut(0, 0, 2 * n, ms).copy_from(&sol);
-                full
+                (m.block0(), 2 * n, ms, "loading, k = 0")
             } else {
-                let kk = m.block(k);
-                let f: Llt<f64> =
-                    kk.llt(Side::Lower)
-                        .map_err(|_| ModelError::NotPositiveDefinite {
-                            stage: "loading (a harmonic block)",
-                        })?;
-                f.solve(&load)
+                (m.block(k), 3 * n, 2 * ms, "loading (a harmonic block)")
             };
-            let s = load.transpose() * &yk;
+            let f: Llt<f64> = kk
+                .llt(Side::Lower)
+                .map_err(|_| ModelError::NotPositiveDefinite { stage })?;
+            let mut z = load.submatrix(0, 0, rows, cols).to_owned();
+            solve_lower_triangular_in_place(f.L(), z.as_mut(), Par::Seq);
+            let mut sk = Mat::<f64>::zeros(cols, cols);
+            matmul(&mut sk, Accum::Replace, z.transpose(), &z, 1.0, Par::Seq);
             crate::simd::settle();
+            let at = |i: usize, i2: usize| (i * ms + i2) * nk + k;
             for i in 0..ms {
                 for i2 in 0..ms {
-                    let at = (i * ms + i2) * nk + k;
-                    s_blocks[0][at] = s[(i, i2)];
-                    s_blocks[1][at] = s[(i, ms + i2)];
-                    s_blocks[2][at] = s[(ms + i, i2)];
-                    s_blocks[3][at] = s[(ms + i, ms + i2)];
+                    s_blocks[0][at(i, i2)] = sk[(i, i2)];
+                    if k > 0 {
+                        s_blocks[1][at(i, i2)] = sk[(i, ms + i2)];
+                        s_blocks[2][at(i, i2)] = sk[(ms + i, i2)];
+                        s_blocks[3][at(i, i2)] = sk[(ms + i, ms + i2)];
+                    }
                 }
             }
-            y.push(yk);
+            factors.push(f);
         }
         let [s_aa, s_ab, s_ba, s_bb]: [Vec<f64>; 4] = s_blocks.try_into().expect("four blocks");
         Ok(Compliance {
@@ -112,7 +108,7 @@ impl Compliance {
             harmonics,
             ms,
             load,
-            y,
+            factors,
             s_aa,
             s_ab,
             s_ba,
@@ -187,8 +183,9 @@ impl Compliance {
         out
     }
 
-    /// Carcass coefficients of harmonic k under upward forces `f[i][j]` at
-    /// stations i with theta factors `tf[j]`: `x_k = -Y_k (sum_j f_ij T(k, j))`.
+    /// Carcass coefficients of harmonic k under upward forces `(i, j, F)` at
+    /// s-station i and theta-station j (factors `tf`):
+    /// `x_k = -K_k^-1 G_k F` (3N; for k = 0 the v part is zero).
     pub fn coefficients(
         &self,
         k: usize,
@@ -196,14 +193,22 @@ impl Compliance {
         tf: &[(Vec<f64>, Vec<f64>)],
     ) -> Vec<f64> {
         let ms = self.ms;
+        let n = self.terms;
         let mut w = vec![0.0; 2 * ms];
         for &(i, j, f) in forces {
             w[i] += f * tf[j].0[k];
             w[ms + i] += f * tf[j].1[k];
         }
-        let yk = &self.y[k];
-        (0..yk.nrows())
-            .map(|r| -(0..2 * ms).map(|c| yk[(r, c)] * w[c]).sum::<f64>())
-            .collect()
+        let rows = if k == 0 { 2 * n } else { 3 * n };
+        let g = Mat::from_fn(rows, 1, |r, _| {
+            (0..2 * ms).map(|c| self.load[(r, c)] * w[c]).sum::<f64>()
+        });
+        let x = self.factors[k].solve(&g);
+        crate::simd::settle();
+        let mut out = vec![0.0; 3 * n];
+        for r in 0..rows {
+            out[r] = -x[(r, 0)];
+        }
+        out
     }
 }
