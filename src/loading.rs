@@ -413,7 +413,14 @@ impl LoadSolver<'_> {
             ContactMode::Seed => g.theta[nt + 1],
             ContactMode::Unilateral => zero_crossing(&g.theta, &row),
         };
-        let half_length = self.surface.r0 * theta_edge.sin();
+        // below the resolution of the tread cells (no cell in contact) the
+        // patch is reported as empty, consistent with the zero load
+        let touching = c.forces.iter().any(|f| f.2 > 0.0);
+        let half_length = if touching {
+            self.surface.r0 * theta_edge.sin()
+        } else {
+            0.0
+        };
         let col: Vec<f64> = (0..ns + 2).map(|i| c.delta[i * mt]).collect();
         let s_st: Vec<f64> = g.stations.iter().map(|st| st.s).collect();
         let s_edge = match tire.model.contact {
@@ -425,7 +432,7 @@ impl LoadSolver<'_> {
             let (a, b) = (&g.stations[i - 1], &g.stations[i]);
             a.z_t + (s - a.s) / (b.s - a.s) * (b.z_t - a.z_t)
         };
-        let width = 2.0 * zt(s_edge);
+        let width = if touching { 2.0 * zt(s_edge) } else { 0.0 };
         let mut area = 0.0;
         let mut p_max: f64 = 0.0;
         let mut footprint = vec![];

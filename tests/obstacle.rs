@@ -200,6 +200,7 @@ fn cli_writes_history_and_summary_and_rejects_bad_input() {
             "carriage.wheels",
         ),
         (vec!["--load", "0 lbf"], "--load"),
+        (vec!["--time-step", "50 ms"], "--time-step"),
     ] {
         let out = Command::new(bin)
             .arg("obstacle")

@@ -297,6 +297,16 @@ impl Traversal {
         if self.carriage.mass_kg <= 0.0 {
             bail!("carriage mass must be positive");
         }
+        // RK4 needs the fastest mode resolved: all springs on the carriage mass
+        let omega = (self.k * self.segments.angles.len() as f64 / self.carriage.mass_kg).sqrt();
+        if self.dt * omega > 0.5 {
+            bail!(
+                "--time-step: {} s is too long for the segment springs (the fastest mode has a period of {:.4} s); use at most {:.2e} s",
+                self.dt,
+                2.0 * std::f64::consts::PI / omega,
+                0.5 / omega
+            );
+        }
         let w = self.load;
         let d0 = self.segments.static_deflection(self.k, w)?;
         let n = self.segments.angles.len();
