@@ -635,7 +635,6 @@ pub fn sweep_outputs(
     ob: &toml::Table,
     t: &Tire,
     solver: &crate::loading::LoadSolver,
-    _contact: &crate::contact::Contact,
 ) -> Result<Vec<f64>> {
     let tr = SweepObstacle::from_table(ob)?.traversal(t, solver)?;
     let r = tr.run()?.summary;

@@ -174,8 +174,8 @@ pub fn evaluate(
     let mut out = values(&r.figures);
     out.extend(values(&r.inflation));
     if let Some(ob) = &spec.obstacle {
-        let traversal = crate::obstacle::sweep_outputs(ob, &t, &s, &c)
-            .map_err(|e| format!("obstacle: {e:#}"))?;
+        let traversal =
+            crate::obstacle::sweep_outputs(ob, &t, &s).map_err(|e| format!("obstacle: {e:#}"))?;
         out.extend(traversal);
     }
     Ok(out)
