@@ -326,7 +326,7 @@ fn count(v: Option<i64>, key: &str, default: usize, min: i64) -> Result<usize, T
 impl Tire {
     /// Parse a tire file's text; syntax and unknown-key errors carry the line.
     pub fn from_toml_str(text: &str) -> Result<Tire, TireError> {
-        let raw: raw::Tire = toml::from_str(text).map_err(|e| TireError::Syntax(e.to_string()))?;
+        let raw: raw::Tire = toml::from_str(text).map_err(|e| syntax_error(text, &e))?;
         Self::resolve(raw)
     }
 
@@ -487,6 +487,32 @@ impl Tire {
             model,
         })
     }
+}
+
+/// A parse error; an unknown key gets its full path (`tread.colour`) and line
+/// in front of toml's own message.
+fn syntax_error(text: &str, e: &toml::de::Error) -> TireError {
+    let msg = e.to_string();
+    let Some(span) = e
+        .span()
+        .filter(|_| e.message().starts_with("unknown field"))
+    else {
+        return TireError::Syntax(msg);
+    };
+    let before = &text[..span.start.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let key = text[span.clone()].trim().trim_matches('"');
+    let section = before
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('[') && l.ends_with(']'))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let path = match section {
+        Some(sec) => format!("{sec}.{key}"),
+        None => key.to_string(),
+    };
+    TireError::Syntax(format!("{path}: unknown key at line {line}\n{msg}"))
 }
 
 fn poisson(q: &Q, key: &str) -> Result<f64, TireError> {

@@ -98,7 +98,7 @@ fn bad_tire_files_name_the_key() {
         (
             "land_ratio = 0.7",
             "land_ratio = 0.7\ncolour = 1",
-            &["colour", "line"],
+            &["tread.colour: unknown key at line 32"],
         ),
         (
             "pressure = \"20 psi\"",

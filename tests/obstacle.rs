@@ -219,3 +219,37 @@ fn cli_writes_history_and_summary_and_rejects_bad_input() {
     }
     assert_eq!(std::fs::read_to_string(&csv).unwrap(), "keep");
 }
+
+#[test]
+fn csv_profiles_and_segment_dashpots() {
+    let d = tempfile::tempdir().unwrap();
+    let path = d.path().join("bump.csv");
+    // the 2 x 8 in block as a table in inches (vertical faces as steep ramps)
+    std::fs::write(&path, "x_in,height_in\n0,0\n0.01,2\n7.99,2\n8,0\n").unwrap();
+    let table = Obstacle::parse(path.to_str().unwrap()).unwrap();
+    assert!((table.height(4.0 * IN) - 2.0 * IN).abs() < 1e-12);
+    assert!((table.length() - 8.0 * IN).abs() < 1e-12);
+    let mut t = seed_case(10, 40.0, 2.5e-4);
+    let block = t.run().unwrap().summary;
+    t.obstacle = table;
+    let from_csv = t.run().unwrap().summary;
+    // nearly the same obstacle, nearly the same response
+    assert!((from_csv.peak_z_m - block.peak_z_m).abs() < 0.02 * IN);
+    assert!((from_csv.min_fx_N / block.min_fx_N - 1.0).abs() < 0.05);
+    // dashpots in the segments leave the static state alone and damp the response
+    let mut damped = seed_case(10, 40.0, 2.5e-4);
+    damped.carriage.segment_damping_N_s_per_m = 2000.0;
+    let r = damped.run().unwrap();
+    assert!(
+        (r.static_deflection - t.segments.static_deflection(t.k, t.load).unwrap()).abs() < 1e-12
+    );
+    assert!(
+        r.summary.peak_fz_N > block.peak_fz_N,
+        "dashpots add force on impact"
+    );
+    // bad CSV files are errors
+    std::fs::write(&path, "0,0\n1,-2\n").unwrap();
+    assert!(Obstacle::parse(path.to_str().unwrap()).is_err());
+    std::fs::write(&path, "0,0\n0,1\n").unwrap();
+    assert!(Obstacle::parse(path.to_str().unwrap()).is_err());
+}

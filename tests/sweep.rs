@@ -469,3 +469,42 @@ fn obstacle_section_adds_traversal_outputs_usable_as_objectives() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("obstacle.segmnets"));
     assert!(!d.path().join("p").exists());
 }
+
+#[test]
+fn a_failing_design_gets_its_status_and_the_sweep_goes_on() {
+    let d = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(fixture(d.path(), GRID)).unwrap();
+    // at 26 deg no netting shape reaches the fixture's bead point
+    let text = base.replace("from = \"34 deg\"", "from = \"26 deg\"");
+    let path = d.path().join("f.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = d.path().join("o");
+    run_ok(
+        &[
+            "sweep",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let r = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let failed: Vec<&str> = r.lines().skip(1).filter(|l| !l.ends_with(",ok")).collect();
+    let ok = r.lines().skip(1).count() - failed.len();
+    assert!(
+        !failed.is_empty() && ok > 0,
+        "{} failed, {ok} ok",
+        failed.len()
+    );
+    assert!(
+        failed
+            .iter()
+            .all(|l| l.contains("no netting shape reaches the bead"))
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["designs_failed"], failed.len());
+    // failed designs never reach the front
+    let front = std::fs::read_to_string(out.join("pareto.csv")).unwrap();
+    assert!(front.lines().skip(1).all(|l| l.ends_with(",ok")));
+}
