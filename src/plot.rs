@@ -3,11 +3,44 @@
 
 use crate::loading::LoadReport;
 use anyhow::{Result, anyhow};
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 
 fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing the plot: {e}")
+}
+
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// An x-y chart on `area` with a caption (none if empty), ranges and
+/// labelled axes, its mesh drawn.
+fn xy_chart<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    caption: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<Chart<'a, 'b>> {
+    let mut b = ChartBuilder::on(area);
+    if !caption.is_empty() {
+        b.caption(caption, ("sans-serif", 16));
+    }
+    let mut chart = b
+        .margin(10)
+        .x_label_area_size(38)
+        .y_label_area_size(65)
+        .build_cartesian_2d(x, y)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
 }
 
 /// Footprint pressure map (left) and undeformed/deformed midlines (right).
@@ -24,28 +57,21 @@ pub fn load_plot(r: &LoadReport, path: &Path) -> Result<()> {
         .max(1.0);
     let xr = cells.iter().map(|c| c.x_m.abs()).fold(0.0, f64::max) / in_ * 1.1 + 0.1;
     let yr = cells.iter().map(|c| c.y_m.abs()).fold(0.0, f64::max) / in_ * 1.2 + 0.1;
-    let mut chart = ChartBuilder::on(&left)
-        .caption(
-            format!(
-                "{}: footprint, {:.0} lbf at {:.2} in (max {:.1} psi)",
-                r.tire,
-                r.figures.load_N / 4.448_221_615_260_5,
-                r.figures.deflection_m / in_,
-                p_max / 6894.757
-            ),
-            ("sans-serif", 16),
-        )
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(45)
-        .build_cartesian_2d(-xr..xr, -yr..yr)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("along the road (in)")
-        .y_desc("across (in)")
-        .draw()
-        .map_err(err)?;
+    let caption = format!(
+        "{}: footprint, {:.0} lbf at {:.2} in (max {:.1} psi)",
+        r.tire,
+        r.figures.load_N / 4.448_221_615_260_5,
+        r.figures.deflection_m / in_,
+        p_max / 6894.757
+    );
+    let mut chart = xy_chart(
+        &left,
+        &caption,
+        -xr..xr,
+        -yr..yr,
+        "along the road (in)",
+        "across (in)",
+    )?;
     // cell half-sizes from the grid spacing of the data
     // x = rho_t sin(theta) differs slightly from s-station to s-station:
     // take the cell length from the theta spacing at the tread radius
@@ -72,19 +98,14 @@ pub fn load_plot(r: &LoadReport, path: &Path) -> Result<()> {
         .fold(f64::NEG_INFINITY, f64::max)
         + 0.5;
     let zw = z0.iter().chain(&z1).map(|z| z.abs()).fold(0.0, f64::max) + 0.5;
-    let mut chart = ChartBuilder::on(&right)
-        .caption("midline at the patch centre", ("sans-serif", 16))
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(45)
-        .build_cartesian_2d(-zw..zw, lo..hi)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("lateral z (in)")
-        .y_desc("radius rho (in)")
-        .draw()
-        .map_err(err)?;
+    let mut chart = xy_chart(
+        &right,
+        "midline at the patch centre",
+        -zw..zw,
+        lo..hi,
+        "lateral z (in)",
+        "radius rho (in)",
+    )?;
     chart
         .draw_series(LineSeries::new(
             z0.iter().cloned().zip(r0.iter().cloned()),
@@ -168,19 +189,7 @@ pub fn curves(
     let root = SVGBackend::new(path, (800, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let ((x0, x1), (y0, y1)) = padded_bounds(series.iter().flat_map(|s| s.1.iter().copied()));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .draw()
-        .map_err(err)?;
+    let mut chart = xy_chart(&root, title, x0..x1, y0..y1, x_desc, y_desc)?;
     for (i, (name, pts)) in series.iter().enumerate() {
         let colour = Palette99::pick(i).to_rgba();
         chart
@@ -218,19 +227,7 @@ pub fn scatter_front(
         Some(c) => format!("Pareto front (colour: {c})"),
         None => "Pareto front".to_string(),
     };
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 16))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .draw()
-        .map_err(err)?;
+    let mut chart = xy_chart(&root, &title, x0..x1, y0..y1, x_desc, y_desc)?;
     chart
         .draw_series(
             feasible
@@ -314,18 +311,7 @@ pub fn history(
         let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let pad = ((hi - lo).abs() * 0.08).max(1e-3);
-        let mut chart = ChartBuilder::on(area)
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..t1, (lo - pad)..(hi + pad))
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc(*name)
-            .draw()
-            .map_err(err)?;
+        let mut chart = xy_chart(area, "", 0.0..t1, (lo - pad)..(hi + pad), "time (s)", name)?;
         chart
             .draw_series(LineSeries::new(
                 t.iter().cloned().zip(v.iter().cloned()),
