@@ -3,9 +3,9 @@
 
 use crate::basis::BasisTables;
 use crate::design::Design;
+use crate::error::Result;
 use crate::loading::LoadSolver;
 use crate::tire::Tire;
-use anyhow::Result;
 use std::fmt::Write;
 use std::time::Instant;
 

@@ -239,7 +239,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 output::write_csv(&path, &r.footprint)?;
             }
             if let Some(path) = plot {
-                output::atomically(&path, |tmp| plot::load_plot(&r, tmp))?;
+                output::atomically::<crate::error::Error>(&path, |tmp| plot::load_plot(&r, tmp))?;
             }
         }
         Command::Sweep {
@@ -329,7 +329,9 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         } => {
             let r = crate::obstacle::cli::run(&args)?;
             output::write_history(&out, &r.run)?;
-            output::atomically(&plot_path, |tmp| plot::history(tmp, &r.report, &r.run))?;
+            output::atomically::<crate::error::Error>(&plot_path, |tmp| {
+                plot::history(tmp, &r.report, &r.run)
+            })?;
             match format {
                 Format::Table => print!("{}", output::obstacle_table(&r.report)),
                 Format::Json => println!("{}", serde_json::to_string_pretty(&r.report)?),
@@ -383,7 +385,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 t.name,
                 units::to_unit(t.pressure, Dim::Pressure, "psi")
             );
-            output::atomically(&plot_path, |tmp| {
+            output::atomically::<crate::error::Error>(&plot_path, |tmp| {
                 plot::curves(
                     tmp,
                     &title,

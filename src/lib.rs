@@ -11,6 +11,7 @@ pub mod cli;
 pub mod contact;
 pub mod design;
 pub mod energy;
+pub mod error;
 pub mod geometry;
 pub mod inflation;
 pub mod kinematics;

@@ -1,9 +1,9 @@
 //! Human-readable tables and JSON for the reports.
 
+use crate::error::{Error, Result};
 use crate::inflation::InflationReport;
 use crate::loading::{LoadFigures, LoadReport};
 use crate::units::{Dim, to_unit};
-use anyhow::{Context, Result};
 use serde::Serialize;
 use std::fmt::Write;
 use std::path::Path;
@@ -217,22 +217,31 @@ pub fn load_table(rep: &LoadReport) -> String {
 
 /// Write through a temporary file beside `path`, then rename: a failed or
 /// interrupted write never leaves a half file in place of a good one.
-pub fn atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+pub fn atomically<E: From<Error>>(
+    path: &Path,
+    write: impl FnOnce(&Path) -> std::result::Result<(), E>,
+) -> std::result::Result<(), E> {
     let name = path
         .file_name()
-        .with_context(|| format!("{} is not a file path", path.display()))?;
+        .ok_or_else(|| Error::Input(format!("{} is not a file path", path.display())))?;
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
     tmp_name.push(".tmp");
     let tmp = path.with_file_name(tmp_name);
-    write(&tmp).with_context(|| format!("writing {}", path.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))?;
+    write(&tmp)?;
+    std::fs::rename(&tmp, path)
+        .map_err(|e| Error::Input(format!("renaming into {}: {e}", path.display())))?;
     Ok(())
+}
+
+/// Write bytes to a file atomically.
+pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
+    atomically(path, |tmp| Ok::<(), Error>(std::fs::write(tmp, bytes)?))
 }
 
 /// Serialize rows to a CSV file (atomically).
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    atomically(path, |tmp| {
+    atomically::<Error>(path, |tmp| {
         let mut w = csv::Writer::from_path(tmp)?;
         for r in rows {
             w.serialize(r)?;
@@ -275,7 +284,7 @@ impl From<&LoadFigures> for CurveRow {
 
 /// The time history of a traversal as CSV (README "Obstacle traversal").
 pub fn write_history(path: &Path, run: &crate::obstacle::Run) -> Result<()> {
-    atomically(path, |tmp| {
+    atomically::<Error>(path, |tmp| {
         let mut w = csv::Writer::from_path(tmp)?;
         let n = run.history.first().map_or(0, |s| s.deltas.len());
         let mut header: Vec<String> = [

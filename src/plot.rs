@@ -1,15 +1,15 @@
 //! SVG pictures with plotters: the footprint pressure map and the midlines at
 //! theta = 0 (seed Figs. 8-11), and x-y curves.
 
+use crate::error::{Error, Result};
 use crate::loading::LoadReport;
-use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 
-fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
-    anyhow!("drawing the plot: {e}")
+fn err<E: std::fmt::Display>(e: E) -> Error {
+    Error::Plot(e.to_string())
 }
 
 type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;

@@ -4,9 +4,10 @@
 pub mod cli;
 pub mod profile;
 
+use crate::bail_input;
+use crate::error::{Context, Result};
 use crate::tire::Tire;
 use crate::units::{self, Dim};
-use anyhow::{Context, Result, bail};
 use profile::Obstacle;
 use serde::Serialize;
 
@@ -55,7 +56,7 @@ impl Segments {
     pub fn calibrate(&self, f1: f64, delta: f64) -> Result<f64> {
         let s = self.flat_sum(delta);
         if s <= 0.0 {
-            bail!("calibration: no segment is deflected at {delta} m");
+            bail_input!("calibration: no segment is deflected at {delta} m");
         }
         Ok(f1 / s)
     }
@@ -68,11 +69,11 @@ impl Segments {
     /// The static deflection under load W (bisection; the load is monotone).
     pub fn static_deflection(&self, k: f64, w: f64) -> Result<f64> {
         if w <= 0.0 {
-            bail!("--load: the static load must be positive, got {w} N");
+            bail_input!("--load: the static load must be positive, got {w} N");
         }
         let (mut a, mut b) = (0.0, self.radius);
         if self.static_load(k, b) < w {
-            bail!("--load: {w:.0} N exceeds what the segments carry at full deflection");
+            bail_input!("--load: {w:.0} N exceeds what the segments carry at full deflection");
         }
         for _ in 0..100 {
             let m = 0.5 * (a + b);
@@ -126,7 +127,7 @@ impl Carriage {
             let key = format!("{prefix}{k}");
             let x = crate::sweep::spec::si(v, dim, &key)?;
             if x < 0.0 || (k == "mass" && x == 0.0) {
-                bail!(
+                bail_input!(
                     "{key}: must be {}, got {x}",
                     if k == "mass" { "positive" } else { ">= 0" }
                 );
@@ -142,11 +143,13 @@ impl Carriage {
             .with_context(|| format!("--carriage: cannot read {path}"))?;
         let t: toml::Table = text
             .parse()
-            .map_err(|e| anyhow::anyhow!("--carriage {path}: {e}"))?;
+            .map_err(|e| crate::input_err!("--carriage {path}: {e}"))?;
         let mut c = Carriage::default();
         for k in t.keys() {
             if k != "carriage" {
-                bail!("--carriage {path}: unknown section or key {k:?} (expected [carriage])");
+                bail_input!(
+                    "--carriage {path}: unknown section or key {k:?} (expected [carriage])"
+                );
             }
         }
         if let Some(sec) = t.get("carriage") {
@@ -155,7 +158,7 @@ impl Carriage {
                 .context("--carriage: [carriage] must be a table")?;
             for k in sec.keys() {
                 if !CARRIAGE_KEYS.contains(&k.as_str()) {
-                    bail!(
+                    bail_input!(
                         "--carriage {path}: carriage.{k} is not one of {}",
                         CARRIAGE_KEYS.join(", ")
                     );
@@ -292,15 +295,15 @@ impl Traversal {
     /// switches are resolved to the step, whose convergence a test shows).
     pub fn run(&self) -> Result<Run> {
         if self.speed <= 0.0 {
-            bail!("--speed: must be positive, got {}", self.speed);
+            bail_input!("--speed: must be positive, got {}", self.speed);
         }
         if self.carriage.mass_kg <= 0.0 {
-            bail!("carriage mass must be positive");
+            bail_input!("carriage mass must be positive");
         }
         // RK4 needs the fastest mode resolved: all springs on the carriage mass
         let omega = (self.k * self.segments.angles.len() as f64 / self.carriage.mass_kg).sqrt();
         if self.dt * omega > 0.5 {
-            bail!(
+            bail_input!(
                 "--time-step: {} s is too long for the segment springs (the fastest mode has a period of {:.4} s); use at most {:.2e} s",
                 self.dt,
                 2.0 * std::f64::consts::PI / omega,
@@ -400,7 +403,7 @@ impl Traversal {
             }
             y = rk4(|tt, yy, d| self.rhs(tt, yy, d), t, &y, dt, &mut deltas);
             if y.iter().any(|v| !v.is_finite()) {
-                bail!(
+                bail_input!(
                     "the traversal diverged at t = {t:.4} s (step too large for the spring coefficient?)"
                 );
             }
@@ -463,11 +466,11 @@ impl Calibration {
                 format!("--calibrate {s:?}: expected point:F@DEFLECTION, e.g. point:1000lbf@1in")
             })?;
             let f1 =
-                units::parse(f, Dim::Force).map_err(|e| anyhow::anyhow!("--calibrate: {e}"))?;
+                units::parse(f, Dim::Force).map_err(|e| crate::input_err!("--calibrate: {e}"))?;
             let delta =
-                units::parse(d, Dim::Length).map_err(|e| anyhow::anyhow!("--calibrate: {e}"))?;
+                units::parse(d, Dim::Length).map_err(|e| crate::input_err!("--calibrate: {e}"))?;
             if f1 <= 0.0 || delta <= 0.0 {
-                bail!("--calibrate {s:?}: load and deflection must be positive");
+                bail_input!("--calibrate {s:?}: load and deflection must be positive");
             }
             return Ok(Calibration::Point { f1, delta });
         }
@@ -476,13 +479,13 @@ impl Calibration {
         }
         if let Some(d) = s.strip_prefix("shell@") {
             let delta =
-                units::parse(d, Dim::Length).map_err(|e| anyhow::anyhow!("--calibrate: {e}"))?;
+                units::parse(d, Dim::Length).map_err(|e| crate::input_err!("--calibrate: {e}"))?;
             if delta <= 0.0 {
-                bail!("--calibrate {s:?}: deflection must be positive");
+                bail_input!("--calibrate {s:?}: deflection must be positive");
             }
             return Ok(Calibration::Shell { delta });
         }
-        bail!("--calibrate {s:?}: expected \"shell\", \"shell@D\" or \"point:F@D\"")
+        bail_input!("--calibrate {s:?}: expected \"shell\", \"shell@D\" or \"point:F@D\"")
     }
 }
 
@@ -561,7 +564,7 @@ impl SweepObstacle {
     pub fn from_table(ob: &toml::Table) -> Result<SweepObstacle> {
         for k in ob.keys() {
             if !SWEEP_KEYS.contains(&k.as_str()) && !CARRIAGE_KEYS.contains(&k.as_str()) {
-                bail!(
+                bail_input!(
                     "obstacle.{k} is not a key (keys: {}, {})",
                     SWEEP_KEYS.join(", "),
                     CARRIAGE_KEYS.join(", ")
@@ -575,7 +578,7 @@ impl SweepObstacle {
             if v > 0.0 {
                 Ok(v)
             } else {
-                bail!("obstacle.{k}: must be positive, got {v}")
+                bail_input!("obstacle.{k}: must be positive, got {v}")
             }
         };
         let spec = match ob.get("obstacle") {
@@ -585,11 +588,11 @@ impl SweepObstacle {
                 .context("obstacle.obstacle: expected a string such as \"rect:2in:8in\"")?,
         };
         let obstacle =
-            Obstacle::parse(spec).map_err(|e| anyhow::anyhow!("obstacle.obstacle: {e}"))?;
+            Obstacle::parse(spec).map_err(|e| crate::input_err!("obstacle.obstacle: {e}"))?;
         let segments = match ob.get("segments") {
             None => 10,
             Some(toml::Value::Integer(n)) if *n >= 1 => *n as usize,
-            Some(v) => bail!("obstacle.segments: expected an integer >= 1, got {v}"),
+            Some(v) => bail_input!("obstacle.segments: expected an integer >= 1, got {v}"),
         };
         let mut carriage = Carriage::default();
         carriage.apply(ob, "obstacle.")?;

@@ -1,8 +1,9 @@
 //! Rigid obstacle profiles: terrain height as a function of horizontal
 //! position, measured from the obstacle's leading foot.
 
+use crate::bail_input;
+use crate::error::{Context, Result};
 use crate::units::{self, Dim};
-use anyhow::{Context, Result, bail};
 
 /// A rigid obstacle on flat ground.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,11 +30,11 @@ impl Obstacle {
     pub fn parse(spec: &str) -> Result<Obstacle> {
         let len = |s: &str, what: &str| -> Result<f64> {
             let v = units::parse(s, Dim::Length)
-                .map_err(|e| anyhow::anyhow!("--obstacle {what}: {e}"))?;
+                .map_err(|e| crate::input_err!("--obstacle {what}: {e}"))?;
             if v > 0.0 {
                 Ok(v)
             } else {
-                bail!("--obstacle {what}: must be positive, got {s:?}")
+                bail_input!("--obstacle {what}: must be positive, got {s:?}")
             }
         };
         let parts: Vec<&str> = spec.split(':').collect();
@@ -41,7 +42,7 @@ impl Obstacle {
             if parts.len() == n + 1 {
                 Ok(())
             } else {
-                bail!("--obstacle {spec:?}: {} takes {n} length(s)", parts[0])
+                bail_input!("--obstacle {spec:?}: {} takes {n} length(s)", parts[0])
             }
         };
         Ok(match parts[0] {
@@ -80,7 +81,7 @@ impl Obstacle {
                 }
             }
             _ if std::path::Path::new(spec).exists() => Self::from_csv(spec)?,
-            _ => bail!(
+            _ => bail_input!(
                 "--obstacle {spec:?}: expected rect:H:L, trap:H:TOP:RAMP, ramp:H:L, halfround:R, step:H or a CSV file of x,height"
             ),
         })
@@ -97,7 +98,7 @@ impl Obstacle {
         for (i, rec) in rd.records().enumerate() {
             let rec = rec.with_context(|| format!("--obstacle {path}: line {}", i + 1))?;
             if rec.len() < 2 {
-                bail!("--obstacle {path}: line {} needs x, height", i + 1);
+                bail_input!("--obstacle {path}: line {} needs x, height", i + 1);
             }
             match (rec[0].parse::<f64>(), rec[1].parse::<f64>()) {
                 (Ok(a), Ok(b)) => {
@@ -111,17 +112,17 @@ impl Obstacle {
                         _ => 1.0,
                     };
                 }
-                _ => bail!("--obstacle {path}: line {} is not two numbers", i + 1),
+                _ => bail_input!("--obstacle {path}: line {} is not two numbers", i + 1),
             }
         }
         if x.len() < 2 {
-            bail!("--obstacle {path}: needs at least two points");
+            bail_input!("--obstacle {path}: needs at least two points");
         }
         if x.windows(2).any(|w| w[1] <= w[0]) {
-            bail!("--obstacle {path}: x must increase");
+            bail_input!("--obstacle {path}: x must increase");
         }
         if y.iter().any(|v| v.is_nan() || *v < 0.0) {
-            bail!("--obstacle {path}: heights must be >= 0 (rigid obstacles on flat ground)");
+            bail_input!("--obstacle {path}: heights must be >= 0 (rigid obstacles on flat ground)");
         }
         let x0 = x[0];
         x.iter_mut().for_each(|v| *v -= x0);

@@ -6,7 +6,8 @@ pub mod space;
 pub mod spec;
 pub mod table;
 
-use anyhow::{Context, Result, bail};
+use crate::bail_input;
+use crate::error::{Context, Result};
 use run::Summary;
 use spec::SweepSpec;
 use std::path::{Path, PathBuf};
@@ -29,7 +30,7 @@ fn spec_from_text(text: &str) -> Result<SweepSpec> {
 /// Unite shard outputs: every design id exactly once, then the front anew.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
     if dirs.is_empty() {
-        bail!("merge: give the shard directories");
+        bail_input!("merge: give the shard directories");
     }
     let text = std::fs::read_to_string(dirs[0].join("sweep.toml")).with_context(|| {
         format!(
@@ -43,7 +44,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
         let t = std::fs::read_to_string(d.join("sweep.toml"))
             .with_context(|| format!("{}: no sweep.toml", d.display()))?;
         if t != text {
-            bail!(
+            bail_input!(
                 "{} was made by a different sweep file than {}",
                 d.display(),
                 dirs[0].display()
@@ -54,7 +55,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
             None => merged = Some(r),
             Some(m) => {
                 if m.columns != r.columns {
-                    bail!("{}: columns differ from {}", d.display(), dirs[0].display());
+                    bail_input!("{}: columns differ from {}", d.display(), dirs[0].display());
                 }
                 m.rows.extend(r.rows);
             }
@@ -66,16 +67,16 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
     let mut seen = vec![0usize; total];
     for &id in &ids {
         if id >= total {
-            bail!("merge: design_id {id} is outside the sweep's {total} designs");
+            bail_input!("merge: design_id {id} is outside the sweep's {total} designs");
         }
         seen[id] += 1;
     }
     if let Some(id) = seen.iter().position(|&n| n > 1) {
-        bail!("merge: design_id {id} appears {} times", seen[id]);
+        bail_input!("merge: design_id {id} appears {} times", seen[id]);
     }
     let missing: Vec<usize> = (0..total).filter(|&i| seen[i] == 0).collect();
     if !missing.is_empty() {
-        bail!(
+        bail_input!(
             "merge: {} of {total} designs are missing (first: {:?}); run the missing shards (with --resume to finish one)",
             missing.len(),
             &missing[..missing.len().min(10)]
@@ -91,9 +92,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let all: Vec<usize> = (0..m.rows.len()).collect();
     m.write_rows(&out.join("results.csv"), &all)?;
-    crate::output::atomically(&out.join("sweep.toml"), |tmp| {
-        Ok(std::fs::write(tmp, &text)?)
-    })?;
+    crate::output::write_atomic(&out.join("sweep.toml"), &text)?;
     run::finish(&spec, out, &m, |counts| Summary {
         shard: "merged".into(),
         designs_resumed: total,

@@ -5,13 +5,14 @@
 use super::space::Space;
 use super::spec::{LoadCase, Sense, SweepSpec};
 use super::table::{self, Results};
+use crate::bail_input;
 use crate::basis::BasisTables;
 use crate::design::Design;
+use crate::error::{Context, Result};
 use crate::geometry::Midline;
 use crate::loading::{LoadFigures, LoadSolver};
 use crate::output;
 use crate::tire::Tire;
-use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -71,7 +72,7 @@ impl Shard {
                 .with_context(|| format!("--shard: bad count in {s:?}"))?,
         );
         if count == 0 || index >= count {
-            bail!("--shard: need 0 <= I < N, got {s:?}");
+            bail_input!("--shard: need 0 <= I < N, got {s:?}");
         }
         Ok(Shard { index, count })
     }
@@ -108,7 +109,7 @@ impl Shard {
             return Shard::parse(&format!("{index}/{count}"));
         }
         if let Some(n) = shard_count {
-            bail!(
+            bail_input!(
                 "--shard-count {n} needs JOB_COMPLETION_INDEX (a Kubernetes Indexed Job) or --shard"
             );
         }
@@ -229,7 +230,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     let spec_copy = dir.join("sweep.toml");
     let columns = table::columns(spec);
     if results_path.exists() && !opts.resume {
-        bail!(
+        bail_input!(
             "{} exists: pass --resume to continue that sweep, or choose another --out",
             results_path.display()
         );
@@ -237,13 +238,13 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     if opts.resume && spec_copy.exists() {
         let old = std::fs::read_to_string(&spec_copy)?;
         if old != spec.text {
-            bail!(
+            bail_input!(
                 "--resume: {} holds a different sweep file; resume with that file or choose another --out",
                 spec_copy.display()
             );
         }
     }
-    output::atomically(&spec_copy, |tmp| Ok(std::fs::write(tmp, &spec.text)?))?;
+    output::write_atomic(&spec_copy, &spec.text)?;
     let done = if opts.resume && results_path.exists() {
         table::repair_and_ids(&results_path, &columns)?
     } else {
@@ -386,11 +387,9 @@ pub fn finish(
         feasible.len(),
         front.len(),
     ]);
-    output::atomically(&dir.join("summary.json"), |tmp| {
-        Ok(std::fs::write(
-            tmp,
-            serde_json::to_string_pretty(&s)? + "\n",
-        )?)
-    })?;
+    output::write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&s)? + "\n",
+    )?;
     Ok(s)
 }

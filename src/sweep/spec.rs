@@ -1,9 +1,10 @@
 //! The sweep file (README "Sweep file"): read, then validated against the tire
 //! and the output names before any design runs.
 
+use crate::error::{Context, Result};
 use crate::tire::{self, KeyKind, Tire};
 use crate::units::{self, Dim};
-use anyhow::{Context, Result, anyhow, bail};
+use crate::{bail_input, input_err};
 
 /// The load case of every design.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -130,8 +131,8 @@ pub fn si(v: &toml::Value, dim: Dim, key: &str) -> Result<f64> {
     match v {
         toml::Value::Float(f) => Ok(*f),
         toml::Value::Integer(i) => Ok(*i as f64),
-        toml::Value::String(s) => units::parse(s, dim).map_err(|e| anyhow!("{key}: {e}")),
-        other => bail!("{key}: expected a number or a unit string, got {other}"),
+        toml::Value::String(s) => units::parse(s, dim).map_err(|e| input_err!("{key}: {e}")),
+        other => bail_input!("{key}: expected a number or a unit string, got {other}"),
     }
 }
 
@@ -211,20 +212,20 @@ impl SweepSpec {
     }
 
     pub fn from_str(text: &str, outputs: &[String]) -> Result<SweepSpec> {
-        let r: raw::Sweep = toml::from_str(text).map_err(|e| anyhow!("{e}"))?;
-        let tire_text = Tire::source_text(&r.tire).map_err(|e| anyhow!("tire: {e}"))?;
+        let r: raw::Sweep = toml::from_str(text).map_err(|e| input_err!("{e}"))?;
+        let tire_text = Tire::source_text(&r.tire).map_err(|e| input_err!("tire: {e}"))?;
         let base: toml::Table = tire_text
             .parse()
-            .map_err(|e| anyhow!("tire {}: {e}", r.tire))?;
-        Tire::from_table(base.clone()).map_err(|e| anyhow!("tire {}: {e}", r.tire))?;
+            .map_err(|e| input_err!("tire {}: {e}", r.tire))?;
+        Tire::from_table(base.clone()).map_err(|e| input_err!("tire {}: {e}", r.tire))?;
         let load = match (&r.load.deflection, &r.load.load) {
             (Some(d), None) => LoadCase::Deflection(si(d, Dim::Length, "load.deflection")?),
             (None, Some(f)) => LoadCase::Load(si(f, Dim::Force, "load.load")?),
-            _ => bail!("[load]: give exactly one of deflection, load"),
+            _ => bail_input!("[load]: give exactly one of deflection, load"),
         };
         match load {
             LoadCase::Deflection(v) | LoadCase::Load(v) if v.is_nan() || v <= 0.0 => {
-                bail!("[load]: must be positive, got {v}")
+                bail_input!("[load]: must be positive, got {v}")
             }
             _ => {}
         }
@@ -232,21 +233,23 @@ impl SweepSpec {
             None | Some("grid") => Method::Grid,
             Some("lhs") => Method::Lhs,
             Some("sobol") => Method::Sobol,
-            Some(m) => bail!("sampling.method: {m:?} is not one of \"grid\", \"lhs\", \"sobol\""),
+            Some(m) => {
+                bail_input!("sampling.method: {m:?} is not one of \"grid\", \"lhs\", \"sobol\"")
+            }
         };
         let samples = match (method, r.sampling.samples) {
             (Method::Grid, _) => 0,
             (_, Some(n)) if n >= 1 => n as usize,
-            (_, Some(n)) => bail!("sampling.samples: must be >= 1, got {n}"),
-            (_, None) => bail!("sampling.samples: needed for method lhs or sobol"),
+            (_, Some(n)) => bail_input!("sampling.samples: must be >= 1, got {n}"),
+            (_, None) => bail_input!("sampling.samples: needed for method lhs or sobol"),
         };
         let seed = match r.sampling.seed {
             None => 0,
             Some(s) if s >= 0 => s as u64,
-            Some(s) => bail!("sampling.seed: must be >= 0, got {s}"),
+            Some(s) => bail_input!("sampling.seed: must be >= 0, got {s}"),
         };
         if r.axes.is_empty() {
-            bail!("[axes]: give at least one axis");
+            bail_input!("[axes]: give at least one axis");
         }
         let mut axes = vec![];
         for (path, v) in &r.axes {
@@ -256,7 +259,7 @@ impl SweepSpec {
             if outputs.iter().any(|o| o == name) {
                 Ok(())
             } else {
-                bail!(
+                bail_input!(
                     "{what}: {name:?} is not an output; outputs are: {}",
                     outputs.join(", ")
                 )
@@ -268,7 +271,7 @@ impl SweepSpec {
             let s = match sense.as_str() {
                 Some("min") => Sense::Min,
                 Some("max") => Sense::Max,
-                _ => bail!("objectives.{name}: {sense} is not \"min\" or \"max\""),
+                _ => bail_input!("objectives.{name}: {sense} is not \"min\" or \"max\""),
             };
             objectives.push((name.clone(), s));
         }
@@ -278,13 +281,13 @@ impl SweepSpec {
             let w: raw::Window = w
                 .clone()
                 .try_into()
-                .map_err(|e: toml::de::Error| anyhow!("constraints.{name}: {e}"))?;
+                .map_err(|e: toml::de::Error| input_err!("constraints.{name}: {e}"))?;
             let num = |v: &Option<toml::Value>, b: &str| -> Result<Option<f64>> {
                 v.as_ref()
                     .map(|v| match v {
                         toml::Value::Float(f) => Ok(*f),
                         toml::Value::Integer(i) => Ok(*i as f64),
-                        _ => bail!(
+                        _ => bail_input!(
                             "constraints.{name}.{b}: expected a number in the output's SI unit"
                         ),
                     })
@@ -292,7 +295,7 @@ impl SweepSpec {
             };
             let (min, max) = (num(&w.min, "min")?, num(&w.max, "max")?);
             if min.is_none() && max.is_none() {
-                bail!("constraints.{name}: give min, max or both");
+                bail_input!("constraints.{name}: give min, max or both");
             }
             constraints.push(Constraint {
                 name: name.clone(),
@@ -339,7 +342,7 @@ impl SweepSpec {
 fn parse_axis(path: &str, v: &toml::Value, method: Method, base: &toml::Table) -> Result<Axis> {
     let kind = tire::key_kind(path).ok_or_else(|| {
         let keys: Vec<&str> = tire::KEYS.iter().map(|k| k.0).collect();
-        anyhow!(
+        input_err!(
             "axes: {path:?} is not a tire-file key; keys are: {}",
             keys.join(", ")
         )
@@ -348,7 +351,7 @@ fn parse_axis(path: &str, v: &toml::Value, method: Method, base: &toml::Table) -
     let values = match v {
         toml::Value::Array(list) => {
             if list.is_empty() {
-                bail!("{key}: the list is empty");
+                bail_input!("{key}: the list is empty");
             }
             AxisValues::List(list.clone())
         }
@@ -356,23 +359,23 @@ fn parse_axis(path: &str, v: &toml::Value, method: Method, base: &toml::Table) -
             let r: raw::Range = t
                 .clone()
                 .try_into()
-                .map_err(|e: toml::de::Error| anyhow!("{key}: {e}"))?;
+                .map_err(|e: toml::de::Error| input_err!("{key}: {e}"))?;
             let dim = match kind {
                 KeyKind::Quantity(d) => d,
                 KeyKind::Integer => Dim::Dimensionless,
-                _ => bail!("{key}: a range needs a numeric key; give a list"),
+                _ => bail_input!("{key}: a range needs a numeric key; give a list"),
             };
             let (from, to) = (si(&r.from, dim, &key)?, si(&r.to, dim, &key)?);
             let steps = match r.steps {
                 None => None,
                 Some(n) if n >= 1 => Some(n as usize),
-                Some(n) => bail!("{key}: steps must be >= 1, got {n} (an empty range)"),
+                Some(n) => bail_input!("{key}: steps must be >= 1, got {n} (an empty range)"),
             };
             if method == Method::Grid && steps.is_none() {
-                bail!("{key}: a grid range needs steps");
+                bail_input!("{key}: a grid range needs steps");
             }
             if !(from.is_finite() && to.is_finite()) || (from == to && steps.unwrap_or(2) > 1) {
-                bail!("{key}: the range from {from} to {to} is empty");
+                bail_input!("{key}: the range from {from} to {to} is empty");
             }
             AxisValues::Range { from, to, steps }
         }
@@ -392,7 +395,7 @@ fn parse_axis(path: &str, v: &toml::Value, method: Method, base: &toml::Table) -
     for p in probes {
         let mut t = base.clone();
         set_path(&mut t, path, p.clone());
-        Tire::from_table(t).map_err(|e| anyhow!("{key} = {p}: {e}"))?;
+        Tire::from_table(t).map_err(|e| input_err!("{key} = {p}: {e}"))?;
     }
     Ok(axis)
 }

@@ -2,8 +2,9 @@
 //! feasibility, the Pareto front and its plot.
 
 use super::spec::{Constraint, Sense, SweepSpec};
+use crate::bail_input;
+use crate::error::{Context, Result};
 use crate::{output, pareto, plot};
-use anyhow::{Context, Result, bail};
 use std::collections::HashSet;
 use std::io::{Read, Seek};
 use std::path::Path;
@@ -86,7 +87,7 @@ pub fn repair_and_ids(path: &Path, columns: &[String]) -> Result<HashSet<usize>>
     }
     let r = Results::parse(&bytes, path)?;
     if r.columns != columns {
-        bail!(
+        bail_input!(
             "{}: its columns differ from this sweep's; resume with the sweep that made it",
             path.display()
         );
@@ -121,7 +122,7 @@ impl Results {
             rows.push(rec.iter().map(String::from).collect());
         }
         if !columns.iter().any(|c| c == "design_id") || !columns.iter().any(|c| c == "status") {
-            bail!(
+            bail_input!(
                 "{}: not a results table (needs design_id and status columns)",
                 path.display()
             );
@@ -218,7 +219,7 @@ impl Results {
 
     /// Write the header and the given rows, atomically.
     pub fn write_rows(&self, path: &Path, rows: &[usize]) -> Result<()> {
-        output::atomically(path, |tmp| {
+        output::atomically::<crate::error::Error>(path, |tmp| {
             let mut w = csv::Writer::from_path(tmp)?;
             w.write_record(&self.columns)?;
             for &r in rows {
@@ -265,7 +266,7 @@ pub fn plot_front(
     };
     let label = |o: &(String, Sense)| format!("{} ({})", o.0, super::run::sense_name(o.1));
     let third = objectives.get(2).map(label);
-    output::atomically(path, |tmp| {
+    output::atomically::<crate::error::Error>(path, |tmp| {
         plot::scatter_front(
             tmp,
             &label(&objectives[0]),
