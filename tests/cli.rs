@@ -245,3 +245,53 @@ fn bad_load_flags_are_clear_errors_and_clobber_nothing() {
         Some(0)
     );
 }
+
+#[test]
+fn curve_writes_a_rising_load_deflection_curve() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, svg) = (dir.path().join("c.csv"), dir.path().join("c.svg"));
+    let out = tiresweep(&[
+        "curve",
+        "--from",
+        "0.2 in",
+        "--to",
+        "1.2 in",
+        "--steps",
+        "6",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("deflection_m,load_N,vertical_stiffness_N_per_m"));
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 6);
+    for w in rows.windows(2) {
+        assert!(
+            w[1][0] > w[0][0] && w[1][1] > w[0][1],
+            "load rises with deflection"
+        );
+        // the tangent stiffness agrees with the secant between neighbours
+        let secant = (w[1][1] - w[0][1]) / (w[1][0] - w[0][0]);
+        assert!(
+            secant > w[0][2] * 0.8 && secant < w[1][2] * 1.2,
+            "{secant} vs {} {}",
+            w[0][2],
+            w[1][2]
+        );
+    }
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    let bad = tiresweep(&["curve", "--from", "1 in", "--to", "0.5 in"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--from/--to"));
+}
