@@ -363,10 +363,10 @@ mod tests {
         for k in 0..4usize {
             let kf = k as f64;
             let mut direct = Mat::<f64>::zeros(nd, nd);
-            for qn in 0..20 {
+            for (qn, &n0q) in n0.iter().enumerate() {
                 let pt = &d.nodes.points[qn];
                 let wq = 2.0 * b.weight[qn] * d.nodes.half_length * pt.rho;
-                let c = density(&d.nodes.laminates[qn], pt, Some(n0[qn]), t.pressure);
+                let c = density(&d.nodes.laminates[qn], pt, Some(n0q), t.pressure);
                 let g: Vec<[f64; NQ]> = (0..nd)
                     .map(|j| generalized(kf, pt, &dof_fields(&b, qn, j, d.nodes.half_length)))
                     .collect();
