@@ -98,6 +98,18 @@ impl<'a> LoadSolver<'a> {
         base * (((h / base).ln() / step).ceil() * step).exp()
     }
 
+    /// The largest deflection solved: half the section height (tread surface
+    /// to bead). Tires work at 10-35 % of it; a linear shell is meaningless
+    /// near bottoming out.
+    pub fn max_deflection(&self) -> f64 {
+        let bead = self
+            .design
+            .midline
+            .point(self.design.midline.half_length)
+            .rho;
+        0.5 * (self.surface.r0 - bead)
+    }
+
     /// Solve for the plane raised by deflection `h` (from the inflated tire).
     pub fn at_deflection(&self, h: f64) -> Result<Contact, ModelError> {
         self.solve_on(h, self.grid_deflection(h))
@@ -105,9 +117,11 @@ impl<'a> LoadSolver<'a> {
 
     /// Solve at deflection h on the unilateral grid sized for deflection `hg`.
     fn solve_on(&self, h: f64, hg: f64) -> Result<Contact, ModelError> {
-        if h.is_nan() || h <= 0.0 || h >= 0.5 * self.surface.r0 {
+        let h_max = self.max_deflection();
+        if h.is_nan() || h <= 0.0 || h > h_max {
             return Err(ModelError::Contact(format!(
-                "--deflection: {h} m must be positive and below half the tread radius"
+                "--deflection: {h:.4} m must be positive and at most half the section height \
+                 ({h_max:.4} m): a linear shell says nothing beyond"
             )));
         }
         match self.design.tire.model.contact {
@@ -188,52 +202,76 @@ impl<'a> LoadSolver<'a> {
         }
     }
 
-    /// Solve for a given load: the deflection with `int p dA = F` (load is
-    /// monotone in the deflection: bracket, then regula falsi).
+    /// Solve for a given load: the deflection with `int p dA = F`. The load is
+    /// monotone in the deflection and its derivative is known exactly (the
+    /// contact stiffness), so a Newton iteration kept inside a bracket
+    /// converges in a few solves: first on the rung-sized grids of
+    /// [`Self::at_deflection`] to 0.1 %, then on one fixed grid (where the load
+    /// is a continuous function of h) to 1e-9.
     pub fn at_load(&self, load: f64) -> Result<Contact, ModelError> {
         if load.is_nan() || load <= 0.0 {
             return Err(ModelError::Contact(format!(
                 "--load: {load} N must be positive"
             )));
         }
-        // first guess from the stiffness at a small deflection
-        let mut h_lo = 0.0;
-        let mut f_lo = 0.0;
-        let mut h_hi = 0.005 * self.surface.r0;
-        let mut c_hi = self.at_deflection(h_hi)?;
-        while c_hi.load < load {
-            (h_lo, f_lo) = (h_hi, c_hi.load);
-            h_hi *= 2.0;
-            if h_hi >= 0.45 * self.surface.r0 {
-                return Err(ModelError::Contact(format!(
-                    "--load: {load:.1} N is beyond the deflection range of the tire"
-                )));
-            }
-            c_hi = self.at_deflection(h_hi)?;
-        }
-        // one grid for the whole search (sized by the upper bracket): the
-        // load is then a continuous, monotone function of h
-        let hg = self.grid_deflection(h_hi);
-        c_hi = self.solve_on(h_hi, hg)?;
-        let mut f_hi = c_hi.load;
-        if h_lo > 0.0 {
-            f_lo = self.solve_on(h_lo, hg)?.load;
-        }
-        for _ in 0..contact::MAX_ITERATIONS {
-            let h = h_lo + (load - f_lo) / (f_hi - f_lo) * (h_hi - h_lo);
-            let c = self.solve_on(h, hg)?;
-            if (c.load / load - 1.0).abs() < 1e-9 {
-                return Ok(c);
-            }
-            if c.load < load {
-                (h_lo, f_lo) = (h, c.load);
+        let h_max = self.max_deflection();
+        let mut h = 0.02 * self.surface.r0;
+        let mut c = self.at_deflection(h)?;
+        for phase in 0..2 {
+            // phase 0: rung grids to 0.1 %; phase 1: one grid, sized from
+            // phase 0's answer, to 1e-9
+            let (tol, hg) = if phase == 0 {
+                (1e-3, None)
             } else {
-                (h_hi, f_hi) = (h, c.load);
+                (1e-9, Some(self.grid_deflection(1.05 * h)))
+            };
+            let solve = |h: f64| match hg {
+                None => self.at_deflection(h),
+                Some(hg) => self.solve_on(h, hg),
+            };
+            if phase == 1 {
+                c = solve(h)?;
+            }
+            let (mut lo, mut hi) = (0.0, h_max);
+            let mut converged = false;
+            for _ in 0..contact::MAX_ITERATIONS {
+                if (c.load / load - 1.0).abs() < tol {
+                    converged = true;
+                    break;
+                }
+                if c.load < load {
+                    lo = h;
+                } else {
+                    hi = h;
+                }
+                if hi - lo < 1e-12 * h_max {
+                    break;
+                }
+                let newton = if c.stiffness > 0.0 {
+                    h + (load - c.load) / c.stiffness
+                } else {
+                    f64::NAN
+                };
+                h = if newton > lo && newton < hi {
+                    newton
+                } else {
+                    0.5 * (lo + hi)
+                };
+                c = solve(h)?;
+            }
+            if !converged {
+                if c.load < load && h > 0.99 * h_max {
+                    return Err(ModelError::Contact(format!(
+                        "--load: {load:.1} N needs more than half the section height of deflection \
+                         ({h_max:.4} m), beyond a linear shell"
+                    )));
+                }
+                return Err(ModelError::Contact(
+                    "--load: the deflection search did not converge".into(),
+                ));
             }
         }
-        Err(ModelError::Contact(
-            "--load: the deflection search did not converge".into(),
-        ))
+        Ok(c)
     }
 
     /// Ritz coefficients of the loading increment, one vector (3N) per harmonic.
