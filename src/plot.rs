@@ -106,22 +106,19 @@ pub fn load_plot(r: &LoadReport, path: &Path) -> Result<()> {
         "lateral z (in)",
         "radius rho (in)",
     )?;
-    chart
-        .draw_series(LineSeries::new(
-            z0.iter().cloned().zip(r0.iter().cloned()),
-            &BLUE,
-        ))
-        .map_err(err)?
-        .label("undeformed")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
-    chart
-        .draw_series(LineSeries::new(
-            z1.iter().cloned().zip(r1.iter().cloned()),
-            &RED,
-        ))
-        .map_err(err)?
-        .label("inflated and loaded")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
+    for (name, colour, z, r) in [
+        ("undeformed", BLUE, &z0, &r0),
+        ("inflated and loaded", RED, &z1, &r1),
+    ] {
+        chart
+            .draw_series(LineSeries::new(
+                z.iter().cloned().zip(r.iter().cloned()),
+                colour,
+            ))
+            .map_err(err)?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
+    }
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))
