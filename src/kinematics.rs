@@ -88,13 +88,3 @@ pub fn strains(k: f64, g: &MidlinePoint, f: &Fields) -> Strains {
         omega,
     }
 }
-
-/// Downward (toward the ground at theta = 0) displacement amplitude, cos(k theta)
-/// part: `Delta_x = -u sin(phi) cos(theta) - v sin(theta) + w cos(phi) cos(theta)`
-/// (MODEL.md A3), for the harmonic's fields at angle theta.
-pub fn downward(g: &MidlinePoint, u: f64, v: f64, w: f64, k: f64, theta: f64) -> f64 {
-    let (sp, cp) = g.phi.sin_cos();
-    let (c, s) = (theta.cos(), theta.sin());
-    let (ck, sk) = ((k * theta).cos(), (k * theta).sin());
-    -u * ck * sp * c - v * sk * s + w * ck * cp * c
-}

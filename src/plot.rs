@@ -119,12 +119,7 @@ pub fn load_plot(r: &LoadReport, path: &Path) -> Result<()> {
             .label(name)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut chart)?;
     root.present().map_err(err)?;
     Ok(())
 }
@@ -151,6 +146,16 @@ fn half_spacing(v: impl Iterator<Item = f64>) -> f64 {
         .fold(f64::INFINITY, f64::min)
         .min(1.0)
         * 0.5
+}
+
+/// The series legend, on a translucent white box.
+fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)
 }
 
 /// The x and y ranges of some points, widened by 5 % (a unit square when
@@ -196,12 +201,7 @@ pub fn curves(
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
     }
     if series.len() > 1 {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart)?;
     }
     root.present().map_err(err)?;
     Ok(())
@@ -252,12 +252,7 @@ pub fn scatter_front(
         .map_err(err)?
         .label("Pareto front")
         .legend(|(x, y)| Circle::new((x + 10, y), 5, RED.filled()));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut chart)?;
     root.present().map_err(err)?;
     Ok(())
 }

@@ -1,15 +1,10 @@
 //! The binary's contract: JSON keys, and every bad-input path exits non-zero
 //! with a message naming the key or flag, never a panic.
 
-use std::process::{Command, Output};
-use tiresweep::tire::Tire;
+mod common;
 
-fn tiresweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tiresweep"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
+use common::{assert_finite_keys, run as tiresweep, run_fails, run_ok};
+use tiresweep::tire::Tire;
 
 /// Run `inflate` on the cooper tire file with one line replaced.
 fn inflate_edited(from: &str, to: &str) -> (i32, String) {
@@ -29,20 +24,21 @@ fn inflate_json_has_the_contract_keys() {
     let out = tiresweep(&["inflate", "--format", "json"]);
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in [
-        "pressure_Pa",
-        "rho_max_width_m",
-        "crown_radius_m",
-        "crown_growth_m",
-        "section_width_growth_m",
-        "crown_N_s_N_per_m",
-        "crown_N_theta_N_per_m",
-        "bead_N_s_N_per_m",
-        "bead_tension_N",
-        "crown_cord_tension_N",
-    ] {
-        assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}");
-    }
+    assert_finite_keys(
+        &v,
+        &[
+            "pressure_Pa",
+            "rho_max_width_m",
+            "crown_radius_m",
+            "crown_growth_m",
+            "section_width_growth_m",
+            "crown_N_s_N_per_m",
+            "crown_N_theta_N_per_m",
+            "bead_N_s_N_per_m",
+            "bead_tension_N",
+            "crown_cord_tension_N",
+        ],
+    );
     let prof = &v["profile"];
     let len = prof["s_m"].as_array().unwrap().len();
     assert!(len > 10);
@@ -139,16 +135,10 @@ fn bad_tire_files_name_the_key() {
 
 #[test]
 fn bad_flags_and_names_are_clear_errors() {
-    let out = tiresweep(&["inflate", "--pressure", "20 bar/s"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--pressure"));
-    let out = tiresweep(&["inflate", "--tire", "no-such-tire"]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("no-such-tire") && err.contains("cooper-8.00-14"),
-        "{err}"
-    );
+    run_fails(&["inflate", "--pressure", "20 bar/s"], "--pressure");
+    // an unknown tire lists the embedded ones
+    run_fails(&["inflate", "--tire", "no-such-tire"], "no-such-tire");
+    run_fails(&["inflate", "--tire", "no-such-tire"], "cooper-8.00-14");
     let out = tiresweep(&["inflate", "--format", "xml"]);
     assert_ne!(out.status.code(), Some(0));
 }
@@ -157,53 +147,52 @@ fn bad_flags_and_names_are_clear_errors() {
 fn load_json_has_the_contract_keys_and_writes_its_files() {
     let dir = tempfile::tempdir().unwrap();
     let (fp, svg) = (dir.path().join("fp.csv"), dir.path().join("fp.svg"));
-    let out = tiresweep(&[
-        "load",
-        "--deflection",
-        "1.0 in",
-        "--format",
-        "json",
-        "--footprint",
-        fp.to_str().unwrap(),
-        "--plot",
-        svg.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = run_ok(
+        &[
+            "load",
+            "--deflection",
+            "1.0 in",
+            "--format",
+            "json",
+            "--footprint",
+            fp.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ],
+        &[],
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in [
-        "deflection_m",
-        "load_N",
-        "vertical_stiffness_N_per_m",
-        "patch_half_length_m",
-        "patch_length_m",
-        "patch_width_m",
-        "contact_area_m2",
-        "mean_contact_pressure_Pa",
-        "max_contact_pressure_Pa",
-        "crown_deflection_m",
-        "sidewall_bulge_m",
-        "max_cord_tension_N",
-        "max_cord_tension_ply",
-        "max_cord_tension_s_m",
-        "max_cord_tension_theta_rad",
-        "max_interply_shear_Pa",
-        "contact_iterations",
-        "crown_growth_m",
-        "pressure_Pa",
-    ] {
-        assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}");
-    }
+    assert_finite_keys(
+        &v,
+        &[
+            "deflection_m",
+            "load_N",
+            "vertical_stiffness_N_per_m",
+            "patch_half_length_m",
+            "patch_length_m",
+            "patch_width_m",
+            "contact_area_m2",
+            "mean_contact_pressure_Pa",
+            "max_contact_pressure_Pa",
+            "crown_deflection_m",
+            "sidewall_bulge_m",
+            "max_cord_tension_N",
+            "max_cord_tension_ply",
+            "max_cord_tension_s_m",
+            "max_cord_tension_theta_rad",
+            "max_interply_shear_Pa",
+            "contact_iterations",
+            "crown_growth_m",
+            "pressure_Pa",
+        ],
+    );
     // of the order of 1000 lbf at 1 in, a patch a few inches long
     let lbf = v["load_N"].as_f64().unwrap() / 4.4482216152605;
     assert!((500.0..2000.0).contains(&lbf), "{lbf} lbf");
     let half_in = v["patch_half_length_m"].as_f64().unwrap() / 0.0254;
     assert!((2.0..6.0).contains(&half_in), "{half_in} in");
-    // the footprint CSV integrates (pressure x nominal cell count) to a
-    // positive pressure field, and the plot is an SVG with the footprint drawn
+    // unilateral contact: no negative pressure in the footprint CSV; the plot
+    // is an SVG with the footprint cells drawn
     let text = std::fs::read_to_string(&fp).unwrap();
     assert!(text.starts_with("x_m,y_m,s_m,theta_rad,pressure_Pa"));
     assert!(
@@ -229,11 +218,7 @@ fn bad_load_flags_are_clear_errors_and_clobber_nothing() {
     ] {
         let mut a = args.clone();
         a.extend(["--footprint", fp.to_str().unwrap()]);
-        let out = tiresweep(&a);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
-        assert!(!err.contains("panicked"));
+        run_fails(&a, needle);
     }
     assert_eq!(std::fs::read_to_string(&fp).unwrap(), "keep me");
     // --deflection and --load together, or neither
@@ -250,23 +235,21 @@ fn bad_load_flags_are_clear_errors_and_clobber_nothing() {
 fn curve_writes_a_rising_load_deflection_curve() {
     let dir = tempfile::tempdir().unwrap();
     let (csv, svg) = (dir.path().join("c.csv"), dir.path().join("c.svg"));
-    let out = tiresweep(&[
-        "curve",
-        "--from",
-        "0.2 in",
-        "--to",
-        "1.2 in",
-        "--steps",
-        "6",
-        "--out",
-        csv.to_str().unwrap(),
-        "--plot",
-        svg.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    run_ok(
+        &[
+            "curve",
+            "--from",
+            "0.2 in",
+            "--to",
+            "1.2 in",
+            "--steps",
+            "6",
+            "--out",
+            csv.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ],
+        &[],
     );
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("deflection_m,load_N,vertical_stiffness_N_per_m"));
@@ -291,7 +274,8 @@ fn curve_writes_a_rising_load_deflection_curve() {
         );
     }
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
-    let bad = tiresweep(&["curve", "--from", "1 in", "--to", "0.5 in"]);
-    assert_eq!(bad.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("--from/--to"));
+    run_fails(
+        &["curve", "--from", "1 in", "--to", "0.5 in"],
+        "--from/--to",
+    );
 }

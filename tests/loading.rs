@@ -134,9 +134,12 @@ fn unilateral_contact_is_consistent() {
         }
         assert!(touching > 20);
         // Maxwell-Betti reciprocity of the tread compliance
-        let (a, b) = (&c.grid.tf[3], &c.grid.tf[17]);
-        let c12 = s.compliance.pair(2, (&a.0, &a.1), 7, (&b.0, &b.1));
-        let c21 = s.compliance.pair(7, (&b.0, &b.1), 2, (&a.0, &a.1));
+        let t = s.compliance.theta_matrix(&[&c.grid.tf[3], &c.grid.tf[17]]);
+        let (b27, b72) = (
+            s.compliance.block(2, 7, &t, &t),
+            s.compliance.block(7, 2, &t, &t),
+        );
+        let (c12, c21) = (b27[(0, 1)], b72[(1, 0)]);
         assert!((c12 / c21 - 1.0).abs() < 1e-9 && c12 > 0.0);
         // load control
         let target = 1000.0 * 4.4482216152605;

@@ -1,7 +1,9 @@
 //! Model B (Lessem & Green): static equilibrium, calibration, the segment
 //! load-deflection curve, the 2 x 8 in block, point contact, step convergence.
 
-use std::process::Command;
+mod common;
+
+use common::{assert_finite_keys, run_fails, run_ok};
 use tiresweep::obstacle::profile::Obstacle;
 use tiresweep::obstacle::{Carriage, Segments, Traversal};
 
@@ -135,48 +137,42 @@ fn peaks_converge_as_the_step_halves() {
 fn cli_writes_history_and_summary_and_rejects_bad_input() {
     let d = tempfile::tempdir().unwrap();
     let (csv, svg) = (d.path().join("h.csv"), d.path().join("h.svg"));
-    let bin = env!("CARGO_BIN_EXE_tiresweep");
-    let out = Command::new(bin)
-        .args([
-            "obstacle",
-            "--format",
-            "json",
-            "--calibrate",
-            "point:1000lbf@1in",
-        ])
-        .args([
-            "--out",
-            csv.to_str().unwrap(),
-            "--plot",
-            svg.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let files = [
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ];
+    let mut args = vec![
+        "obstacle",
+        "--format",
+        "json",
+        "--calibrate",
+        "point:1000lbf@1in",
+    ];
+    args.extend(files);
+    let out = run_ok(&args, &[]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in [
-        "K_N_per_m",
-        "mass_kg",
-        "B_V_N_s_per_m",
-        "B_H_N_s_per_m",
-        "K_H_N_per_m",
-        "F0_N",
-        "radius_m",
-        "speed_m_per_s",
-        "static_deflection_m",
-        "peak_fx_N",
-        "min_fx_N",
-        "peak_z_m",
-        "min_z_m",
-        "response_duration_s",
-        "obstacle_duration_s",
-    ] {
-        assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}");
-    }
+    assert_finite_keys(
+        &v,
+        &[
+            "K_N_per_m",
+            "mass_kg",
+            "B_V_N_s_per_m",
+            "B_H_N_s_per_m",
+            "K_H_N_per_m",
+            "F0_N",
+            "radius_m",
+            "speed_m_per_s",
+            "static_deflection_m",
+            "peak_fx_N",
+            "min_fx_N",
+            "peak_z_m",
+            "min_z_m",
+            "response_duration_s",
+            "obstacle_duration_s",
+        ],
+    );
     assert_eq!(v["segment_angles_rad"].as_array().unwrap().len(), 10);
     // calibrated at 1000 lbf / 1 in and loaded with 1000 lbf: 1 in static
     assert!((v["static_deflection_m"].as_f64().unwrap() / IN - 1.0).abs() < 1e-6);
@@ -202,20 +198,10 @@ fn cli_writes_history_and_summary_and_rejects_bad_input() {
         (vec!["--load", "0 lbf"], "--load"),
         (vec!["--time-step", "50 ms"], "--time-step"),
     ] {
-        let out = Command::new(bin)
-            .arg("obstacle")
-            .args(&args)
-            .args([
-                "--out",
-                csv.to_str().unwrap(),
-                "--plot",
-                svg.to_str().unwrap(),
-            ])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
+        let mut a = vec!["obstacle"];
+        a.extend(&args);
+        a.extend(files);
+        run_fails(&a, needle);
     }
     assert_eq!(std::fs::read_to_string(&csv).unwrap(), "keep");
 }

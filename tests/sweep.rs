@@ -3,22 +3,11 @@
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn tiresweep(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tiresweep"));
-    c.args(args);
-    for k in [
-        "SLURM_ARRAY_TASK_ID",
-        "SLURM_ARRAY_TASK_COUNT",
-        "SLURM_ARRAY_TASK_MIN",
-        "JOB_COMPLETION_INDEX",
-    ] {
-        c.env_remove(k);
-    }
-    c.envs(env.iter().copied());
-    c.output().expect("binary runs")
-}
+mod common;
+
+use common::{run_env as tiresweep, run_fails, run_ok};
 
 /// A coarse tire (fast designs) and a sweep of 3 x 2 x 2 = 12 designs over it.
 fn fixture(dir: &Path, sampling: &str) -> PathBuf {
@@ -50,6 +39,18 @@ load_N = "max"
     path
 }
 
+/// `tiresweep sweep SWEEP --out OUT EXTRA...`, required to succeed.
+fn sweep_into(sweep: &Path, out: &Path, extra: &[&str]) {
+    let mut args = vec![
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    run_ok(&args, &[]);
+}
+
 const GRID: &str = "[sampling]\nmethod = \"grid\"";
 
 fn rows(path: &Path) -> BTreeSet<String> {
@@ -58,15 +59,6 @@ fn rows(path: &Path) -> BTreeSet<String> {
         .lines()
         .map(String::from)
         .collect()
-}
-
-fn run_ok(args: &[&str], env: &[(&str, &str)]) {
-    let out = tiresweep(args, env);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 #[test]
@@ -90,9 +82,7 @@ fn resume_after_a_kill_gives_the_same_rows() {
     );
     std::fs::write(cut.join("results.csv"), partial).unwrap();
     // without --resume the existing output is refused and left as it was
-    let out = tiresweep(&["sweep", s, "--out", cut.to_str().unwrap()], &[]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
+    run_fails(&["sweep", s, "--out", cut.to_str().unwrap()], "--resume");
     run_ok(
         &["sweep", s, "--out", cut.to_str().unwrap(), "--resume"],
         &[],
@@ -165,12 +155,10 @@ fn shards_merge_into_the_unsharded_sweep() {
         .collect();
     let ds: Vec<&str> = dirs.iter().map(|p| p.to_str().unwrap()).collect();
     // a missing shard is an error naming the missing designs
-    let out = tiresweep(
+    run_fails(
         &["merge", ds[0], ds[1], "--out", merged.to_str().unwrap()],
-        &[],
+        "missing",
     );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("missing"));
     run_ok(
         &["sweep", s, "--out", sh, "--shard-count", "3"],
         &[("JOB_COMPLETION_INDEX", "2")],
@@ -242,15 +230,7 @@ fn grid_ids_put_the_last_axis_fastest() {
     let d = tempfile::tempdir().unwrap();
     let sweep = fixture(d.path(), GRID);
     let out = d.path().join("o");
-    run_ok(
-        &[
-            "sweep",
-            sweep.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
+    sweep_into(&sweep, &out, &[]);
     let r = std::fs::read_to_string(out.join("results.csv")).unwrap();
     let mut by_id: Vec<Vec<String>> = r
         .lines()
@@ -279,15 +259,7 @@ fn latin_hypercube_fills_every_stratum_once() {
     );
     // the fixture's grid range doubles as a continuous LHS range
     let out = d.path().join("o");
-    run_ok(
-        &[
-            "sweep",
-            sweep.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
+    sweep_into(&sweep, &out, &[]);
     let r = std::fs::read_to_string(out.join("results.csv")).unwrap();
     let (lo, hi) = (34f64.to_radians(), 40f64.to_radians());
     let mut strata: Vec<usize> = r
@@ -311,17 +283,7 @@ fn sobol_plan_is_reproducible_and_in_range() {
     );
     let (a, b) = (d.path().join("a"), d.path().join("b"));
     for o in [&a, &b] {
-        run_ok(
-            &[
-                "sweep",
-                sweep.to_str().unwrap(),
-                "--out",
-                o.to_str().unwrap(),
-                "--threads",
-                "1",
-            ],
-            &[],
-        );
+        sweep_into(&sweep, o, &["--threads", "1"]);
     }
     assert_eq!(rows(&a.join("results.csv")), rows(&b.join("results.csv")));
     let r = std::fs::read_to_string(a.join("results.csv")).unwrap();
@@ -374,20 +336,14 @@ fn bad_sweep_files_fail_before_any_design_runs() {
         assert!(good.contains(from), "{from}");
         let path = d.path().join("bad.toml");
         std::fs::write(&path, good.replacen(from, to, 1)).unwrap();
-        let o = tiresweep(
-            &[
-                "sweep",
-                path.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--resume",
-            ],
-            &[],
-        );
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
-        assert!(err.contains(needle), "{to}: expected {needle:?} in {err}");
-        assert!(!err.contains("panicked"));
+        let args = [
+            "sweep",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--resume",
+        ];
+        run_fails(&args, needle);
         assert_eq!(
             std::fs::read_to_string(out.join("results.csv")).unwrap(),
             "precious"
@@ -395,9 +351,7 @@ fn bad_sweep_files_fail_before_any_design_runs() {
         assert!(!out.join("sweep.toml").exists());
     }
     for bad in ["3", "1/0", "4/3"] {
-        let o = tiresweep(&["sweep", "x.toml", "--shard", bad], &[]);
-        assert_eq!(o.status.code(), Some(2));
-        assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"));
+        run_fails(&["sweep", "x.toml", "--shard", bad], "--shard");
     }
 }
 
@@ -413,15 +367,7 @@ fn obstacle_section_adds_traversal_outputs_usable_as_objectives() {
     let path = d.path().join("ob.toml");
     std::fs::write(&path, &text).unwrap();
     let out = d.path().join("o");
-    run_ok(
-        &[
-            "sweep",
-            path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
+    sweep_into(&path, &out, &[]);
     let r = std::fs::read_to_string(out.join("results.csv")).unwrap();
     let header: Vec<&str> = r.lines().next().unwrap().split(',').collect();
     let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
@@ -456,17 +402,16 @@ fn obstacle_section_adds_traversal_outputs_usable_as_objectives() {
     );
     // a bad [obstacle] key fails before any design runs
     std::fs::write(&path, text.replace("segments = 10", "segmnets = 10")).unwrap();
-    let o = tiresweep(
+    let bad_out = d.path().join("p");
+    run_fails(
         &[
             "sweep",
             path.to_str().unwrap(),
             "--out",
-            d.path().join("p").to_str().unwrap(),
+            bad_out.to_str().unwrap(),
         ],
-        &[],
+        "obstacle.segmnets",
     );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("obstacle.segmnets"));
     assert!(!d.path().join("p").exists());
 }
 
@@ -479,15 +424,7 @@ fn a_failing_design_gets_its_status_and_the_sweep_goes_on() {
     let path = d.path().join("f.toml");
     std::fs::write(&path, text).unwrap();
     let out = d.path().join("o");
-    run_ok(
-        &[
-            "sweep",
-            path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
+    sweep_into(&path, &out, &[]);
     let r = std::fs::read_to_string(out.join("results.csv")).unwrap();
     let failed: Vec<&str> = r.lines().skip(1).filter(|l| !l.ends_with(",ok")).collect();
     let ok = r.lines().skip(1).count() - failed.len();

@@ -116,24 +116,6 @@ impl Compliance {
         })
     }
 
-    /// Compliance between tread points (s-station i, theta factors a) and
-    /// (i2, b): downward displacement at the first per unit upward force at
-    /// the second.
-    pub fn pair(&self, i: usize, a: (&[f64], &[f64]), i2: usize, b: (&[f64], &[f64])) -> f64 {
-        let nk = self.harmonics + 1;
-        let at = (i * self.ms + i2) * nk;
-        let (aa, ab) = (&self.s_aa[at..at + nk], &self.s_ab[at..at + nk]);
-        let (ba, bb) = (&self.s_ba[at..at + nk], &self.s_bb[at..at + nk]);
-        let (ca, sa) = a;
-        let (cb, sb) = b;
-        let mut sum = 0.0;
-        for k in 0..nk {
-            sum +=
-                ca[k] * (cb[k] * aa[k] + sb[k] * ab[k]) + sa[k] * (cb[k] * ba[k] + sb[k] * bb[k]);
-        }
-        sum
-    }
-
     /// theta factors of a set of angles as a (2 (K+1)) x m matrix, rows
     /// `cos(theta) cos(k theta)` (k = 0..=K) then `sin(theta) sin(k theta)`.
     pub fn theta_matrix(&self, tf: &[&(Vec<f64>, Vec<f64>)]) -> Mat<f64> {

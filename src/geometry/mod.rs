@@ -7,7 +7,7 @@ mod spline;
 
 pub use netting::netting_profile;
 
-use crate::tire::{AngleLaw, Profile, Tire};
+use crate::tire::{Profile, Tire};
 
 /// A profile that cannot be built.
 #[derive(Debug, thiserror::Error)]
@@ -144,24 +144,12 @@ impl Midline {
                 .expect("samples are not empty"),
         }
     }
-
-    /// Cord angle beta(s) from the circumferential direction (MODEL.md A2).
-    pub fn cord_angle(&self, s: f64, crown_angle: f64, law: AngleLaw) -> f64 {
-        match law {
-            AngleLaw::Constant => crown_angle,
-            AngleLaw::Pantograph => {
-                let rc = self.point(0.0).rho;
-                let c = (self.point(s).rho * crown_angle.cos() / rc).clamp(-1.0, 1.0);
-                c.acos()
-            }
-        }
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tire::NettingClosure;
+    use crate::tire::{AngleLaw, NettingClosure};
 
     const IN: f64 = 0.0254;
 
@@ -194,7 +182,7 @@ mod tests {
         let (rc, rm, bc) = (13.6 * IN, m.rho_max_width, 36f64.to_radians());
         for i in 0..=20 {
             let p = m.point(m.half_length * i as f64 / 20.0);
-            let beta = m.cord_angle(p.s, bc, AngleLaw::Pantograph);
+            let beta = (p.rho * bc.cos() / rc).acos();
             let f = (p.rho.powi(2) - rm * rm) * beta.sin() / ((rc * rc - rm * rm) * bc.sin());
             assert!((p.phi.cos() - f).abs() < 1e-6, "s = {}", p.s);
         }

@@ -1,7 +1,7 @@
 //! The sweep file (README "Sweep file"): read, then validated against the tire
 //! and the output names before any design runs.
 
-use crate::error::{Context, Result};
+use crate::error::Result;
 use crate::tire::{self, KeyKind, Tire};
 use crate::units::{self, Dim};
 use crate::{bail_input, input_err};
@@ -204,13 +204,8 @@ impl Axis {
 }
 
 impl SweepSpec {
-    /// Read and validate a sweep file against the tire and the output names.
-    pub fn from_file(path: &std::path::Path, outputs: &[String]) -> Result<SweepSpec> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read sweep file {}", path.display()))?;
-        Self::from_str(&text, outputs).with_context(|| format!("sweep file {}", path.display()))
-    }
-
+    /// Read and validate a sweep file's text against the tire and the
+    /// output names it may use.
     pub fn from_str(text: &str, outputs: &[String]) -> Result<SweepSpec> {
         let r: raw::Sweep = toml::from_str(text).map_err(|e| input_err!("{e}"))?;
         let tire_text = Tire::source_text(&r.tire).map_err(|e| input_err!("tire: {e}"))?;

@@ -1,0 +1,59 @@
+//! Helpers shared by the tests that drive the real binary.
+#![allow(dead_code)] // each test crate uses a subset
+
+use std::process::{Command, Output};
+
+/// Run the binary with `args` and extra environment variables; the batch
+/// system's shard variables of the calling shell are removed.
+pub fn run_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tiresweep"));
+    c.args(args);
+    for k in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "JOB_COMPLETION_INDEX",
+    ] {
+        c.env_remove(k);
+    }
+    c.envs(env.iter().copied());
+    c.output().expect("binary runs")
+}
+
+pub fn run(args: &[&str]) -> Output {
+    run_env(args, &[])
+}
+
+/// Run and require success; the output for further checks.
+pub fn run_ok(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let out = run_env(args, env);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// Run and require exit code 2 with `needle` in the message and no panic.
+pub fn run_fails(args: &[&str], needle: &str) {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected {needle:?} in {err}"
+    );
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+}
+
+/// Every key is a finite number in the JSON object.
+pub fn assert_finite_keys(v: &serde_json::Value, keys: &[&str]) {
+    for key in keys {
+        assert!(
+            v[key].as_f64().is_some_and(f64::is_finite),
+            "{key}: {}",
+            v[key]
+        );
+    }
+}
