@@ -16,6 +16,7 @@ pub mod geometry;
 pub mod inflation;
 pub mod kinematics;
 pub mod laminate;
+pub mod limits;
 pub mod loading;
 pub mod obstacle;
 pub mod output;

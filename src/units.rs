@@ -151,6 +151,22 @@ pub fn parse(text: &str, dim: Dim) -> Result<f64, UnitError> {
         .ok_or_else(err)
 }
 
+/// The unit written after the number in `text`, if it is one of `dim`'s
+/// (`"20 psi"` -> `"psi"`); None for a bare number or an unknown unit.
+pub fn unit_of(text: &str, dim: Dim) -> Option<&'static str> {
+    let t = text.trim();
+    let split = t
+        .char_indices()
+        .map(|(i, _)| i)
+        .chain(std::iter::once(t.len()))
+        .rfind(|&i| t[..i].trim().parse::<f64>().is_ok())?;
+    let unit = t[split..].trim();
+    dim.units()
+        .iter()
+        .find(|(name, _)| *name == unit)
+        .map(|(name, _)| *name)
+}
+
 /// Convert an SI value to a unit of its dimension (for display only).
 pub fn to_unit(si: f64, dim: Dim, unit: &str) -> f64 {
     let factor = dim

@@ -1,0 +1,161 @@
+//! Plausibility ranges of every input (README "Input ranges").
+//!
+//! A value outside its range is an error that names the key or flag, shows
+//! the value in the unit the user wrote and the range in that unit, and is
+//! raised before any solve. The ranges are wide on purpose: they separate a
+//! tire from a typo (a 1e30 psi pressure, a 1e-300 Pa cord), not a good design
+//! from a bad one. Three tables, one per kind of input, so each owner edits
+//! only its own: tire-file keys, command flags and sweep-level keys, model B.
+
+use crate::units::{Dim, to_unit, unit_of};
+
+/// The closed range `[min, max]` of one input, in SI, with the unit used to
+/// show it when the user gave a bare (SI) number.
+#[derive(Clone, Copy, Debug)]
+pub struct Limit {
+    /// Key path (`inflation.pressure`) or flag (`--steps`).
+    pub name: &'static str,
+    pub dim: Dim,
+    pub min: f64,
+    pub max: f64,
+    /// `min` itself is excluded (a radius must be > 0, not >= 0).
+    pub min_exclusive: bool,
+    /// The unit a range is shown in when the input carries none (SI).
+    pub shown: &'static str,
+}
+
+const fn lim(name: &'static str, dim: Dim, min: f64, max: f64, shown: &'static str) -> Limit {
+    Limit {
+        name,
+        dim,
+        min,
+        max,
+        min_exclusive: false,
+        shown,
+    }
+}
+
+/// `min` excluded: a strictly positive quantity with an upper bound.
+const fn pos(name: &'static str, dim: Dim, min: f64, max: f64, shown: &'static str) -> Limit {
+    Limit {
+        name,
+        dim,
+        min,
+        max,
+        min_exclusive: true,
+        shown,
+    }
+}
+
+/// Tire-file keys (`tire.rs`).
+pub const TIRE_KEYS: &[Limit] = &[
+    lim("inflation.pressure", Dim::Pressure, 0.0, 2e6, "Pa"),
+    pos("carcass.crown_radius", Dim::Length, 0.05, 5.0, "m"),
+];
+
+/// Command flags and sweep-level values (`cli.rs`, `sweep/spec.rs`).
+pub const COMMAND_FLAGS: &[Limit] = &[lim("--pressure", Dim::Pressure, 0.0, 2e6, "Pa")];
+
+/// Model B keys and flags (`obstacle/`).
+pub const OBSTACLE: &[Limit] = &[];
+
+/// The limit of a key or flag, from any table.
+pub fn find(name: &str) -> Option<&'static Limit> {
+    TIRE_KEYS
+        .iter()
+        .chain(COMMAND_FLAGS)
+        .chain(OBSTACLE)
+        .find(|l| l.name == name)
+}
+
+/// A value outside its plausible range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{label}: {value} is outside the plausible range {range}")]
+pub struct RangeError {
+    /// The key or flag as the user knows it.
+    pub label: String,
+    /// The value as written.
+    pub value: String,
+    /// `[min, max]` in the user's unit.
+    pub range: String,
+}
+
+impl Limit {
+    /// Check an SI value that the user wrote as `written` (a unit string or
+    /// a bare number), reported under `label` (the key path, the flag, or an
+    /// axis). NaN is always outside.
+    pub fn check(&self, label: &str, si: f64, written: &str) -> Result<f64, RangeError> {
+        let above_min = if self.min_exclusive {
+            si > self.min
+        } else {
+            si >= self.min
+        };
+        if above_min && si <= self.max {
+            return Ok(si);
+        }
+        let unit = unit_of(written, self.dim).unwrap_or(self.shown);
+        // five significant digits, shortest form (290.08, not 290.0754744)
+        let show = |v: f64| {
+            let r: f64 = format!("{:.4e}", to_unit(v, self.dim, unit))
+                .parse()
+                .unwrap_or(v);
+            format!("{r}")
+        };
+        let (open, space) = (if self.min_exclusive { "(" } else { "[" }, " ");
+        let unit_text = if unit.is_empty() {
+            String::new()
+        } else {
+            format!("{space}{unit}")
+        };
+        Err(RangeError {
+            label: label.to_string(),
+            value: written.trim().to_string(),
+            range: format!("{open}{}, {}]{unit_text}", show(self.min), show(self.max)),
+        })
+    }
+}
+
+/// Check `si` against the limit named `name` (which must be in a table),
+/// labelled by `label`.
+pub fn check(name: &str, label: &str, si: f64, written: &str) -> Result<f64, RangeError> {
+    let l = find(name).unwrap_or_else(|| panic!("no limit named {name}"));
+    l.check(label, si, written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_name_is_unique_and_every_range_is_ordered() {
+        let all: Vec<&Limit> = TIRE_KEYS
+            .iter()
+            .chain(COMMAND_FLAGS)
+            .chain(OBSTACLE)
+            .collect();
+        for (i, a) in all.iter().enumerate() {
+            assert!(a.min < a.max, "{}: min {} >= max {}", a.name, a.min, a.max);
+            assert!(
+                all[i + 1..].iter().all(|b| b.name != a.name),
+                "{} twice",
+                a.name
+            );
+        }
+    }
+
+    #[test]
+    fn message_shows_the_users_unit() {
+        let e = check("--pressure", "--pressure", 1e30 * 6894.76, "1e30 psi").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--pressure: 1e30 psi is outside the plausible range [0, 290.08] psi"
+        );
+        let e = check("carcass.crown_radius", "carcass.crown_radius", 0.0, "0").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "carcass.crown_radius: 0 is outside the plausible range (0.05, 5] m"
+        );
+        assert!(check("--pressure", "--pressure", f64::NAN, "NaN").is_err());
+        assert_eq!(check("--pressure", "--pressure", 1e5, "1 bar"), Ok(1e5));
+    }
+}
