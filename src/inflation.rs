@@ -50,19 +50,27 @@ fn membrane(lam: &Laminate, s: &Strains) -> [f64; 2] {
 
 /// Solve stage 1 for a design at its tire's pressure.
 pub fn inflate(d: &Design, basis: &BasisTables) -> Result<Inflation, ModelError> {
+    let m = energy::assemble(basis, &d.nodes, &STAGE1_TERMS, energy::Scope::Axisymmetric);
+    inflate_with(d, basis, &m)
+}
+
+/// The energy terms of stage 1: the bare carcass (no prestress, no -p V2).
+pub const STAGE1_TERMS: EnergyTerms<'static> = EnergyTerms {
+    prestress: None,
+    pressure_v2: 0.0,
+};
+
+/// Solve stage 1 with matrices already assembled (by any backend) from
+/// [`STAGE1_TERMS`] at scope `Axisymmetric` or `All`.
+pub fn inflate_with(
+    d: &Design,
+    basis: &BasisTables,
+    m: &energy::HarmonicMatrices,
+) -> Result<Inflation, ModelError> {
     let n = basis.terms;
     let t: &NodeTable = &d.nodes;
     let l = t.half_length;
     let p = d.tire.pressure;
-    let m = energy::assemble(
-        basis,
-        t,
-        &EnergyTerms {
-            prestress: None,
-            pressure_v2: 0.0,
-        },
-        energy::Scope::Axisymmetric,
-    );
     let k0 = m.block0();
     // V1 = int int w rho ds dtheta: 2 pi for theta, 2 for both halves
     let f = Mat::from_fn(2 * n, 1, |i, _| {

@@ -5,6 +5,7 @@
 //! [`basis`]) -> harmonic matrices ([`energy`], via [`kinematics`]) -> solve
 //! ([`inflation`]) -> reports ([`output`]).
 
+pub mod assembly;
 pub mod basis;
 pub mod bench;
 pub mod cli;

@@ -27,20 +27,36 @@ pub struct LoadSolver<'a> {
     pub inflated: InflationFigures,
 }
 
+/// The energy terms of stage 2: the prestress of the design's own stage 1
+/// and the pressure's second-order work (A5.2, A5.3), unless `prestress` is off.
+pub fn stage2_terms<'i>(design: &Design, inflation: &'i Inflation) -> EnergyTerms<'i> {
+    let prestress = design.tire.model.prestress;
+    EnergyTerms {
+        prestress: prestress.then_some(inflation.n0.as_slice()),
+        pressure_v2: if prestress { design.tire.pressure } else { 0.0 },
+    }
+}
+
 impl<'a> LoadSolver<'a> {
     pub fn new(design: &'a Design, basis: &BasisTables) -> Result<LoadSolver<'a>, ModelError> {
         let inflation = inflate(design, basis)?;
-        let tire = &design.tire;
-        let prestress = tire.model.prestress;
         let m = energy::assemble(
             basis,
             &design.nodes,
-            &EnergyTerms {
-                prestress: prestress.then_some(inflation.n0.as_slice()),
-                pressure_v2: if prestress { tire.pressure } else { 0.0 },
-            },
+            &stage2_terms(design, &inflation),
             energy::Scope::All,
         );
+        Self::with_matrices(design, inflation, &m)
+    }
+
+    /// From the inflated state and the stage-2 matrices assembled (by any
+    /// backend) from [`stage2_terms`] at scope `All`.
+    pub fn with_matrices(
+        design: &'a Design,
+        inflation: Inflation,
+        m: &energy::HarmonicMatrices,
+    ) -> Result<LoadSolver<'a>, ModelError> {
+        let tire = &design.tire;
         let surface = TreadSurface::new(design, &inflation)?;
         let ns = tire.model.tread_cells_s;
         let ds = surface.shoulder_s / ns as f64;
@@ -52,12 +68,8 @@ impl<'a> LoadSolver<'a> {
             .map(|&s| surface.station(design, &inflation, s))
             .collect::<Result<Vec<_>, _>>()?;
         let points: Vec<_> = s_at.iter().map(|&s| design.midline.point(s)).collect();
-        let compliance = Compliance::new(
-            &m,
-            tire.model.harmonics,
-            &points,
-            design.midline.half_length,
-        )?;
+        let compliance =
+            Compliance::new(m, tire.model.harmonics, &points, design.midline.half_length)?;
         let inflated = InflationReport::new(design, &inflation)?.figures;
         Ok(LoadSolver {
             inflated,
