@@ -24,6 +24,7 @@ pub mod output;
 pub mod pareto;
 pub mod plot;
 pub mod roots;
+pub mod sensitivity;
 pub mod simd;
 pub mod sweep;
 pub mod tire;
