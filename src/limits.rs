@@ -8,6 +8,7 @@
 //! only its own: tire-file keys, command flags and sweep-level keys, model B.
 
 use crate::units::{Dim, to_unit, unit_of};
+use std::f64::consts::PI;
 
 /// The closed range `[min, max]` of one input, in SI, with the unit used to
 /// show it when the user gave a bare (SI) number.
@@ -48,10 +49,61 @@ const fn pos(name: &'static str, dim: Dim, min: f64, max: f64, shown: &'static s
 }
 
 /// Tire-file keys (`tire.rs`).
+/// Model-key limits keep the work and memory of one design bounded: the
+/// contact matrix is dense in the tread cells (`tread_cells_s` x
+/// `tread_cells_theta` at most [`MAX_TREAD_CELLS`]).
 pub const TIRE_KEYS: &[Limit] = &[
-    lim("inflation.pressure", Dim::Pressure, 0.0, 2e6, "Pa"),
+    pos("inflation.pressure", Dim::Pressure, 0.0, 2e6, "Pa"),
     pos("carcass.crown_radius", Dim::Length, 0.05, 5.0, "m"),
+    pos("carcass.bead_radius", Dim::Length, 0.02, 5.0, "m"),
+    pos("carcass.bead_half_width", Dim::Length, 0.0, 2.5, "m"),
+    pos("carcass.max_width_radius", Dim::Length, 0.02, 5.0, "m"),
+    pos("carcass.rho", Dim::Length, 0.02, 5.0, "m"),
+    lim("carcass.z", Dim::Length, 0.0, 2.5, "m"),
+    lim("carcass.points", Dim::Dimensionless, 4.0, 5000.0, ""),
+    lim("carcass.point_precision", Dim::Length, 0.0, 5e-3, "m"),
+    lim("plies.count", Dim::Dimensionless, 2.0, 40.0, ""),
+    pos(
+        "plies.crown_angle",
+        Dim::Angle,
+        0.0,
+        89.0 * PI / 180.0,
+        "rad",
+    ),
+    lim("plies.cord_modulus", Dim::Pressure, 1e8, 1e12, "Pa"),
+    lim("plies.cord_diameter", Dim::Length, 5e-5, 0.01, "m"),
+    lim("plies.end_count", Dim::PerLength, 100.0, 1e5, "/m"),
+    lim("plies.gauge", Dim::Length, 5e-5, 0.02, "m"),
+    lim("plies.cord_poisson", Dim::Dimensionless, 0.0, 0.5, ""),
+    lim("rubber.shear_modulus", Dim::Pressure, 1e4, 1e9, "Pa"),
+    lim("rubber.poisson", Dim::Dimensionless, 0.0, 0.5, ""),
+    pos("tread.crown_thickness", Dim::Length, 0.0, 0.2, "m"),
+    pos("tread.width", Dim::Length, 0.0, 2.0, "m"),
+    lim("tread.surface_radius", Dim::Length, 0.01, 100.0, "m"),
+    lim("tread.modulus", Dim::Pressure, 1e5, 1e10, "Pa"),
+    pos("tread.land_ratio", Dim::Dimensionless, 0.0, 1.0, ""),
+    lim("model.meridional_terms", Dim::Dimensionless, 1.0, 64.0, ""),
+    lim("model.harmonics", Dim::Dimensionless, 0.0, 256.0, ""),
+    lim(
+        "model.quadrature_points",
+        Dim::Dimensionless,
+        2.0,
+        2048.0,
+        "",
+    ),
+    lim("model.tread_cells_s", Dim::Dimensionless, 2.0, 64.0, ""),
+    lim(
+        "model.tread_cells_theta",
+        Dim::Dimensionless,
+        4.0,
+        256.0,
+        "",
+    ),
 ];
+
+/// Largest `model.tread_cells_s * model.tread_cells_theta`: a dense contact
+/// matrix of 2048^2 doubles (32 MiB), factored in about a second.
+pub const MAX_TREAD_CELLS: usize = 2048;
 
 /// Command flags and sweep-level values (`cli.rs`, `sweep/spec.rs`).
 pub const COMMAND_FLAGS: &[Limit] = &[lim("--pressure", Dim::Pressure, 0.0, 2e6, "Pa")];

@@ -24,6 +24,7 @@ pub const KEYS: &[(&str, KeyKind)] = &[
     ("carcass.bead_radius", KeyKind::Quantity(Dim::Length)),
     ("carcass.bead_half_width", KeyKind::Quantity(Dim::Length)),
     ("carcass.max_width_radius", KeyKind::Quantity(Dim::Length)),
+    ("carcass.point_precision", KeyKind::Quantity(Dim::Length)),
     ("plies.count", KeyKind::Integer),
     ("plies.crown_angle", KeyKind::Quantity(Dim::Angle)),
     ("plies.cord_modulus", KeyKind::Quantity(Dim::Pressure)),
@@ -101,8 +102,13 @@ pub enum Profile {
         bead_radius: f64,
         closure: NettingClosure,
     },
-    /// Midline points (rho, z) from the crown (z = 0) to the bead.
-    Table { rho: Vec<f64>, z: Vec<f64> },
+    /// Midline points (rho, z) from the crown (z = 0) to the bead, each
+    /// within `precision` of the true midline (0: exact, interpolated).
+    Table {
+        rho: Vec<f64>,
+        z: Vec<f64>,
+        precision: f64,
+    },
 }
 
 /// The second condition that fixes a netting shape.
@@ -238,6 +244,7 @@ mod raw {
         pub max_width_radius: Option<Q>,
         pub rho: Option<Vec<Q>>,
         pub z: Option<Vec<Q>>,
+        pub point_precision: Option<Q>,
     }
 
     #[derive(Deserialize)]
@@ -307,15 +314,45 @@ fn positive(q: &Q, key: &str, dim: Dim) -> Result<f64, TireError> {
     }
 }
 
+/// The value as the user wrote it (for range messages in the user's unit).
+fn written(q: &Q) -> String {
+    match q {
+        Q::Num(v) => format!("{v}"),
+        Q::Str(s) => s.clone(),
+    }
+}
+
+/// Check an SI value against the plausible range `name` of
+/// [`crate::limits::TIRE_KEYS`], reported under `key`.
+fn in_range(name: &str, key: &str, v: f64, written: &str) -> Result<f64, TireError> {
+    crate::limits::check(name, key, v, written).map_err(|e| {
+        key_err(
+            key,
+            format!("{} is outside the plausible range {}", e.value, e.range),
+        )
+    })
+}
+
+/// A positive quantity within its plausible range (named by its key).
+fn ranged(q: &Q, key: &str, dim: Dim) -> Result<f64, TireError> {
+    let v = positive(q, key, dim)?;
+    in_range(key, key, v, &written(q))
+}
+
 fn required<'a>(q: &'a Option<Q>, key: &str, why: &str) -> Result<&'a Q, TireError> {
     q.as_ref()
         .ok_or_else(|| key_err(key, format!("missing: {why}")))
 }
 
+/// An integer key: at least `min` (which may depend on other keys), then
+/// within its plausible range.
 fn count(v: Option<i64>, key: &str, default: usize, min: i64) -> Result<usize, TireError> {
     match v {
         None => Ok(default),
-        Some(n) if n >= min => Ok(n as usize),
+        Some(n) if n >= min => {
+            in_range(key, key, n as f64, &n.to_string())?;
+            Ok(n as usize)
+        }
         Some(n) => Err(key_err(
             key,
             format!("must be an integer >= {min}, got {n}"),
@@ -370,6 +407,12 @@ impl Tire {
     fn resolve(r: raw::Tire) -> Result<Tire, TireError> {
         let profile = resolve_profile(&r.carcass)?;
         let p = &r.plies;
+        in_range(
+            "plies.count",
+            "plies.count",
+            p.count as f64,
+            &p.count.to_string(),
+        )?;
         if p.count < 2 || p.count % 2 != 0 {
             return Err(key_err(
                 "plies.count",
@@ -379,7 +422,7 @@ impl Tire {
                 ),
             ));
         }
-        let crown_angle = positive(&p.crown_angle, "plies.crown_angle", Dim::Angle)?;
+        let crown_angle = ranged(&p.crown_angle, "plies.crown_angle", Dim::Angle)?;
         if crown_angle >= std::f64::consts::FRAC_PI_2 {
             return Err(key_err(
                 "plies.crown_angle",
@@ -403,15 +446,15 @@ impl Tire {
         let plies = Plies {
             count: p.count as usize,
             crown_angle,
-            cord_modulus: positive(&p.cord_modulus, "plies.cord_modulus", Dim::Pressure)?,
-            cord_diameter: positive(&p.cord_diameter, "plies.cord_diameter", Dim::Length)?,
-            end_count: positive(&p.end_count, "plies.end_count", Dim::PerLength)?,
-            gauge: positive(&p.gauge, "plies.gauge", Dim::Length)?,
+            cord_modulus: ranged(&p.cord_modulus, "plies.cord_modulus", Dim::Pressure)?,
+            cord_diameter: ranged(&p.cord_diameter, "plies.cord_diameter", Dim::Length)?,
+            end_count: ranged(&p.end_count, "plies.end_count", Dim::PerLength)?,
+            gauge: ranged(&p.gauge, "plies.gauge", Dim::Length)?,
             angle_law,
             cord_poisson,
         };
         let rubber = Rubber {
-            shear_modulus: positive(
+            shear_modulus: ranged(
                 &r.rubber.shear_modulus,
                 "rubber.shear_modulus",
                 Dim::Pressure,
@@ -429,14 +472,20 @@ impl Tire {
                 format!("is the land-to-total area ratio, at most 1, got {land_ratio}"),
             ));
         }
+        in_range(
+            "tread.land_ratio",
+            "tread.land_ratio",
+            land_ratio,
+            &written(&t.land_ratio),
+        )?;
         let tread = Tread {
-            crown_thickness: positive(&t.crown_thickness, "tread.crown_thickness", Dim::Length)?,
-            width: positive(&t.width, "tread.width", Dim::Length)?,
-            surface_radius: positive(&t.surface_radius, "tread.surface_radius", Dim::Length)?,
-            modulus: positive(&t.modulus, "tread.modulus", Dim::Pressure)?,
+            crown_thickness: ranged(&t.crown_thickness, "tread.crown_thickness", Dim::Length)?,
+            width: ranged(&t.width, "tread.width", Dim::Length)?,
+            surface_radius: ranged(&t.surface_radius, "tread.surface_radius", Dim::Length)?,
+            modulus: ranged(&t.modulus, "tread.modulus", Dim::Pressure)?,
             land_ratio,
         };
-        let pressure = positive(&r.inflation.pressure, "inflation.pressure", Dim::Pressure)?;
+        let pressure = ranged(&r.inflation.pressure, "inflation.pressure", Dim::Pressure)?;
         let m = &r.model;
         let n = count(
             m.meridional_terms,
@@ -477,6 +526,19 @@ impl Tire {
                 }
             },
         };
+        let cells = model.tread_cells_s * model.tread_cells_theta;
+        if cells > crate::limits::MAX_TREAD_CELLS {
+            return Err(key_err(
+                "model.tread_cells_theta",
+                format!(
+                    "model.tread_cells_s x model.tread_cells_theta = {} x {} = {cells} tread \
+                     cells, more than the {} the dense contact solve is limited to",
+                    model.tread_cells_s,
+                    model.tread_cells_theta,
+                    crate::limits::MAX_TREAD_CELLS
+                ),
+            ));
+        }
         Ok(Tire {
             name: r.name,
             profile,
@@ -517,11 +579,69 @@ fn syntax_error(text: &str, e: &toml::de::Error) -> TireError {
 
 fn poisson(q: &Q, key: &str) -> Result<f64, TireError> {
     let v = quantity(q, key, Dim::Dimensionless)?;
-    if (0.0..=0.5).contains(&v) {
-        Ok(v)
-    } else {
-        Err(key_err(key, format!("must lie in [0, 0.5], got {v}")))
+    in_range(key, key, v, &written(q))
+}
+
+/// The precision of table points when the file gives none: a drawing
+/// digitised to 0.01 in is within half of that.
+pub const DEFAULT_POINT_PRECISION: f64 = 0.005 * 0.0254;
+
+/// A table profile must be one side of a carcass midline, crown to bead:
+/// z = 0 at the crown, the radius falling point after point (so it cannot
+/// loop back; rounding may hold it level or raise it by twice the point
+/// precision near the crown), no repeated points and no zig-zag (a turn of
+/// more than 90 deg between neighbouring chords longer than the rounding is
+/// a mistyped point, not a carcass).
+fn table_shape(rho: &[f64], z: &[f64], precision: f64) -> Result<(), TireError> {
+    if z[0].abs() > 1e-9 * rho[0] {
+        return Err(key_err(
+            "carcass.z[0]",
+            "must be 0: the table starts at the crown, on the midplane",
+        ));
     }
+    for i in 1..rho.len() {
+        let (dr, dz) = (rho[i] - rho[i - 1], z[i] - z[i - 1]);
+        if dr.hypot(dz) < 1e-9 * rho[0] {
+            return Err(key_err(
+                &format!("carcass.rho[{i}]"),
+                format!("point {i} repeats point {}", i - 1),
+            ));
+        }
+        if dr > 2.0 * precision || (precision == 0.0 && dr >= 0.0) {
+            return Err(key_err(
+                &format!("carcass.rho[{i}]"),
+                format!(
+                    "{} m is above carcass.rho[{}] = {} m: the points run from the crown \
+                     (the largest radius) to the bead with the radius falling (unsorted, or a loop?)",
+                    rho[i],
+                    i - 1,
+                    rho[i - 1]
+                ),
+            ));
+        }
+        if i == 1 && z[1] <= 0.0 {
+            return Err(key_err(
+                "carcass.z[1]",
+                "must be above 0: the midline leaves the crown sideways",
+            ));
+        }
+        if i + 1 < rho.len() {
+            let (dr2, dz2) = (rho[i + 1] - rho[i], z[i + 1] - z[i]);
+            let turn = (dr * dz2 - dz * dr2).atan2(dr * dr2 + dz * dz2).abs();
+            let long = dr.hypot(dz).min(dr2.hypot(dz2)) > 4.0 * precision;
+            if long && turn > std::f64::consts::FRAC_PI_2 {
+                return Err(key_err(
+                    &format!("carcass.z[{i}]"),
+                    format!(
+                        "the midline turns by {:.0} deg at point {i} (a zig-zag): the points \
+                         must follow the carcass from crown to bead",
+                        turn.to_degrees()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
@@ -533,6 +653,7 @@ fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
             ("max_width_radius", c.max_width_radius.is_some()),
             ("rho", c.rho.is_some()),
             ("z", c.z.is_some()),
+            ("point_precision", c.point_precision.is_some()),
         ];
         for (name, there) in present {
             if there && !allowed.contains(&name) {
@@ -553,12 +674,12 @@ fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
                 "max_width_radius",
             ])?;
             let why = "a netting profile needs crown_radius and bead_radius";
-            let crown_radius = positive(
+            let crown_radius = ranged(
                 required(&c.crown_radius, "carcass.crown_radius", why)?,
                 "carcass.crown_radius",
                 Dim::Length,
             )?;
-            let bead_radius = positive(
+            let bead_radius = ranged(
                 required(&c.bead_radius, "carcass.bead_radius", why)?,
                 "carcass.bead_radius",
                 Dim::Length,
@@ -570,13 +691,13 @@ fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
                 ));
             }
             let closure = match (&c.bead_half_width, &c.max_width_radius) {
-                (Some(q), None) => NettingClosure::BeadHalfWidth(positive(
+                (Some(q), None) => NettingClosure::BeadHalfWidth(ranged(
                     q,
                     "carcass.bead_half_width",
                     Dim::Length,
                 )?),
                 (None, Some(q)) => {
-                    let rm = positive(q, "carcass.max_width_radius", Dim::Length)?;
+                    let rm = ranged(q, "carcass.max_width_radius", Dim::Length)?;
                     if !(bead_radius < rm && rm < crown_radius) {
                         return Err(key_err(
                             "carcass.max_width_radius",
@@ -599,14 +720,20 @@ fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
             })
         }
         "table" => {
-            only(&["rho", "z"])?;
+            only(&["rho", "z", "point_precision"])?;
             let read = |v: &Option<Vec<Q>>, key: &str| -> Result<Vec<f64>, TireError> {
                 let v = v
                     .as_ref()
                     .ok_or_else(|| key_err(key, "missing: a table profile needs rho and z"))?;
+                let n = v.len();
+                in_range("carcass.points", key, n as f64, &format!("{n} points"))?;
                 v.iter()
                     .enumerate()
-                    .map(|(i, q)| quantity(q, &format!("{key}[{i}]"), Dim::Length))
+                    .map(|(i, q)| {
+                        let label = format!("{key}[{i}]");
+                        let x = quantity(q, &label, Dim::Length)?;
+                        in_range(key, &label, x, &written(q))
+                    })
                     .collect()
             };
             let rho = read(&c.rho, "carcass.rho")?;
@@ -617,31 +744,20 @@ fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
                     format!("has {} points but carcass.rho has {}", z.len(), rho.len()),
                 ));
             }
-            if rho.len() < 4 {
-                return Err(key_err(
-                    "carcass.rho",
-                    "needs at least 4 points, crown to bead",
-                ));
-            }
-            if z[0].abs() > 1e-9 * rho[0] {
-                return Err(key_err(
-                    "carcass.z",
-                    "must start at the crown, z[0] = 0 (the midplane)",
-                ));
-            }
-            if let Some(i) = rho.iter().position(|&r| r <= 0.0) {
-                return Err(key_err(&format!("carcass.rho[{i}]"), "must be positive"));
-            }
-            for i in 1..rho.len() {
-                let d = (rho[i] - rho[i - 1]).hypot(z[i] - z[i - 1]);
-                if d < 1e-9 * rho[0] {
-                    return Err(key_err(
-                        &format!("carcass.rho[{i}]"),
-                        "repeats the previous point",
-                    ));
+            let precision = match &c.point_precision {
+                None => DEFAULT_POINT_PRECISION,
+                Some(q) => {
+                    let v = quantity(q, "carcass.point_precision", Dim::Length)?;
+                    in_range(
+                        "carcass.point_precision",
+                        "carcass.point_precision",
+                        v,
+                        &written(q),
+                    )?
                 }
-            }
-            Ok(Profile::Table { rho, z })
+            };
+            table_shape(&rho, &z, precision)?;
+            Ok(Profile::Table { rho, z, precision })
         }
         other => Err(key_err(
             "carcass.profile",

@@ -16,6 +16,8 @@ pub enum GeometryError {
     NoNettingShape(String),
     #[error("carcass.rho/z: {0}")]
     BadTable(String),
+    #[error("carcass.point_precision: {0}")]
+    TooCoarse(String),
 }
 
 /// The midline and its derivatives at one arc-length position.
@@ -81,13 +83,20 @@ impl Midline {
                 tire.plies.crown_angle,
                 tire.plies.angle_law,
             ),
-            Profile::Table { rho, z } => Midline::from_table(rho, z),
+            Profile::Table { rho, z, precision } => Midline::from_points(rho, z, *precision),
         }
     }
 
-    /// A smooth (quintic spline) midline through table points, crown first.
+    /// A smooth (quintic spline) midline through exact table points, crown
+    /// first.
     pub fn from_table(rho: &[f64], z: &[f64]) -> Result<Midline, GeometryError> {
-        let spline = spline::ArcSpline::through_half_profile(rho, z)?;
+        Self::from_points(rho, z, 0.0)
+    }
+
+    /// A smooth (quintic smoothing spline) midline fitted to table points
+    /// known to within `precision` (0: through them), crown first.
+    pub fn from_points(rho: &[f64], z: &[f64], precision: f64) -> Result<Midline, GeometryError> {
+        let spline = spline::ArcSpline::through_half_profile(rho, z, precision)?;
         Ok(Midline::finish(
             spline.half_length(),
             Shape::Table(Box::new(spline)),

@@ -1,18 +1,26 @@
-//! Smooth interpolation of a tabulated midline: a quintic B-spline through the
-//! points (mirrored about the midplane so the crown is smooth), re-parametrised
-//! by arc length.
+//! The tabulated midline: a quintic B-spline fitted to the points (mirrored
+//! about the midplane so the crown is smooth), re-parametrised by arc length.
 //!
 //! Why quintic and why by hand: the shell curvature change kap_s needs
 //! d(1/r1)/ds, a third derivative of the midline. A cubic spline makes that
 //! piecewise constant (kinked curvature); a quintic keeps it continuous. The
 //! spline crates on crates.io (`splines`, `bspline`, `enterpolation`) evaluate
-//! curves from given control points but do not solve the interpolation
-//! problem with derivatives, so the ~100 lines of de Boor below are ours; the
-//! collocation system is solved with faer.
+//! curves from given control points, and `csaps` smooths with cubics only, so
+//! the fit below is ours.
+//!
+//! Why smoothing: digitised points carry rounding noise, and interpolating
+//! them turns the noise into curvature (a midline rounded to 0.01 in at 41
+//! points gave 5x the load). The fit minimises
+//! `sum |C(t_i) - P_i|^2 + lambda int |d3C/dt3|^2 dt` (a penalised
+//! least-squares, or smoothing, spline) with lambda set by Reinsch's
+//! criterion: the residuals are as large as the stated point precision, no
+//! larger. Points stated exact (precision 0) are interpolated. The normal
+//! equations are banded (half bandwidth 5) and factored by a banded Cholesky
+//! in O(n) (thousands of points in milliseconds): faer has dense and general
+//! sparse factorisations but no banded one, and a band this narrow needs no
+//! symbolic analysis.
 
 use super::{GeometryError, MidlinePoint};
-use faer::Mat;
-use faer::prelude::*;
 
 const DEGREE: usize = 5;
 
@@ -27,24 +35,15 @@ struct BSpline {
 impl BSpline {
     /// Knot span index i with knots[i] <= t < knots[i+1] (clamped at the ends).
     fn span(&self, t: f64) -> usize {
-        let p = self.degree;
-        let n = self.coeffs.len();
-        if t >= self.knots[n] {
-            return n - 1;
-        }
-        if t <= self.knots[p] {
-            return p;
-        }
-        // binary search in knots[p..=n]
-        let k = &self.knots[p..=n];
-        p + k.partition_point(|&u| u <= t) - 1
+        span_of(&self.knots, self.degree, self.coeffs.len(), t)
     }
 
     /// de Boor's algorithm.
     fn eval(&self, t: f64) -> [f64; 2] {
         let p = self.degree;
         let i = self.span(t);
-        let mut d: Vec<[f64; 2]> = (0..=p).map(|j| self.coeffs[j + i - p]).collect();
+        let mut d = [[0.0; 2]; DEGREE + 1];
+        d[..=p].copy_from_slice(&self.coeffs[i - p..=i]);
         for r in 1..=p {
             for j in (r..=p).rev() {
                 let a0 = self.knots[j + i - p];
@@ -80,42 +79,267 @@ impl BSpline {
         }
     }
 
-    /// Value of basis function j at t (for the collocation matrix).
-    fn basis(knots: &[f64], p: usize, n: usize, j: usize, t: f64) -> f64 {
-        let mut c = vec![[0.0; 2]; n];
-        c[j] = [1.0, 0.0];
-        BSpline {
-            degree: p,
-            knots: knots.to_vec(),
-            coeffs: c,
-        }
-        .eval(t)[0]
-    }
-
-    /// Interpolate points at parameters t (increasing), knots by averaging
-    /// (de Boor), which keeps the collocation matrix well conditioned.
-    fn interpolate(t: &[f64], pts: &[[f64; 2]], p: usize) -> Result<BSpline, GeometryError> {
+    /// Fit points at parameters t (increasing), knots by averaging (de Boor,
+    /// which keeps the collocation matrix well conditioned), smoothing to a
+    /// point precision `precision` (per coordinate, the half-width of a
+    /// uniform rounding error); 0 interpolates.
+    fn fit(
+        t: &[f64],
+        pts: &[[f64; 2]],
+        p: usize,
+        precision: f64,
+    ) -> Result<BSpline, GeometryError> {
         let n = pts.len();
         let mut knots = vec![t[0]; p + 1];
         for j in 1..n - p {
             knots.push(t[j..j + p].iter().sum::<f64>() / p as f64);
         }
         knots.extend(std::iter::repeat_n(t[n - 1], p + 1));
-        let a = Mat::from_fn(n, n, |i, j| Self::basis(&knots, p, n, j, t[i]));
-        let b = Mat::from_fn(n, 2, |i, c| pts[i][c]);
-        let x = a.partial_piv_lu().solve(&b);
-        crate::simd::settle();
-        let coeffs: Vec<[f64; 2]> = (0..n).map(|i| [x[(i, 0)], x[(i, 1)]]).collect();
-        if coeffs.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(GeometryError::BadTable(
-                "the points cannot be interpolated (repeated or out of order?)".into(),
-            ));
+        let sys = Normal::new(&knots, t, pts, p);
+        let bad = || {
+            GeometryError::BadTable(
+                "the points cannot be fitted by a smooth curve (repeated or out of order?)".into(),
+            )
+        };
+        let spline = |lambda: f64| -> Result<(BSpline, f64), GeometryError> {
+            let coeffs = sys.solve(lambda).ok_or_else(bad)?;
+            let b = BSpline {
+                degree: p,
+                knots: knots.clone(),
+                coeffs,
+            };
+            let r2: f64 = t
+                .iter()
+                .zip(pts)
+                .map(|(&ti, pi)| {
+                    let c = b.eval(ti);
+                    (c[0] - pi[0]).powi(2) + (c[1] - pi[1]).powi(2)
+                })
+                .sum();
+            Ok((b, r2))
+        };
+        if precision == 0.0 {
+            return Ok(spline(0.0)?.0);
         }
-        Ok(BSpline {
-            degree: p,
-            knots,
-            coeffs,
-        })
+        // Reinsch: the smoothest curve whose residuals are those of points
+        // rounded within +-precision (variance precision^2/3 per coordinate)
+        let target = 2.0 * n as f64 * precision * precision / 3.0;
+        // the residual grows with lambda: bisect on log10 lambda, scaled so
+        // the two terms of the normal matrix compare at 0
+        let scale = sys.trace_ratio();
+        let (mut lo, mut hi) = (-14.0_f64, 14.0_f64);
+        if spline(scale * 10f64.powf(hi))?.1 <= target {
+            return Err(GeometryError::TooCoarse(format!(
+                "{} in is as large as the shape of the {} points: even the smoothest curve \
+                 (a parabola) fits them within it; give the precision the points were \
+                 measured to",
+                precision / 0.0254,
+                n.div_ceil(2)
+            )));
+        }
+        while hi - lo > 1e-3 {
+            let mid = 0.5 * (lo + hi);
+            if spline(scale * 10f64.powf(mid))?.1 > target {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        Ok(spline(scale * 10f64.powf(lo))?.0)
+    }
+}
+
+/// Knot span index i with knots[i] <= t < knots[i+1], for n coefficients.
+fn span_of(knots: &[f64], p: usize, n: usize, t: f64) -> usize {
+    if t >= knots[n] {
+        return n - 1;
+    }
+    if t <= knots[p] {
+        return p;
+    }
+    p + knots[p..=n].partition_point(|&u| u <= t) - 1
+}
+
+/// The p + 1 basis functions nonzero on span i, and their derivatives up to
+/// order 3, at t (The NURBS Book, algorithm A2.3). `ders[k][j]` is the k-th
+/// derivative of basis function i - p + j.
+fn basis_derivatives(knots: &[f64], p: usize, i: usize, t: f64) -> [[f64; DEGREE + 1]; 4] {
+    const M: usize = DEGREE + 1;
+    let mut ndu = [[0.0; M]; M];
+    let (mut left, mut right) = ([0.0; M], [0.0; M]);
+    ndu[0][0] = 1.0;
+    for j in 1..=p {
+        left[j] = t - knots[i + 1 - j];
+        right[j] = knots[i + j] - t;
+        let mut saved = 0.0;
+        for r in 0..j {
+            ndu[j][r] = right[r + 1] + left[j - r];
+            let temp = ndu[r][j - 1] / ndu[j][r];
+            ndu[r][j] = saved + right[r + 1] * temp;
+            saved = left[j - r] * temp;
+        }
+        ndu[j][j] = saved;
+    }
+    let mut ders = [[0.0; M]; 4];
+    for j in 0..=p {
+        ders[0][j] = ndu[j][p];
+    }
+    let nd = 3.min(p);
+    for r in 0..=p {
+        let mut a = [[0.0; M]; 2];
+        let (mut s1, mut s2) = (0, 1);
+        a[0][0] = 1.0;
+        for k in 1..=nd {
+            let mut d = 0.0;
+            let rk = r as isize - k as isize;
+            let pk = p - k;
+            if rk >= 0 {
+                a[s2][0] = a[s1][0] / ndu[pk + 1][rk as usize];
+                d = a[s2][0] * ndu[rk as usize][pk];
+            }
+            let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
+            let j2 = if r as isize - 1 <= pk as isize {
+                k - 1
+            } else {
+                p - r
+            };
+            for j in j1..=j2 {
+                let c = (rk + j as isize) as usize;
+                a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][c];
+                d += a[s2][j] * ndu[c][pk];
+            }
+            if r <= pk {
+                a[s2][k] = -a[s1][k - 1] / ndu[pk + 1][r];
+                d += a[s2][k] * ndu[r][pk];
+            }
+            ders[k][r] = d;
+            std::mem::swap(&mut s1, &mut s2);
+        }
+    }
+    let mut f = p as f64;
+    for (k, row) in ders.iter_mut().enumerate().skip(1).take(nd) {
+        row.iter_mut().for_each(|v| *v *= f);
+        f *= (p - k) as f64;
+    }
+    ders
+}
+
+/// The banded normal equations `(B^T B + lambda R) c = B^T P` of the fit:
+/// B the collocation matrix, R the Gram matrix of the basis' third
+/// derivatives. Band storage: `[i][d]` holds row i, column i - d.
+struct Normal {
+    p: usize,
+    btb: Vec<Band>,
+    r: Vec<Band>,
+    btp: Vec<[f64; 2]>,
+}
+
+type Band = [f64; DEGREE + 1];
+
+/// 3-point Gauss-Legendre on [-1, 1]: exact for the quartic products of
+/// the quintic basis' third derivatives.
+const GL3: [(f64, f64); 3] = [
+    (0.0, 8.0 / 9.0),
+    (-0.774_596_669_241_483_4, 5.0 / 9.0),
+    (0.774_596_669_241_483_4, 5.0 / 9.0),
+];
+
+impl Normal {
+    fn new(knots: &[f64], t: &[f64], pts: &[[f64; 2]], p: usize) -> Normal {
+        let n = pts.len();
+        let mut me = Normal {
+            p,
+            btb: vec![[0.0; DEGREE + 1]; n],
+            r: vec![[0.0; DEGREE + 1]; n],
+            btp: vec![[0.0; 2]; n],
+        };
+        let add = |band: &mut [Band], i: usize, v: &Band, w: f64| {
+            for a in 0..=p {
+                for b in 0..=a {
+                    band[i - p + a][a - b] += w * v[a] * v[b];
+                }
+            }
+        };
+        for (&ti, pi) in t.iter().zip(pts) {
+            let i = span_of(knots, p, n, ti);
+            let v = basis_derivatives(knots, p, i, ti)[0];
+            add(&mut me.btb, i, &v, 1.0);
+            for a in 0..=p {
+                for c in 0..2 {
+                    me.btp[i - p + a][c] += v[a] * pi[c];
+                }
+            }
+        }
+        if p >= 3 {
+            for i in p..n {
+                let (a, b) = (knots[i], knots[i + 1]);
+                if b <= a {
+                    continue;
+                }
+                let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+                for (x, w) in GL3 {
+                    let v = basis_derivatives(knots, p, i, c + h * x)[3];
+                    add(&mut me.r, i, &v, w * h);
+                }
+            }
+        }
+        me
+    }
+
+    /// trace(B^T B) / trace(R): the lambda at which the two terms compare.
+    fn trace_ratio(&self) -> f64 {
+        let tr = |b: &[Band]| b.iter().map(|r| r[0]).sum::<f64>();
+        let r = tr(&self.r);
+        if r > 0.0 { tr(&self.btb) / r } else { 1.0 }
+    }
+
+    /// Coefficients for smoothing `lambda`, by banded Cholesky; None when
+    /// the matrix is not positive definite.
+    fn solve(&self, lambda: f64) -> Option<Vec<[f64; 2]>> {
+        let (n, p) = (self.btb.len(), self.p);
+        let mut l: Vec<Band> = self
+            .btb
+            .iter()
+            .zip(&self.r)
+            .map(|(b, r)| std::array::from_fn(|d| b[d] + lambda * r[d]))
+            .collect();
+        for i in 0..n {
+            for d in (0..=p.min(i)).rev() {
+                let j = i - d;
+                let mut sum = l[i][d];
+                for k in i.saturating_sub(p)..j {
+                    sum -= l[i][i - k] * l[j][j - k];
+                }
+                if d == 0 {
+                    if sum.is_nan() || sum <= 0.0 {
+                        return None;
+                    }
+                    l[i][0] = sum.sqrt();
+                } else {
+                    l[i][d] = sum / l[j][0];
+                }
+            }
+        }
+        let mut x = self.btp.clone();
+        for i in 0..n {
+            for k in i.saturating_sub(p)..i {
+                let xk = x[k];
+                for (c, v) in x[i].iter_mut().enumerate() {
+                    *v -= l[i][i - k] * xk[c];
+                }
+            }
+            x[i].iter_mut().for_each(|v| *v /= l[i][0]);
+        }
+        for i in (0..n).rev() {
+            for k in i + 1..(i + p + 1).min(n) {
+                let xk = x[k];
+                for (c, v) in x[i].iter_mut().enumerate() {
+                    *v -= l[k][k - i] * xk[c];
+                }
+            }
+            x[i].iter_mut().for_each(|v| *v /= l[i][0]);
+        }
+        x.iter().flatten().all(|v| v.is_finite()).then_some(x)
     }
 }
 
@@ -138,8 +362,13 @@ const GL5: [(f64, f64); 5] = [
 ];
 
 impl ArcSpline {
-    /// Spline through a half profile (crown first), mirrored about z = 0.
-    pub(super) fn through_half_profile(rho: &[f64], z: &[f64]) -> Result<ArcSpline, GeometryError> {
+    /// Spline fitted to a half profile (crown first), mirrored about z = 0,
+    /// to within `precision` of the points (0: through them).
+    pub(super) fn through_half_profile(
+        rho: &[f64],
+        z: &[f64],
+        precision: f64,
+    ) -> Result<ArcSpline, GeometryError> {
         let m = rho.len();
         let mut pts: Vec<[f64; 2]> = (1..m).rev().map(|i| [rho[i], -z[i]]).collect();
         pts.extend((0..m).map(|i| [rho[i], z[i]]));
@@ -151,7 +380,7 @@ impl ArcSpline {
         let t0 = t[m - 1];
         t.iter_mut().for_each(|v| *v -= t0);
         let p = DEGREE.min(pts.len() - 1);
-        let c0 = BSpline::interpolate(&t, &pts, p)?;
+        let c0 = BSpline::fit(&t, &pts, p, precision)?;
         let c1 = c0.derivative();
         let c2 = c1.derivative();
         let c3 = c2.derivative();
@@ -161,7 +390,8 @@ impl ArcSpline {
             s: vec![],
         };
         let t_end = *t.last().expect("points");
-        let nodes = 64 * m;
+        // arc-length table: 64 nodes per point interval, at most 10^5 in all
+        let nodes = (64 * m).min(100_000);
         me.t = (0..=nodes)
             .map(|i| t_end * i as f64 / nodes as f64)
             .collect();
