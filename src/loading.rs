@@ -122,6 +122,13 @@ impl<'a> LoadSolver<'a> {
         0.5 * (self.surface.r0 - bead)
     }
 
+    /// The smallest deflection solved: 1e-6 of the tread radius. Below it
+    /// the patch half-angle (about sqrt(2 h / R0)) is lost in the rounding of
+    /// cos(theta) and the footprint would be NaN.
+    pub fn min_deflection(&self) -> f64 {
+        1e-6 * self.surface.r0
+    }
+
     /// Solve for the plane raised by deflection `h` (from the inflated tire).
     pub fn at_deflection(&self, h: f64) -> Result<Contact, ModelError> {
         self.solve_on(h, self.grid_deflection(h))
@@ -130,10 +137,22 @@ impl<'a> LoadSolver<'a> {
     /// Solve at deflection h on the unilateral grid sized for deflection `hg`.
     fn solve_on(&self, h: f64, hg: f64) -> Result<Contact, ModelError> {
         let h_max = self.max_deflection();
+        let h_min = self.min_deflection();
+        let inch = |v: f64| v / 0.0254;
         if h.is_nan() || h <= 0.0 || h > h_max {
             return Err(ModelError::Contact(format!(
-                "--deflection: {h:.4} m must be positive and at most half the section height \
-                 ({h_max:.4} m): a linear shell says nothing beyond"
+                "deflection {h:.4} m ({:.4} in) must be positive and at most half the section \
+                 height ({h_max:.4} m, {:.4} in): a linear shell says nothing beyond",
+                inch(h),
+                inch(h_max)
+            )));
+        }
+        if h < h_min {
+            return Err(ModelError::Contact(format!(
+                "deflection {h:.3e} m ({:.3e} in) is below the smallest solved, 1e-6 of the \
+                 tread radius ({h_min:.3e} m): the contact patch would be narrower than \
+                 round-off",
+                inch(h)
             )));
         }
         match self.design.tire.model.contact {
@@ -223,11 +242,13 @@ impl<'a> LoadSolver<'a> {
     pub fn at_load(&self, load: f64) -> Result<Contact, ModelError> {
         if load.is_nan() || load <= 0.0 {
             return Err(ModelError::Contact(format!(
-                "--load: {load} N must be positive"
+                "load {load} N must be positive"
             )));
         }
         let h_max = self.max_deflection();
-        let mut h = 0.02 * self.surface.r0;
+        // first guess 2 % of the tread radius (a typical working point),
+        // kept inside the bracket for low-section tires
+        let mut h = (0.02 * self.surface.r0).min(0.5 * h_max);
         let mut c = self.at_deflection(h)?;
         for phase in 0..2 {
             // phase 0: rung grids to 0.1 %; phase 1: one grid, sized from
@@ -274,13 +295,13 @@ impl<'a> LoadSolver<'a> {
             if !converged {
                 if c.load < load && h > 0.99 * h_max {
                     return Err(ModelError::Contact(format!(
-                        "--load: {load:.1} N needs more than half the section height of deflection \
+                        "load {load:.1} N needs more than half the section height of deflection \
                          ({h_max:.4} m), beyond a linear shell"
                     )));
                 }
-                return Err(ModelError::Contact(
-                    "--load: the deflection search did not converge".into(),
-                ));
+                return Err(ModelError::Contact(format!(
+                    "load {load:.1} N: the deflection search did not converge"
+                )));
             }
         }
         Ok(c)

@@ -604,7 +604,11 @@ fn table_shape(rho: &[f64], z: &[f64], precision: f64) -> Result<(), TireError> 
         if dr.hypot(dz) < 1e-9 * rho[0] {
             return Err(key_err(
                 &format!("carcass.rho[{i}]"),
-                format!("point {i} repeats point {}", i - 1),
+                format!(
+                    "point {i} repeats point {} (drop one: points rounded to the same values \
+                     say nothing more)",
+                    i - 1
+                ),
             ));
         }
         if dr > 2.0 * precision || (precision == 0.0 && dr >= 0.0) {
@@ -619,26 +623,27 @@ fn table_shape(rho: &[f64], z: &[f64], precision: f64) -> Result<(), TireError> 
                 ),
             ));
         }
-        if i == 1 && z[1] <= 0.0 {
+    }
+    if z[1] <= 0.0 {
+        return Err(key_err(
+            "carcass.z[1]",
+            "must be above 0: the midline leaves the crown sideways",
+        ));
+    }
+    for i in 1..rho.len() - 1 {
+        let (dr, dz) = (rho[i] - rho[i - 1], z[i] - z[i - 1]);
+        let (dr2, dz2) = (rho[i + 1] - rho[i], z[i + 1] - z[i]);
+        let turn = (dr * dz2 - dz * dr2).atan2(dr * dr2 + dz * dz2).abs();
+        let long = dr.hypot(dz).min(dr2.hypot(dz2)) > 4.0 * precision;
+        if long && turn > std::f64::consts::FRAC_PI_2 {
             return Err(key_err(
-                "carcass.z[1]",
-                "must be above 0: the midline leaves the crown sideways",
+                &format!("carcass.z[{i}]"),
+                format!(
+                    "the midline turns by {:.0} deg at point {i} (a zig-zag): the points \
+                     must follow the carcass from crown to bead",
+                    turn.to_degrees()
+                ),
             ));
-        }
-        if i + 1 < rho.len() {
-            let (dr2, dz2) = (rho[i + 1] - rho[i], z[i + 1] - z[i]);
-            let turn = (dr * dz2 - dz * dr2).atan2(dr * dr2 + dz * dz2).abs();
-            let long = dr.hypot(dz).min(dr2.hypot(dz2)) > 4.0 * precision;
-            if long && turn > std::f64::consts::FRAC_PI_2 {
-                return Err(key_err(
-                    &format!("carcass.z[{i}]"),
-                    format!(
-                        "the midline turns by {:.0} deg at point {i} (a zig-zag): the points \
-                         must follow the carcass from crown to bead",
-                        turn.to_degrees()
-                    ),
-                ));
-            }
         }
     }
     Ok(())

@@ -78,7 +78,7 @@ impl Law {
 
     /// Trace from the crown until rho = rho_b. Returns the arc length to the
     /// bead and z there, or None when the net turns back (cos(phi) = -1)
-    /// before reaching the bead.
+    /// before reaching the bead, or cannot exist (cos(phi) would exceed 1).
     fn trace(&self, rho_b: f64) -> Option<(f64, f64)> {
         // step size from a generous bound on the length (half a circle of
         // the crown-to-bead radius difference, times a safety factor)
@@ -87,7 +87,10 @@ impl Law {
         let mut s = 0.0;
         for _ in 0..(20.0 * TRACE_STEPS) as usize {
             let next = self.rk4(y, h);
-            if next[2] >= std::f64::consts::PI || next[2].is_nan() {
+            // phi stays in (0, pi): at phi = 0 again the shape equation has
+            // cos(phi) = f(rho) > 1 ahead (no net there) and the integrated
+            // curve would leave the shape, turning back to the crown
+            if !(next[2] > 0.0 && next[2] < std::f64::consts::PI) {
                 return None;
             }
             if next[0] <= rho_b {
@@ -104,6 +107,95 @@ impl Law {
         }
         None
     }
+}
+
+/// Shoot for the radius of maximum width rho_m in (rho_b, rho_c) whose
+/// shape `z_at(rho_m)` (None: no shape) ends at the bead half-width `z_b`.
+///
+/// The shapes exist on an interval of rho_m only, and z falls steeply at
+/// its narrow end (where the net turns back exactly at the bead), so a
+/// bracket grown from one end misses roots there. Instead: sample rho_m on a
+/// grid, bisect every edge between a shape and no shape down to the last
+/// shape, then solve in the first bracket (widest side) where z - z_b
+/// changes sign between neighbouring shapes. Without one, the error is the
+/// reachable range [min z, max z] of the shapes found (None: no shape).
+fn shoot_max_width(
+    z_at: impl Fn(f64) -> Option<f64>,
+    rho_b: f64,
+    rho_c: f64,
+    z_b: f64,
+) -> Result<f64, Option<(f64, f64)>> {
+    const GRID: usize = 64;
+    let eps = 1e-9 * rho_c;
+    let tol = 1e-10 * rho_c;
+    let (a, b) = (rho_b + eps, rho_c - eps);
+    let mut samples: Vec<(f64, Option<f64>)> = (0..=GRID)
+        .map(|k| {
+            let rm = a + (b - a) * k as f64 / GRID as f64;
+            (rm, z_at(rm))
+        })
+        .collect();
+    let mut edges = vec![];
+    for w in samples.windows(2) {
+        let (ok, bad) = match (w[0].1, w[1].1) {
+            (Some(_), None) => (w[0].0, w[1].0),
+            (None, Some(_)) => (w[1].0, w[0].0),
+            _ => continue,
+        };
+        let (mut ok, mut bad, mut z_ok) = (ok, bad, z_at(ok));
+        for _ in 0..60 {
+            let mid = 0.5 * (ok + bad);
+            match z_at(mid) {
+                Some(z) => (ok, z_ok) = (mid, Some(z)),
+                None => bad = mid,
+            }
+            if (ok - bad).abs() < eps {
+                break;
+            }
+        }
+        edges.push((ok, z_ok));
+        edges.push((bad, None));
+    }
+    samples.extend(edges);
+    samples.sort_by(|p, q| p.0.total_cmp(&q.0));
+    let f = |rm: f64| z_at(rm).map(|z| z - z_b).ok_or(());
+    for w in samples.windows(2) {
+        let (Some(za), Some(zb)) = (w[0].1, w[1].1) else {
+            continue;
+        };
+        let (fa, fb) = (za - z_b, zb - z_b);
+        if fa.abs() <= tol {
+            return Ok(w[0].0);
+        }
+        if fa * fb < 0.0 {
+            // illinois wants f(a) > 0 > f(b)
+            let sign = fa.signum();
+            let root = crate::roots::illinois(
+                |rm| f(rm).map(|v| (sign * v, ())),
+                (w[0].0, sign * fa),
+                (w[1].0, sign * fb),
+                tol,
+                eps,
+                100,
+            );
+            if let Ok(Some((rm, _, _))) = root {
+                return Ok(rm);
+            }
+        }
+    }
+    if let Some(&(rm, _)) = samples
+        .last()
+        .filter(|s| s.1.is_some_and(|z| (z - z_b).abs() <= tol))
+    {
+        return Ok(rm);
+    }
+    let zs: Vec<f64> = samples.iter().filter_map(|s| s.1).collect();
+    if zs.is_empty() {
+        return Err(None);
+    }
+    let lo = zs.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = zs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Err(Some((lo, hi)))
 }
 
 /// Build the netting midline (MODEL.md A1).
@@ -132,71 +224,28 @@ pub fn netting_profile(
             }
             l
         }
-        NettingClosure::BeadHalfWidth(z_b) => {
-            // z at the bead falls as rho_m rises, until the net turns back
-            // before the bead. Bisect until the root is bracketed by traceable
-            // shapes, then regula falsi (Illinois).
-            let eps = 1e-9 * rho_c;
-            let tol = 1e-10 * rho_c;
-            let z_at = |rm: f64| make(rm).trace(rho_b).map(|t| t.1 - z_b);
-            let (mut lo, mut hi) = (rho_b + eps, rho_c - eps);
-            let widest = z_at(lo);
-            let mut f_lo = widest.unwrap_or(f64::NAN);
-            let mut f_hi = f64::NAN;
-            if f_lo >= 0.0 {
-                for _ in 0..60 {
-                    match z_at(hi) {
-                        Some(f) if f < 0.0 => {
-                            f_hi = f;
-                            break;
-                        }
-                        Some(f) => {
-                            (lo, f_lo) = (hi, f);
-                            hi = 0.5 * (hi + rho_c);
-                        }
-                        None => hi = 0.5 * (lo + hi),
-                    }
-                    if hi - lo < eps {
-                        break;
-                    }
-                }
-            }
-            let mut found = None;
-            if f_lo.abs() <= tol {
-                found = Some(lo);
-            } else if f_lo > 0.0 && f_hi < 0.0 {
-                let z = |rm: f64| z_at(rm).ok_or(()).map(|f| (f, ()));
-                found = crate::roots::illinois(z, (lo, f_lo), (hi, f_hi), tol, eps, 100)
-                    .ok()
-                    .flatten()
-                    .map(|r| r.0);
-            }
-            match found {
-                Some(rm) => make(rm),
-                None => {
-                    // the narrowest shape turns back exactly at the bead:
-                    // bisect on success of the trace
-                    let (mut ok, mut bad) = (rho_b + eps, rho_c - eps);
-                    for _ in 0..56 {
-                        let mid = 0.5 * (ok + bad);
-                        if make(mid).trace(rho_b).is_some() {
-                            ok = mid
-                        } else {
-                            bad = mid
-                        }
-                    }
-                    let narrowest = make(ok).trace(rho_b).map(|t| t.1);
-                    return Err(GeometryError::NoNettingShape(format!(
-                        "carcass.bead_half_width = {z_b:.4} m is not reachable from crown radius \
-                         {rho_c:.4} m at crown angle {:.2} deg to bead radius {rho_b:.4} m; \
-                         reachable bead half-widths lie between {:.4} m and {:.4} m",
-                        beta_c.to_degrees(),
-                        narrowest.unwrap_or(f64::NAN),
-                        widest.map_or(f64::NAN, |f| f + z_b),
-                    )));
-                }
-            }
-        }
+        NettingClosure::BeadHalfWidth(z_b) => make(shoot_max_width(
+            |rm| make(rm).trace(rho_b).map(|t| t.1),
+            rho_b,
+            rho_c,
+            z_b,
+        )
+        .map_err(|range| {
+            GeometryError::NoNettingShape(match range {
+                Some((lo, hi)) => format!(
+                    "carcass.bead_half_width = {z_b:.4} m is not reachable from crown radius \
+                     {rho_c:.4} m at crown angle {:.2} deg to bead radius {rho_b:.4} m; \
+                     reachable bead half-widths lie between {lo:.4} m and {hi:.4} m",
+                    beta_c.to_degrees()
+                ),
+                None => format!(
+                    "no net of cords at crown angle {:.2} deg closes from crown radius \
+                     {rho_c:.4} m to bead radius {rho_b:.4} m (carcass.bead_half_width = \
+                     {z_b:.4} m); raise plies.crown_angle or carcass.bead_radius",
+                    beta_c.to_degrees()
+                ),
+            })
+        })?),
     };
     let (length, _) = law.trace(rho_b).expect("checked above");
     let h = length / STEPS as f64;
