@@ -230,3 +230,78 @@ fn load_and_patch_converge_under_doubling() {
         f.patch_length_m
     );
 }
+
+/// A low-section tire: a circular carcass 8 mm across on a 2 mm tread,
+/// half the section height about 4.8 mm, below the 2 % of the tread radius
+/// (5.2 mm) that the load search used to start from.
+fn low_section() -> Tire {
+    let t: Vec<f64> = (0..12).map(|i| 2.4 * i as f64 / 11.0).collect();
+    let list = |f: &dyn Fn(f64) -> f64| {
+        t.iter()
+            .map(|&t| format!("{}", f(t)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let text = Tire::source_text("cooper-8.00-14")
+        .unwrap()
+        .replace(
+            "profile = \"netting\"",
+            &format!(
+                "profile = \"table\"\nrho = [{}]\nz = [{}]\npoint_precision = 0",
+                list(&|t| 0.25 + 0.004 * t.cos()),
+                list(&|t| 0.004 * t.sin())
+            ),
+        )
+        .replace("crown_thickness = \"11 mm\"", "crown_thickness = \"2 mm\"")
+        .replace("width = \"5.0 in\"", "width = \"5 mm\"")
+        .replace("surface_radius = \"10 in\"", "surface_radius = \"10 mm\"")
+        .lines()
+        .filter(|l| !l.starts_with("crown_radius") && !l.starts_with("bead_"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    Tire::from_toml_str(&text).unwrap()
+}
+
+#[test]
+fn load_control_works_on_a_low_section_tire() {
+    with_solver(&low_section(), |s| {
+        let h_max = s.max_deflection();
+        assert!(h_max < 0.02 * s.surface.r0, "{h_max}");
+        let want = s.at_deflection(0.2 * h_max).unwrap().load;
+        let c = s.at_load(want).unwrap();
+        assert!((c.load / want - 1.0).abs() < 1e-6, "{} vs {want}", c.load);
+        assert!((c.height / (0.2 * h_max) - 1.0).abs() < 1e-3, "{}", c.height);
+    });
+}
+
+#[test]
+fn deflection_errors_name_no_flag_and_tiny_deflections_are_refused() {
+    with_solver(&cooper(), |s| {
+        let e = s.at_deflection(5.0 * IN).unwrap_err().to_string();
+        assert!(
+            e.contains("deflection 0.1270 m (5.0000 in) must be positive and at most half the section height"),
+            "{e}"
+        );
+        assert!(!e.contains("--"), "{e}");
+        let e = s.at_deflection(1e-300).unwrap_err().to_string();
+        assert!(
+            e.contains("deflection 1.000e-300 m (3.937e-299 in) is below the smallest solved"),
+            "{e}"
+        );
+        // the smallest deflection solved gives finite figures and a load near 0
+        let c = s.at_deflection(s.min_deflection()).unwrap();
+        assert!(c.load.is_finite() && c.load >= 0.0 && c.load < 1.0, "{}", c.load);
+        let r = s.report(&c).unwrap();
+        let json = serde_json::to_value(&r).unwrap();
+        for (k, v) in json.as_object().unwrap() {
+            assert!(!v.is_null() && v.as_f64().is_none_or(f64::is_finite), "{k}: {v}");
+        }
+        assert!(!r.footprint.is_empty());
+        for cell in &r.footprint {
+            let v = [cell.x_m, cell.y_m, cell.s_m, cell.theta_rad, cell.pressure_Pa];
+            assert!(v.iter().all(|x| x.is_finite()), "{v:?}");
+        }
+        let e = s.at_load(-1.0).unwrap_err().to_string();
+        assert!(e.contains("load -1 N must be positive") && !e.contains("--"), "{e}");
+    });
+}
