@@ -56,8 +56,54 @@ pub const TIRE_KEYS: &[Limit] = &[
 /// Command flags and sweep-level values (`cli.rs`, `sweep/spec.rs`).
 pub const COMMAND_FLAGS: &[Limit] = &[lim("--pressure", Dim::Pressure, 0.0, 2e6, "Pa")];
 
-/// Model B keys and flags (`obstacle/`).
-pub const OBSTACLE: &[Limit] = &[];
+/// Model B keys and flags (`obstacle/`), by their sweep key
+/// (`obstacle.speed`); the `obstacle` command's flags (`--speed`) and its
+/// carriage file (`carriage.mass`) use the same ranges.
+pub const OBSTACLE: &[Limit] = &[
+    pos("obstacle.load", Dim::Force, 0.0, 1e6, "N"),
+    // a slower tow takes longer than any traversal we bound; faster than
+    // 50 m/s is beyond a towed, non-rotating active region
+    lim("obstacle.speed", Dim::Speed, 0.01, 50.0, "m/s"),
+    lim("obstacle.segments", Dim::Dimensionless, 1.0, 1000.0, ""),
+    pos(
+        "obstacle.active_angle",
+        Dim::Angle,
+        0.0,
+        85.0 * PI_180,
+        "deg",
+    ),
+    pos("obstacle.time_step", Dim::Time, 0.0, 0.01, "s"),
+    pos(
+        "obstacle.calibration_deflection",
+        Dim::Length,
+        0.0,
+        0.5,
+        "m",
+    ),
+    pos("obstacle.calibration_load", Dim::Force, 0.0, 1e6, "N"),
+    // obstacle heights (a half-round's radius) and lengths
+    pos("obstacle.height", Dim::Length, 0.0, 1.0, "m"),
+    lim("obstacle.length", Dim::Length, 1e-3, 20.0, "m"),
+    lim("obstacle.mass", Dim::Mass, 1.0, 1e5, "kg"),
+    lim("obstacle.vertical_damping", Dim::Damping, 0.0, 1e6, "N*s/m"),
+    lim(
+        "obstacle.horizontal_damping",
+        Dim::Damping,
+        0.0,
+        1e6,
+        "N*s/m",
+    ),
+    lim(
+        "obstacle.horizontal_stiffness",
+        Dim::Stiffness,
+        0.0,
+        1e8,
+        "N/m",
+    ),
+    lim("obstacle.segment_damping", Dim::Damping, 0.0, 1e6, "N*s/m"),
+];
+
+const PI_180: f64 = std::f64::consts::PI / 180.0;
 
 /// The limit of a key or flag, from any table.
 pub fn find(name: &str) -> Option<&'static Limit> {

@@ -1,7 +1,8 @@
 //! `tiresweep obstacle`: flags resolved into a traversal, run, reported.
 
 use super::{
-    Calibration, Carriage, ObstacleReport, Run, Segments, Traversal, free_radius, profile::Obstacle,
+    Calibration, Carriage, Names, ObstacleReport, Run, Segments, Traversal, free_radius, in_range,
+    profile::Obstacle,
 };
 use crate::basis::BasisTables;
 use crate::design::Design;
@@ -10,6 +11,8 @@ use crate::units::{self, Dim};
 use anyhow::{Result, anyhow, bail};
 
 /// The command's flags as given (checked by [`run`] before any work).
+/// Values may start with '-' so that a negative number reaches the range
+/// check (`--speed "-2 ft/s"`) instead of clap's "unexpected argument".
 #[derive(clap::Args, Debug)]
 pub struct Args {
     #[arg(long, default_value = "wes-9.00-14-2pr")]
@@ -23,22 +26,23 @@ pub struct Args {
     #[arg(long, default_value = "2 ft/s", allow_hyphen_values = true)]
     pub speed: String,
     /// rect:H:L, trap:H:TOP:RAMP, ramp:H:L, halfround:R, step:H, or a CSV file of x,height.
-    #[arg(long, default_value = "rect:2in:8in")]
+    #[arg(long, default_value = "rect:2in:8in", allow_hyphen_values = true)]
     pub obstacle: String,
-    #[arg(long, default_value_t = 10)]
-    pub segments: usize,
+    #[arg(long, default_value = "10", allow_hyphen_values = true)]
+    pub segments: String,
     /// Half-angle of the active region.
     #[arg(long, default_value = "40 deg", allow_hyphen_values = true)]
     pub active_angle: String,
     /// "shell" (model A of the tire at 1 in), "shell@D", or "point:F@D".
-    #[arg(long, default_value = "shell")]
+    #[arg(long, default_value = "shell", allow_hyphen_values = true)]
     pub calibrate: String,
     /// Carriage constants (a [carriage] section); defaults are assumed values.
     #[arg(long)]
     pub carriage: Option<String>,
-    /// Time step of the RK4 integration.
-    #[arg(long, default_value = "0.25 ms")]
-    pub time_step: String,
+    /// Time step of the RK4 integration [default: 1/64 of the fastest time
+    /// scale of the tire and carriage].
+    #[arg(long, allow_hyphen_values = true)]
+    pub time_step: Option<String>,
 }
 
 pub struct Outcome {
@@ -46,62 +50,77 @@ pub struct Outcome {
     pub run: Run,
 }
 
-fn quantity(flag: &str, s: &str, d: Dim) -> Result<f64> {
+/// A quantity flag, parsed and checked against `obstacle.{key}`.
+fn quantity(key: &str, s: &str, d: Dim) -> Result<f64> {
+    let flag = Names::Flags.key(key);
     let v = units::parse(s, d).map_err(|e| anyhow!("{flag}: {e}"))?;
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        bail!("{flag}: must be positive, got {s:?}")
-    }
+    Ok(in_range(key, &flag, v, s)?)
 }
 
 pub fn run(a: &Args) -> Result<Outcome> {
     // every flag is checked before the shell model runs
-    let load = quantity("--load", &a.load, Dim::Force)?;
-    let speed = quantity("--speed", &a.speed, Dim::Speed)?;
-    let half = quantity("--active-angle", &a.active_angle, Dim::Angle)?;
-    if half >= std::f64::consts::FRAC_PI_2 {
-        bail!(
-            "--active-angle: must be below 90 deg, got {:?}",
-            a.active_angle
-        );
-    }
-    let dt = quantity("--time-step", &a.time_step, Dim::Time)?;
-    if a.segments == 0 {
-        bail!("--segments: need at least 1");
-    }
+    let load = quantity("load", &a.load, Dim::Force)?;
+    let speed = quantity("speed", &a.speed, Dim::Speed)?;
+    let half = quantity("active_angle", &a.active_angle, Dim::Angle)?;
+    let dt = match &a.time_step {
+        Some(s) => Some(quantity("time_step", s, Dim::Time)?),
+        None => None,
+    };
+    let n: f64 = a
+        .segments
+        .trim()
+        .parse::<u64>()
+        .map_err(|_| anyhow!("--segments: expected a whole number, got {:?}", a.segments))?
+        as f64;
+    let segments_n = in_range("segments", "--segments", n, &a.segments)? as usize;
     let obstacle = Obstacle::parse(&a.obstacle)?;
     let calibration = Calibration::parse(&a.calibrate)?;
     let carriage = match &a.carriage {
         Some(p) => Carriage::from_file(p)?,
         None => Carriage::default(),
     };
+    if let Some(dt) = dt {
+        let stable = carriage.stable_dt();
+        if dt > stable {
+            bail!(
+                "--time-step: {} s is longer than the largest stable step of the carriage alone, {} s; leave it out for the default",
+                super::short(dt),
+                super::short(stable)
+            );
+        }
+    }
     let tire = crate::cli::load_tire(&a.tire, a.pressure.as_deref())?;
-    let segments = Segments::new(free_radius(&tire)?, a.segments, half);
+    let segments = Segments::new(free_radius(&tire)?, segments_n, half);
+    // the height limit needs only the geometry: refuse before the shell solve
+    segments.check_obstacle(&obstacle, Names::Flags)?;
     let (f1, delta, how) = match calibration {
         Calibration::Point { f1, delta } => (f1, delta, "point".to_string()),
         Calibration::Shell { delta } => {
             let basis = BasisTables::new(tire.model.meridional_terms, tire.model.quadrature_points);
             let d = Design::new(&tire, &basis)?;
             let s = LoadSolver::new(&d, &basis)?;
-            (
-                s.at_deflection(delta)?.load,
-                delta,
-                "shell (model A)".to_string(),
-            )
+            let c = s
+                .at_deflection(delta)
+                .map_err(|e| anyhow!("--calibrate: {e}"))?;
+            (c.load, delta, "shell (model A)".to_string())
         }
     };
-    let k = segments.calibrate(f1, delta)?;
-    let tr = Traversal {
+    let k = segments
+        .calibrate(f1, delta)
+        .map_err(|e| anyhow!("--calibrate: {e}"))?;
+    let mut tr = Traversal {
         k,
         segments: segments.clone(),
         carriage: carriage.clone(),
         load,
         speed,
         obstacle,
-        dt,
+        dt: 0.0,
     };
+    tr.dt = dt.unwrap_or_else(|| tr.default_dt());
+    tr.check(Names::Flags)?;
     let run = tr.run()?;
+    let dt = tr.dt;
     let report = ObstacleReport {
         tire: tire.name.clone(),
         obstacle: a.obstacle.clone(),
@@ -114,7 +133,7 @@ pub fn run(a: &Args) -> Result<Outcome> {
         static_load_N: load,
         radius_m: segments.radius,
         speed_m_per_s: speed,
-        segments: a.segments,
+        segments: segments_n,
         active_half_angle_rad: half,
         segment_angles_rad: segments.angles.clone(),
         threshold_heights_m: segments.thresholds.clone(),

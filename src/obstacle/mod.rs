@@ -25,6 +25,10 @@ pub struct Segments {
     pub angles: Vec<f64>,
     /// H_ri = R (1 - cos(phi_i)), seed Fig. 11.
     pub thresholds: Vec<f64>,
+    /// Half-angle of the active region.
+    pub half_angle: f64,
+    sin: Vec<f64>,
+    cos: Vec<f64>,
 }
 
 impl Segments {
@@ -37,17 +41,49 @@ impl Segments {
         let thresholds = angles.iter().map(|p| radius * (1.0 - p.cos())).collect();
         Segments {
             radius,
+            sin: angles.iter().map(|p| p.sin()).collect(),
+            cos: angles.iter().map(|p| p.cos()).collect(),
             angles,
             thresholds,
+            half_angle,
         }
+    }
+
+    /// The width of one segment along the tread, R 2 phi_a / n.
+    pub fn width(&self) -> f64 {
+        self.radius * 2.0 * self.half_angle / self.angles.len() as f64
+    }
+
+    /// The tallest obstacle the active region can take: the threshold height
+    /// of its edge, R (1 - cos phi_a). A taller one meets the tire above the
+    /// active region, where the model has no springs (README).
+    pub fn max_obstacle_height(&self) -> f64 {
+        self.radius * (1.0 - self.half_angle.cos())
+    }
+
+    /// Refuse an obstacle taller than [`Segments::max_obstacle_height`].
+    pub fn check_obstacle(&self, ob: &Obstacle, names: Names) -> Result<()> {
+        let (h, h_max) = (ob.max_height(), self.max_obstacle_height());
+        if h > h_max {
+            bail_input!(
+                "{}: the obstacle is {h:.4} m ({:.2} in) tall, taller than the active region reaches, R (1 - cos phi_a) = {h_max:.4} m ({:.2} in) for the free radius R = {:.4} m and {} = {:.1} deg: it would meet the tire above its segments",
+                names.key("obstacle"),
+                h / IN,
+                h_max / IN,
+                self.radius,
+                names.key("active_angle"),
+                self.half_angle.to_degrees()
+            );
+        }
+        Ok(())
     }
 
     /// `sum_i Delta_i cos(phi_i)` on flat ground at centre-line deflection d.
     fn flat_sum(&self, d: f64) -> f64 {
-        self.angles
+        self.cos
             .iter()
             .zip(&self.thresholds)
-            .map(|(p, h)| (d - h).max(0.0) * p.cos())
+            .map(|(c, h)| (d - h).max(0.0) * c)
             .sum()
     }
 
@@ -113,8 +149,9 @@ impl Default for Carriage {
 }
 
 impl Carriage {
-    /// Apply the keys of a `[carriage]` table (or the sweep's `[obstacle]`).
-    pub fn apply(&mut self, t: &toml::Table, prefix: &str) -> Result<()> {
+    /// Apply the keys of a `[carriage]` table (or the sweep's `[obstacle]`),
+    /// each checked against its range (`limits::OBSTACLE`).
+    pub fn apply(&mut self, t: &toml::Table, names: Names) -> Result<()> {
         for (k, v) in t {
             let (dim, slot): (Dim, &mut f64) = match k.as_str() {
                 "mass" => (Dim::Mass, &mut self.mass_kg),
@@ -124,15 +161,9 @@ impl Carriage {
                 "segment_damping" => (Dim::Damping, &mut self.segment_damping_N_s_per_m),
                 _ => continue,
             };
-            let key = format!("{prefix}{k}");
+            let key = names.key(k);
             let x = crate::sweep::spec::si(v, dim, &key)?;
-            if x < 0.0 || (k == "mass" && x == 0.0) {
-                bail_input!(
-                    "{key}: must be {}, got {x}",
-                    if k == "mass" { "positive" } else { ">= 0" }
-                );
-            }
-            *slot = x;
+            *slot = in_range(k, &key, x, &written(v))?;
         }
         Ok(())
     }
@@ -164,7 +195,7 @@ impl Carriage {
                     );
                 }
             }
-            c.apply(sec, "carriage.")?;
+            c.apply(sec, Names::Flags)?;
         }
         Ok(c)
     }
@@ -177,6 +208,134 @@ pub const CARRIAGE_KEYS: &[&str] = &[
     "horizontal_stiffness",
     "segment_damping",
 ];
+
+/// How the inputs are named in messages: the `obstacle` command's flags (and
+/// its carriage file), or the keys of a sweep's `[obstacle]` section.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Names {
+    Flags,
+    Sweep,
+}
+
+impl Names {
+    /// The flag or key of the `[obstacle]` key `k` (`time_step`).
+    pub fn key(self, k: &str) -> String {
+        match self {
+            Names::Sweep => format!("obstacle.{k}"),
+            Names::Flags if CARRIAGE_KEYS.contains(&k) => format!("carriage.{k}"),
+            Names::Flags if k == "calibration_deflection" => "--calibrate".to_string(),
+            Names::Flags => format!("--{}", k.replace('_', "-")),
+        }
+    }
+}
+
+/// Check `si` against the range `obstacle.{key}` of `limits::OBSTACLE`.
+pub fn in_range(key: &str, label: &str, si: f64, written: &str) -> Result<f64> {
+    crate::limits::check(&format!("obstacle.{key}"), label, si, written)
+        .map_err(|e| crate::input_err!("{e}"))
+}
+
+/// A TOML value as the user wrote it, for messages.
+fn written(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// A value to 5 significant digits, shortest form, for messages.
+fn short(v: f64) -> String {
+    let r: f64 = format!("{v:.4e}").parse().unwrap_or(v);
+    if r != 0.0 && (r.abs() < 1e-3 || r.abs() >= 1e7) {
+        format!("{r:e}")
+    } else {
+        format!("{r}")
+    }
+}
+
+/// Steps of the default time step per fastest time scale (README).
+const STEPS_PER_SCALE: f64 = 128.0;
+/// Most time allowed after the obstacle has passed for the motion to die out.
+const TAIL_S: f64 = 20.0;
+/// Most RK4 steps one traversal may take, and steps times segments (some
+/// seconds of work): more is work the user cannot have meant.
+pub const MAX_STEPS: f64 = 5e6;
+pub const MAX_SEGMENT_STEPS: f64 = 5e7;
+/// Most values the recorded history may hold (160 MB).
+pub const MAX_HISTORY_VALUES: f64 = 2e7;
+/// Interval of the recorded history.
+const RECORD_S: f64 = 1e-3;
+/// The narrowest slope window of a segment dashpot (point contact).
+const MIN_SLOPE_WINDOW: f64 = 1e-3;
+
+/// The two roots (re, im) of m s^2 + C s + K = 0: a mode's eigenvalues.
+fn roots(m: f64, k: f64, c: f64) -> [(f64, f64); 2] {
+    let a = -c / (2.0 * m);
+    let disc = a * a - k / m;
+    if disc >= 0.0 {
+        [(a + disc.sqrt(), 0.0), (a - disc.sqrt(), 0.0)]
+    } else {
+        [(a, (-disc).sqrt()), (a, -(-disc).sqrt())]
+    }
+}
+
+/// The largest h for which classical RK4 is stable on y' = lambda y, i.e.
+/// |1 + z + z^2/2 + z^3/6 + z^4/24| <= 1 at z = h lambda (the region meets
+/// every ray of the left half-plane in one interval, |z| < 3).
+fn rk4_stable_step((re, im): (f64, f64)) -> f64 {
+    let r = re.hypot(im);
+    if r == 0.0 {
+        return f64::INFINITY;
+    }
+    let amp = |h: f64| {
+        let (x, y) = (h * re, h * im);
+        // Horner in complex arithmetic: ((((z/24 + 1/6) z + 1/2) z + 1) z + 1)
+        let mul = |(a, b): (f64, f64)| (a * x - b * y, a * y + b * x);
+        let mut p = (1.0 / 24.0, 0.0);
+        for c in [1.0 / 6.0, 0.5, 1.0, 1.0] {
+            let q = mul(p);
+            p = (q.0 + c, q.1);
+        }
+        p.0.hypot(p.1)
+    };
+    let n = 600;
+    let step = 3.5 / r / n as f64;
+    let mut hi = (1..=n)
+        .map(|i| i as f64 * step)
+        .find(|&h| amp(h) > 1.0)
+        .unwrap_or(3.5 / r);
+    let mut lo = hi - step;
+    for _ in 0..60 {
+        let m = 0.5 * (lo + hi);
+        if amp(m) > 1.0 { hi = m } else { lo = m }
+    }
+    lo
+}
+
+/// The largest stable RK4 step over a set of eigenvalues.
+fn stable_step(eig: &[(f64, f64)]) -> f64 {
+    eig.iter()
+        .copied()
+        .map(rk4_stable_step)
+        .fold(f64::INFINITY, f64::min)
+}
+
+impl Carriage {
+    /// The eigenvalues of the carriage alone: the towing spring and dashpot
+    /// horizontally, the vertical dashpot (no tire): no design can run a
+    /// step beyond their stable limit.
+    fn eigenvalues(&self) -> Vec<(f64, f64)> {
+        let m = self.mass_kg;
+        let mut e = roots(m, self.K_H_N_per_m, self.B_H_N_s_per_m).to_vec();
+        e.extend(roots(m, 0.0, self.B_V_N_s_per_m));
+        e
+    }
+
+    /// The largest stable RK4 step of the carriage alone.
+    pub fn stable_dt(&self) -> f64 {
+        stable_step(&self.eigenvalues())
+    }
+}
 
 /// Everything a traversal needs.
 #[derive(Clone, Debug)]
@@ -234,13 +393,127 @@ pub struct RunFigures {
 impl Traversal {
     /// Where the obstacle's foot lies at t = 0: just ahead of the active region.
     fn start_gap(&self) -> f64 {
-        let reach = self
-            .segments
-            .angles
+        self.segments.radius * (self.reach() + 0.05)
+    }
+
+    /// sin of the foremost segment angle.
+    fn reach(&self) -> f64 {
+        self.segments.sin.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// The window over which a segment dashpot takes the terrain slope: the
+    /// segment's width. A vertical face then loads the dashpot over the time
+    /// the segment takes to cross it rather than in one instant (an impulse
+    /// that no step resolves; README).
+    fn slope_window(&self) -> f64 {
+        self.segments.width().max(MIN_SLOPE_WINDOW)
+    }
+
+    /// The eigenvalues of the vertical mode (all segment springs and
+    /// dashpots in contact, the stiffest state) and the horizontal mode.
+    fn eigenvalues(&self) -> Vec<(f64, f64)> {
+        let c = &self.carriage;
+        let cos: f64 = self.segments.cos.iter().sum();
+        let mut e = roots(
+            c.mass_kg,
+            self.k * cos,
+            c.B_V_N_s_per_m + c.segment_damping_N_s_per_m * cos,
+        )
+        .to_vec();
+        e.extend(roots(c.mass_kg, c.K_H_N_per_m, c.B_H_N_s_per_m));
+        e
+    }
+
+    /// The largest stable RK4 step for this tire and carriage.
+    pub fn stable_dt(&self) -> f64 {
+        stable_step(&self.eigenvalues())
+    }
+
+    /// The shortest time scale of the system: the fastest mode (1 / |s|),
+    /// the time the terrain takes to pass the obstacle's shortest feature,
+    /// and with segment dashpots the time it takes to pass their slope
+    /// window.
+    pub fn fastest_time_scale(&self) -> f64 {
+        let modes = self
+            .eigenvalues()
             .iter()
-            .map(|p| p.sin())
+            .map(|(re, im)| 1.0 / re.hypot(*im))
+            .fold(f64::INFINITY, f64::min);
+        let mut length = self.obstacle.shortest_feature().unwrap_or(f64::INFINITY);
+        if self.carriage.segment_damping_N_s_per_m > 0.0 {
+            length = length.min(self.slope_window());
+        }
+        modes.min(length / self.speed)
+    }
+
+    /// The default time step: 1/128 of the fastest time scale (README).
+    pub fn default_dt(&self) -> f64 {
+        self.fastest_time_scale() / STEPS_PER_SCALE
+    }
+
+    /// The simulated time after which the run stops even if still moving.
+    fn t_max(&self) -> f64 {
+        let length = self.obstacle.length();
+        let behind = self.segments.radius * self.reach();
+        // the obstacle's end has passed behind the active region
+        let run = if length.is_finite() { length } else { 0.0 };
+        // 20 decay times of the slowest mode (e^-20 of its amplitude) and the
+        // 0.2 s quiet window, at most TAIL_S (undamped carriages)
+        let decay = self
+            .eigenvalues()
+            .iter()
+            .map(|(re, _)| -1.0 / re)
             .fold(0.0, f64::max);
-        self.segments.radius * (reach + 0.05)
+        (self.start_gap() + run + behind) / self.speed + (20.0 * decay + 0.2).min(TAIL_S)
+    }
+
+    /// Check what no step of the run can fix: an obstacle taller than the
+    /// active region, an unstable step, and more work or history than
+    /// bounded. `names` names the flags or keys in the messages.
+    pub fn check(&self, names: Names) -> Result<()> {
+        self.segments.check_obstacle(&self.obstacle, names)?;
+        let (dt, label) = (self.dt, names.key("time_step"));
+        let stable = self.stable_dt();
+        if !(dt > 0.0 && dt <= stable) {
+            bail_input!(
+                "{label}: {} s is longer than the largest stable step, {} s, for this tire and carriage (segment springs of {} N/m, carriage mass, stiffness and damping); leave it out for the default, {} s",
+                short(dt),
+                short(stable),
+                short(self.k),
+                short(self.default_dt())
+            );
+        }
+        let t_max = self.t_max();
+        let steps = t_max / dt;
+        let n = self.segments.angles.len() as f64;
+        if steps > MAX_STEPS || steps * n > MAX_SEGMENT_STEPS {
+            bail_input!(
+                "{label}: the traversal may need {steps:.3e} RK4 steps ({} s simulated at {} s) of {n} segments, more than the limit of {MAX_STEPS:e} steps and {MAX_SEGMENT_STEPS:e} segment steps: use a longer {label}, a higher {}, a shorter {} or fewer {}",
+                short(t_max),
+                short(dt),
+                names.key("speed"),
+                names.key("obstacle"),
+                names.key("segments")
+            );
+        }
+        let rows = t_max / (dt * self.record_every() as f64);
+        if rows * (n + 7.0) > MAX_HISTORY_VALUES {
+            bail_input!(
+                "{}: the history of {} s simulated ({rows:.3e} rows of {} values) exceeds the limit of {MAX_HISTORY_VALUES:e} values: use a higher {}, a shorter {} or fewer {}",
+                names.key("speed"),
+                short(t_max),
+                n + 7.0,
+                names.key("speed"),
+                names.key("obstacle"),
+                names.key("segments")
+            );
+        }
+        Ok(())
+    }
+
+    /// Record one step in so many (every 1 ms).
+    fn record_every(&self) -> usize {
+        ((RECORD_S / self.dt).round() as usize).max(1)
     }
 
     /// Segment deflections, forces and (fx, fz) on the axle at time t.
@@ -248,22 +521,23 @@ impl Traversal {
         let [z, zd, x, xd] = *y;
         let gap = self.start_gap();
         let axle = self.speed * t + x;
+        let c = self.carriage.segment_damping_N_s_per_m;
+        let e = 0.5 * self.slope_window();
+        let seg = &self.segments;
         let (mut fx, mut fz) = (0.0, 0.0);
-        for (i, (p, h)) in self
-            .segments
-            .angles
+        for (i, ((s, co), h)) in seg
+            .sin
             .iter()
-            .zip(&self.segments.thresholds)
+            .zip(&seg.cos)
+            .zip(&seg.thresholds)
             .enumerate()
         {
-            let pos = axle + self.segments.radius * p.sin() - gap;
+            let pos = axle + seg.radius * s - gap;
             let yi = self.obstacle.height(pos);
             let d = (yi - h - z).max(0.0);
             deltas[i] = d;
             if d > 0.0 {
-                let c = self.carriage.segment_damping_N_s_per_m;
                 let rate = if c > 0.0 {
-                    let e = 1e-4;
                     let slope =
                         (self.obstacle.height(pos + e) - self.obstacle.height(pos - e)) / (2.0 * e);
                     slope * (self.speed + xd) - zd
@@ -271,8 +545,8 @@ impl Traversal {
                     0.0
                 };
                 let f = (self.k * d + c * rate).max(0.0);
-                fz += f * p.cos();
-                fx -= f * p.sin();
+                fz += f * co;
+                fx -= f * s;
             }
         }
         (fx, fz)
@@ -280,6 +554,11 @@ impl Traversal {
 
     fn rhs(&self, t: f64, y: &[f64; 4], deltas: &mut [f64]) -> [f64; 4] {
         let (fx, fz) = self.forces(t, y, deltas);
+        self.derivative(y, fx, fz)
+    }
+
+    /// The state's rate under the tire forces (fx, fz).
+    fn derivative(&self, y: &[f64; 4], fx: f64, fz: f64) -> [f64; 4] {
         let c = &self.carriage;
         let m = c.mass_kg;
         [
@@ -294,35 +573,21 @@ impl Traversal {
     /// died out behind the obstacle (classical RK4, fixed step: the contact
     /// switches are resolved to the step, whose convergence a test shows).
     pub fn run(&self) -> Result<Run> {
-        if self.speed <= 0.0 {
-            bail_input!("--speed: must be positive, got {}", self.speed);
-        }
-        if self.carriage.mass_kg <= 0.0 {
-            bail_input!("carriage mass must be positive");
-        }
-        // RK4 needs the fastest mode resolved: all springs on the carriage mass
-        let omega = (self.k * self.segments.angles.len() as f64 / self.carriage.mass_kg).sqrt();
-        if self.dt * omega > 0.5 {
+        if !(self.speed > 0.0 && self.carriage.mass_kg > 0.0) {
             bail_input!(
-                "--time-step: {} s is too long for the segment springs (the fastest mode has a period of {:.4} s); use at most {:.2e} s",
-                self.dt,
-                2.0 * std::f64::consts::PI / omega,
-                0.5 / omega
+                "the speed and the carriage mass must be positive, got {} m/s and {} kg",
+                self.speed,
+                self.carriage.mass_kg
             );
         }
+        self.check(Names::Flags)?;
         let w = self.load;
         let d0 = self.segments.static_deflection(self.k, w)?;
         let n = self.segments.angles.len();
         let mut y = [-d0, 0.0, 0.0, 0.0];
         let dt = self.dt;
         let gap = self.start_gap();
-        let behind = self.segments.radius
-            * self
-                .segments
-                .angles
-                .iter()
-                .map(|p| p.sin())
-                .fold(0.0, f64::max);
+        let behind = self.segments.radius * self.reach();
         let length = self.obstacle.length();
         // the obstacle's end has passed behind the active region
         let t_pass = if length.is_finite() {
@@ -330,8 +595,8 @@ impl Traversal {
         } else {
             (gap + behind) / self.speed
         };
-        let t_max = t_pass + 20.0;
-        let record_every = ((1e-3 / dt).round() as usize).max(1);
+        let t_max = self.t_max();
+        let record_every = self.record_every();
         let mut deltas = vec![0.0; n];
         let mut hist = vec![];
         let mut t = 0.0;
@@ -351,8 +616,8 @@ impl Traversal {
             (f64::INFINITY, f64::NEG_INFINITY),
         );
         loop {
-            let acc = self.rhs(t, &y, &mut deltas);
             let (fx, fz) = self.forces(t, &y, &mut deltas);
+            let acc = self.derivative(&y, fx, fz);
             let ground = self.obstacle.height(self.speed * t + y[2] - gap);
             fig.peak_fx_N = fig.peak_fx_N.max(fx);
             fig.min_fx_N = fig.min_fx_N.min(fx);
@@ -360,11 +625,11 @@ impl Traversal {
             fig.peak_z_m = fig.peak_z_m.max(y[0]);
             fig.min_z_m = fig.min_z_m.min(y[0]);
             // the obstacle deflects a segment: its height shows under one
-            let touched = self.segments.angles.iter().enumerate().any(|(i, p)| {
+            let touched = self.segments.sin.iter().enumerate().any(|(i, s)| {
                 deltas[i] > 0.0
                     && self
                         .obstacle
-                        .height(self.speed * t + y[2] + self.segments.radius * p.sin() - gap)
+                        .height(self.speed * t + y[2] + self.segments.radius * s - gap)
                         > 0.0
             });
             if touched {
@@ -467,11 +732,10 @@ impl Calibration {
             })?;
             let f1 =
                 units::parse(f, Dim::Force).map_err(|e| crate::input_err!("--calibrate: {e}"))?;
+            let f1 = in_range("calibration_load", "--calibrate load", f1, f)?;
             let delta =
                 units::parse(d, Dim::Length).map_err(|e| crate::input_err!("--calibrate: {e}"))?;
-            if f1 <= 0.0 || delta <= 0.0 {
-                bail_input!("--calibrate {s:?}: load and deflection must be positive");
-            }
+            let delta = in_range("calibration_deflection", "--calibrate deflection", delta, d)?;
             return Ok(Calibration::Point { f1, delta });
         }
         if s == "shell" {
@@ -480,9 +744,7 @@ impl Calibration {
         if let Some(d) = s.strip_prefix("shell@") {
             let delta =
                 units::parse(d, Dim::Length).map_err(|e| crate::input_err!("--calibrate: {e}"))?;
-            if delta <= 0.0 {
-                bail_input!("--calibrate {s:?}: deflection must be positive");
-            }
+            let delta = in_range("calibration_deflection", "--calibrate deflection", delta, d)?;
             return Ok(Calibration::Shell { delta });
         }
         bail_input!("--calibrate {s:?}: expected \"shell\", \"shell@D\" or \"point:F@D\"")
@@ -544,9 +806,6 @@ pub const SWEEP_KEYS: &[&str] = &[
     "time_step",
 ];
 
-/// Default step: 0.25 ms (converged to 0.5 % in the peaks, README).
-pub const DEFAULT_DT: f64 = 2.5e-4;
-
 /// A sweep's `[obstacle]` section, validated; K comes per design.
 #[derive(Clone, Debug)]
 pub struct SweepObstacle {
@@ -557,10 +816,13 @@ pub struct SweepObstacle {
     pub carriage: Carriage,
     pub load: f64,
     pub speed: f64,
-    pub dt: f64,
+    /// The `time_step` given; None: each design's default.
+    pub dt: Option<f64>,
 }
 
 impl SweepObstacle {
+    /// Read the section and check every value against its range, and a
+    /// given time step against the carriage alone, before any design runs.
     pub fn from_table(ob: &toml::Table) -> Result<SweepObstacle> {
         for k in ob.keys() {
             if !SWEEP_KEYS.contains(&k.as_str()) && !CARRIAGE_KEYS.contains(&k.as_str()) {
@@ -571,15 +833,11 @@ impl SweepObstacle {
                 );
             }
         }
-        let q = |k: &str, d: Dim, default: f64| -> Result<f64> {
-            let v = ob.get(k).map_or(Ok(default), |v| {
-                crate::sweep::spec::si(v, d, &format!("obstacle.{k}"))
-            })?;
-            if v > 0.0 {
-                Ok(v)
-            } else {
-                bail_input!("obstacle.{k}: must be positive, got {v}")
-            }
+        let given = |k: &str, d: Dim| -> Result<Option<f64>> {
+            let Some(v) = ob.get(k) else { return Ok(None) };
+            let key = format!("obstacle.{k}");
+            let x = crate::sweep::spec::si(v, d, &key)?;
+            in_range(k, &key, x, &written(v)).map(Some)
         };
         let spec = match ob.get("obstacle") {
             None => "rect:2in:8in",
@@ -587,44 +845,61 @@ impl SweepObstacle {
                 .as_str()
                 .context("obstacle.obstacle: expected a string such as \"rect:2in:8in\"")?,
         };
-        let obstacle =
-            Obstacle::parse(spec).map_err(|e| crate::input_err!("obstacle.obstacle: {e}"))?;
+        let obstacle = Obstacle::parse_as(spec, "obstacle.obstacle")?;
         let segments = match ob.get("segments") {
             None => 10,
-            Some(toml::Value::Integer(n)) if *n >= 1 => *n as usize,
-            Some(v) => bail_input!("obstacle.segments: expected an integer >= 1, got {v}"),
+            Some(toml::Value::Integer(n)) => {
+                in_range("segments", "obstacle.segments", *n as f64, &n.to_string())? as usize
+            }
+            Some(v) => bail_input!("obstacle.segments: expected an integer, got {v}"),
         };
         let mut carriage = Carriage::default();
-        carriage.apply(ob, "obstacle.")?;
+        carriage.apply(ob, Names::Sweep)?;
+        let dt = given("time_step", Dim::Time)?;
+        if let Some(dt) = dt {
+            let stable = carriage.stable_dt();
+            if dt > stable {
+                bail_input!(
+                    "obstacle.time_step: {} s is longer than the largest stable step of the carriage alone, {} s, so no design can use it; leave it out for each design's default",
+                    short(dt),
+                    short(stable)
+                );
+            }
+        }
         Ok(SweepObstacle {
             obstacle,
             segments,
-            half_angle: q(
-                "active_angle",
-                Dim::Angle,
-                DEFAULT_ACTIVE_ANGLE_DEG.to_radians(),
-            )?,
-            calibration_deflection: q("calibration_deflection", Dim::Length, IN)?,
+            half_angle: given("active_angle", Dim::Angle)?
+                .unwrap_or(DEFAULT_ACTIVE_ANGLE_DEG.to_radians()),
+            calibration_deflection: given("calibration_deflection", Dim::Length)?.unwrap_or(IN),
             carriage,
-            load: q("load", Dim::Force, 1000.0 * LBF)?,
-            speed: q("speed", Dim::Speed, DEFAULT_SPEED)?,
-            dt: q("time_step", Dim::Time, DEFAULT_DT)?,
+            load: given("load", Dim::Force)?.unwrap_or(1000.0 * LBF),
+            speed: given("speed", Dim::Speed)?.unwrap_or(DEFAULT_SPEED),
+            dt,
         })
     }
 
-    /// The traversal of one design, K from its shell model.
+    /// The traversal of one design, K from its shell model, checked.
     pub fn traversal(&self, t: &Tire, solver: &crate::loading::LoadSolver) -> Result<Traversal> {
         let segments = Segments::new(free_radius(t)?, self.segments, self.half_angle);
-        let f1 = solver.at_deflection(self.calibration_deflection)?.load;
-        Ok(Traversal {
-            k: segments.calibrate(f1, self.calibration_deflection)?,
+        let f1 = solver
+            .at_deflection(self.calibration_deflection)
+            .map_err(|e| crate::input_err!("obstacle.calibration_deflection: {e}"))?
+            .load;
+        let mut tr = Traversal {
+            k: segments
+                .calibrate(f1, self.calibration_deflection)
+                .map_err(|e| crate::input_err!("obstacle.calibration_deflection: {e}"))?,
             segments,
             carriage: self.carriage.clone(),
             load: self.load,
             speed: self.speed,
             obstacle: self.obstacle.clone(),
-            dt: self.dt,
-        })
+            dt: 0.0,
+        };
+        tr.dt = self.dt.unwrap_or_else(|| tr.default_dt());
+        tr.check(Names::Sweep)?;
+        Ok(tr)
     }
 }
 

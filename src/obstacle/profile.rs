@@ -28,35 +28,40 @@ impl Obstacle {
     /// `step:H`, or the path of a CSV file of x, height (SI, or with a header
     /// naming units: `x_m,height_m` or `x_in,height_in`).
     pub fn parse(spec: &str) -> Result<Obstacle> {
-        let len = |s: &str, what: &str| -> Result<f64> {
+        Self::parse_as(spec, "--obstacle")
+    }
+
+    /// [`Obstacle::parse`], naming the flag or key `label` in errors. Heights
+    /// and lengths are checked against `obstacle.height` and
+    /// `obstacle.length` (`limits::OBSTACLE`).
+    pub fn parse_as(spec: &str, label: &str) -> Result<Obstacle> {
+        let dim = |s: &str, what: &str, range: &str| -> Result<f64> {
             let v = units::parse(s, Dim::Length)
-                .map_err(|e| crate::input_err!("--obstacle {what}: {e}"))?;
-            if v > 0.0 {
-                Ok(v)
-            } else {
-                bail_input!("--obstacle {what}: must be positive, got {s:?}")
-            }
+                .map_err(|e| crate::input_err!("{label} {what}: {e}"))?;
+            super::in_range(range, &format!("{label} {what}"), v, s)
         };
+        let len = |s: &str, what: &str| dim(s, what, "length");
+        let high = |s: &str, what: &str| dim(s, what, "height");
         let parts: Vec<&str> = spec.split(':').collect();
         let need = |n: usize| -> Result<()> {
             if parts.len() == n + 1 {
                 Ok(())
             } else {
-                bail_input!("--obstacle {spec:?}: {} takes {n} length(s)", parts[0])
+                bail_input!("{label} {spec:?}: {} takes {n} length(s)", parts[0])
             }
         };
         Ok(match parts[0] {
             "rect" => {
                 need(2)?;
                 Obstacle::Rect {
-                    h: len(parts[1], "height")?,
+                    h: high(parts[1], "height")?,
                     l: len(parts[2], "length")?,
                 }
             }
             "trap" => {
                 need(3)?;
                 Obstacle::Trapezoid {
-                    h: len(parts[1], "height")?,
+                    h: high(parts[1], "height")?,
                     top: len(parts[2], "top length")?,
                     ramp: len(parts[3], "ramp length")?,
                 }
@@ -64,69 +69,128 @@ impl Obstacle {
             "ramp" => {
                 need(2)?;
                 Obstacle::Ramp {
-                    h: len(parts[1], "height")?,
+                    h: high(parts[1], "height")?,
                     l: len(parts[2], "length")?,
                 }
             }
             "halfround" => {
                 need(1)?;
                 Obstacle::HalfRound {
-                    r: len(parts[1], "radius")?,
+                    r: high(parts[1], "radius")?,
                 }
             }
             "step" => {
                 need(1)?;
                 Obstacle::Step {
-                    h: len(parts[1], "height")?,
+                    h: high(parts[1], "height")?,
                 }
             }
-            _ if std::path::Path::new(spec).exists() => Self::from_csv(spec)?,
+            _ if std::path::Path::new(spec).exists() => Self::from_csv(spec, label)?,
             _ => bail_input!(
-                "--obstacle {spec:?}: expected rect:H:L, trap:H:TOP:RAMP, ramp:H:L, halfround:R, step:H or a CSV file of x,height"
+                "{label} {spec:?}: expected rect:H:L, trap:H:TOP:RAMP, ramp:H:L, halfround:R, step:H or a CSV file of x,height"
             ),
         })
     }
 
-    fn from_csv(path: &str) -> Result<Obstacle> {
+    /// Read a CSV profile; every bad line is an error naming the file and
+    /// the line (1-based, the header included).
+    fn from_csv(path: &str, label: &str) -> Result<Obstacle> {
         let mut rd = csv::ReaderBuilder::new()
             .has_headers(false)
+            .flexible(true)
             .trim(csv::Trim::All)
             .from_path(path)
-            .with_context(|| format!("--obstacle: cannot read {path}"))?;
+            .with_context(|| format!("{label}: cannot read {path}"))?;
         let (mut x, mut y) = (vec![], vec![]);
-        let mut scale = 1.0;
+        let (mut scale, mut unit) = (1.0, "m");
+        let mut rd_prev: Option<String> = None;
         for (i, rec) in rd.records().enumerate() {
-            let rec = rec.with_context(|| format!("--obstacle {path}: line {}", i + 1))?;
+            let line = i + 1;
+            let rec = rec.with_context(|| format!("{label} {path}: line {line}"))?;
             if rec.len() < 2 {
-                bail_input!("--obstacle {path}: line {} needs x, height", i + 1);
+                bail_input!("{label} {path}: line {line} needs x, height");
             }
-            match (rec[0].parse::<f64>(), rec[1].parse::<f64>()) {
-                (Ok(a), Ok(b)) => {
-                    x.push(a * scale);
-                    y.push(b * scale);
-                }
+            let (a, b) = match (rec[0].parse::<f64>(), rec[1].parse::<f64>()) {
+                (Ok(a), Ok(b)) => (a * scale, b * scale),
                 _ if i == 0 => {
-                    scale = match rec[0].rsplit('_').next() {
-                        Some("in") => 0.0254,
-                        Some("mm") => 1e-3,
-                        _ => 1.0,
+                    (scale, unit) = match rec[0].rsplit('_').next() {
+                        Some("in") => (0.0254, "in"),
+                        Some("mm") => (1e-3, "mm"),
+                        _ => (1.0, "m"),
                     };
+                    continue;
                 }
-                _ => bail_input!("--obstacle {path}: line {} is not two numbers", i + 1),
+                _ => bail_input!("{label} {path}: line {line} is not two numbers"),
+            };
+            if !(a.is_finite() && b.is_finite()) {
+                bail_input!(
+                    "{label} {path}: line {line}: x and height must be finite numbers, got {}, {}",
+                    &rec[0],
+                    &rec[1]
+                );
             }
+            if let Some(&prev) = x.last()
+                && a <= prev
+            {
+                let before = rd_prev.as_deref().unwrap_or("");
+                bail_input!(
+                    "{label} {path}: line {line}: x = {} {unit} does not increase past the line before ({before} {unit}); x must increase strictly (a vertical face needs a short horizontal run)",
+                    &rec[0]
+                );
+            }
+            if b < 0.0 {
+                bail_input!(
+                    "{label} {path}: line {line}: height {} is negative (rigid obstacles on flat ground have heights >= 0)",
+                    &rec[1]
+                );
+            }
+            if b > 0.0 {
+                let what = format!("{label} {path}: line {line}: height");
+                super::in_range("height", &what, b, &format!("{} {unit}", &rec[1]))?;
+            }
+            x.push(a);
+            y.push(b);
+            rd_prev = Some(rec[0].to_string());
         }
         if x.len() < 2 {
-            bail_input!("--obstacle {path}: needs at least two points");
-        }
-        if x.windows(2).any(|w| w[1] <= w[0]) {
-            bail_input!("--obstacle {path}: x must increase");
-        }
-        if y.iter().any(|v| v.is_nan() || *v < 0.0) {
-            bail_input!("--obstacle {path}: heights must be >= 0 (rigid obstacles on flat ground)");
+            bail_input!(
+                "{label} {path}: needs at least two points (x, height), found {}",
+                x.len()
+            );
         }
         let x0 = x[0];
         x.iter_mut().for_each(|v| *v -= x0);
+        let extent = *x.last().expect("two points");
+        super::in_range(
+            "length",
+            &format!("{label} {path}: x extent"),
+            extent,
+            &format!("{extent} m"),
+        )?;
         Ok(Obstacle::Table { x, y })
+    }
+
+    /// The greatest terrain height.
+    pub fn max_height(&self) -> f64 {
+        match self {
+            Obstacle::Rect { h, .. }
+            | Obstacle::Trapezoid { h, .. }
+            | Obstacle::Ramp { h, .. }
+            | Obstacle::Step { h } => *h,
+            Obstacle::HalfRound { r } => *r,
+            Obstacle::Table { y, .. } => y.iter().copied().fold(0.0, f64::max),
+        }
+    }
+
+    /// The shortest length the step must resolve (None where the profile is
+    /// continuous at every scale below its size: tables, steps).
+    pub fn shortest_feature(&self) -> Option<f64> {
+        match *self {
+            Obstacle::Rect { l, .. } | Obstacle::Ramp { l, .. } => Some(l),
+            Obstacle::Trapezoid { top, ramp, .. } => Some(top.min(ramp)),
+            Obstacle::HalfRound { r } => Some(2.0 * r),
+            Obstacle::Step { .. } | Obstacle::Table { .. } => None,
+        }
     }
 
     /// Terrain height at distance u past the obstacle's leading foot.
