@@ -126,7 +126,7 @@ fn peaks_converge_as_the_step_halves() {
     for q in 0..4 {
         let diff: Vec<f64> = runs.windows(2).map(|w| (w[1][q] - w[0][q]).abs()).collect();
         let scale = runs[4][q].abs();
-        // the default step (0.25 ms) is within 0.5 % of the half step
+        // 0.25 ms (about twice the default) is within 0.5 % of the half step
         assert!(diff[3] < 5e-3 * scale, "quantity {q}: {diff:?}");
         // and the changes shrink as the step halves
         assert!(diff[3] < diff[0], "quantity {q}: {diff:?}");
@@ -495,7 +495,7 @@ fn stiff_carriage_runs_at_its_default_step_and_calibration_errors_name_the_flag(
     let d = tempfile::tempdir().unwrap();
     let stiff = d.path().join("stiff.toml");
     std::fs::write(&stiff, "[carriage]\nhorizontal_stiffness = \"1e7 N/m\"\n").unwrap();
-    let csv = d.path().join("h.csv");
+    let (csv, svg) = (d.path().join("h.csv"), d.path().join("h.svg"));
     let out = run_ok(
         &[
             "obstacle",
@@ -507,6 +507,8 @@ fn stiff_carriage_runs_at_its_default_step_and_calibration_errors_name_the_flag(
             stiff.to_str().unwrap(),
             "--out",
             csv.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
         ],
         &[],
     );
@@ -580,4 +582,56 @@ fn sweep_obstacle_section_is_checked_up_front() {
     assert_eq!(ok.dt, Some(1e-4));
     assert!((ok.speed - 0.9144).abs() < 1e-12);
     assert_eq!(SweepObstacle::from_table(&table("")).unwrap().dt, None);
+}
+
+#[test]
+fn sweep_refuses_unusable_obstacle_values_up_front_and_tall_obstacles_per_design() {
+    let d = tempfile::tempdir().unwrap();
+    let tire = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/tires/cooper-8.00-14.toml"
+    ))
+    .unwrap()
+        + "\n[model]\nmeridional_terms = 8\nharmonics = 10\nquadrature_points = 24\ntread_cells_s = 4\ntread_cells_theta = 10\n";
+    std::fs::write(d.path().join("coarse.toml"), tire).unwrap();
+    let sweep = |obstacle: &str| {
+        format!(
+            "tire = \"{}\"\n[load]\ndeflection = \"1.0 in\"\n[axes]\n\"inflation.pressure\" = [\"20 psi\", \"28 psi\"]\n[sampling]\nmethod = \"grid\"\n[objectives]\nmax_cord_tension_N = \"min\"\n[obstacle]\n{obstacle}\n",
+            d.path().join("coarse.toml").display()
+        )
+    };
+    let path = d.path().join("s.toml");
+    let out = d.path().join("o");
+    let args = [
+        "sweep",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    for (ob, needle) in [
+        (
+            "time_step = \"1 s\"",
+            "obstacle.time_step: 1 s is outside the plausible range (0, 0.01] s",
+        ),
+        (
+            "speed = \"-2 ft/s\"",
+            "obstacle.speed: -2 ft/s is outside the plausible range [0.032808, 164.04] ft/s",
+        ),
+    ] {
+        std::fs::write(&path, sweep(ob)).unwrap();
+        run_fails(&args, needle);
+        assert!(!out.exists());
+    }
+    // the height limit depends on each design's free radius: per design
+    std::fs::write(&path, sweep("obstacle = \"rect:4in:8in\"")).unwrap();
+    run_ok(&args, &[]);
+    let r = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let rows: Vec<&str> = r.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2);
+    assert!(
+        rows.iter().all(|l| l.contains(
+            "obstacle.obstacle: the obstacle is 0.1016 m (4.00 in) tall, taller than the active region reaches"
+        ) && l.contains("obstacle.active_angle = 40.0 deg")),
+        "{r}"
+    );
 }

@@ -39,7 +39,7 @@ pub struct Args {
     /// Carriage constants (a [carriage] section); defaults are assumed values.
     #[arg(long)]
     pub carriage: Option<String>,
-    /// Time step of the RK4 integration [default: 1/64 of the fastest time
+    /// Time step of the RK4 integration [default: 1/128 of the fastest time
     /// scale of the tire and carriage].
     #[arg(long, allow_hyphen_values = true)]
     pub time_step: Option<String>,

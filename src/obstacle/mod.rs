@@ -618,6 +618,9 @@ impl Traversal {
         loop {
             let (fx, fz) = self.forces(t, &y, &mut deltas);
             let acc = self.derivative(&y, fx, fz);
+            if !(fx.is_finite() && fz.is_finite() && acc[1].is_finite()) {
+                bail_input!("the traversal diverged at t = {t:.4} s (non-finite forces)");
+            }
             let ground = self.obstacle.height(self.speed * t + y[2] - gap);
             fig.peak_fx_N = fig.peak_fx_N.max(fx);
             fig.min_fx_N = fig.min_fx_N.min(fx);
