@@ -298,16 +298,19 @@ fn rk4_stable_step((re, im): (f64, f64)) -> f64 {
         }
         p.0.hypot(p.1)
     };
+    // on the imaginary axis |R| = 1 - y^6/72 + ...: round-off must not
+    // count as growth near h = 0
+    let grows = |h: f64| amp(h) > 1.0 + 1e-12;
     let n = 600;
     let step = 3.5 / r / n as f64;
     let mut hi = (1..=n)
         .map(|i| i as f64 * step)
-        .find(|&h| amp(h) > 1.0)
+        .find(|&h| grows(h))
         .unwrap_or(3.5 / r);
     let mut lo = hi - step;
     for _ in 0..60 {
         let m = 0.5 * (lo + hi);
-        if amp(m) > 1.0 { hi = m } else { lo = m }
+        if grows(m) { hi = m } else { lo = m }
     }
     lo
 }
@@ -458,10 +461,21 @@ impl Traversal {
         // the obstacle's end has passed behind the active region
         let run = if length.is_finite() { length } else { 0.0 };
         // 20 decay times of the slowest mode (e^-20 of its amplitude) and the
-        // 0.2 s quiet window, at most TAIL_S (undamped carriages)
-        let decay = self
-            .eigenvalues()
-            .iter()
+        // 0.2 s quiet window, at most TAIL_S (undamped carriages); the modes
+        // as on flat ground at rest: the segments in contact there, no
+        // segment dashpots (fewer contacts decay more slowly)
+        let c = &self.carriage;
+        let d0 = self
+            .segments
+            .static_deflection(self.k, self.load)
+            .unwrap_or(0.0);
+        let k_rest: f64 = (self.segments.cos.iter().zip(&self.segments.thresholds))
+            .filter(|(_, h)| **h < d0)
+            .map(|(co, _)| self.k * co)
+            .sum();
+        let decay = roots(c.mass_kg, k_rest, c.B_V_N_s_per_m)
+            .into_iter()
+            .chain(roots(c.mass_kg, c.K_H_N_per_m, c.B_H_N_s_per_m))
             .map(|(re, _)| -1.0 / re)
             .fold(0.0, f64::max);
         (self.start_gap() + run + behind) / self.speed + (20.0 * decay + 0.2).min(TAIL_S)
