@@ -10,7 +10,7 @@ use crate::sweep::spec::Sense;
 use crate::sweep::table::Results;
 use crate::tire::{self, Tire};
 use crate::units::{self, Dim};
-use crate::{output, plot, sweep};
+use crate::{limits, output, plot, sweep};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::IsTerminal;
@@ -71,7 +71,7 @@ pub enum Command {
         /// Vertical load ("1000 lbf"); the deflection is solved for.
         #[arg(long, allow_hyphen_values = true)]
         load: Option<String>,
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         pressure: Option<String>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
@@ -90,16 +90,16 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
+        #[arg(long, allow_hyphen_values = true)]
+        threads: Option<String>,
         #[arg(long, value_enum, default_value_t = Backend::Auto)]
         backend: Backend,
         /// Evaluate shard I of N (ids with id % N == I), into DIR/shard-I-of-N.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         shard: Option<String>,
         /// Shard count for Kubernetes Indexed Jobs (with JOB_COMPLETION_INDEX).
-        #[arg(long)]
-        shard_count: Option<usize>,
+        #[arg(long, allow_hyphen_values = true)]
+        shard_count: Option<String>,
         /// Skip the designs already in DIR/results.csv.
         #[arg(long)]
         resume: bool,
@@ -137,25 +137,25 @@ pub enum Command {
     Bench {
         #[arg(long, default_value = tire::DEFAULT_TIRE)]
         tire: String,
-        #[arg(long, default_value = "1.0 in")]
+        #[arg(long, default_value = "1.0 in", allow_hyphen_values = true)]
         deflection: String,
-        #[arg(long, default_value_t = 30)]
-        repeat: usize,
+        #[arg(long, default_value = "30", allow_hyphen_values = true)]
+        repeat: String,
     },
     /// Load-deflection curve over a range of deflections (CSV and SVG).
     Curve {
         #[arg(long, default_value = tire::DEFAULT_TIRE)]
         tire: String,
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         pressure: Option<String>,
         /// Smallest deflection.
-        #[arg(long, default_value = "0.1 in")]
+        #[arg(long, default_value = "0.1 in", allow_hyphen_values = true)]
         from: String,
         /// Largest deflection.
-        #[arg(long, default_value = "1.5 in")]
+        #[arg(long, default_value = "1.5 in", allow_hyphen_values = true)]
         to: String,
-        #[arg(long, default_value_t = 15)]
-        steps: usize,
+        #[arg(long, default_value = "15", allow_hyphen_values = true)]
+        steps: String,
         #[arg(long, default_value = "curve.csv")]
         out: PathBuf,
         #[arg(long, default_value = "curve.svg")]
@@ -167,7 +167,7 @@ pub enum Command {
 pub fn load_tire(name: &str, pressure: Option<&str>) -> Result<Tire> {
     let mut t = Tire::load(name)?;
     if let Some(p) = pressure {
-        let v = units::parse(p, Dim::Pressure).map_err(|e| anyhow::anyhow!("--pressure: {e}"))?;
+        let v = quantity("--pressure", p, Dim::Pressure)?;
         if v <= 0.0 {
             anyhow::bail!("--pressure: must be positive, got {p:?}");
         }
@@ -176,18 +176,63 @@ pub fn load_tire(name: &str, pressure: Option<&str>) -> Result<Tire> {
     Ok(t)
 }
 
+/// A quantity flag in SI, checked against its range in
+/// [`limits::COMMAND_FLAGS`] (the message in the user's unit).
+pub fn quantity(flag: &str, text: &str, dim: Dim) -> Result<f64> {
+    let v = units::parse(text, dim).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
+    Ok(limits::check(flag, flag, v, text)?)
+}
+
+/// A whole-number flag checked against its range ("1e7" reads as 10^7, so
+/// that it meets the range, not a parse error).
+pub fn count(flag: &str, text: &str) -> Result<usize> {
+    let whole = || anyhow::anyhow!("{flag}: {text:?} is not a whole number");
+    let v: f64 = text.trim().parse().map_err(|_| whole())?;
+    limits::check(flag, flag, v, text)?;
+    if v.fract() != 0.0 {
+        return Err(whole());
+    }
+    Ok(v as usize)
+}
+
+/// Name the flag in a solver error (whose text names the quantity only).
+fn blame(flag: &str, e: impl std::fmt::Display) -> anyhow::Error {
+    let e = e.to_string();
+    if e.starts_with(&format!("{flag}:")) {
+        anyhow::anyhow!(e)
+    } else {
+        anyhow::anyhow!("{flag}: {e}")
+    }
+}
+
+/// A deflection flag that the tire can take: at most half its section height.
+fn within_reach(flag: &str, text: &str, h: f64, solver: &LoadSolver) -> Result<()> {
+    let h_max = solver.max_deflection();
+    if h > h_max {
+        let unit = units::unit_of(text, Dim::Length).unwrap_or("m");
+        anyhow::bail!(
+            "{flag}: {} is beyond half the section height of this tire ({:.4} {unit}): a linear shell says nothing beyond",
+            text.trim(),
+            units::to_unit(h_max, Dim::Length, unit)
+        );
+    }
+    Ok(())
+}
+
 pub fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Tires => {
+            let mut s = String::new();
             for (name, text) in tire::EMBEDDED {
                 let t = Tire::from_toml_str(text).context(name.to_string())?;
-                println!(
-                    "{name:<18} {} plies, crown angle {:.1} deg, {:.1} psi",
+                s += &format!(
+                    "{name:<18} {} plies, crown angle {:.1} deg, {:.1} psi\n",
                     t.plies.count,
                     t.plies.crown_angle.to_degrees(),
                     units::to_unit(t.pressure, Dim::Pressure, "psi")
                 );
             }
+            output::print(&s)?;
         }
         Command::Inflate {
             tire,
@@ -200,8 +245,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             let inf = inflate(&d, &basis)?;
             let r = InflationReport::new(&d, &inf)?;
             match format {
-                Format::Table => print!("{}", output::inflation_table(&r)),
-                Format::Json => println!("{}", serde_json::to_string_pretty(&r)?),
+                Format::Table => output::print(&output::inflation_table(&r))?,
+                Format::Json => output::print(&(serde_json::to_string_pretty(&r)? + "\n"))?,
             }
         }
         Command::Load {
@@ -213,33 +258,41 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             footprint,
             plot,
         } => {
+            // every flag is read before the model runs
+            let target = match (&deflection, &load) {
+                (Some(h), _) => Ok(quantity("--deflection", h, Dim::Length)?),
+                (None, Some(f)) => Err(quantity("--load", f, Dim::Force)?),
+                (None, None) => anyhow::bail!("give --deflection or --load"),
+            };
             let t = load_tire(&tire, pressure.as_deref())?;
+            let mut files = output::Outputs::new();
+            for p in footprint.iter().chain(&plot) {
+                files.stage(p)?;
+            }
             let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
             let d = Design::new(&t, &basis)?;
             let solver = LoadSolver::new(&d, &basis)?;
-            let contact = match (deflection, load) {
-                (Some(h), _) => {
-                    let h = units::parse(&h, Dim::Length)
-                        .map_err(|e| anyhow::anyhow!("--deflection: {e}"))?;
-                    solver.at_deflection(h)?
+            let contact = match target {
+                Ok(h) => {
+                    let text = deflection.as_deref().unwrap_or_default();
+                    within_reach("--deflection", text, h, &solver)?;
+                    solver
+                        .at_deflection(h)
+                        .map_err(|e| blame("--deflection", e))?
                 }
-                (None, Some(f)) => {
-                    let f =
-                        units::parse(&f, Dim::Force).map_err(|e| anyhow::anyhow!("--load: {e}"))?;
-                    solver.at_load(f)?
-                }
-                (None, None) => anyhow::bail!("give --deflection or --load"),
+                Err(f) => solver.at_load(f).map_err(|e| blame("--load", e))?,
             };
             let r = solver.report(&contact)?;
+            if let Some(path) = &footprint {
+                files.csv(path, &r.footprint)?;
+            }
+            if let Some(path) = &plot {
+                files.write::<crate::error::Error>(path, |tmp| plot::load_plot(&r, tmp))?;
+            }
+            files.commit()?;
             match format {
-                Format::Table => print!("{}", output::load_table(&r)),
-                Format::Json => println!("{}", serde_json::to_string_pretty(&r)?),
-            }
-            if let Some(path) = footprint {
-                output::write_csv(&path, &r.footprint)?;
-            }
-            if let Some(path) = plot {
-                output::atomically::<crate::error::Error>(&path, |tmp| plot::load_plot(&r, tmp))?;
+                Format::Table => output::print(&output::load_table(&r))?,
+                Format::Json => output::print(&(serde_json::to_string_pretty(&r)? + "\n"))?,
             }
         }
         Command::Sweep {
@@ -251,14 +304,15 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             shard_count,
             resume,
         } => {
+            let threads = threads.map(|t| count("--threads", &t)).transpose()?;
+            let shard_count = shard_count
+                .map(|n| count("--shard-count", &n))
+                .transpose()?;
             let shard = match shard {
                 Some(s) => Shard::parse(&s)?,
                 None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
             };
             let spec = sweep::load_spec(&file)?;
-            if threads == Some(0) {
-                anyhow::bail!("--threads: need at least 1");
-            }
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("out").join(file.file_stem().unwrap_or_else(|| "sweep".as_ref()))
             });
@@ -314,10 +368,24 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                     Ok((n.to_string(), sense))
                 })
                 .collect::<Result<Vec<_>>>()?;
+            let mut files = output::Outputs::new();
+            if let Some(p) = &out {
+                files.stage(p)?;
+            }
             let feasible = r.feasible(&[]);
+            let dropped = r.not_a_number(&feasible, &objs)?;
+            if dropped > 0 {
+                eprintln!(
+                    "pareto: {dropped} of {} ok rows left out: an objective is not a number",
+                    feasible.len()
+                );
+            }
             let front = r.front(&feasible, &objs)?;
             match out {
-                Some(p) => r.write_rows(&p, &front)?,
+                Some(p) => {
+                    files.write(&p, |tmp| r.write_rows_to(tmp, &front))?;
+                    files.commit()?;
+                }
                 None => r.print_rows(&front)?,
             }
         }
@@ -327,14 +395,18 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             plot: plot_path,
             format,
         } => {
+            let mut files = output::Outputs::new();
+            files.stage(&out)?;
+            files.stage(&plot_path)?;
             let r = crate::obstacle::cli::run(&args)?;
-            output::write_history(&out, &r.run)?;
-            output::atomically::<crate::error::Error>(&plot_path, |tmp| {
+            files.write(&out, |tmp| output::history_to(tmp, &r.run))?;
+            files.write::<crate::error::Error>(&plot_path, |tmp| {
                 plot::history(tmp, &r.report, &r.run)
             })?;
+            files.commit()?;
             match format {
-                Format::Table => print!("{}", output::obstacle_table(&r.report)),
-                Format::Json => println!("{}", serde_json::to_string_pretty(&r.report)?),
+                Format::Table => output::print(&output::obstacle_table(&r.report))?,
+                Format::Json => output::print(&(serde_json::to_string_pretty(&r.report)? + "\n"))?,
             }
         }
         Command::Bench {
@@ -342,10 +414,10 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             deflection,
             repeat,
         } => {
+            let h = quantity("--deflection", &deflection, Dim::Length)?;
+            let repeat = count("--repeat", &repeat)?;
             let t = load_tire(&tire, None)?;
-            let h = units::parse(&deflection, Dim::Length)
-                .map_err(|e| anyhow::anyhow!("--deflection: {e}"))?;
-            print!("{}", crate::bench::load_solve(&t, h, repeat.max(1))?);
+            output::print(&crate::bench::load_solve(&t, h, repeat)?)?;
         }
         Command::Curve {
             tire,
@@ -356,26 +428,30 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             out,
             plot: plot_path,
         } => {
+            let h0 = quantity("--from", &from, Dim::Length)?;
+            let h1 = quantity("--to", &to, Dim::Length)?;
+            if h0 >= h1 {
+                anyhow::bail!("--from/--to: need from < to, got {from:?} and {to:?}");
+            }
+            let steps = count("--steps", &steps)?;
             let t = load_tire(&tire, pressure.as_deref())?;
-            let h0 =
-                units::parse(&from, Dim::Length).map_err(|e| anyhow::anyhow!("--from: {e}"))?;
-            let h1 = units::parse(&to, Dim::Length).map_err(|e| anyhow::anyhow!("--to: {e}"))?;
-            if !(0.0 < h0 && h0 < h1) {
-                anyhow::bail!("--from/--to: need 0 < from < to, got {from:?} and {to:?}");
-            }
-            if steps < 2 {
-                anyhow::bail!("--steps: need at least 2, got {steps}");
-            }
+            let mut files = output::Outputs::new();
+            files.stage(&out)?;
+            files.stage(&plot_path)?;
             let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
             let d = Design::new(&t, &basis)?;
             let solver = LoadSolver::new(&d, &basis)?;
+            within_reach("--to", &to, h1, &solver)?;
             let mut rows = vec![];
             for i in 0..steps {
                 let h = h0 + (h1 - h0) * i as f64 / (steps - 1) as f64;
-                let r = solver.report(&solver.at_deflection(h)?)?;
+                let r = solver
+                    .at_deflection(h)
+                    .and_then(|c| solver.report(&c))
+                    .with_context(|| format!("--from/--to: at {h:.5} m"))?;
                 rows.push(output::CurveRow::from(&r.figures));
             }
-            output::write_csv(&out, &rows)?;
+            files.csv(&out, &rows)?;
             let pts: Vec<(f64, f64)> = rows
                 .iter()
                 .map(|r| (r.deflection_m / 0.0254, r.load_N / 4.448_221_615_260_5))
@@ -385,7 +461,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 t.name,
                 units::to_unit(t.pressure, Dim::Pressure, "psi")
             );
-            output::atomically::<crate::error::Error>(&plot_path, |tmp| {
+            files.write::<crate::error::Error>(&plot_path, |tmp| {
                 plot::curves(
                     tmp,
                     &title,
@@ -394,6 +470,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                     &[("model A", pts.clone())],
                 )
             })?;
+            files.commit()?;
             eprintln!("wrote {} and {}", out.display(), plot_path.display());
         }
     }

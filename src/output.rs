@@ -6,7 +6,7 @@ use crate::loading::{LoadFigures, LoadReport};
 use crate::units::{Dim, to_unit};
 use serde::Serialize;
 use std::fmt::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// One row of a person-readable table: label, SI value, SI unit, and the
 /// customary unit shown beside it.
@@ -215,40 +215,194 @@ pub fn load_table(rep: &LoadReport) -> String {
     s
 }
 
-/// Write through a temporary file beside `path`, then rename: a failed or
-/// interrupted write never leaves a half file in place of a good one.
+/// Every output file of one command, staged: each is written to a temporary
+/// in its own folder and renamed into place only by [`Outputs::commit`], once
+/// the whole command has succeeded. Dropped without a commit (an error, a
+/// panic), the temporaries are removed and the folders this command created
+/// are removed again if empty, so a failing command leaves every output as
+/// it was.
+#[derive(Default)]
+pub struct Outputs {
+    /// (temporary, final path), in staging order.
+    staged: Vec<(PathBuf, PathBuf)>,
+    created_dirs: Vec<PathBuf>,
+}
+
+impl Outputs {
+    pub fn new() -> Outputs {
+        Outputs::default()
+    }
+
+    /// The temporary to write `path`'s content to. Errors name the path: not
+    /// a file name, a directory, or a folder that does not exist.
+    pub fn stage(&mut self, path: &Path) -> Result<PathBuf> {
+        if let Some((tmp, _)) = self.staged.iter().find(|(_, p)| p == path) {
+            return Ok(tmp.clone());
+        }
+        let name = path
+            .file_name()
+            .ok_or_else(|| Error::Input(format!("{}: not a file path", path.display())))?;
+        if path.is_dir() {
+            return Err(Error::Input(format!(
+                "{}: is a directory; give a file path",
+                path.display()
+            )));
+        }
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if !dir.is_dir() {
+                return Err(Error::Input(format!(
+                    "cannot write {}: the folder {} does not exist",
+                    path.display(),
+                    dir.display()
+                )));
+            }
+        }
+        let mut tmp_name = std::ffi::OsString::from(".");
+        tmp_name.push(name);
+        tmp_name.push(format!(".{}.tmp", std::process::id()));
+        let tmp = path.with_file_name(tmp_name);
+        self.staged.push((tmp.clone(), path.to_path_buf()));
+        Ok(tmp)
+    }
+
+    /// Stage `path` and write it through `write` (given the temporary).
+    pub fn write<E: From<Error>>(
+        &mut self,
+        path: &Path,
+        write: impl FnOnce(&Path) -> std::result::Result<(), E>,
+    ) -> std::result::Result<(), E> {
+        let tmp = self.stage(path)?;
+        write(&tmp)
+    }
+
+    pub fn bytes(&mut self, path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
+        self.write(path, |tmp| {
+            std::fs::write(tmp, bytes)
+                .map_err(|e| Error::Input(format!("cannot write {}: {e}", path.display())))
+        })
+    }
+
+    pub fn csv<T: Serialize>(&mut self, path: &Path, rows: &[T]) -> Result<()> {
+        self.write(path, |tmp| csv_to(tmp, rows))
+    }
+
+    /// Create an output directory (and its parents); the ones created here
+    /// are removed again, if still empty, when the command fails.
+    pub fn create_dir(&mut self, dir: &Path) -> Result<()> {
+        let mut missing = vec![];
+        let mut d = Some(dir);
+        while let Some(p) = d.filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
+            missing.push(p.to_path_buf());
+            d = p.parent();
+        }
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Error::Input(format!("cannot create {}: {e}", dir.display())))?;
+        self.created_dirs.extend(missing.into_iter().rev());
+        Ok(())
+    }
+
+    /// Rename every staged file into place.
+    pub fn commit(mut self) -> Result<()> {
+        let staged = std::mem::take(&mut self.staged);
+        self.created_dirs.clear();
+        for (i, (tmp, path)) in staged.iter().enumerate() {
+            if let Err(e) = std::fs::rename(tmp, path) {
+                for (t, _) in &staged[i..] {
+                    let _ = std::fs::remove_file(t);
+                }
+                return Err(Error::Input(format!(
+                    "cannot write {}: {e}",
+                    path.display()
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Outputs {
+    fn drop(&mut self) {
+        for (tmp, _) in &self.staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+        // innermost first; a folder that holds anything stays
+        for d in self.created_dirs.iter().rev() {
+            let _ = std::fs::remove_dir(d);
+        }
+    }
+}
+
+/// Write one file through a temporary beside `path`, then rename: a failed
+/// or interrupted write never leaves a half file in place of a good one.
 pub fn atomically<E: From<Error>>(
     path: &Path,
     write: impl FnOnce(&Path) -> std::result::Result<(), E>,
 ) -> std::result::Result<(), E> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::Input(format!("{} is not a file path", path.display())))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(".tmp");
-    let tmp = path.with_file_name(tmp_name);
-    write(&tmp)?;
-    std::fs::rename(&tmp, path)
-        .map_err(|e| Error::Input(format!("renaming into {}: {e}", path.display())))?;
+    let mut out = Outputs::new();
+    out.write(path, write)?;
+    out.commit()?;
     Ok(())
 }
 
 /// Write bytes to a file atomically.
 pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
-    atomically(path, |tmp| Ok::<(), Error>(std::fs::write(tmp, bytes)?))
+    let mut out = Outputs::new();
+    out.bytes(path, bytes)?;
+    out.commit()
 }
 
 /// Serialize rows to a CSV file (atomically).
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    atomically::<Error>(path, |tmp| {
-        let mut w = csv::Writer::from_path(tmp)?;
-        for r in rows {
-            w.serialize(r)?;
+    let mut out = Outputs::new();
+    out.csv(path, rows)?;
+    out.commit()
+}
+
+/// Serialize rows to a CSV file at `path` as it is.
+pub fn csv_to<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
+    let mut w = csv::Writer::from_path(path)?;
+    for r in rows {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Print to standard output, reporting a closed pipe as an error (which
+/// `main` turns into a quiet exit) instead of panicking as `print!` does.
+pub fn print(text: &str) -> Result<()> {
+    use std::io::Write as _;
+    let mut o = std::io::stdout().lock();
+    o.write_all(text.as_bytes())?;
+    o.flush()?;
+    Ok(())
+}
+
+fn csv_io(e: &csv::Error) -> Option<&std::io::Error> {
+    match e.kind() {
+        csv::ErrorKind::Io(e) => Some(e),
+        _ => None,
+    }
+}
+
+/// Is a closed standard output (EPIPE) the cause of this error?
+pub fn is_broken_pipe(e: &(dyn std::error::Error + 'static)) -> bool {
+    let mut cur: Option<&(dyn std::error::Error + 'static)> = Some(e);
+    while let Some(c) = cur {
+        let io = c
+            .downcast_ref::<std::io::Error>()
+            .or_else(|| c.downcast_ref::<csv::Error>().and_then(csv_io))
+            .or_else(|| match c.downcast_ref::<Error>() {
+                Some(Error::Io(e)) => Some(e),
+                Some(Error::Csv(e)) => csv_io(e),
+                _ => None,
+            });
+        if io.is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe) {
+            return true;
         }
-        w.flush()?;
-        Ok(())
-    })
+        cur = c.source();
+    }
+    false
 }
 
 /// One point of the load-deflection curve.
@@ -284,34 +438,37 @@ impl From<&LoadFigures> for CurveRow {
 
 /// The time history of a traversal as CSV (README "Obstacle traversal").
 pub fn write_history(path: &Path, run: &crate::obstacle::Run) -> Result<()> {
-    atomically::<Error>(path, |tmp| {
-        let mut w = csv::Writer::from_path(tmp)?;
-        let n = run.history.first().map_or(0, |s| s.deltas.len());
-        let mut header: Vec<String> = [
-            "t_s",
-            "x_m",
-            "z_m",
-            "z_acc_m_per_s2",
-            "fx_N",
-            "fz_N",
-            "obstacle_height_m",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        header.extend((1..=n).map(|i| format!("delta_{i}_m")));
-        w.write_record(&header)?;
-        for s in &run.history {
-            let mut rec: Vec<String> = [s.t, s.x, s.z, s.z_acc, s.fx, s.fz, s.ground]
-                .iter()
-                .map(|v| format!("{v}"))
-                .collect();
-            rec.extend(s.deltas.iter().map(|v| format!("{v}")));
-            w.write_record(&rec)?;
-        }
-        w.flush()?;
-        Ok(())
-    })
+    atomically::<Error>(path, |tmp| history_to(tmp, run))
+}
+
+/// The time history as CSV at `path` as it is (for [`Outputs::write`]).
+pub fn history_to(path: &Path, run: &crate::obstacle::Run) -> Result<()> {
+    let mut w = csv::Writer::from_path(path)?;
+    let n = run.history.first().map_or(0, |s| s.deltas.len());
+    let mut header: Vec<String> = [
+        "t_s",
+        "x_m",
+        "z_m",
+        "z_acc_m_per_s2",
+        "fx_N",
+        "fz_N",
+        "obstacle_height_m",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    header.extend((1..=n).map(|i| format!("delta_{i}_m")));
+    w.write_record(&header)?;
+    for s in &run.history {
+        let mut rec: Vec<String> = [s.t, s.x, s.z, s.z_acc, s.fx, s.fz, s.ground]
+            .iter()
+            .map(|v| format!("{v}"))
+            .collect();
+        rec.extend(s.deltas.iter().map(|v| format!("{v}")));
+        w.write_record(&rec)?;
+    }
+    w.flush()?;
+    Ok(())
 }
 
 /// The short table printed by `tiresweep obstacle`.

@@ -110,6 +110,11 @@ pub struct UnitError {
 
 impl fmt::Display for UnitError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some((v, _)) = split(&self.text) {
+            if !v.is_finite() {
+                return write!(f, "{:?} is not a finite number", self.text);
+            }
+        }
         let units: Vec<&str> = self.dim.units().iter().map(|u| u.0).collect();
         write!(
             f,
@@ -117,8 +122,58 @@ impl fmt::Display for UnitError {
             self.text,
             self.dim.noun(),
             units.join(", ")
-        )
+        )?;
+        if let Some((_, u)) = split(&self.text) {
+            if let Some(c) = self
+                .dim
+                .units()
+                .iter()
+                .find(|c| c.0.eq_ignore_ascii_case(u))
+            {
+                write!(
+                    f,
+                    "; write {:?} as listed: m (milli) and M (mega) differ by case alone",
+                    c.0
+                )?;
+            }
+        }
+        Ok(())
     }
+}
+
+/// The number and the unit text after it ("20 psi" -> (20, "psi")); the
+/// number is the longest prefix that parses as f64.
+fn split(text: &str) -> Option<(f64, &str)> {
+    let t = text.trim();
+    let i = t
+        .char_indices()
+        .map(|(i, _)| i)
+        .chain(std::iter::once(t.len()))
+        .rfind(|&i| t[..i].trim().parse::<f64>().is_ok())?;
+    Some((t[..i].trim().parse().ok()?, t[i..].trim()))
+}
+
+/// The unit named `unit` among `dim`'s: exact, else ignoring case ("PSI",
+/// "Lbf") unless case is all that tells two units apart: within the list, or
+/// milli from mega (`mPa` is not `MPa`, `MS` not `ms`: the letter after the
+/// prefix is itself a unit, so the prefix must be written as listed).
+fn lookup(dim: Dim, unit: &str) -> Option<(&'static str, f64)> {
+    let units = dim.units();
+    if let Some(u) = units.iter().find(|u| u.0 == unit) {
+        return Some(*u);
+    }
+    let mut m = units.iter().filter(|u| u.0.eq_ignore_ascii_case(unit));
+    let u = *m.next()?;
+    if m.next().is_some() {
+        return None;
+    }
+    let prefixed = u.0.len() > 1
+        && (u.0.starts_with('m') || u.0.starts_with('M'))
+        && units.iter().any(|b| b.0 == &u.0[1..]);
+    if prefixed && u.0.as_bytes()[0] != unit.as_bytes()[0] {
+        return None;
+    }
+    Some(u)
 }
 
 /// Parse a quantity string such as "20 psi" or "1.0mm" into SI.
@@ -128,43 +183,26 @@ pub fn parse(text: &str, dim: Dim) -> Result<f64, UnitError> {
         text: text.to_string(),
         dim,
     };
-    let t = text.trim();
-    // The number is the longest prefix that parses as f64.
-    let split = t
-        .char_indices()
-        .map(|(i, _)| i)
-        .chain(std::iter::once(t.len()))
-        .rfind(|&i| t[..i].trim().parse::<f64>().is_ok())
-        .ok_or_else(err)?;
-    let value: f64 = t[..split].trim().parse().map_err(|_| err())?;
-    let unit = t[split..].trim();
+    let (value, unit) = split(text).ok_or_else(err)?;
     if !value.is_finite() {
         return Err(err());
     }
     if unit.is_empty() {
         return Ok(value);
     }
-    dim.units()
-        .iter()
-        .find(|(name, _)| *name == unit)
+    lookup(dim, unit)
         .map(|(_, factor)| value * factor)
         .ok_or_else(err)
 }
 
-/// The unit written after the number in `text`, if it is one of `dim`'s
-/// (`"20 psi"` -> `"psi"`); None for a bare number or an unknown unit.
+/// The unit written after the number in `text`, as listed for `dim`
+/// (`"20 PSI"` -> `"psi"`); None for a bare number or an unknown unit.
 pub fn unit_of(text: &str, dim: Dim) -> Option<&'static str> {
-    let t = text.trim();
-    let split = t
-        .char_indices()
-        .map(|(i, _)| i)
-        .chain(std::iter::once(t.len()))
-        .rfind(|&i| t[..i].trim().parse::<f64>().is_ok())?;
-    let unit = t[split..].trim();
-    dim.units()
-        .iter()
-        .find(|(name, _)| *name == unit)
-        .map(|(name, _)| *name)
+    let (_, unit) = split(text)?;
+    if unit.is_empty() {
+        return dim.units().iter().find(|u| u.0.is_empty()).map(|u| u.0);
+    }
+    lookup(dim, unit).map(|(name, _)| name)
 }
 
 /// Convert an SI value to a unit of its dimension (for display only).
@@ -217,5 +255,49 @@ mod tests {
         assert!(parse("inf m", Dim::Length).is_err());
         let msg = parse("3.4 GPz", Dim::Pressure).unwrap_err().to_string();
         assert!(msg.contains("\"3.4 GPz\" is not a pressure"), "{msg}");
+    }
+
+    #[test]
+    fn units_ignore_case_unless_case_tells_units_apart() {
+        let psi = parse("20 psi", Dim::Pressure).unwrap();
+        assert_eq!(parse("20 PSI", Dim::Pressure), Ok(psi));
+        assert_eq!(parse("20 Psi", Dim::Pressure), Ok(psi));
+        assert_eq!(unit_of("20 PSI", Dim::Pressure), Some("psi"));
+        assert_eq!(parse("2 MPA", Dim::Pressure), Ok(2e6));
+        assert_eq!(parse("2 KPA", Dim::Pressure), Ok(2e3));
+        assert_eq!(parse("1000 LBF", Dim::Force), parse("1000 lbf", Dim::Force));
+        assert_eq!(parse("60 MPH", Dim::Speed), parse("60 mph", Dim::Speed));
+        // milli and mega: never guessed
+        for (t, d) in [
+            ("2 mpa", Dim::Pressure),
+            ("2 mPa", Dim::Pressure),
+            ("5 MM", Dim::Length),
+            ("5 Mm", Dim::Length),
+            ("1 MS", Dim::Time),
+        ] {
+            let e = parse(t, d).unwrap_err().to_string();
+            assert!(e.contains("differ by case alone"), "{t}: {e}");
+        }
+        // no two listed units of one dimension differ by case alone
+        for d in [
+            Dim::Length,
+            Dim::Pressure,
+            Dim::Angle,
+            Dim::Force,
+            Dim::PerLength,
+            Dim::Speed,
+            Dim::Mass,
+            Dim::Time,
+            Dim::Stiffness,
+            Dim::Damping,
+        ] {
+            for (i, a) in d.units().iter().enumerate() {
+                for b in &d.units()[i + 1..] {
+                    assert!(!a.0.eq_ignore_ascii_case(b.0), "{} and {}", a.0, b.0);
+                }
+            }
+        }
+        let e = parse("inf in", Dim::Length).unwrap_err().to_string();
+        assert_eq!(e, "\"inf in\" is not a finite number");
     }
 }

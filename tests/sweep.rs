@@ -73,7 +73,9 @@ fn resume_after_a_kill_gives_the_same_rows() {
     assert!(whole.lines().skip(1).all(|l| l.ends_with(",ok")));
     // a run killed mid-write: five complete rows and half of the sixth
     std::fs::create_dir_all(&cut).unwrap();
-    std::fs::copy(full.join("sweep.toml"), cut.join("sweep.toml")).unwrap();
+    for f in ["sweep.toml", "tire.hash"] {
+        std::fs::copy(full.join(f), cut.join(f)).unwrap();
+    }
     let lines: Vec<&str> = whole.lines().collect();
     let partial = format!(
         "{}\n{}",
@@ -444,4 +446,313 @@ fn a_failing_design_gets_its_status_and_the_sweep_goes_on() {
     // failed designs never reach the front
     let front = std::fs::read_to_string(out.join("pareto.csv")).unwrap();
     assert!(front.lines().skip(1).all(|l| l.ends_with(",ok")));
+}
+
+/// Every file under `dir`, path and bytes (to assert "left as it was").
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = vec![];
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push((p.clone(), std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn resume_and_merge_refuse_an_edited_tire() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let s = sweep.to_str().unwrap();
+    let sh = d.path().join("sh");
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        run_ok(
+            &["sweep", s, "--out", sh.to_str().unwrap(), "--shard", &shard],
+            &[],
+        );
+    }
+    let (s0, s1) = (sh.join("shard-0-of-2"), sh.join("shard-1-of-2"));
+    let hash = std::fs::read_to_string(s0.join("tire.hash")).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(s0.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["tire_hash"].as_str().unwrap(), hash.trim());
+    // the sweep file is unchanged; the tire file it names is edited
+    let tire = d.path().join("coarse.toml");
+    let text = std::fs::read_to_string(&tire).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("shear_modulus"))
+        .unwrap();
+    std::fs::write(&tire, text.replacen(line, "shear_modulus = \"1.1 MPa\"", 1)).unwrap();
+    let before = snapshot(&sh);
+    run_fails(
+        &[
+            "sweep",
+            s,
+            "--out",
+            sh.to_str().unwrap(),
+            "--shard",
+            "0/2",
+            "--resume",
+        ],
+        "differs from the one",
+    );
+    let merged = d.path().join("merged");
+    run_fails(
+        &[
+            "merge",
+            s0.to_str().unwrap(),
+            s1.to_str().unwrap(),
+            "--out",
+            merged.to_str().unwrap(),
+        ],
+        "computed with another tire",
+    );
+    assert_eq!(snapshot(&sh), before);
+    assert!(!merged.exists());
+    // restored, both go through
+    std::fs::write(&tire, &text).unwrap();
+    run_ok(
+        &[
+            "merge",
+            s0.to_str().unwrap(),
+            s1.to_str().unwrap(),
+            "--out",
+            merged.to_str().unwrap(),
+        ],
+        &[],
+    );
+}
+
+#[test]
+fn refused_sweeps_leave_the_output_as_it_was() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let s = sweep.to_str().unwrap();
+    // an absurd thread count: refused before the directory is made
+    let fresh = d.path().join("fresh");
+    for t in ["100000", "0", "-1"] {
+        run_fails(
+            &["sweep", s, "--out", fresh.to_str().unwrap(), "--threads", t],
+            &format!("--threads: {t} is outside the plausible range [1, 1024]"),
+        );
+    }
+    assert!(!fresh.exists());
+    // a header-only results.csv holds nothing: the next run goes ahead
+    let full = d.path().join("full");
+    run_ok(&["sweep", s, "--out", full.to_str().unwrap()], &[]);
+    let header = std::fs::read_to_string(full.join("results.csv"))
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_string();
+    std::fs::create_dir_all(&fresh).unwrap();
+    std::fs::write(fresh.join("results.csv"), format!("{header}\n")).unwrap();
+    run_ok(&["sweep", s, "--out", fresh.to_str().unwrap()], &[]);
+    assert_eq!(
+        rows(&fresh.join("results.csv")),
+        rows(&full.join("results.csv"))
+    );
+    // --resume on a foreign table with a partial line: refused, nothing cut
+    let foreign = d.path().join("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    for f in ["sweep.toml", "tire.hash"] {
+        std::fs::copy(full.join(f), foreign.join(f)).unwrap();
+    }
+    std::fs::write(
+        foreign.join("results.csv"),
+        "design_id,x,status\n0,1,ok\n1,2",
+    )
+    .unwrap();
+    let before = snapshot(&foreign);
+    run_fails(
+        &["sweep", s, "--out", foreign.to_str().unwrap(), "--resume"],
+        "its columns differ from this sweep's",
+    );
+    assert_eq!(snapshot(&foreign), before);
+    // a full output is refused without --resume, untouched
+    let before = snapshot(&full);
+    run_fails(
+        &["sweep", s, "--out", full.to_str().unwrap()],
+        "pass --resume",
+    );
+    assert_eq!(snapshot(&full), before);
+}
+
+#[test]
+fn merge_that_fails_on_its_plot_replaces_nothing() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let s = sweep.to_str().unwrap();
+    let sh = d.path().join("sh");
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        run_ok(
+            &["sweep", s, "--out", sh.to_str().unwrap(), "--shard", &shard],
+            &[],
+        );
+    }
+    let merged = d.path().join("merged");
+    std::fs::create_dir_all(merged.join("pareto.svg")).unwrap();
+    std::fs::write(merged.join("results.csv"), "an older table\n").unwrap();
+    let before = snapshot(&merged);
+    let dirs = [sh.join("shard-0-of-2"), sh.join("shard-1-of-2")];
+    let out = merged.to_str().unwrap();
+    run_fails(
+        &[
+            "merge",
+            dirs[0].to_str().unwrap(),
+            dirs[1].to_str().unwrap(),
+            "--out",
+            out,
+        ],
+        "pareto.svg: is a directory",
+    );
+    assert_eq!(snapshot(&merged), before);
+    // done right, the merged summary carries the shards' figures
+    std::fs::remove_dir(merged.join("pareto.svg")).unwrap();
+    run_ok(
+        &[
+            "merge",
+            dirs[0].to_str().unwrap(),
+            dirs[1].to_str().unwrap(),
+            "--out",
+            out,
+        ],
+        &[],
+    );
+    let json = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p.join("summary.json")).unwrap()).unwrap()
+    };
+    let (a, b, m) = (json(&dirs[0]), json(&dirs[1]), json(&merged));
+    let sum = a["seconds"].as_f64().unwrap() + b["seconds"].as_f64().unwrap();
+    assert!(sum > 0.0);
+    assert_eq!(m["seconds"].as_f64().unwrap(), sum);
+    let max = a["threads"]
+        .as_u64()
+        .unwrap()
+        .max(b["threads"].as_u64().unwrap());
+    assert!(max >= 1);
+    assert_eq!(m["threads"].as_u64().unwrap(), max);
+    assert_eq!(m["designs_total"], 12);
+}
+
+#[test]
+fn sweep_level_values_are_checked_up_front() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let text = std::fs::read_to_string(&sweep).unwrap();
+    let out = d.path().join("out");
+    let case = |from: &str, to: &str, needle: &str| {
+        assert!(text.contains(from), "{from}");
+        let p = d.path().join("case.toml");
+        std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
+        run_fails(
+            &["sweep", p.to_str().unwrap(), "--out", out.to_str().unwrap()],
+            needle,
+        );
+        assert!(!out.exists());
+    };
+    case(
+        "deflection = \"1.0 in\"",
+        "deflection = \"inf in\"",
+        "load.deflection: \"inf in\" is not a finite number",
+    );
+    case(
+        "deflection = \"1.0 in\"",
+        "deflection = \"1e6 in\"",
+        "load.deflection: 1e6 in is outside the plausible range (0, 98.425] in",
+    );
+    case(
+        "deflection = \"1.0 in\"",
+        "load = \"-5 lbf\"",
+        "load.load: -5 lbf is outside the plausible range (0, 2248100] lbf",
+    );
+    case(
+        "load_N = \"max\"",
+        "load_N = \"max\"\n[constraints]\nload_N = { min = nan }",
+        "constraints.load_N.min: NaN is not a finite number",
+    );
+    case(
+        "load_N = \"max\"",
+        "load_N = \"max\"\n[constraints]\nload_N = { min = 3000.0, max = 2000.0 }",
+        "constraints.load_N: min 3000 is above max 2000",
+    );
+    // 2^64 grid designs: no wrap to zero
+    case(
+        "\"plies.count\" = [4, 6]\n\"inflation.pressure\" = [\"20 psi\", \"28 psi\"]",
+        "\"rubber.shear_modulus\" = { from = \"0.5 MPa\", to = \"2 MPa\", steps = 4294967296 }\n\"tread.modulus\" = { from = \"2 MPa\", to = \"5 MPa\", steps = 4294967296 }",
+        "[axes]: the grid (3 x 4294967296 x 4294967296 points) has more than 100000000 designs",
+    );
+    let sampling = "[sampling]\nmethod = \"grid\"";
+    case(
+        sampling,
+        "[sampling]\nmethod = \"lhs\"\nsamples = 1099511627776",
+        "sampling.samples: 1099511627776 is outside the plausible range [1, 100000000]",
+    );
+    case(
+        sampling,
+        "[sampling]\nmethod = \"lhs\"\nsamples = 100000000",
+        "sampling.samples: an LHS plan of 100000000 samples on 3 axes needs 3.0 GiB",
+    );
+    case(
+        sampling,
+        "[sampling]\nmethod = \"sobol\"\nsamples = 65537",
+        "sampling.samples: sobol keeps designs distinct up to 65536 samples",
+    );
+}
+
+#[test]
+fn pareto_counts_the_rows_whose_objective_is_not_a_number() {
+    let d = tempfile::tempdir().unwrap();
+    let r = d.path().join("results.csv");
+    std::fs::write(
+        &r,
+        "design_id,a,b,status\n0,1,2,ok\n1,nan,1,ok\n2,,0,ok\n3,2,1,ok\n4,0,0,failed\n",
+    )
+    .unwrap();
+    let out = tiresweep(
+        &[
+            "pareto",
+            r.to_str().unwrap(),
+            "--objective",
+            "a=min",
+            "--objective",
+            "b=min",
+        ],
+        &[],
+    );
+    assert_eq!(out.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("pareto: 2 of 4 ok rows left out: an objective is not a number"),
+        "{err}"
+    );
+    let printed: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(String::from)
+        .collect();
+    assert_eq!(printed, ["design_id,a,b,status", "0,1,2,ok", "3,2,1,ok"]);
+    // an output file in a missing folder: named, nothing written
+    run_fails(
+        &[
+            "pareto",
+            r.to_str().unwrap(),
+            "--objective",
+            "a=min",
+            "--out",
+            d.path().join("nodir/p.csv").to_str().unwrap(),
+        ],
+        "the folder",
+    );
+    assert!(!d.path().join("nodir").exists());
 }

@@ -39,7 +39,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
         )
     })?;
     let spec = spec_from_text(&text)?;
+    let hash = run::tire_hash(&spec);
     let mut merged: Option<Results> = None;
+    let (mut seconds, mut threads, mut evaluated) = (0.0, 0, 0);
     for d in dirs {
         let t = std::fs::read_to_string(d.join("sweep.toml"))
             .with_context(|| format!("{}: no sweep.toml", d.display()))?;
@@ -50,6 +52,31 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
                 dirs[0].display()
             );
         }
+        match run::stored_tire_hash(d) {
+            Some(h) if h == hash => {}
+            Some(h) => bail_input!(
+                "merge: {} was computed with another tire than {:?} is now (tire hash {h}, now {hash}): the table would mix two tires",
+                d.display(),
+                spec.tire_name
+            ),
+            None => bail_input!(
+                "merge: {} has no {}, so its tire cannot be checked",
+                d.display(),
+                run::TIRE_HASH_FILE
+            ),
+        }
+        // the shards' own figures (a shard without a summary did not finish)
+        let sj = std::fs::read_to_string(d.join("summary.json")).with_context(|| {
+            format!(
+                "merge: {}: no summary.json (did the shard finish?)",
+                d.display()
+            )
+        })?;
+        let v: serde_json::Value = serde_json::from_str(&sj)
+            .with_context(|| format!("merge: {}/summary.json", d.display()))?;
+        seconds += v["seconds"].as_f64().unwrap_or(0.0);
+        threads = threads.max(v["threads"].as_u64().unwrap_or(0) as usize);
+        evaluated += v["designs_evaluated_this_run"].as_u64().unwrap_or(0) as usize;
         let r = Results::read(&d.join("results.csv"))?;
         match &mut merged {
             None => merged = Some(r),
@@ -89,13 +116,20 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
         .into_iter()
         .map(|r| std::mem::take(&mut m.rows[r]))
         .collect();
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut files = crate::output::Outputs::new();
+    files.create_dir(out)?;
     let all: Vec<usize> = (0..m.rows.len()).collect();
-    m.write_rows(&out.join("results.csv"), &all)?;
-    crate::output::write_atomic(&out.join("sweep.toml"), &text)?;
-    run::finish(&spec, out, &m, |counts| Summary {
+    files.write(&out.join("results.csv"), |tmp| m.write_rows_to(tmp, &all))?;
+    files.bytes(&out.join("sweep.toml"), &text)?;
+    files.bytes(&out.join(run::TIRE_HASH_FILE), format!("{hash}\n"))?;
+    // seconds: the shards' compute time added up (not the wall time of a
+    // parallel job); threads: the largest shard's
+    run::finish(&spec, out, &m, files, |counts| Summary {
         shard: "merged".into(),
         designs_resumed: total,
+        seconds,
+        threads,
+        designs_per_second: evaluated as f64 / seconds.max(1e-9),
         ..Summary::of(&spec, &out.join("sweep.toml"), counts)
     })
 }

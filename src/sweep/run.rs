@@ -144,6 +144,8 @@ pub struct Summary {
     pub designs_ok: usize,
     pub designs_failed: usize,
     pub designs_feasible: usize,
+    /// Feasible designs left out of the front: an objective is not a number.
+    pub designs_objective_not_a_number: usize,
     pub pareto_designs: usize,
     pub seconds: f64,
     pub designs_per_second: f64,
@@ -154,6 +156,8 @@ pub struct Summary {
     pub quadrature_points: usize,
     pub tread_cells: [usize; 2],
     pub objectives: Vec<String>,
+    /// [`tire_hash`] of the tire the rows were computed with.
+    pub tire_hash: String,
 }
 
 /// Evaluate one design: its output values or the error text.
@@ -192,7 +196,7 @@ pub struct Cache {
 
 impl Cache {
     pub fn basis(&self, n: usize, q: usize) -> Arc<BasisTables> {
-        let mut m = self.tables.lock().expect("basis cache");
+        let mut m = self.tables.lock().unwrap_or_else(|e| e.into_inner());
         m.entry((n, q))
             .or_insert_with(|| Arc::new(BasisTables::new(n, q)))
             .clone()
@@ -200,13 +204,18 @@ impl Cache {
 
     pub fn midline(&self, t: &Tire) -> std::result::Result<Midline, String> {
         let key = crate::design::midline_key(t);
-        if let Some(m) = self.midlines.lock().expect("midline cache").get(&key) {
+        if let Some(m) = self
+            .midlines
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(&key)
+        {
             return Ok(m.clone());
         }
         let m = Midline::of_tire(t).map_err(|e| e.to_string())?;
         self.midlines
             .lock()
-            .expect("midline cache")
+            .unwrap_or_else(|e| e.into_inner())
             .insert(key, m.clone());
         Ok(m)
     }
@@ -221,31 +230,118 @@ pub fn shard_dir(out: &Path, shard: Shard) -> PathBuf {
     }
 }
 
-/// Run (or resume) a sweep.
+/// The file in an output directory that holds [`tire_hash`] of the tire
+/// its rows were computed with.
+pub const TIRE_HASH_FILE: &str = "tire.hash";
+
+/// A stable hash (FNV-1a, 64 bits, hex) of the resolved tire: every value
+/// after units and defaults, as the validated `Tire` prints them. An edit of
+/// the tire file a sweep names changes it even when the sweep file does not.
+pub fn tire_hash(spec: &SweepSpec) -> String {
+    let t = Tire::from_table(spec.base.clone()).expect("validated with the sweep");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in format!("{t:?}").bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The tire hash stored in an output directory, if any.
+pub fn stored_tire_hash(dir: &Path) -> Option<String> {
+    std::fs::read_to_string(dir.join(TIRE_HASH_FILE))
+        .ok()
+        .map(|s| s.trim().to_string())
+}
+
+/// Does `path` hold at least one row beyond the header?
+fn has_rows(path: &Path) -> bool {
+    std::fs::read(path).is_ok_and(|b| {
+        let first = b.iter().position(|&c| c == b'\n');
+        first.is_some_and(|i| b[i + 1..].iter().any(|c| !c.is_ascii_whitespace()))
+    })
+}
+
+thread_local! {
+    /// Set while this thread evaluates one design: its panics become that
+    /// design's status instead of a message on standard error.
+    static IN_DESIGN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Run `f` (one design's evaluation); a panic inside becomes its error text.
+pub fn caught(
+    f: impl FnOnce() -> std::result::Result<Vec<f64>, String>,
+) -> std::result::Result<Vec<f64>, String> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_DESIGN.with(|d| d.get()) {
+                previous(info);
+            }
+        }));
+    });
+    IN_DESIGN.with(|d| d.set(true));
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    IN_DESIGN.with(|d| d.set(false));
+    r.unwrap_or_else(|p| {
+        let msg = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown".into());
+        Err(format!("internal error (panic) in this design: {msg}"))
+    })
+}
+
+/// Run (or resume) a sweep. Everything is checked before a file is
+/// touched: a refused run leaves the output directory as it was.
 pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     let start = Instant::now();
     let dir = shard_dir(&opts.out, opts.shard);
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let results_path = dir.join("results.csv");
     let spec_copy = dir.join("sweep.toml");
     let columns = table::columns(spec);
-    if results_path.exists() && !opts.resume {
+    let hash = tire_hash(spec);
+    // a results table with rows is never replaced; a header alone holds nothing
+    let resuming = opts.resume && has_rows(&results_path);
+    if has_rows(&results_path) && !opts.resume {
         bail_input!(
             "{} exists: pass --resume to continue that sweep, or choose another --out",
             results_path.display()
         );
     }
-    if opts.resume && spec_copy.exists() {
-        let old = std::fs::read_to_string(&spec_copy)?;
+    if resuming {
+        let old = std::fs::read_to_string(&spec_copy).unwrap_or_default();
         if old != spec.text {
             bail_input!(
-                "--resume: {} holds a different sweep file; resume with that file or choose another --out",
+                "--resume: {} holds a different sweep file (or none); resume with that file or choose another --out",
                 spec_copy.display()
             );
         }
+        match stored_tire_hash(&dir) {
+            Some(h) if h == hash => {}
+            Some(h) => bail_input!(
+                "--resume: the tire {:?} differs from the one {} was started with (tire hash {hash}, was {h}): one results table would mix two tires; restore the tire file or choose another --out",
+                spec.tire_name,
+                dir.display()
+            ),
+            None => bail_input!(
+                "--resume: {} has no {TIRE_HASH_FILE}, so its tire cannot be checked; choose another --out",
+                dir.display()
+            ),
+        }
     }
-    output::write_atomic(&spec_copy, &spec.text)?;
-    let done = if opts.resume && results_path.exists() {
+    let threads = opts
+        .threads
+        .unwrap_or_else(rayon::current_num_threads)
+        .max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let mut files = output::Outputs::new();
+    files.create_dir(&dir)?;
+    let done = if resuming {
         table::repair_and_ids(&results_path, &columns)?
     } else {
         std::collections::HashSet::new()
@@ -255,23 +351,21 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         .filter(|&id| opts.shard.contains(id) && !done.contains(&id))
         .collect();
     let in_shard = (0..total).filter(|&id| opts.shard.contains(id)).count();
+    let space = Space::new(spec);
+    let cache = Cache::default();
+    // from here on the directory describes this sweep
+    output::write_atomic(&spec_copy, &spec.text)?;
+    output::write_atomic(&dir.join(TIRE_HASH_FILE), format!("{hash}\n"))?;
     let mut file = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
+        .truncate(false)
         .open(&results_path)
         .with_context(|| format!("cannot open {}", results_path.display()))?;
-    if done.is_empty() && file.metadata()?.len() == 0 {
+    if !resuming {
+        file.set_len(0)?;
         writeln!(file, "{}", table::header_line(&columns))?;
     }
-    let threads = opts
-        .threads
-        .unwrap_or_else(rayon::current_num_threads)
-        .max(1);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
-    let space = Space::new(spec);
-    let cache = Cache::default();
     let bar = if opts.progress {
         let b =
             ProgressBar::with_draw_target(Some(todo.len() as u64), ProgressDrawTarget::stderr());
@@ -292,7 +386,8 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
                 .par_iter()
                 .map(|&id| {
                     let values = space.values(spec, id);
-                    let result = evaluate(spec, spec.tire_table(&values), &cache);
+                    // a design's failure of any kind stays in its own row
+                    let result = caught(|| evaluate(spec, spec.tire_table(&values), &cache));
                     bar.inc(1);
                     table::row_line(spec, id, &values, &result, columns.len())
                 })
@@ -307,7 +402,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     drop(file);
     let results = Results::read(&results_path)?;
     let elapsed = start.elapsed().as_secs_f64();
-    finish(spec, &dir, &results, |counts| Summary {
+    finish(spec, &dir, &results, files, |counts| Summary {
         shard: format!("{}/{}", opts.shard.index, opts.shard.count),
         designs_in_shard: in_shard,
         designs_evaluated_this_run: todo.len(),
@@ -322,8 +417,8 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
 impl Summary {
     /// The summary of a results table; the run-specific fields are set by
     /// the caller.
-    pub fn of(spec: &SweepSpec, sweep_file: &Path, counts: [usize; 4]) -> Summary {
-        let [ok, failed, feasible, front] = counts;
+    pub fn of(spec: &SweepSpec, sweep_file: &Path, counts: [usize; 5]) -> Summary {
+        let [ok, failed, feasible, nan, front] = counts;
         let tire = Tire::from_table(spec.base.clone()).expect("validated with the sweep");
         let total = spec.total();
         Summary {
@@ -337,6 +432,7 @@ impl Summary {
             designs_ok: ok,
             designs_failed: failed,
             designs_feasible: feasible,
+            designs_objective_not_a_number: nan,
             pareto_designs: front,
             seconds: 0.0,
             designs_per_second: 0.0,
@@ -351,6 +447,7 @@ impl Summary {
                 .iter()
                 .map(|o| format!("{}={}", o.0, sense_name(o.1)))
                 .collect(),
+            tire_hash: tire_hash(spec),
         }
     }
 }
@@ -362,18 +459,31 @@ pub fn sense_name(s: Sense) -> &'static str {
     }
 }
 
-/// Write pareto.csv, pareto.svg and summary.json for a complete results table.
+/// Write pareto.csv, pareto.svg and summary.json for a complete results
+/// table, with the files already staged in `files`, and commit them all.
 pub fn finish(
     spec: &SweepSpec,
     dir: &Path,
     results: &Results,
-    summary: impl FnOnce([usize; 4]) -> Summary,
+    mut files: output::Outputs,
+    summary: impl FnOnce([usize; 5]) -> Summary,
 ) -> Result<Summary> {
     let feasible = results.feasible(&spec.constraints);
+    let nan = results.not_a_number(&feasible, &spec.objectives)?;
+    if nan > 0 {
+        eprintln!(
+            "{}: {nan} of {} feasible designs left out of the Pareto front: an objective is not a number",
+            dir.display(),
+            feasible.len()
+        );
+    }
     let front = results.front(&feasible, &spec.objectives)?;
-    results.write_rows(&dir.join("pareto.csv"), &front)?;
+    files.write(&dir.join("pareto.csv"), |tmp| {
+        results.write_rows_to(tmp, &front)
+    })?;
     if spec.objectives.len() >= 2 {
         table::plot_front(
+            &mut files,
             &dir.join("pareto.svg"),
             results,
             &feasible,
@@ -385,11 +495,33 @@ pub fn finish(
         results.ok_count(),
         results.failed_count(),
         feasible.len(),
+        nan,
         front.len(),
     ]);
-    output::write_atomic(
+    files.bytes(
         &dir.join("summary.json"),
         serde_json::to_string_pretty(&s)? + "\n",
     )?;
+    files.commit()?;
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_in_one_design_becomes_its_status() {
+        let r = caught(|| {
+            let v: Vec<usize> = vec![];
+            Ok(vec![v[3] as f64])
+        });
+        let e = r.unwrap_err();
+        assert!(
+            e.starts_with("internal error (panic) in this design: index out of bounds"),
+            "{e}"
+        );
+        assert_eq!(caught(|| Ok(vec![1.5])), Ok(vec![1.5]));
+        assert_eq!(caught(|| Err("bad".into())), Err("bad".to_string()));
+    }
 }

@@ -1,6 +1,8 @@
 //! The design space: design id -> axis values (MODEL.md "Sweeps": grid order
 //! with the last axis fastest; LHS and Sobol by sample index).
 
+#[cfg(test)]
+use super::spec::SOBOL_MAX_SAMPLES;
 use super::spec::{Method, SweepSpec};
 use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
@@ -66,5 +68,52 @@ impl Space {
                 .map(|(k, a)| a.sample_value(self.fractions[k][id]))
                 .collect(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::run::output_names;
+
+    fn sobol(samples: usize) -> crate::error::Result<SweepSpec> {
+        let text = format!(
+            r#"tire = "cooper-8.00-14"
+[load]
+deflection = "1 in"
+[axes]
+"plies.crown_angle" = {{ from = "30 deg", to = "40 deg" }}
+"rubber.shear_modulus" = {{ from = "0.5 MPa", to = "2 MPa" }}
+[sampling]
+method = "sobol"
+samples = {samples}
+seed = 3
+"#
+        );
+        SweepSpec::from_str(&text, &output_names(false))
+    }
+
+    #[test]
+    fn sobol_designs_stay_distinct_up_to_the_limit_and_past_it_is_an_error() {
+        let spec = sobol(SOBOL_MAX_SAMPLES).unwrap();
+        let space = Space::new(&spec);
+        let mut seen: Vec<(u64, u64)> = (0..spec.total())
+            .map(|i| {
+                (
+                    space.fractions[0][i].to_bits(),
+                    space.fractions[1][i].to_bits(),
+                )
+            })
+            .collect();
+        seen.sort_unstable();
+        seen.dedup();
+        assert_eq!(seen.len(), SOBOL_MAX_SAMPLES);
+        let e = sobol(SOBOL_MAX_SAMPLES + 1).unwrap_err().to_string();
+        assert!(
+            e.contains(
+                "sampling.samples: sobol keeps designs distinct up to 65536 samples, got 65537"
+            ),
+            "{e}"
+        );
     }
 }

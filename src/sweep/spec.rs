@@ -6,6 +6,18 @@ use crate::tire::{self, KeyKind, Tire};
 use crate::units::{self, Dim};
 use crate::{bail_input, input_err};
 
+/// The most designs a sweep may have: results.csv and the list of ids to do
+/// stay in memory and on disk within reason (10^8 rows is tens of GB of CSV).
+pub const MAX_DESIGNS: usize = 100_000_000;
+
+/// Sobol samples past this repeat designs (`sobol_burley` draws at most 2^16
+/// distinct points per dimension set).
+pub const SOBOL_MAX_SAMPLES: usize = 1 << 16;
+
+/// The memory an LHS plan may take (one f64 per sample and axis, plus the
+/// shuffled strata).
+pub const LHS_MAX_BYTES: usize = 2 << 30;
+
 /// The load case of every design.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LoadCase {
@@ -213,17 +225,20 @@ impl SweepSpec {
             .parse()
             .map_err(|e| input_err!("tire {}: {e}", r.tire))?;
         Tire::from_table(base.clone()).map_err(|e| input_err!("tire {}: {e}", r.tire))?;
+        // checked once here: a value no design can use is refused up front
+        let checked = |v: &toml::Value, dim: Dim, key: &str| -> Result<f64> {
+            let x = si(v, dim, key)?;
+            let written = match v {
+                toml::Value::String(s) => s.clone(),
+                other => other.to_string(),
+            };
+            crate::limits::check(key, key, x, &written).map_err(|e| input_err!("{e}"))
+        };
         let load = match (&r.load.deflection, &r.load.load) {
-            (Some(d), None) => LoadCase::Deflection(si(d, Dim::Length, "load.deflection")?),
-            (None, Some(f)) => LoadCase::Load(si(f, Dim::Force, "load.load")?),
+            (Some(d), None) => LoadCase::Deflection(checked(d, Dim::Length, "load.deflection")?),
+            (None, Some(f)) => LoadCase::Load(checked(f, Dim::Force, "load.load")?),
             _ => bail_input!("[load]: give exactly one of deflection, load"),
         };
-        match load {
-            LoadCase::Deflection(v) | LoadCase::Load(v) if v.is_nan() || v <= 0.0 => {
-                bail_input!("[load]: must be positive, got {v}")
-            }
-            _ => {}
-        }
         let method = match r.sampling.method.as_deref() {
             None | Some("grid") => Method::Grid,
             Some("lhs") => Method::Lhs,
@@ -234,10 +249,41 @@ impl SweepSpec {
         };
         let samples = match (method, r.sampling.samples) {
             (Method::Grid, _) => 0,
-            (_, Some(n)) if n >= 1 => n as usize,
-            (_, Some(n)) => bail_input!("sampling.samples: must be >= 1, got {n}"),
+            (_, Some(n)) => {
+                crate::limits::check(
+                    "sampling.samples",
+                    "sampling.samples",
+                    n as f64,
+                    &n.to_string(),
+                )
+                .map_err(|e| input_err!("{e}"))?;
+                n as usize
+            }
             (_, None) => bail_input!("sampling.samples: needed for method lhs or sobol"),
         };
+        if method == Method::Sobol && samples > SOBOL_MAX_SAMPLES {
+            bail_input!(
+                "sampling.samples: sobol keeps designs distinct up to {SOBOL_MAX_SAMPLES} samples, got {samples}; use method = \"lhs\" for more"
+            );
+        }
+        if method == Method::Sobol && r.axes.len() > sobol_burley::NUM_DIMENSIONS as usize {
+            bail_input!(
+                "[axes]: sobol draws at most {} axes, got {}",
+                sobol_burley::NUM_DIMENSIONS,
+                r.axes.len()
+            );
+        }
+        if method == Method::Lhs {
+            let bytes = samples.saturating_mul(8 * (r.axes.len() + 1));
+            if bytes > LHS_MAX_BYTES {
+                bail_input!(
+                    "sampling.samples: an LHS plan of {samples} samples on {} axes needs {:.1} GiB, more than the {} GiB allowed; take fewer samples or split the study",
+                    r.axes.len(),
+                    bytes as f64 / f64::from(1u32 << 30),
+                    LHS_MAX_BYTES >> 30
+                );
+            }
+        }
         let seed = match r.sampling.seed {
             None => 0,
             Some(s) if s >= 0 => s as u64,
@@ -248,7 +294,23 @@ impl SweepSpec {
         }
         let mut axes = vec![];
         for (path, v) in &r.axes {
-            axes.push(parse_axis(path, v, method, &base)?);
+            axes.push(parse_axis(path, v, method)?);
+        }
+        if method == Method::Grid {
+            let n = axes
+                .iter()
+                .try_fold(1usize, |n, a| n.checked_mul(a.grid_len()))
+                .filter(|&n| n <= MAX_DESIGNS);
+            if n.is_none() {
+                let lens: Vec<String> = axes.iter().map(|a| a.grid_len().to_string()).collect();
+                bail_input!(
+                    "[axes]: the grid ({} points) has more than {MAX_DESIGNS} designs, the most a sweep takes",
+                    lens.join(" x ")
+                );
+            }
+        }
+        for a in &axes {
+            probe_axis(a, &base)?;
         }
         let known = |name: &str, what: &str| -> Result<()> {
             if outputs.iter().any(|o| o == name) {
@@ -280,8 +342,11 @@ impl SweepSpec {
             let num = |v: &Option<toml::Value>, b: &str| -> Result<Option<f64>> {
                 v.as_ref()
                     .map(|v| match v {
-                        toml::Value::Float(f) => Ok(*f),
+                        toml::Value::Float(f) if f.is_finite() => Ok(*f),
                         toml::Value::Integer(i) => Ok(*i as f64),
+                        toml::Value::Float(f) => bail_input!(
+                            "constraints.{name}.{b}: {f} is not a finite number; no design could meet it"
+                        ),
                         _ => bail_input!(
                             "constraints.{name}.{b}: expected a number in the output's SI unit"
                         ),
@@ -291,6 +356,13 @@ impl SweepSpec {
             let (min, max) = (num(&w.min, "min")?, num(&w.max, "max")?);
             if min.is_none() && max.is_none() {
                 bail_input!("constraints.{name}: give min, max or both");
+            }
+            if let (Some(lo), Some(hi)) = (min, max) {
+                if lo > hi {
+                    bail_input!(
+                        "constraints.{name}: min {lo} is above max {hi}; no design could meet it"
+                    );
+                }
             }
             constraints.push(Constraint {
                 name: name.clone(),
@@ -319,7 +391,11 @@ impl SweepSpec {
     /// Number of designs in the space.
     pub fn total(&self) -> usize {
         match self.method {
-            Method::Grid => self.axes.iter().map(Axis::grid_len).product(),
+            // at most MAX_DESIGNS (checked when read)
+            Method::Grid => self
+                .axes
+                .iter()
+                .fold(1usize, |n, a| n.saturating_mul(a.grid_len())),
             _ => self.samples,
         }
     }
@@ -334,7 +410,7 @@ impl SweepSpec {
     }
 }
 
-fn parse_axis(path: &str, v: &toml::Value, method: Method, base: &toml::Table) -> Result<Axis> {
+fn parse_axis(path: &str, v: &toml::Value, method: Method) -> Result<Axis> {
     let kind = tire::key_kind(path).ok_or_else(|| {
         let keys: Vec<&str> = tire::KEYS.iter().map(|k| k.0).collect();
         input_err!(
@@ -376,21 +452,43 @@ fn parse_axis(path: &str, v: &toml::Value, method: Method, base: &toml::Table) -
         }
         other => AxisValues::List(vec![other.clone()]),
     };
-    let axis = Axis {
+    Ok(Axis {
         path: path.to_string(),
         kind,
         values,
-    };
-    // every value the axis can take must make a valid tire on its own
+    })
+}
+
+/// The most values of one axis validated one by one: past it a grid range
+/// is probed at this many evenly spaced points (integer keys: at every
+/// distinct value), so that validation stays bounded.
+const MAX_PROBES: usize = 1000;
+
+/// Every value the axis can take must make a valid tire on its own.
+fn probe_axis(axis: &Axis, base: &toml::Table) -> Result<()> {
+    let key = format!("axes.{:?}", axis.path);
     let probes: Vec<toml::Value> = match &axis.values {
         AxisValues::List(l) => l.clone(),
-        AxisValues::Range { steps: Some(n), .. } => (0..*n).map(|i| axis.grid_value(i)).collect(),
+        AxisValues::Range { steps: Some(n), .. } if *n <= MAX_PROBES => {
+            (0..*n).map(|i| axis.grid_value(i)).collect()
+        }
+        AxisValues::Range { steps: Some(n), .. } if axis.kind == KeyKind::Integer => {
+            let mut seen = std::collections::BTreeSet::new();
+            (0..*n)
+                .map(|i| axis.grid_value(i))
+                .filter(|v| seen.insert(v.as_integer()))
+                .take(MAX_PROBES)
+                .collect()
+        }
+        AxisValues::Range { steps: Some(n), .. } => (0..MAX_PROBES)
+            .map(|k| axis.grid_value(k * (n - 1) / (MAX_PROBES - 1)))
+            .collect(),
         AxisValues::Range { .. } => vec![axis.sample_value(0.0), axis.sample_value(1.0)],
     };
     for p in probes {
         let mut t = base.clone();
-        set_path(&mut t, path, p.clone());
+        set_path(&mut t, &axis.path, p.clone());
         Tire::from_table(t).map_err(|e| input_err!("{key} = {p}: {e}"))?;
     }
-    Ok(axis)
+    Ok(())
 }

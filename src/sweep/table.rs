@@ -2,8 +2,8 @@
 //! feasibility, the Pareto front and its plot.
 
 use super::spec::{Constraint, Sense, SweepSpec};
-use crate::bail_input;
 use crate::error::{Context, Result};
+use crate::{bail_input, input_err};
 use crate::{output, pareto, plot};
 use std::collections::HashSet;
 use std::io::{Read, Seek};
@@ -63,36 +63,53 @@ pub fn row_line(
     csv_line(f)
 }
 
-/// Cut a partial last line left by a killed run, check the header, and
-/// return the ids already done.
+/// Check the header, then cut a partial last line left by a killed run, and
+/// return the ids already done. A foreign file is refused before anything in
+/// it is changed.
 pub fn repair_and_ids(path: &Path, columns: &[String]) -> Result<HashSet<usize>> {
     let mut file = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
-        .open(path)?;
+        .open(path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
     let mut bytes = vec![];
     file.read_to_end(&mut bytes)?;
-    if !bytes.is_empty() && bytes.last() != Some(&b'\n') {
-        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let keep = if bytes.last().is_none_or(|&b| b == b'\n') {
+        bytes.len()
+    } else {
+        bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1)
+    };
+    let differ = || {
+        input_err!(
+            "{}: its columns differ from this sweep's; resume with the sweep that made it",
+            path.display()
+        )
+    };
+    let r = if keep == 0 {
+        // at most a partial header: it must be the start of ours
+        if !header_line(columns).as_bytes().starts_with(&bytes) {
+            return Err(differ());
+        }
+        None
+    } else {
+        let r = Results::parse(&bytes[..keep], path)?;
+        if r.columns != columns {
+            return Err(differ());
+        }
+        Some(r)
+    };
+    if keep < bytes.len() {
         file.set_len(keep as u64)?;
         file.rewind()?;
-        bytes.truncate(keep);
         eprintln!(
             "{}: removed a partial last line left by an interrupted run",
             path.display()
         );
     }
-    if bytes.is_empty() {
-        return Ok(HashSet::new());
+    match r {
+        Some(r) => Ok(r.ids()?.into_iter().collect()),
+        None => Ok(HashSet::new()),
     }
-    let r = Results::parse(&bytes, path)?;
-    if r.columns != columns {
-        bail_input!(
-            "{}: its columns differ from this sweep's; resume with the sweep that made it",
-            path.display()
-        );
-    }
-    Ok(r.ids()?.into_iter().collect())
 }
 
 /// A results table in memory.
@@ -217,17 +234,34 @@ impl Results {
         Ok(front)
     }
 
+    /// How many of `rows` have an objective that is not a number (left
+    /// out of the front).
+    pub fn not_a_number(&self, rows: &[usize], objectives: &[(String, Sense)]) -> Result<usize> {
+        let cols = objectives
+            .iter()
+            .map(|(n, _)| self.col(n))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(rows
+            .iter()
+            .filter(|&&r| cols.iter().any(|&c| !self.value(r, c).is_finite()))
+            .count())
+    }
+
     /// Write the header and the given rows, atomically.
     pub fn write_rows(&self, path: &Path, rows: &[usize]) -> Result<()> {
-        output::atomically::<crate::error::Error>(path, |tmp| {
-            let mut w = csv::Writer::from_path(tmp)?;
-            w.write_record(&self.columns)?;
-            for &r in rows {
-                w.write_record(&self.rows[r])?;
-            }
-            w.flush()?;
-            Ok(())
-        })
+        output::atomically::<crate::error::Error>(path, |tmp| self.write_rows_to(tmp, rows))
+    }
+
+    /// Write the header and the given rows to `path` as it is (for a
+    /// staged [`output::Outputs`] file).
+    pub fn write_rows_to(&self, path: &Path, rows: &[usize]) -> Result<()> {
+        let mut w = csv::Writer::from_path(path)?;
+        w.write_record(&self.columns)?;
+        for &r in rows {
+            w.write_record(&self.rows[r])?;
+        }
+        w.flush()?;
+        Ok(())
     }
 
     /// Write to standard output.
@@ -245,6 +279,7 @@ impl Results {
 /// pareto.svg: every feasible design in grey, the front in colour by its
 /// third objective (if any), first two objectives on the axes.
 pub fn plot_front(
+    files: &mut output::Outputs,
     path: &Path,
     r: &Results,
     feasible: &[usize],
@@ -266,7 +301,7 @@ pub fn plot_front(
     };
     let label = |o: &(String, Sense)| format!("{} ({})", o.0, super::run::sense_name(o.1));
     let third = objectives.get(2).map(label);
-    output::atomically::<crate::error::Error>(path, |tmp| {
+    files.write::<crate::error::Error>(path, |tmp| {
         plot::scatter_front(
             tmp,
             &label(&objectives[0]),
