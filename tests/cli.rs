@@ -279,3 +279,133 @@ fn curve_writes_a_rising_load_deflection_curve() {
         "--from/--to",
     );
 }
+
+#[test]
+fn a_closed_pipe_ends_quietly_with_the_usual_status() {
+    use std::process::{Command, Stdio};
+    for args in [
+        vec!["load", "--deflection", "1 in"],
+        vec!["inflate", "--format", "json"],
+        vec!["bench", "--repeat", "1"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_tiresweep"))
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // the reader goes away before the command prints (`| head -0`)
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+        assert!(err.is_empty(), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn numeric_flags_have_ranges_in_the_users_unit() {
+    for (args, needle) in [
+        (
+            vec!["inflate", "--pressure", "-5 psi"],
+            "--pressure: -5 psi is outside the plausible range [0, 290.08] psi",
+        ),
+        (
+            vec!["load", "--pressure", "1e30 psi", "--deflection", "1 in"],
+            "--pressure: 1e30 psi is outside the plausible range",
+        ),
+        (
+            vec!["load", "--deflection", "1e30 in"],
+            "--deflection: 1e30 in is outside the plausible range (0, 98.425] in",
+        ),
+        (
+            vec!["load", "--load", "-5 lbf"],
+            "--load: -5 lbf is outside the plausible range (0, 2248100] lbf",
+        ),
+        (
+            vec!["curve", "--steps", "-1"],
+            "--steps: -1 is outside the plausible range [2, 10000]",
+        ),
+        (
+            vec!["curve", "--steps", "1e7"],
+            "--steps: 1e7 is outside the plausible range [2, 10000]",
+        ),
+        (vec!["curve", "--steps", "2.5"], "--steps: \"2.5\" is not a whole number"),
+        (
+            vec!["curve", "--from", "-1 in"],
+            "--from: -1 in is outside the plausible range (0, 98.425] in",
+        ),
+        (
+            vec!["curve", "--to", "5in"],
+            "--to: 5in is beyond half the section height of this tire",
+        ),
+        (
+            vec!["bench", "--repeat", "0"],
+            "--repeat: 0 is outside the plausible range [1, 10000]",
+        ),
+        (
+            vec!["bench", "--deflection", "-1 mm"],
+            "--deflection: -1 mm is outside the plausible range (0, 2500] mm",
+        ),
+        (
+            vec!["sweep", "x.toml", "--shard-count", "-3"],
+            "--shard-count: -3 is outside the plausible range [1, 1000000]",
+        ),
+    ] {
+        run_fails(&args, needle);
+    }
+    // a unit is read whatever its case when that is unambiguous
+    let p = |text: &str| {
+        let out = tiresweep(&["inflate", "--format", "json", "--pressure", text]);
+        assert!(out.status.success(), "{text}");
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["pressure_Pa"].as_f64().unwrap()
+    };
+    assert_eq!(p("20 PSI"), p("20 psi"));
+    run_fails(&["inflate", "--pressure", "0.2 mpa"], "m (milli) and M (mega)");
+}
+
+#[test]
+fn failing_commands_leave_every_output_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let keep = |n: &str| std::fs::write(dir.path().join(n), format!("keep {n}")).unwrap();
+    let kept = |n: &str| {
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join(n)).unwrap(),
+            format!("keep {n}"),
+            "{n}"
+        )
+    };
+    for n in ["fp.csv", "c.csv", "c.svg", "h.csv"] {
+        keep(n);
+    }
+    let nodir = path("nodir/x.svg");
+    let missing = format!("the folder {} does not exist", path("nodir"));
+    run_fails(
+        &["load", "--deflection", "1 in", "--footprint", &path("fp.csv"), "--plot", &nodir],
+        &missing,
+    );
+    run_fails(&["curve", "--out", &path("c.csv"), "--plot", &nodir], &missing);
+    run_fails(&["obstacle", "--out", &path("h.csv"), "--plot", &nodir], &missing);
+    // a deflection the tire cannot take, found once the model is built
+    run_fails(
+        &["curve", "--to", "5 in", "--out", &path("c.csv"), "--plot", &path("c.svg")],
+        "--to",
+    );
+    for n in ["fp.csv", "c.csv", "c.svg", "h.csv"] {
+        kept(n);
+    }
+    // an output naming a directory: refused, and no temporary left behind
+    std::fs::create_dir(dir.path().join("adir")).unwrap();
+    run_fails(
+        &["curve", "--out", &path("adir"), "--plot", &path("c.svg")],
+        "adir: is a directory",
+    );
+    let mut names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["adir", "c.csv", "c.svg", "fp.csv", "h.csv"]);
+}
