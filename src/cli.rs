@@ -417,7 +417,9 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             let h = quantity("--deflection", &deflection, Dim::Length)?;
             let repeat = count("--repeat", &repeat)?;
             let t = load_tire(&tire, None)?;
-            output::print(&crate::bench::load_solve(&t, h, repeat)?)?;
+            let text =
+                crate::bench::load_solve(&t, h, repeat).map_err(|e| blame("--deflection", e))?;
+            output::print(&text)?;
         }
         Command::Curve {
             tire,

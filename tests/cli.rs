@@ -324,13 +324,16 @@ fn numeric_flags_have_ranges_in_the_users_unit() {
         ),
         (
             vec!["curve", "--steps", "-1"],
-            "--steps: -1 is outside the plausible range [2, 10000]",
+            "--steps: -1 is outside the plausible range [2, 1000]",
         ),
         (
             vec!["curve", "--steps", "1e7"],
-            "--steps: 1e7 is outside the plausible range [2, 10000]",
+            "--steps: 1e7 is outside the plausible range [2, 1000]",
         ),
-        (vec!["curve", "--steps", "2.5"], "--steps: \"2.5\" is not a whole number"),
+        (
+            vec!["curve", "--steps", "2.5"],
+            "--steps: \"2.5\" is not a whole number",
+        ),
         (
             vec!["curve", "--from", "-1 in"],
             "--from: -1 in is outside the plausible range (0, 98.425] in",
@@ -341,7 +344,7 @@ fn numeric_flags_have_ranges_in_the_users_unit() {
         ),
         (
             vec!["bench", "--repeat", "0"],
-            "--repeat: 0 is outside the plausible range [1, 10000]",
+            "--repeat: 0 is outside the plausible range [1, 1000]",
         ),
         (
             vec!["bench", "--deflection", "-1 mm"],
@@ -362,7 +365,10 @@ fn numeric_flags_have_ranges_in_the_users_unit() {
         v["pressure_Pa"].as_f64().unwrap()
     };
     assert_eq!(p("20 PSI"), p("20 psi"));
-    run_fails(&["inflate", "--pressure", "0.2 mpa"], "m (milli) and M (mega)");
+    run_fails(
+        &["inflate", "--pressure", "0.2 mpa"],
+        "m (milli) and M (mega)",
+    );
 }
 
 #[test]
@@ -383,14 +389,36 @@ fn failing_commands_leave_every_output_as_it_was() {
     let nodir = path("nodir/x.svg");
     let missing = format!("the folder {} does not exist", path("nodir"));
     run_fails(
-        &["load", "--deflection", "1 in", "--footprint", &path("fp.csv"), "--plot", &nodir],
+        &[
+            "load",
+            "--deflection",
+            "1 in",
+            "--footprint",
+            &path("fp.csv"),
+            "--plot",
+            &nodir,
+        ],
         &missing,
     );
-    run_fails(&["curve", "--out", &path("c.csv"), "--plot", &nodir], &missing);
-    run_fails(&["obstacle", "--out", &path("h.csv"), "--plot", &nodir], &missing);
+    run_fails(
+        &["curve", "--out", &path("c.csv"), "--plot", &nodir],
+        &missing,
+    );
+    run_fails(
+        &["obstacle", "--out", &path("h.csv"), "--plot", &nodir],
+        &missing,
+    );
     // a deflection the tire cannot take, found once the model is built
     run_fails(
-        &["curve", "--to", "5 in", "--out", &path("c.csv"), "--plot", &path("c.svg")],
+        &[
+            "curve",
+            "--to",
+            "5 in",
+            "--out",
+            &path("c.csv"),
+            "--plot",
+            &path("c.svg"),
+        ],
         "--to",
     );
     for n in ["fp.csv", "c.csv", "c.svg", "h.csv"] {
