@@ -254,12 +254,20 @@ pub fn stored_tire_hash(dir: &Path) -> Option<String> {
         .map(|s| s.trim().to_string())
 }
 
-/// Does `path` hold at least one row beyond the header?
+/// Does `path` hold at least one row beyond the header? (Reads the header
+/// and the start of the next line only: results tables get large.)
 fn has_rows(path: &Path) -> bool {
-    std::fs::read(path).is_ok_and(|b| {
-        let first = b.iter().position(|&c| c == b'\n');
-        first.is_some_and(|i| b[i + 1..].iter().any(|c| !c.is_ascii_whitespace()))
-    })
+    use std::io::{BufRead, Read};
+    let Ok(f) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut r = std::io::BufReader::new(f);
+    let mut header = vec![];
+    if r.read_until(b'\n', &mut header).is_err() || header.last() != Some(&b'\n') {
+        return false;
+    }
+    let mut next = vec![];
+    r.take(4096).read_to_end(&mut next).is_ok() && next.iter().any(|c| !c.is_ascii_whitespace())
 }
 
 thread_local! {
