@@ -561,3 +561,55 @@ pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
     );
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn outputs_appear_together_or_not_at_all() {
+        let d = tempfile::tempdir().unwrap();
+        let (a, b) = (d.path().join("a.csv"), d.path().join("new/b.svg"));
+        std::fs::write(&a, "old").unwrap();
+        {
+            let mut o = Outputs::new();
+            o.create_dir(&d.path().join("new")).unwrap();
+            o.bytes(&a, "fresh").unwrap();
+            o.bytes(&b, "fresh").unwrap();
+            // dropped without commit: a failing command
+        }
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old");
+        assert_eq!(names(d.path()), ["a.csv"]);
+        let mut o = Outputs::new();
+        o.create_dir(&d.path().join("new")).unwrap();
+        o.bytes(&a, "fresh").unwrap();
+        o.bytes(&b, "fresh").unwrap();
+        o.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "fresh");
+        assert_eq!(std::fs::read_to_string(&b).unwrap(), "fresh");
+        assert_eq!(names(d.path()), ["a.csv", "new"]);
+        // a folder that is missing, a directory in place of a file
+        let e = Outputs::new()
+            .stage(&d.path().join("none/x.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("the folder") && e.contains("none does not exist"),
+            "{e}"
+        );
+        let e = Outputs::new().stage(&d.path().join("new")).unwrap_err();
+        assert!(
+            e.to_string()
+                .ends_with("new: is a directory; give a file path")
+        );
+    }
+}

@@ -756,3 +756,58 @@ fn pareto_counts_the_rows_whose_objective_is_not_a_number() {
     );
     assert!(!d.path().join("nodir").exists());
 }
+
+#[test]
+fn a_panic_in_one_design_stays_in_its_row() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let text = std::fs::read_to_string(&sweep).unwrap().replacen(
+        "\"plies.count\" = [4, 6]",
+        "\"model.harmonics\" = [10, 4611686018427387904]",
+        1,
+    );
+    std::fs::write(&sweep, text).unwrap();
+    let out_dir = d.path().join("out");
+    let out = tiresweep(
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    if out.status.code() == Some(2) {
+        // a range on the key refuses the value up front: just as good
+        assert!(err.contains("model.harmonics"), "{err}");
+        return;
+    }
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let t = std::fs::read_to_string(out_dir.join("results.csv")).unwrap();
+    let col = t
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "model.harmonics")
+        .unwrap();
+    let (mut good, mut caught) = (0, 0);
+    for l in t.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        if f[col] == "10" {
+            assert!(l.ends_with(",ok"), "{l}");
+            good += 1;
+        } else {
+            assert!(
+                f.last()
+                    .unwrap()
+                    .starts_with("internal error (panic) in this design"),
+                "{l}"
+            );
+            caught += 1;
+        }
+    }
+    assert_eq!((good, caught), (6, 6));
+}
