@@ -54,21 +54,23 @@ pub const TIRE_KEYS: &[Limit] = &[
 ];
 
 /// Command flags and sweep-level values (`cli.rs`, `sweep/spec.rs`).
-/// Deflections: at most half the section height of the largest tire (5 m
-/// crown radius); the tire's own half section height is checked per design.
+/// Deflections: from 0.1 mm (below it the tread grid sees no contact and
+/// the figures are round-off) to half the section height of the largest
+/// tire (5 m crown radius); the tire's own half section height is checked
+/// per design.
 /// Counts bound the work a flag can ask for (`curve --steps`, `--repeat`).
 pub const COMMAND_FLAGS: &[Limit] = &[
     lim("--pressure", Dim::Pressure, 0.0, 2e6, "Pa"),
-    pos("--deflection", Dim::Length, 0.0, 2.5, "m"),
-    pos("--load", Dim::Force, 0.0, 1e7, "N"),
-    pos("--from", Dim::Length, 0.0, 2.5, "m"),
-    pos("--to", Dim::Length, 0.0, 2.5, "m"),
+    lim("--deflection", Dim::Length, 1e-4, 2.5, "m"),
+    lim("--load", Dim::Force, 1.0, 1e7, "N"),
+    lim("--from", Dim::Length, 1e-4, 2.5, "m"),
+    lim("--to", Dim::Length, 1e-4, 2.5, "m"),
     lim("--steps", Dim::Dimensionless, 2.0, 1000.0, ""),
     lim("--threads", Dim::Dimensionless, 1.0, 1024.0, ""),
     lim("--repeat", Dim::Dimensionless, 1.0, 1000.0, ""),
     lim("--shard-count", Dim::Dimensionless, 1.0, 1e6, ""),
-    pos("load.deflection", Dim::Length, 0.0, 2.5, "m"),
-    pos("load.load", Dim::Force, 0.0, 1e7, "N"),
+    lim("load.deflection", Dim::Length, 1e-4, 2.5, "m"),
+    lim("load.load", Dim::Force, 1.0, 1e7, "N"),
     lim(
         "sampling.samples",
         Dim::Dimensionless,

@@ -316,11 +316,15 @@ fn numeric_flags_have_ranges_in_the_users_unit() {
         ),
         (
             vec!["load", "--deflection", "1e30 in"],
-            "--deflection: 1e30 in is outside the plausible range (0, 98.425] in",
+            "--deflection: 1e30 in is outside the plausible range [0.003937, 98.425] in",
+        ),
+        (
+            vec!["load", "--deflection", "1e-300", "--footprint", "fp.csv"],
+            "--deflection: 1e-300 is outside the plausible range [0.0001, 2.5] m",
         ),
         (
             vec!["load", "--load", "-5 lbf"],
-            "--load: -5 lbf is outside the plausible range (0, 2248100] lbf",
+            "--load: -5 lbf is outside the plausible range [0.22481, 2248100] lbf",
         ),
         (
             vec!["curve", "--steps", "-1"],
@@ -336,7 +340,7 @@ fn numeric_flags_have_ranges_in_the_users_unit() {
         ),
         (
             vec!["curve", "--from", "-1 in"],
-            "--from: -1 in is outside the plausible range (0, 98.425] in",
+            "--from: -1 in is outside the plausible range [0.003937, 98.425] in",
         ),
         (
             vec!["curve", "--to", "5in"],
@@ -348,7 +352,7 @@ fn numeric_flags_have_ranges_in_the_users_unit() {
         ),
         (
             vec!["bench", "--deflection", "-1 mm"],
-            "--deflection: -1 mm is outside the plausible range (0, 2500] mm",
+            "--deflection: -1 mm is outside the plausible range [0.1, 2500] mm",
         ),
         (
             vec!["sweep", "x.toml", "--shard-count", "-3"],

@@ -670,12 +670,12 @@ fn sweep_level_values_are_checked_up_front() {
     case(
         "deflection = \"1.0 in\"",
         "deflection = \"1e6 in\"",
-        "load.deflection: 1e6 in is outside the plausible range (0, 98.425] in",
+        "load.deflection: 1e6 in is outside the plausible range [0.003937, 98.425] in",
     );
     case(
         "deflection = \"1.0 in\"",
         "load = \"-5 lbf\"",
-        "load.load: -5 lbf is outside the plausible range (0, 2248100] lbf",
+        "load.load: -5 lbf is outside the plausible range [0.22481, 2248100] lbf",
     );
     case(
         "load_N = \"max\"",
