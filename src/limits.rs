@@ -106,7 +106,31 @@ pub const TIRE_KEYS: &[Limit] = &[
 pub const MAX_TREAD_CELLS: usize = 2048;
 
 /// Command flags and sweep-level values (`cli.rs`, `sweep/spec.rs`).
-pub const COMMAND_FLAGS: &[Limit] = &[lim("--pressure", Dim::Pressure, 0.0, 2e6, "Pa")];
+/// Deflections: from 0.1 mm (below it the tread grid sees no contact and
+/// the figures are round-off) to half the section height of the largest
+/// tire (5 m crown radius); the tire's own half section height is checked
+/// per design.
+/// Counts bound the work a flag can ask for (`curve --steps`, `--repeat`).
+pub const COMMAND_FLAGS: &[Limit] = &[
+    lim("--pressure", Dim::Pressure, 0.0, 2e6, "Pa"),
+    lim("--deflection", Dim::Length, 1e-4, 2.5, "m"),
+    lim("--load", Dim::Force, 1.0, 1e7, "N"),
+    lim("--from", Dim::Length, 1e-4, 2.5, "m"),
+    lim("--to", Dim::Length, 1e-4, 2.5, "m"),
+    lim("--steps", Dim::Dimensionless, 2.0, 1000.0, ""),
+    lim("--threads", Dim::Dimensionless, 1.0, 1024.0, ""),
+    lim("--repeat", Dim::Dimensionless, 1.0, 1000.0, ""),
+    lim("--shard-count", Dim::Dimensionless, 1.0, 1e6, ""),
+    lim("load.deflection", Dim::Length, 1e-4, 2.5, "m"),
+    lim("load.load", Dim::Force, 1.0, 1e7, "N"),
+    lim(
+        "sampling.samples",
+        Dim::Dimensionless,
+        1.0,
+        crate::sweep::spec::MAX_DESIGNS as f64,
+        "",
+    ),
+];
 
 /// Model B keys and flags (`obstacle/`), by their sweep key
 /// (`obstacle.speed`); the `obstacle` command's flags (`--speed`) and its
