@@ -39,6 +39,18 @@ pub enum Backend {
     /// The best available: the CPU path (no GPU backend is built yet).
     Auto,
     Cpu,
+    /// The GPU, or an error saying why not.
+    Gpu,
+}
+
+impl From<Backend> for sweep::stages::Backend {
+    fn from(b: Backend) -> Self {
+        match b {
+            Backend::Auto => Self::Auto,
+            Backend::Cpu => Self::Cpu,
+            Backend::Gpu => Self::Gpu,
+        }
+    }
 }
 
 #[derive(Subcommand, Debug)]
@@ -246,7 +258,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             file,
             out,
             threads,
-            backend: _,
+            backend,
             shard,
             shard_count,
             resume,
@@ -268,6 +280,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 shard,
                 resume,
                 progress: std::io::stderr().is_terminal(),
+                assembler: sweep::stages::assembler_for(backend.into())?,
+                batch_size: None,
             };
             let s = sweep::run::run(&spec, &opts)?;
             eprintln!(

@@ -1,9 +1,10 @@
 //! Design sweeps (issue "Sweep engine"): sweep files, design spaces, batched
-//! parallel evaluation, resumable output, shards and their merge.
+//! parallel evaluation in stages, resumable output, shards and their merge.
 
 pub mod run;
 pub mod space;
 pub mod spec;
+pub mod stages;
 pub mod table;
 
 use crate::bail_input;

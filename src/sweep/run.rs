@@ -1,10 +1,13 @@
-//! Running a sweep: batched parallel evaluation (rayon over designs, faer
-//! sequential inside each), rows appended and flushed as they finish, resume,
-//! shards, and the final Pareto table, plot and summary.
+//! Running a sweep: batched evaluation in stages ([`super::stages`]: rayon
+//! over designs, faer sequential inside each, the assembly by the chosen
+//! backend), rows appended and flushed per batch, resume, shards, and the
+//! final Pareto table, plot and summary.
 
 use super::space::Space;
 use super::spec::{LoadCase, Sense, SweepSpec};
+use super::stages::{self, Pipeline};
 use super::table::{self, Results};
+use crate::assembly::Assembler;
 use crate::bail_input;
 use crate::basis::BasisTables;
 use crate::design::Design;
@@ -14,7 +17,6 @@ use crate::loading::{LoadFigures, LoadSolver};
 use crate::output;
 use crate::tire::Tire;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::HashMap;
 use std::io::Write;
@@ -129,6 +131,10 @@ pub struct RunOptions {
     pub resume: bool,
     /// Show a progress bar (only drawn on a terminal).
     pub progress: bool,
+    /// The assembly backend ([`super::stages::assembler_for`]).
+    pub assembler: Box<dyn Assembler>,
+    /// Designs per batch (default [`batch_size`]).
+    pub batch_size: Option<usize>,
 }
 
 /// `summary.json`.
@@ -147,7 +153,16 @@ pub struct Summary {
     pub pareto_designs: usize,
     pub seconds: f64,
     pub designs_per_second: f64,
+    /// The assembly backend used (`cpu` or `gpu`).
     pub backend: &'static str,
+    /// The device it ran on (the GPU adapter's name, or `cpu`).
+    pub adapter: String,
+    /// Batches whose assembly failed on the backend and was redone on the CPU.
+    pub batches_retried_on_cpu: usize,
+    /// Why, for the first few of them.
+    pub retry_reasons: Vec<String>,
+    /// Designs per batch.
+    pub batch_size: usize,
     pub threads: usize,
     pub meridional_terms: usize,
     pub harmonics: usize,
@@ -156,7 +171,8 @@ pub struct Summary {
     pub objectives: Vec<String>,
 }
 
-/// Evaluate one design: its output values or the error text.
+/// Evaluate one design from tire table to outputs, all its stages in one go
+/// (the per-design reference of the staged batch path, [`super::stages`]).
 pub fn evaluate(
     spec: &SweepSpec,
     tire: toml::Table,
@@ -166,6 +182,16 @@ pub fn evaluate(
     let b = cache.basis(t.model.meridional_terms, t.model.quadrature_points);
     let d = Design::with_midline(&t, &b, cache.midline(&t)?).map_err(|e| e.to_string())?;
     let s = LoadSolver::new(&d, &b).map_err(|e| e.to_string())?;
+    design_outputs(spec, &t, &s)
+}
+
+/// A loaded design's output values: the sweep's load case, the report and
+/// the obstacle traversal.
+pub fn design_outputs(
+    spec: &SweepSpec,
+    t: &Tire,
+    s: &LoadSolver,
+) -> std::result::Result<Vec<f64>, String> {
     let c = match spec.load {
         LoadCase::Deflection(h) => s.at_deflection(h),
         LoadCase::Load(f) => s.at_load(f),
@@ -176,7 +202,7 @@ pub fn evaluate(
     out.extend(values(&r.inflation));
     if let Some(ob) = &spec.obstacle {
         let traversal =
-            crate::obstacle::sweep_outputs(ob, &t, &s).map_err(|e| format!("obstacle: {e:#}"))?;
+            crate::obstacle::sweep_outputs(ob, t, s).map_err(|e| format!("obstacle: {e:#}"))?;
         out.extend(traversal);
     }
     Ok(out)
@@ -209,6 +235,19 @@ impl Cache {
             .expect("midline cache")
             .insert(key, m.clone());
         Ok(m)
+    }
+}
+
+/// Reasons kept in summary.json (the count covers every retried batch).
+const MAX_RETRY_REASONS: usize = 10;
+
+/// Designs per batch: 32 per thread for the CPU backend, at least 1024 for a
+/// device (its fixed cost per call is amortised over the batch).
+pub fn batch_size(asm: &dyn Assembler, threads: usize) -> usize {
+    if asm.backend() == "cpu" {
+        32 * threads
+    } else {
+        (32 * threads).max(1024)
     }
 }
 
@@ -283,26 +322,37 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     } else {
         ProgressBar::hidden()
     };
-    // batches of 32 designs per thread: parallel inside, written in id
-    // order after each; a kill loses at most the batch in flight
-    let batch = 32 * threads;
-    for chunk in todo.chunks(batch) {
-        let rows: Vec<String> = pool.install(|| {
-            chunk
-                .par_iter()
-                .map(|&id| {
-                    let values = space.values(spec, id);
-                    let result = evaluate(spec, spec.tire_table(&values), &cache);
-                    bar.inc(1);
-                    table::row_line(spec, id, &values, &result, columns.len())
-                })
-                .collect()
-        });
-        for r in rows {
+    // batches of 32 designs per thread on the CPU (enough to keep the cores
+    // busy), larger for a device; rows written in id order after each batch;
+    // a kill loses at most the batches in flight (two when overlapped)
+    let asm = opts.assembler.as_ref();
+    let batch = opts
+        .batch_size
+        .unwrap_or_else(|| batch_size(asm, threads))
+        .max(1);
+    let tick = || bar.inc(1);
+    let pipeline = Pipeline {
+        spec,
+        space: &space,
+        cache: &cache,
+        assembler: asm,
+        pool: &pool,
+        tick: &tick,
+    };
+    let mut retry_reasons = vec![];
+    let mut retried = 0;
+    pipeline.run(todo.chunks(batch), |solved| {
+        for r in stages::rows(spec, &solved, columns.len()) {
             writeln!(file, "{r}")?;
         }
         file.flush()?;
-    }
+        if !solved.retries.is_empty() {
+            retried += 1;
+            retry_reasons.extend(solved.retries);
+            retry_reasons.truncate(MAX_RETRY_REASONS);
+        }
+        Ok(())
+    })?;
     bar.finish_and_clear();
     drop(file);
     let results = Results::read(&results_path)?;
@@ -315,6 +365,11 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         seconds: elapsed,
         designs_per_second: todo.len() as f64 / elapsed.max(1e-9),
         threads,
+        backend: asm.backend(),
+        adapter: asm.device(),
+        batches_retried_on_cpu: retried,
+        retry_reasons,
+        batch_size: batch,
         ..Summary::of(spec, &spec_copy, counts)
     })
 }
@@ -341,6 +396,10 @@ impl Summary {
             seconds: 0.0,
             designs_per_second: 0.0,
             backend: "cpu",
+            adapter: "cpu".into(),
+            batches_retried_on_cpu: 0,
+            retry_reasons: vec![],
+            batch_size: 0,
             threads: 0,
             meridional_terms: tire.model.meridional_terms,
             harmonics: tire.model.harmonics,

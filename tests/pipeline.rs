@@ -1,0 +1,280 @@
+//! The staged batch pipeline against the per-design reference path: every
+//! output column of the shipped sweeps, failing designs kept in their rows,
+//! and backend failures (errors, panics, malformed matrices) retried on the
+//! CPU and counted.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use tiresweep::assembly::{self, Assembler, AssemblyError, AssemblyJob};
+use tiresweep::basis::BasisTables;
+use tiresweep::energy::HarmonicMatrices;
+use tiresweep::sweep::run::{self, Cache, RunOptions, Shard, Summary};
+use tiresweep::sweep::space::Space;
+use tiresweep::sweep::spec::SweepSpec;
+use tiresweep::sweep::stages::{self, Backend};
+use tiresweep::sweep::table::{self, Results};
+
+mod common;
+
+fn shipped(name: &str) -> SweepSpec {
+    tiresweep::sweep::load_spec(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("sweeps")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn options(
+    out: &Path,
+    shard: Shard,
+    assembler: Box<dyn Assembler>,
+    batch: Option<usize>,
+) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        threads: Some(2),
+        shard,
+        resume: false,
+        progress: false,
+        assembler,
+        batch_size: batch,
+    }
+}
+
+/// Run through the staged pipeline, then compare every row with the
+/// per-design reference [`run::evaluate`]: outputs to 1e-12 relative, the
+/// status text exactly. Returns the summary and the number of ok rows.
+fn staged_equals_reference(spec: &SweepSpec, opts: &RunOptions) -> (Summary, usize) {
+    let summary = run::run(spec, opts).unwrap();
+    let dir = run::shard_dir(&opts.out, opts.shard);
+    let results = Results::read(&dir.join("results.csv")).unwrap();
+    let columns = table::columns(spec);
+    assert_eq!(results.columns, columns);
+    let ids = results.ids().unwrap();
+    let expected: Vec<usize> = (0..spec.total())
+        .filter(|&i| opts.shard.contains(i))
+        .collect();
+    assert_eq!(ids, expected, "every design of the shard once, in id order");
+    let (space, cache) = (Space::new(spec), Cache::default());
+    let first_output = 1 + spec.axes.len();
+    let status = columns.len() - 1;
+    let mut ok = 0;
+    for (row, &id) in results.rows.iter().zip(&ids) {
+        let reference = run::evaluate(spec, spec.tire_table(&space.values(spec, id)), &cache);
+        match reference {
+            Ok(values) => {
+                assert_eq!(row[status], "ok", "design {id}");
+                assert_eq!(values.len(), status - first_output);
+                for (k, v) in values.iter().enumerate() {
+                    let got: f64 = row[first_output + k].parse().unwrap();
+                    let name = &columns[first_output + k];
+                    if v.is_nan() {
+                        assert!(got.is_nan(), "design {id} {name}: {got} vs NaN");
+                    } else {
+                        assert!(
+                            (got - v).abs() <= 1e-12 * v.abs(),
+                            "design {id} {name}: staged {got} vs reference {v}"
+                        );
+                    }
+                }
+                ok += 1;
+            }
+            Err(e) => assert_eq!(row[status], e.replace('\n', " "), "design {id}"),
+        }
+    }
+    (summary, ok)
+}
+
+#[test]
+fn staged_sweeps_equal_the_per_design_path_on_the_shipped_sweeps() {
+    let d = tempfile::tempdir().unwrap();
+    // deflection control, a quarter of the grid (ids 0, 4, 8, ...)
+    let spec = shipped("cord-angle-plies.toml");
+    let shard = Shard { index: 0, count: 4 };
+    let opts = options(&d.path().join("a"), shard, Box::new(assembly::Cpu), None);
+    let (s, ok) = staged_equals_reference(&spec, &opts);
+    assert_eq!(ok, 54);
+    assert_eq!(
+        (s.backend, s.adapter.as_str(), s.batches_retried_on_cpu),
+        ("cpu", "cpu", 0)
+    );
+    assert_eq!(s.batch_size, 64);
+    // load control, batches of 5 so that a partial batch comes last
+    let spec = shipped("lhs-cord-rubber.toml");
+    let shard = Shard { index: 1, count: 2 };
+    let opts = options(&d.path().join("b"), shard, Box::new(assembly::Cpu), Some(5));
+    let (s, ok) = staged_equals_reference(&spec, &opts);
+    assert_eq!((ok, s.designs_evaluated_this_run), (32, 32));
+    // model B outputs too
+    let spec = shipped("obstacle-harshness.toml");
+    let shard = Shard { index: 0, count: 3 };
+    let opts = options(&d.path().join("c"), shard, Box::new(assembly::Cpu), Some(4));
+    let (_, ok) = staged_equals_reference(&spec, &opts);
+    assert_eq!(ok, 10);
+    let r = Results::read(&run::shard_dir(&opts.out, shard).join("results.csv")).unwrap();
+    assert!(r.col("obstacle_peak_fz_N").is_ok());
+}
+
+/// The coarse cooper tire of the CLI tests with a sweep over it; `angles` is
+/// the crown-angle axis.
+fn coarse(dir: &Path, angles: &str) -> SweepSpec {
+    let tire = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/tires/cooper-8.00-14.toml"
+    ))
+    .unwrap()
+        + "\n[model]\nmeridional_terms = 8\nharmonics = 10\nquadrature_points = 24\ntread_cells_s = 4\ntread_cells_theta = 10\n";
+    let path = dir.join("coarse.toml");
+    std::fs::write(&path, tire).unwrap();
+    let text = format!(
+        r#"
+tire = "{}"
+[load]
+deflection = "1.0 in"
+[axes]
+"plies.crown_angle" = {angles}
+"plies.count" = [4, 6]
+"inflation.pressure" = ["20 psi", "28 psi"]
+[sampling]
+method = "grid"
+[objectives]
+max_cord_tension_N = "min"
+load_N = "max"
+"#,
+        path.display()
+    );
+    let with_obstacle = false;
+    SweepSpec::from_str(&text, &run::output_names(with_obstacle)).unwrap()
+}
+
+#[test]
+fn a_design_failing_in_a_batch_keeps_its_row_and_the_others_are_ok() {
+    let d = tempfile::tempdir().unwrap();
+    // at 26 deg no netting shape reaches the coarse tire's bead point
+    let spec = coarse(d.path(), r#"["26 deg", "36 deg", "40 deg"]"#);
+    let opts = options(
+        &d.path().join("o"),
+        Shard::ALL,
+        Box::new(assembly::Cpu),
+        Some(5),
+    );
+    let (s, ok) = staged_equals_reference(&spec, &opts);
+    assert_eq!((ok, s.designs_failed, s.designs_ok), (8, 4, 8));
+    let r = std::fs::read_to_string(opts.out.join("results.csv")).unwrap();
+    let failed: Vec<&str> = r.lines().skip(1).filter(|l| !l.ends_with(",ok")).collect();
+    assert_eq!(failed.len(), 4);
+    assert!(
+        failed
+            .iter()
+            .all(|l| l.contains("no netting shape reaches the bead"))
+    );
+}
+
+/// A device that fails in the ways a GPU can: call `n` of `assemble_batch`
+/// returns an error, panics, or returns too few or non-finite matrices
+/// (by `mode[n]`); every other call is the CPU backend.
+struct Flaky {
+    modes: Vec<&'static str>,
+    calls: AtomicUsize,
+}
+
+impl Assembler for Flaky {
+    fn backend(&self) -> &'static str {
+        "gpu"
+    }
+    fn device(&self) -> String {
+        "flaky test device".into()
+    }
+    fn assemble_batch(
+        &self,
+        basis: &BasisTables,
+        jobs: &[AssemblyJob<'_>],
+    ) -> Result<Vec<HarmonicMatrices>, AssemblyError> {
+        let n = self.calls.fetch_add(1, Ordering::SeqCst);
+        let mut m = assembly::Cpu.assemble_batch(basis, jobs)?;
+        match self.modes.get(n).copied().unwrap_or("ok") {
+            "error" => Err(AssemblyError {
+                backend: "gpu".into(),
+                message: "device lost".into(),
+            }),
+            "panic" => panic!("shader validation failed"),
+            "short" => {
+                m.pop();
+                Ok(m)
+            }
+            "nan" => {
+                m[0].p[2][(1, 1)] = f64::NAN;
+                Ok(m)
+            }
+            _ => Ok(m),
+        }
+    }
+}
+
+#[test]
+fn backend_failures_are_retried_on_the_cpu_and_counted() {
+    let d = tempfile::tempdir().unwrap();
+    let spec = coarse(d.path(), r#"{ from = "34 deg", to = "40 deg", steps = 3 }"#);
+    // 12 designs in batches of 4: three batches, two assembly calls each,
+    // in order (stage 1, stage 2) per batch, two batches in flight
+    let flaky = Flaky {
+        modes: vec!["ok", "error", "panic", "ok", "short", "nan"],
+        calls: AtomicUsize::new(0),
+    };
+    let opts = options(&d.path().join("o"), Shard::ALL, Box::new(flaky), Some(4));
+    let (s, ok) = staged_equals_reference(&spec, &opts);
+    assert_eq!(ok, 12);
+    assert_eq!(s.designs_failed, 0);
+    assert_eq!(
+        (s.backend, s.adapter.as_str()),
+        ("gpu", "flaky test device")
+    );
+    // batch 2 failed twice (both assemblies) and counts once
+    assert_eq!(s.batches_retried_on_cpu, 3);
+    let reasons = s.retry_reasons.join("\n");
+    for needle in [
+        "stage-2 assembly of designs 0..=3: gpu backend: device lost; retried on the CPU",
+        "stage-1 assembly of designs 4..=7: gpu backend panicked: shader validation failed",
+        "stage-1 assembly of designs 8..=11: gpu backend returned 3 matrices for 4 designs",
+        "stage-2 assembly of designs 8..=11: gpu backend: the matrices of design 0 of the batch have the wrong shape or are not finite",
+    ] {
+        assert!(reasons.contains(needle), "{needle:?} not in\n{reasons}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(opts.out.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["batches_retried_on_cpu"], 3);
+    assert_eq!(json["adapter"], "flaky test device");
+}
+
+#[test]
+fn gpu_backend_is_refused_with_exit_2_before_any_output() {
+    let err = stages::assembler_for(Backend::Gpu)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("--backend gpu: no GPU backend in this build"),
+        "{err}"
+    );
+    for b in [Backend::Auto, Backend::Cpu] {
+        let a = stages::assembler_for(b).unwrap();
+        assert_eq!((a.backend(), a.device()), ("cpu", "cpu".to_string()));
+    }
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("o");
+    let sweep = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/cord-angle-plies.toml");
+    common::run_fails(
+        &[
+            "sweep",
+            sweep,
+            "--out",
+            out.to_str().unwrap(),
+            "--backend",
+            "gpu",
+        ],
+        "no GPU backend in this build",
+    );
+    assert!(!out.exists());
+}
