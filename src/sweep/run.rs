@@ -338,6 +338,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         assembler: asm,
         pool: &pool,
         tick: &tick,
+        overlap: Pipeline::overlap_for(asm),
     };
     let mut retry_reasons = vec![];
     let mut retried = 0;

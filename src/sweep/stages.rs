@@ -422,6 +422,7 @@ pub fn rows(spec: &SweepSpec, s: &Solved, ncols: usize) -> Vec<String> {
 }
 
 /// A sweep's staged evaluation: the stages with what they share.
+#[derive(Clone, Copy)]
 pub struct Pipeline<'a> {
     pub spec: &'a SweepSpec,
     pub space: &'a Space,
@@ -430,6 +431,8 @@ pub struct Pipeline<'a> {
     pub pool: &'a rayon::ThreadPool,
     /// Called once per design solved (progress).
     pub tick: &'a (dyn Fn() + Sync),
+    /// Keep two batches in flight ([`Pipeline::overlap_for`]).
+    pub overlap: bool,
 }
 
 impl Pipeline<'_> {
@@ -439,9 +442,10 @@ impl Pipeline<'_> {
         (self.assembler.backend() == "cpu").then_some(self.pool)
     }
 
-    /// Whether two batches are kept in flight (see the module notes).
-    pub fn overlaps(&self) -> bool {
-        self.assembler.backend() != "cpu"
+    /// Whether to keep two batches in flight with this backend: not on the
+    /// CPU (see the module notes).
+    pub fn overlap_for(assembler: &dyn Assembler) -> bool {
+        assembler.backend() != "cpu"
     }
 
     /// Prepare, both assemblies and inflation of one batch.
@@ -471,7 +475,7 @@ impl Pipeline<'_> {
         batches: impl IntoIterator<Item = &'b [usize]>,
         mut sink: impl FnMut(Solved) -> Result<()>,
     ) -> Result<()> {
-        if !self.overlaps() {
+        if !self.overlap {
             for ids in batches {
                 sink(self.evaluate(ids))?;
             }
