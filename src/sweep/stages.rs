@@ -219,17 +219,20 @@ fn well_formed(m: &HarmonicMatrices, b: &BasisTables) -> bool {
     m.terms == b.terms && ok(&m.p0_cos) && m.p.iter().all(ok)
 }
 
-/// The backend's matrices for `jobs`, or why the batch failed.
+/// The backend's matrices for `jobs`, or why the batch failed. The CPU
+/// backend computes in the sweep's pool; any other waits for its device on
+/// the calling thread, not on a pool worker.
 fn try_backend(
     asm: &dyn Assembler,
-    pool: Option<&rayon::ThreadPool>,
+    pool: &rayon::ThreadPool,
     basis: &BasisTables,
     jobs: &[AssemblyJob<'_>],
 ) -> std::result::Result<Vec<HarmonicMatrices>, String> {
     let call = || catch_unwind(AssertUnwindSafe(|| asm.assemble_batch(basis, jobs)));
-    let r = match pool {
-        Some(p) => p.install(call),
-        None => call(),
+    let r = if asm.backend() == "cpu" {
+        pool.install(call)
+    } else {
+        call()
     };
     match r {
         Err(p) => Err(format!(
@@ -259,7 +262,7 @@ fn try_backend(
 /// assembly panics there too gets that as its error).
 fn assemble<T: Send, U: Send>(
     asm: &dyn Assembler,
-    pool: Option<&rayon::ThreadPool>,
+    pool: &rayon::ThreadPool,
     mut s: Stage<T>,
     stage: &str,
     job: impl Fn(&T) -> (&Arc<BasisTables>, AssemblyJob<'_>) + Sync,
@@ -299,11 +302,7 @@ fn assemble<T: Send, U: Send>(
                         Ok(v.pop().expect("one job, one matrix set"))
                     })
                 };
-                let run = || jobs.par_iter().map(one).collect::<Vec<_>>();
-                match pool {
-                    Some(p) => p.install(run),
-                    None => run(),
-                }
+                pool.install(|| jobs.par_iter().map(one).collect::<Vec<_>>())
             }
         };
         for (&i, m) in members.iter().zip(got) {
@@ -324,11 +323,7 @@ fn assemble<T: Send, U: Send>(
 }
 
 /// Stage-1 assembly ([`inflation::STAGE1_TERMS`], k = 0 only) of a batch.
-pub fn assemble_stage1(
-    asm: &dyn Assembler,
-    pool: Option<&rayon::ThreadPool>,
-    s: Prepared,
-) -> Assembled1 {
+pub fn assemble_stage1(asm: &dyn Assembler, pool: &rayon::ThreadPool, s: Prepared) -> Assembled1 {
     assemble(
         asm,
         pool,
@@ -365,11 +360,7 @@ pub fn solve_stage1(s: Assembled1) -> Inflated {
 
 /// Stage-2 assembly of a batch, each design with its own prestress
 /// ([`loading::stage2_terms`]), every harmonic.
-pub fn assemble_stage2(
-    asm: &dyn Assembler,
-    pool: Option<&rayon::ThreadPool>,
-    s: Inflated,
-) -> Assembled2 {
+pub fn assemble_stage2(asm: &dyn Assembler, pool: &rayon::ThreadPool, s: Inflated) -> Assembled2 {
     assemble(
         asm,
         pool,
@@ -394,19 +385,22 @@ pub fn assemble_stage2(
 /// per design finished.
 pub fn solve_stage2(spec: &SweepSpec, s: Assembled2, tick: &(dyn Fn() + Sync)) -> Solved {
     let t0 = Instant::now();
+    // the designs that failed earlier are done too
+    s.items.iter().filter(|it| it.is_err()).for_each(|_| tick());
     let mut out = per_design(s, "loading", |r: Stage2Ready| {
         let InflatedDesign {
             prepared,
             inflation,
         } = r.inflated;
-        let solver = LoadSolver::with_matrices(&prepared.design, inflation, &r.matrices)
-            .map_err(|e| e.to_string())?;
-        drop(r.matrices);
-        design_outputs(spec, &prepared.design.tire, &solver)
-    });
-    for _ in 0..out.len() {
+        let out = LoadSolver::with_matrices(&prepared.design, inflation, &r.matrices)
+            .map_err(|e| e.to_string())
+            .and_then(|solver| {
+                drop(r.matrices);
+                design_outputs(spec, &prepared.design.tire, &solver)
+            });
         tick();
-    }
+        out
+    });
     out.times.solve += t0.elapsed().as_secs_f64();
     out
 }
@@ -436,12 +430,6 @@ pub struct Pipeline<'a> {
 }
 
 impl Pipeline<'_> {
-    /// A CPU backend computes in the sweep's pool; any other waits for its
-    /// device on the calling thread, not on a pool worker.
-    fn assembly_pool(&self) -> Option<&rayon::ThreadPool> {
-        (self.assembler.backend() == "cpu").then_some(self.pool)
-    }
-
     /// Whether to keep two batches in flight with this backend: not on the
     /// CPU (see the module notes).
     pub fn overlap_for(assembler: &dyn Assembler) -> bool {
@@ -453,9 +441,9 @@ impl Pipeline<'_> {
         let p = self
             .pool
             .install(|| prepare(self.spec, self.space, self.cache, ids));
-        let a1 = assemble_stage1(self.assembler, self.assembly_pool(), p);
+        let a1 = assemble_stage1(self.assembler, self.pool, p);
         let inf = self.pool.install(|| solve_stage1(a1));
-        assemble_stage2(self.assembler, self.assembly_pool(), inf)
+        assemble_stage2(self.assembler, self.pool, inf)
     }
 
     /// Stage 2 of one batch.
@@ -554,7 +542,11 @@ mod tests {
                 })
             })
             .collect();
-        let out = assemble_stage1(&assembly::Cpu, None, stage(items));
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let out = assemble_stage1(&assembly::Cpu, &pool, stage(items));
         assert_eq!(out.retries.len(), 1);
         assert!(
             out.retries[0].starts_with("stage-1 assembly of designs 0..=2: cpu backend panicked"),
