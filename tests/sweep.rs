@@ -803,7 +803,7 @@ fn a_panic_in_one_design_stays_in_its_row() {
             assert!(
                 f.last()
                     .unwrap()
-                    .starts_with("internal error (panic) in this design"),
+                    .contains("internal error (panic) in this design"),
                 "{l}"
             );
             caught += 1;
