@@ -559,6 +559,9 @@ mod tests {
             "{e}"
         );
         assert_eq!(caught(|| Ok(vec![1.5])), Ok(vec![1.5]));
-        assert_eq!(caught(|| Err("bad".into())), Err("bad".to_string()));
+        assert_eq!(
+            caught::<Vec<f64>>(|| Err("bad".into())),
+            Err("bad".to_string())
+        );
     }
 }
