@@ -543,8 +543,6 @@ pub fn finish(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-
     use crate::sweep::stages::caught;
 
     #[test]
