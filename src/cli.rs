@@ -324,7 +324,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 progress: std::io::stderr().is_terminal(),
             };
             let s = sweep::run::run(&spec, &opts)?;
-            eprintln!(
+            crate::note!(
                 "{} designs ({} this run, {} ok, {} failed) in {:.1} s, {:.0} designs/s on {} threads; {} on the Pareto front; in {}",
                 s.designs_in_shard,
                 s.designs_evaluated_this_run,
@@ -339,7 +339,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         }
         Command::Merge { dirs, out } => {
             let s = sweep::merge(&dirs, &out)?;
-            eprintln!(
+            crate::note!(
                 "merged {} designs ({} ok); {} on the Pareto front; in {}",
                 s.designs_total,
                 s.designs_ok,
@@ -375,7 +375,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             let feasible = r.feasible(&[]);
             let dropped = r.not_a_number(&feasible, &objs)?;
             if dropped > 0 {
-                eprintln!(
+                crate::note!(
                     "pareto: {dropped} of {} ok rows left out: an objective is not a number",
                     feasible.len()
                 );
@@ -473,7 +473,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 )
             })?;
             files.commit()?;
-            eprintln!("wrote {} and {}", out.display(), plot_path.display());
+            crate::note!("wrote {} and {}", out.display(), plot_path.display());
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -10,7 +10,7 @@ fn main() -> ExitCode {
         // end quietly with the status it would have had
         Err(e) if e.chain().any(tiresweep::output::is_broken_pipe) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            tiresweep::note!("error: {e:#}");
             ExitCode::from(2)
         }
     }

@@ -385,6 +385,16 @@ fn csv_io(e: &csv::Error) -> Option<&std::io::Error> {
     }
 }
 
+/// A message on standard error that never panics: a closed stderr
+/// (`2>&1 | head -1`) loses the message, not the command's status.
+#[macro_export]
+macro_rules! note {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 /// Is a closed standard output (EPIPE) the cause of this error?
 pub fn is_broken_pipe(e: &(dyn std::error::Error + 'static)) -> bool {
     let mut cur: Option<&(dyn std::error::Error + 'static)> = Some(e);

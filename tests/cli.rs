@@ -301,6 +301,24 @@ fn a_closed_pipe_ends_quietly_with_the_usual_status() {
         assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
         assert!(err.is_empty(), "{args:?}: {err}");
     }
+    // standard error closed too (`2>&1 | head -0`): the status stays 0 or 2
+    let dir = tempfile::tempdir().unwrap();
+    let (c, p) = (dir.path().join("c.csv"), dir.path().join("c.svg"));
+    let (c, p) = (c.to_str().unwrap(), p.to_str().unwrap());
+    for (args, code) in [
+        (vec!["curve", "--steps", "2", "--out", c, "--plot", p], 0),
+        (vec!["curve", "--steps", "1e9"], 2),
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_tiresweep"))
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        drop(child.stderr.take());
+        assert_eq!(child.wait().unwrap().code(), Some(code), "{args:?}");
+    }
 }
 
 #[test]

@@ -479,7 +479,7 @@ pub fn finish(
     let feasible = results.feasible(&spec.constraints);
     let nan = results.not_a_number(&feasible, &spec.objectives)?;
     if nan > 0 {
-        eprintln!(
+        crate::note!(
             "{}: {nan} of {} feasible designs left out of the Pareto front: an objective is not a number",
             dir.display(),
             feasible.len()

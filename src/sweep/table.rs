@@ -101,7 +101,7 @@ pub fn repair_and_ids(path: &Path, columns: &[String]) -> Result<HashSet<usize>>
     if keep < bytes.len() {
         file.set_len(keep as u64)?;
         file.rewind()?;
-        eprintln!(
+        crate::note!(
             "{}: removed a partial last line left by an interrupted run",
             path.display()
         );
