@@ -31,7 +31,8 @@ fn ellipse_table() -> (Vec<f64>, Vec<f64>) {
 }
 
 /// A table-profile tire: the cooper midline as a tire engineer would type it,
-/// 12 stations to 0.0001 in (a CAD export), on the cooper's plies and tread.
+/// 12 stations to 0.0001 in (a CAD export, stated exact: `point_precision =
+/// 0` interpolates them), on the cooper's plies and tread.
 fn table_tire() -> Tire {
     let cooper = Tire::load("cooper-8.00-14").unwrap();
     let m = Midline::of_tire(&cooper).unwrap();
@@ -50,7 +51,7 @@ fn table_tire() -> Tire {
         .replace(
             "profile = \"netting\"",
             &format!(
-                "profile = \"table\"\nrho = [{}]\nz = [{}]",
+                "profile = \"table\"\nrho = [{}]\nz = [{}]\npoint_precision = 0",
                 list(&|p| p.rho),
                 list(&|p| p.z)
             ),

@@ -270,7 +270,11 @@ fn load_control_works_on_a_low_section_tire() {
         let want = s.at_deflection(0.2 * h_max).unwrap().load;
         let c = s.at_load(want).unwrap();
         assert!((c.load / want - 1.0).abs() < 1e-6, "{} vs {want}", c.load);
-        assert!((c.height / (0.2 * h_max) - 1.0).abs() < 1e-3, "{}", c.height);
+        assert!(
+            (c.height / (0.2 * h_max) - 1.0).abs() < 1e-3,
+            "{}",
+            c.height
+        );
     });
 }
 
@@ -290,18 +294,34 @@ fn deflection_errors_name_no_flag_and_tiny_deflections_are_refused() {
         );
         // the smallest deflection solved gives finite figures and a load near 0
         let c = s.at_deflection(s.min_deflection()).unwrap();
-        assert!(c.load.is_finite() && c.load >= 0.0 && c.load < 1.0, "{}", c.load);
+        assert!(
+            c.load.is_finite() && c.load >= 0.0 && c.load < 1.0,
+            "{}",
+            c.load
+        );
         let r = s.report(&c).unwrap();
         let json = serde_json::to_value(&r).unwrap();
         for (k, v) in json.as_object().unwrap() {
-            assert!(!v.is_null() && v.as_f64().is_none_or(f64::is_finite), "{k}: {v}");
+            assert!(
+                !v.is_null() && v.as_f64().is_none_or(f64::is_finite),
+                "{k}: {v}"
+            );
         }
         assert!(!r.footprint.is_empty());
         for cell in &r.footprint {
-            let v = [cell.x_m, cell.y_m, cell.s_m, cell.theta_rad, cell.pressure_Pa];
+            let v = [
+                cell.x_m,
+                cell.y_m,
+                cell.s_m,
+                cell.theta_rad,
+                cell.pressure_Pa,
+            ];
             assert!(v.iter().all(|x| x.is_finite()), "{v:?}");
         }
         let e = s.at_load(-1.0).unwrap_err().to_string();
-        assert!(e.contains("load -1 N must be positive") && !e.contains("--"), "{e}");
+        assert!(
+            e.contains("load -1 N must be positive") && !e.contains("--"),
+            "{e}"
+        );
     });
 }

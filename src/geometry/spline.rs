@@ -264,10 +264,9 @@ impl Normal {
             let i = span_of(knots, p, n, ti);
             let v = basis_derivatives(knots, p, i, ti)[0];
             add(&mut me.btb, i, &v, 1.0);
-            for a in 0..=p {
-                for c in 0..2 {
-                    me.btp[i - p + a][c] += v[a] * pi[c];
-                }
+            for (row, va) in me.btp[i - p..=i].iter_mut().zip(v) {
+                row[0] += va * pi[0];
+                row[1] += va * pi[1];
             }
         }
         if p >= 3 {
