@@ -218,8 +218,11 @@ pub fn netting_profile(
             if l.trace(rho_b).is_none() {
                 return Err(GeometryError::NoNettingShape(format!(
                     "with carcass.max_width_radius = {:.4} m the net turns back (cos(phi) = -1) \
-                     above carcass.bead_radius = {rho_b:.4} m; lower max_width_radius or raise bead_radius",
-                    rho_m
+                     above carcass.bead_radius = {rho_b:.4} m, or has no shape at all \
+                     (cos(phi) > 1) at crown angle {:.2} deg; lower max_width_radius or raise \
+                     bead_radius",
+                    rho_m,
+                    beta_c.to_degrees()
                 )));
             }
             l
