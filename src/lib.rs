@@ -14,6 +14,7 @@ pub mod design;
 pub mod energy;
 pub mod error;
 pub mod geometry;
+pub mod gpu;
 pub mod inflation;
 pub mod kinematics;
 pub mod laminate;
