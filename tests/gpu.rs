@@ -273,7 +273,50 @@ fn lost_device_is_an_error_naming_the_batch() {
     own.destroy_device();
     for _ in 0..2 {
         let e = own.assemble_batch(&basis, &jobs).unwrap_err();
+        eprintln!("{e}");
         assert!(e.message.contains("batch of 2 designs"), "{e}");
         assert!(e.message.to_lowercase().contains("lost"), "{e}");
+    }
+}
+
+/// `gpu-info`'s text lists every adapter with its f64 support and says
+/// which one `--backend gpu` and `--backend auto` would use.
+#[test]
+fn gpu_info_lists_every_adapter_and_the_choice() {
+    let all = tiresweep::gpu::adapters();
+    let report = tiresweep::gpu::adapters_report();
+    eprintln!("{report}");
+    if all.is_empty() {
+        assert!(report.contains("no adapter found"), "{report}");
+    }
+    for (i, a) in all.iter().enumerate() {
+        assert!(
+            report.contains(&format!("adapter {i}: {}", a.name)),
+            "{report}"
+        );
+    }
+    let yes = all.iter().filter(|a| a.f64).count();
+    assert_eq!(
+        report.matches("SHADER_F64)      yes").count(),
+        yes,
+        "{report}"
+    );
+    assert_eq!(
+        report.matches("SHADER_F64)      no").count(),
+        all.len() - yes
+    );
+    match tiresweep::gpu::selected_adapter(false) {
+        Ok(a) => {
+            assert!(!a.software || std::env::var("WGPU_ADAPTER_NAME").is_ok());
+            assert!(report.contains(&format!("{}\n", a.label())), "{report}");
+            assert!(report.contains("--backend auto would use: gpu on adapter"));
+        }
+        Err(e) => {
+            assert!(
+                report.contains(&format!("--backend gpu would use: none: {e}")),
+                "{report}"
+            );
+            assert!(report.contains("--backend auto would use: cpu"), "{report}");
+        }
     }
 }

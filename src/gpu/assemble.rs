@@ -174,7 +174,12 @@ impl GpuAssembler {
             let f = failure.clone();
             device.set_device_lost_callback(move |reason, message| {
                 let mut g = f.lock().unwrap_or_else(|p| p.into_inner());
-                g.get_or_insert(format!("device lost ({reason:?}): {message}"));
+                let why = if message.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {message}")
+                };
+                g.get_or_insert(format!("device lost ({reason:?}){why}"));
             });
             let f = failure.clone();
             // wgpu's default handler panics; record the error instead

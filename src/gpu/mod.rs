@@ -105,8 +105,23 @@ impl AdapterSummary {
 }
 
 /// The backends searched: `WGPU_BACKEND` or Vulkan (+ DX12 on Windows).
+/// (those this build has: Vulkan, and DX12 on Windows).
 fn backends() -> wgpu::Backends {
     wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::DX12)
+        & wgpu::Instance::enabled_backend_features()
+}
+
+/// The searched backends in words, for messages.
+fn backends_text() -> String {
+    let b = backends();
+    if b.is_empty() {
+        format!(
+            "none: WGPU_BACKEND={} names none this build has (Vulkan, and DX12 on Windows)",
+            std::env::var("WGPU_BACKEND").unwrap_or_default()
+        )
+    } else {
+        format!("{b:?}")
+    }
 }
 
 fn instance() -> wgpu::Instance {
@@ -148,7 +163,7 @@ fn choose(
     };
     if all.is_empty() {
         return Err(GpuError::NoAdapter {
-            backends: format!("{:?}", backends()),
+            backends: backends_text(),
         });
     }
     if let Some(w) = wanted {
@@ -201,7 +216,7 @@ pub fn selected_adapter(allow_software: bool) -> Result<AdapterSummary, GpuError
 pub fn adapters_report() -> String {
     let all = adapters();
     let mut out = String::new();
-    let _ = writeln!(out, "backends searched: {:?}", backends());
+    let _ = writeln!(out, "backends searched: {}", backends_text());
     if let Some(w) = wanted_name() {
         let _ = writeln!(out, "WGPU_ADAPTER_NAME={w}");
     }
