@@ -320,3 +320,40 @@ fn gpu_info_lists_every_adapter_and_the_choice() {
         }
     }
 }
+
+/// A batch larger than a chunk runs in several chunks, in job order, each
+/// design's matrices as the CPU's.
+#[test]
+fn chunked_batch_keeps_job_order() {
+    if gpu().is_none() {
+        return;
+    }
+    let own = GpuAssembler::new(true).unwrap().with_chunk_limit(7);
+    let basis = BasisTables::new(5, 15);
+    let designs: Vec<Design> = (2..=6)
+        .map(|plies| {
+            let mut t = Tire::load("cooper-8.00-14").unwrap();
+            t.model.meridional_terms = 5;
+            t.plies.count = plies;
+            Design::new(&t, &basis).unwrap()
+        })
+        .collect();
+    // 23 jobs: 3 full chunks and a partial one, scopes alternating
+    let jobs: Vec<AssemblyJob> = (0..23)
+        .map(|i| AssemblyJob {
+            nodes: &designs[i % designs.len()].nodes,
+            terms: STAGE1_TERMS,
+            scope: if i % 3 == 0 {
+                Scope::Axisymmetric
+            } else {
+                Scope::All
+            },
+        })
+        .collect();
+    let got = own.assemble_batch(&basis, &jobs).unwrap();
+    assert_eq!(got.len(), 23);
+    for (g, j) in got.iter().zip(&jobs) {
+        let c = energy::assemble(&basis, j.nodes, &j.terms, j.scope);
+        assert!(relative_difference(g, &c) < 1e-11);
+    }
+}

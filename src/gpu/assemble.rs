@@ -123,6 +123,8 @@ pub struct GpuAssembler {
     /// Set by the device-lost callback and the uncaptured-error handler.
     failure: Arc<Mutex<Option<String>>>,
     limits: wgpu::Limits,
+    /// Most designs per chunk, below what the limits allow (tests).
+    max_chunk: usize,
 }
 
 impl std::fmt::Debug for GpuAssembler {
@@ -243,12 +245,21 @@ impl GpuAssembler {
             buffers: Mutex::new(None),
             failure,
             limits,
+            max_chunk: usize::MAX,
         })
     }
 
     /// The adapter in use.
     pub fn adapter(&self) -> &AdapterSummary {
         &self.adapter
+    }
+
+    /// At most `designs` designs per chunk (tests of the chunked path; the
+    /// device limits set the chunk size otherwise).
+    #[doc(hidden)]
+    pub fn with_chunk_limit(mut self, designs: usize) -> GpuAssembler {
+        self.max_chunk = designs.max(1);
+        self
     }
 
     /// Destroy the device (tests of the failure path): every later batch
@@ -275,7 +286,7 @@ impl GpuAssembler {
         .into_iter()
         .min()
         .unwrap_or(0);
-        cap.max(1) as usize
+        (cap.max(1) as usize).min(self.max_chunk)
     }
 
     fn buffers(&self, designs: usize, terms: usize, nq: usize) -> Buffers {
