@@ -234,6 +234,38 @@ mod tests {
     }
 
     #[test]
+    fn smoothing_removes_rounding_noise_from_the_curvature() {
+        // a circular meridian (k1 = 1/a) at 200 points rounded to 0.1 mm
+        let (rho0, a, step) = (0.25, 0.08, 1e-4);
+        let n = 200;
+        let round = |v: f64| (v / step).round() * step;
+        let t: Vec<f64> = (0..n).map(|i| 2.4 * i as f64 / (n - 1) as f64).collect();
+        let rho: Vec<f64> = t.iter().map(|t| round(rho0 + a * t.cos())).collect();
+        let z: Vec<f64> = t.iter().map(|t| round(a * t.sin())).collect();
+        // worst curvature error over the meridian short of the bead end,
+        // where the smoothing spline's natural end condition (no third
+        // derivative) bends the curvature over the last few points
+        let worst = |m: &Midline| {
+            (0..=90)
+                .map(|i| (m.point(m.half_length * i as f64 / 100.0).k1 * a - 1.0).abs())
+                .fold(0.0, f64::max)
+        };
+        let through = worst(&Midline::from_table(&rho, &z).unwrap());
+        let smooth = Midline::from_points(&rho, &z, 0.5 * step).unwrap();
+        let fitted = worst(&smooth);
+        assert!(through > 0.5, "interpolated: {through}");
+        assert!(fitted < 0.02, "smoothed: {fitted}");
+        // the fitted curve stays within the rounding of the circle
+        for i in 0..=100 {
+            let p = smooth.point(smooth.half_length * i as f64 / 100.0);
+            let d = ((p.rho - rho0).hypot(p.z) - a).abs();
+            assert!(d < 0.5 * step, "{d} at {i}");
+        }
+        let dl = smooth.half_length - 2.4 * a;
+        assert!(dl.abs() < 2.0 * step, "half length off by {dl}");
+    }
+
+    #[test]
     fn netting_shape_that_cannot_reach_the_bead_is_an_error() {
         let e = netting_profile(
             13.6 * IN,

@@ -82,12 +82,15 @@ impl BSpline {
     /// Fit points at parameters t (increasing), knots by averaging (de Boor,
     /// which keeps the collocation matrix well conditioned), smoothing to a
     /// point precision `precision` (per coordinate, the half-width of a
-    /// uniform rounding error); 0 interpolates.
+    /// uniform rounding error); 0 interpolates. `free` is the number of
+    /// coordinates per point whose noise the residual sees: 2 with chord-length
+    /// parameters, 1 (the normal) with foot-point parameters.
     fn fit(
         t: &[f64],
         pts: &[[f64; 2]],
         p: usize,
         precision: f64,
+        free: f64,
     ) -> Result<BSpline, GeometryError> {
         let n = pts.len();
         let mut knots = vec![t[0]; p + 1];
@@ -123,7 +126,7 @@ impl BSpline {
         }
         // Reinsch: the smoothest curve whose residuals are those of points
         // rounded within +-precision (variance precision^2/3 per coordinate)
-        let target = 2.0 * n as f64 * precision * precision / 3.0;
+        let target = free * n as f64 * precision * precision / 3.0;
         // the residual grows with lambda: bisect on log10 lambda, scaled so
         // the two terms of the normal matrix compare at 0
         let scale = sys.trace_ratio();
@@ -379,7 +382,41 @@ impl ArcSpline {
         let t0 = t[m - 1];
         t.iter_mut().for_each(|v| *v -= t0);
         let p = DEGREE.min(pts.len() - 1);
-        let c0 = BSpline::fit(&t, &pts, p, precision)?;
+        let mut c0 = BSpline::fit(&t, &pts, p, precision, 2.0)?;
+        if precision > 0.0 {
+            // chord lengths of noisy points overstate the arc (every zig-zag
+            // adds length), so the parameters drift along the curve and the
+            // ends overshoot: re-parametrise by the foot points on the
+            // fitted curve (kept symmetric about the crown) and fit again
+            for _ in 0..2 {
+                let (d1, d2) = (c0.derivative(), c0.derivative().derivative());
+                let (t_lo, t_hi) = (t[0], t[t.len() - 1]);
+                let foot: Vec<f64> = t
+                    .iter()
+                    .zip(&pts)
+                    .map(|(&ti, pi)| {
+                        let mut u = ti;
+                        for _ in 0..6 {
+                            let (c, c1, c2) = (c0.eval(u), d1.eval(u), d2.eval(u));
+                            let e = [c[0] - pi[0], c[1] - pi[1]];
+                            let g = c1[0] * e[0] + c1[1] * e[1];
+                            let h = c1[0] * c1[0] + c1[1] * c1[1] + c2[0] * e[0] + c2[1] * e[1];
+                            if h > 0.0 {
+                                u = (u - g / h).clamp(t_lo, t_hi);
+                            }
+                        }
+                        u
+                    })
+                    .collect();
+                let k = foot.len();
+                let sym: Vec<f64> = (0..k).map(|i| 0.5 * (foot[i] - foot[k - 1 - i])).collect();
+                if sym.windows(2).any(|w| w[1] <= w[0]) {
+                    break;
+                }
+                t = sym;
+                c0 = BSpline::fit(&t, &pts, p, precision, 1.0)?;
+            }
+        }
         let c1 = c0.derivative();
         let c2 = c1.derivative();
         let c3 = c2.derivative();
