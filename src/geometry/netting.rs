@@ -115,17 +115,18 @@ impl Law {
 /// The shapes exist on an interval of rho_m only, and z falls steeply at
 /// its narrow end (where the net turns back exactly at the bead), so a
 /// bracket grown from one end misses roots there. Instead: sample rho_m on a
-/// grid, bisect every edge between a shape and no shape down to the last
-/// shape, then solve in the first bracket (widest side) where z - z_b
-/// changes sign between neighbouring shapes. Without one, the error is the
-/// reachable range [min z, max z] of the shapes found (None: no shape).
+/// grid and solve in the first bracket (widest side) where z - z_b changes
+/// sign between neighbouring shapes; failing that, bisect every edge between
+/// a shape and no shape down to the last shape and look again. Without a
+/// bracket, the error is the reachable range [min z, max z] of the shapes
+/// found (None: no shape).
 fn shoot_max_width(
     z_at: impl Fn(f64) -> Option<f64>,
     rho_b: f64,
     rho_c: f64,
     z_b: f64,
 ) -> Result<f64, Option<(f64, f64)>> {
-    const GRID: usize = 64;
+    const GRID: usize = 32;
     let eps = 1e-9 * rho_c;
     let tol = 1e-10 * rho_c;
     let (a, b) = (rho_b + eps, rho_c - eps);
@@ -135,6 +136,38 @@ fn shoot_max_width(
             (rm, z_at(rm))
         })
         .collect();
+    let f = |rm: f64| z_at(rm).map(|z| z - z_b).ok_or(());
+    // the first sign change of z - z_b between neighbouring shapes
+    let solve = |samples: &[(f64, Option<f64>)]| {
+        for w in samples.windows(2) {
+            let (Some(za), Some(zb)) = (w[0].1, w[1].1) else {
+                continue;
+            };
+            let (fa, fb) = (za - z_b, zb - z_b);
+            if fa.abs() <= tol {
+                return Some(w[0].0);
+            }
+            if fa * fb < 0.0 {
+                // illinois wants f(a) > 0 > f(b)
+                let sign = fa.signum();
+                let root = crate::roots::illinois(
+                    |rm| f(rm).map(|v| (sign * v, ())),
+                    (w[0].0, sign * fa),
+                    (w[1].0, sign * fb),
+                    tol,
+                    eps,
+                    100,
+                );
+                if let Ok(Some((rm, _, _))) = root {
+                    return Some(rm);
+                }
+            }
+        }
+        None
+    };
+    if let Some(rm) = solve(&samples) {
+        return Ok(rm);
+    }
     let mut edges = vec![];
     for w in samples.windows(2) {
         let (ok, bad) = match (w[0].1, w[1].1) {
@@ -158,30 +191,8 @@ fn shoot_max_width(
     }
     samples.extend(edges);
     samples.sort_by(|p, q| p.0.total_cmp(&q.0));
-    let f = |rm: f64| z_at(rm).map(|z| z - z_b).ok_or(());
-    for w in samples.windows(2) {
-        let (Some(za), Some(zb)) = (w[0].1, w[1].1) else {
-            continue;
-        };
-        let (fa, fb) = (za - z_b, zb - z_b);
-        if fa.abs() <= tol {
-            return Ok(w[0].0);
-        }
-        if fa * fb < 0.0 {
-            // illinois wants f(a) > 0 > f(b)
-            let sign = fa.signum();
-            let root = crate::roots::illinois(
-                |rm| f(rm).map(|v| (sign * v, ())),
-                (w[0].0, sign * fa),
-                (w[1].0, sign * fb),
-                tol,
-                eps,
-                100,
-            );
-            if let Ok(Some((rm, _, _))) = root {
-                return Ok(rm);
-            }
-        }
+    if let Some(rm) = solve(&samples) {
+        return Ok(rm);
     }
     if let Some(&(rm, _)) = samples
         .last()
