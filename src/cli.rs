@@ -36,7 +36,7 @@ pub enum Format {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Backend {
-    /// The best available: the CPU path (no GPU backend is built yet).
+    /// A hardware GPU adapter with f64 when there is one, else the CPU.
     Auto,
     Cpu,
     /// The GPU, or an error saying why not.
@@ -57,6 +57,9 @@ impl From<Backend> for sweep::stages::Backend {
 pub enum Command {
     /// List the embedded tires.
     Tires,
+    /// List the GPU adapters found (name, backend, driver, type, f64, limits)
+    /// and which one `--backend gpu` and `--backend auto` would use.
+    GpuInfo,
     /// Inflate a tire (model A, stage 1) and report the inflated state.
     Inflate {
         /// Embedded tire name or tire file path.
@@ -233,6 +236,7 @@ fn within_reach(flag: &str, text: &str, h: f64, solver: &LoadSolver) -> Result<(
 
 pub fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
+        Command::GpuInfo => output::print(&crate::gpu::adapters_report())?,
         Command::Tires => {
             let mut s = String::new();
             for (name, text) in tire::EMBEDDED {

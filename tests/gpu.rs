@@ -83,7 +83,9 @@ fn random_tire(rng: &mut ChaCha8Rng, n: usize, q: usize) -> Option<Tire> {
                 }
             })
             .collect();
-        t.profile = Profile::Table { rho, z };
+        // interpolated exactly, or smoothed at the default 0.005 in
+        let precision = if rng.random_bool(0.5) { 0.0 } else { 1.27e-4 };
+        t.profile = Profile::Table { rho, z, precision };
     }
     Some(t)
 }

@@ -52,11 +52,19 @@ pub enum Backend {
 
 /// The assembler for a `--backend` choice.
 pub fn assembler_for(backend: Backend) -> Result<Box<dyn Assembler>> {
+    use crate::gpu::GpuAssembler;
     match backend {
-        Backend::Auto | Backend::Cpu => Ok(Box::new(assembly::Cpu)),
-        Backend::Gpu => Err(crate::input_err!(
-            "--backend gpu: no GPU backend in this build (use --backend cpu or auto)"
-        )),
+        Backend::Cpu => Ok(Box::new(assembly::Cpu)),
+        // a hardware adapter with f64 when there is one (a software device
+        // is for tests, not speed: only when WGPU_ADAPTER_NAME names it)
+        Backend::Auto => Ok(match GpuAssembler::new(false) {
+            Ok(g) => Box::new(g),
+            Err(_) => Box::new(assembly::Cpu),
+        }),
+        Backend::Gpu => match GpuAssembler::new(false) {
+            Ok(g) => Ok(Box::new(g)),
+            Err(e) => Err(crate::input_err!("--backend gpu: {e}")),
+        },
     }
 }
 
