@@ -2,6 +2,14 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    // Mesa's Vulkan drivers print "error: XDG_RUNTIME_DIR is invalid or not
+    // set" when probed without a session (CI, batch nodes), which reads like
+    // one of our errors; the GPU backend never uses a display, so any folder
+    // will do. Set here, before any thread exists, and only when unset.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // SAFETY: single-threaded at this point (nothing has been spawned)
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir()) };
+    }
     let cli = tiresweep::cli::Cli::parse();
     match tiresweep::cli::run(cli) {
         Ok(code) => code,
