@@ -248,33 +248,113 @@ fn backend_failures_are_retried_on_the_cpu_and_counted() {
     assert_eq!(json["adapter"], "flaky test device");
 }
 
-#[test]
-fn gpu_backend_is_refused_with_exit_2_before_any_output() {
-    let err = stages::assembler_for(Backend::Gpu)
-        .err()
-        .unwrap()
-        .to_string();
-    assert!(
-        err.contains("--backend gpu: no GPU backend in this build"),
-        "{err}"
-    );
-    for b in [Backend::Auto, Backend::Cpu] {
-        let a = stages::assembler_for(b).unwrap();
-        assert_eq!((a.backend(), a.device()), ("cpu", "cpu".to_string()));
+/// The adapter to run the GPU tests on: any with f64, a software one
+/// included (named through WGPU_ADAPTER_NAME, as a user would). None, with a
+/// visible message, when there is none, unless TIRESWEEP_REQUIRE_GPU=1.
+fn test_adapter() -> Option<String> {
+    match tiresweep::gpu::selected_adapter(true) {
+        Ok(a) => Some(a.name),
+        Err(e) => {
+            if std::env::var("TIRESWEEP_REQUIRE_GPU").is_ok_and(|v| v == "1") {
+                panic!("TIRESWEEP_REQUIRE_GPU=1 but no GPU adapter with f64: {e}");
+            }
+            eprintln!("skipped: no GPU adapter ({e})");
+            None
+        }
     }
+}
+
+#[test]
+fn backend_choice_follows_the_adapters_found() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("o");
     let sweep = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/cord-angle-plies.toml");
-    common::run_fails(
-        &[
-            "sweep",
-            sweep,
-            "--out",
-            out.to_str().unwrap(),
-            "--backend",
-            "gpu",
-        ],
-        "no GPU backend in this build",
+    let args = [
+        "sweep",
+        sweep,
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "gpu",
+        "--shard",
+        "0/50",
+    ];
+    match tiresweep::gpu::selected_adapter(false) {
+        // no hardware adapter: --backend gpu says why, writes nothing, and
+        // auto is the CPU (never a software device unless named)
+        Err(e) => {
+            let why = e.to_string();
+            common::run_fails(&args, &format!("--backend gpu: {why}"));
+            assert!(!out.exists());
+            let a = stages::assembler_for(Backend::Auto).unwrap();
+            assert_eq!((a.backend(), a.device()), ("cpu", "cpu".to_string()));
+        }
+        Ok(hw) => {
+            let a = stages::assembler_for(Backend::Auto).unwrap();
+            assert_eq!((a.backend(), a.device()), ("gpu", hw.name));
+        }
+    }
+    let a = stages::assembler_for(Backend::Cpu).unwrap();
+    assert_eq!((a.backend(), a.device()), ("cpu", "cpu".to_string()));
+}
+
+/// End to end through the binary: every output column of a sweep agrees
+/// between `--backend cpu` and `--backend gpu` to 1e-9 relative, and
+/// summary.json names the backend and adapter used.
+#[test]
+fn gpu_and_cpu_sweeps_agree_in_every_column() {
+    let Some(adapter) = test_adapter() else {
+        return;
+    };
+    let d = tempfile::tempdir().unwrap();
+    let sweep = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/lhs-cord-rubber.toml");
+    let mut tables = vec![];
+    for backend in ["cpu", "gpu"] {
+        let out = d.path().join(backend);
+        common::run_ok(
+            &[
+                "sweep",
+                sweep,
+                "--out",
+                out.to_str().unwrap(),
+                "--backend",
+                backend,
+                "--shard",
+                "0/4",
+            ],
+            &[("WGPU_ADAPTER_NAME", adapter.as_str())],
+        );
+        let out = out.join("shard-0-of-4");
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(json["backend"], backend);
+        assert_eq!(json["batches_retried_on_cpu"], 0, "{json}");
+        if backend == "gpu" {
+            assert_eq!(json["adapter"], adapter.as_str());
+        }
+        tables.push(Results::read(&out.join("results.csv")).unwrap());
+    }
+    let (cpu, gpu) = (&tables[0], &tables[1]);
+    assert_eq!(cpu.columns, gpu.columns);
+    assert_eq!(cpu.rows.len(), gpu.rows.len());
+    let mut worst = 0.0f64;
+    for (a, b) in cpu.rows.iter().zip(&gpu.rows) {
+        for ((name, x), y) in cpu.columns.iter().zip(a).zip(b) {
+            match (x.parse::<f64>(), y.parse::<f64>()) {
+                (Ok(x), Ok(y)) if x.is_finite() => {
+                    let rel = (x - y).abs() / x.abs().max(1e-300);
+                    let rel = if x == y { 0.0 } else { rel };
+                    assert!(rel <= 1e-9, "{name}: cpu {x} vs gpu {y}");
+                    worst = worst.max(rel);
+                }
+                _ => assert_eq!(x, y, "{name}"),
+            }
+        }
+    }
+    eprintln!(
+        "largest relative difference cpu vs gpu over {} designs x {} columns: {worst:.2e}",
+        cpu.rows.len(),
+        cpu.columns.len()
     );
-    assert!(!out.exists());
 }
