@@ -555,26 +555,42 @@ impl Tire {
 /// in front of toml's own message.
 fn syntax_error(text: &str, e: &toml::de::Error) -> TireError {
     let msg = e.to_string();
-    let Some(span) = e
-        .span()
-        .filter(|_| e.message().starts_with("unknown field"))
-    else {
+    let Some(span) = e.span() else {
         return TireError::Syntax(msg);
     };
-    let before = &text[..span.start.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let key = text[span.clone()].trim().trim_matches('"');
-    let section = before
+    let start = span.start.min(text.len());
+    let line = text[..start].matches('\n').count() + 1;
+    let line_text = text.lines().nth(line - 1).unwrap_or("").trim();
+    // the section of the span: the last header at or before its line
+    let section = text
         .lines()
-        .rev()
+        .take(line)
         .map(str::trim)
-        .find(|l| l.starts_with('[') && l.ends_with(']'))
+        .filter(|l| l.starts_with('[') && l.ends_with(']'))
+        .last()
         .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
-    let path = match section {
+    let path = |key: &str| match &section {
         Some(sec) => format!("{sec}.{key}"),
         None => key.to_string(),
     };
-    TireError::Syntax(format!("{path}: unknown key at line {line}\n{msg}"))
+    let m = e.message();
+    let named = if m.starts_with("unknown field") {
+        let key = text[span.clone()].trim().trim_matches('"');
+        format!("{}: unknown key at line {line}", path(key))
+    } else if let Some(key) = m
+        .strip_prefix("missing field `")
+        .and_then(|r| r.split('`').next())
+    {
+        // the span is the section that lacks the key
+        format!("{}: missing (a required key) at line {line}", path(key))
+    } else if let Some((key, _)) = line_text.split_once('=') {
+        // a value of the wrong type: the span is the value
+        let key = key.trim().trim_matches('"');
+        format!("{}: {m} at line {line}", path(key))
+    } else {
+        return TireError::Syntax(msg);
+    };
+    TireError::Syntax(format!("{named}\n{msg}"))
 }
 
 fn poisson(q: &Q, key: &str) -> Result<f64, TireError> {
