@@ -189,6 +189,7 @@ mod tests {
             gauge: 1e-3,
             angle_law: AngleLaw::Pantograph,
             cord_poisson: 0.3,
+            breaking_strength: None,
         }
     }
     const RUBBER: Rubber = Rubber {

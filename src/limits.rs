@@ -75,6 +75,8 @@ pub const TIRE_KEYS: &[Limit] = &[
     lim("plies.end_count", Dim::PerLength, 100.0, 1e5, "/m"),
     lim("plies.gauge", Dim::Length, 5e-5, 0.02, "m"),
     lim("plies.cord_poisson", Dim::Dimensionless, 0.0, 0.5, ""),
+    // one cord: rayon and nylon ~100-300 N, steel cord up to a few kN
+    pos("plies.breaking_strength", Dim::Force, 0.0, 1e5, "N"),
     lim("rubber.shear_modulus", Dim::Pressure, 1e4, 1e9, "Pa"),
     lim("rubber.poisson", Dim::Dimensionless, 0.0, 0.5, ""),
     pos("tread.crown_thickness", Dim::Length, 0.0, 0.2, "m"),

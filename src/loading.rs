@@ -382,6 +382,10 @@ impl StrainField {
     }
 }
 
+/// The bead zone: this fraction of the half meridian next to the bead,
+/// where the clamped Ritz edge (u = v = w = 0) concentrates cord force.
+pub const BEAD_ZONE: f64 = 0.15;
+
 /// The most loaded cord: force, ply (1-based), s and theta.
 type CordPeak = (f64, usize, f64, f64);
 
@@ -411,6 +415,16 @@ pub struct LoadFigures {
     pub max_cord_tension_ply: usize,
     pub max_cord_tension_s_m: f64,
     pub max_cord_tension_theta_rad: f64,
+    /// The most loaded cord in each zone of the meridian (README "Cord
+    /// tension by zone"): crown band under the tread, sidewall, bead zone.
+    pub max_cord_tension_crown_N: f64,
+    pub max_cord_tension_sidewall_N: f64,
+    pub max_cord_tension_bead_N: f64,
+    /// `plies.breaking_strength` over the zone's maximum; 0 when the key is
+    /// not set (no strength given, no margin claimed).
+    pub cord_safety_factor_crown: f64,
+    pub cord_safety_factor_sidewall: f64,
+    pub cord_safety_factor_bead: f64,
     /// Total interply shear stress magnitude, largest over the interfaces.
     pub max_interply_shear_Pa: f64,
     pub contact_iterations: usize,
@@ -581,7 +595,11 @@ impl LoadSolver<'_> {
             midline.rho_deformed_m.push(p.rho - u * sp + w * cp);
             midline.z_deformed_m.push(p.z + u * cp + w * sp);
         }
-        let (cord, shear) = self.cord_loads(&x)?;
+        let (cord, zones, shear) = self.cord_loads(&x)?;
+        let safety = |t: f64| match tire.plies.breaking_strength {
+            Some(b) if t > 0.0 => b / t,
+            _ => 0.0,
+        };
         let load = c.load;
         Ok(LoadReport {
             tire: tire.name.clone(),
@@ -610,6 +628,12 @@ impl LoadSolver<'_> {
                 max_cord_tension_ply: cord.1,
                 max_cord_tension_s_m: cord.2,
                 max_cord_tension_theta_rad: cord.3,
+                max_cord_tension_crown_N: zones[0],
+                max_cord_tension_sidewall_N: zones[1],
+                max_cord_tension_bead_N: zones[2],
+                cord_safety_factor_crown: safety(zones[0]),
+                cord_safety_factor_sidewall: safety(zones[1]),
+                cord_safety_factor_bead: safety(zones[2]),
                 max_interply_shear_Pa: shear,
                 contact_iterations: c.iterations,
                 potential_energy_J: c.energy,
@@ -622,19 +646,48 @@ impl LoadSolver<'_> {
         })
     }
 
-    /// Largest total cord force (value, ply 1-based, s, theta) and largest
-    /// interply shear stress, over a grid of the meridian and circumference.
-    fn cord_loads(&self, x: &[Vec<f64>]) -> Result<(CordPeak, f64), ModelError> {
+    /// The zone boundaries on the half meridian (README "Cord tension by
+    /// zone"): the crown band ends at the tread shoulder, the bead zone is
+    /// the last [`BEAD_ZONE`] of the half length.
+    pub fn zone_bounds(&self) -> (f64, f64) {
+        let l = self.design.midline.half_length;
+        let bead = (1.0 - BEAD_ZONE) * l;
+        (self.surface.shoulder_s.min(bead), bead)
+    }
+
+    /// The zone (0 crown, 1 sidewall, 2 bead) of arc length s >= 0.
+    pub fn zone_of(&self, s: f64) -> usize {
+        let (crown, bead) = self.zone_bounds();
+        if s <= crown {
+            0
+        } else if s < bead {
+            1
+        } else {
+            2
+        }
+    }
+
+    /// Largest total cord force (value, ply 1-based, s, theta), the largest
+    /// in each zone, and the largest interply shear stress, over a grid of
+    /// the meridian and circumference.
+    fn cord_loads(&self, x: &[Vec<f64>]) -> Result<(CordPeak, [f64; 3], f64), ModelError> {
         let d = self.design;
         let plies = &d.tire.plies;
         let l = d.midline.half_length;
-        // 16 intervals crown to bead, 5 deg steps round the tire
-        let (ms, mth) = (17, 37);
+        // 16 intervals crown to bead plus the two zone boundaries, 5 deg
+        // steps round the tire
+        let mth = 37;
         let hs = 1e-4 * l;
+        let mut s_st: Vec<f64> = (0..17)
+            .map(|i| (l - 2.0 * hs) * i as f64 / 16.0 + hs)
+            .collect();
+        let (crown, bead) = self.zone_bounds();
+        s_st.extend([crown.clamp(hs, l - hs), bead.clamp(hs, l - hs)]);
+        s_st.sort_by(f64::total_cmp);
+        let ms = s_st.len();
         // each station with its neighbours for the s-derivative
         let mut s_all = vec![];
-        for i in 0..ms {
-            let s = (l - 2.0 * hs) * i as f64 / (ms - 1) as f64 + hs;
+        for &s in &s_st {
             s_all.extend([s - hs, s, s + hs]);
         }
         let field = StrainField::new(d, &self.inflation, x, &s_all);
@@ -643,6 +696,7 @@ impl LoadSolver<'_> {
             .map(|&s| d.laminate_at(s))
             .collect::<Result<Vec<Laminate>, _>>()?;
         let mut best = (f64::NEG_INFINITY, 0, 0.0, 0.0);
+        let mut zones = [f64::NEG_INFINITY; 3];
         let mut shear: f64 = 0.0;
         let stress = |q: usize, e: &[[f64; 3]; 4], k: usize, deriv: bool| {
             let (z, sign) = Laminate::ply_position(k, plies);
@@ -662,9 +716,10 @@ impl LoadSolver<'_> {
             .iter()
             .map(|&t| crate::basis::harmonic_trig(t, nk))
             .collect();
-        for i in 0..ms {
+        for (i, &s) in s_st.iter().enumerate().take(ms) {
             let q = 3 * i + 1;
             let rho = field.points[q].rho;
+            let zone = self.zone_of(s);
             for (jt, &th) in thetas.iter().enumerate() {
                 let tr = &trig[jt];
                 let (em, e0, ep) = (field.at(q - 1, tr), field.at(q, tr), field.at(q + 1, tr));
@@ -677,6 +732,7 @@ impl LoadSolver<'_> {
                     if f > best.0 {
                         best = (f, k + 1, field.points[q].s, th);
                     }
+                    zones[zone] = zones[zone].max(f);
                     if k == 0 {
                         break;
                     }
@@ -690,6 +746,11 @@ impl LoadSolver<'_> {
                 }
             }
         }
-        Ok((best, shear))
+        // a zone without a station (a tread reaching the bead zone) reports 0
+        Ok((
+            best,
+            zones.map(|z| if z.is_finite() { z } else { 0.0 }),
+            shear,
+        ))
     }
 }

@@ -33,6 +33,7 @@ pub const KEYS: &[(&str, KeyKind)] = &[
     ("plies.gauge", KeyKind::Quantity(Dim::Length)),
     ("plies.angle_law", KeyKind::Text),
     ("plies.cord_poisson", KeyKind::Quantity(Dim::Dimensionless)),
+    ("plies.breaking_strength", KeyKind::Quantity(Dim::Force)),
     ("rubber.shear_modulus", KeyKind::Quantity(Dim::Pressure)),
     ("rubber.poisson", KeyKind::Quantity(Dim::Dimensionless)),
     ("tread.crown_thickness", KeyKind::Quantity(Dim::Length)),
@@ -145,6 +146,8 @@ pub struct Plies {
     pub gauge: f64,
     pub angle_law: AngleLaw,
     pub cord_poisson: f64,
+    /// Breaking force of one cord (optional): gives the cord safety factors.
+    pub breaking_strength: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -258,6 +261,7 @@ mod raw {
         pub gauge: Q,
         pub angle_law: Option<String>,
         pub cord_poisson: Option<Q>,
+        pub breaking_strength: Option<Q>,
     }
 
     #[derive(Deserialize)]
@@ -452,6 +456,11 @@ impl Tire {
             gauge: ranged(&p.gauge, "plies.gauge", Dim::Length)?,
             angle_law,
             cord_poisson,
+            breaking_strength: p
+                .breaking_strength
+                .as_ref()
+                .map(|q| ranged(q, "plies.breaking_strength", Dim::Force))
+                .transpose()?,
         };
         let rubber = Rubber {
             shear_modulus: ranged(
