@@ -65,6 +65,9 @@ pub enum Command {
         /// Inflation pressure, overriding the tire file ("20 psi").
         #[arg(long, allow_hyphen_values = true)]
         pressure: Option<String>,
+        /// Override a tire-file key: --set plies.crown_angle="38 deg" (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+        set: Vec<String>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
@@ -83,6 +86,9 @@ pub enum Command {
         /// Vertical load ("1000 lbf"); the deflection is solved for.
         #[arg(long, allow_hyphen_values = true)]
         load: Option<String>,
+        /// Override a tire-file key: --set plies.crown_angle="38 deg" (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+        set: Vec<String>,
         #[arg(long, allow_hyphen_values = true)]
         pressure: Option<String>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
@@ -153,6 +159,20 @@ pub enum Command {
         deflection: String,
         #[arg(long, default_value = "30", allow_hyphen_values = true)]
         repeat: String,
+        /// Override a tire-file key: --set plies.crown_angle="38 deg" (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+        set: Vec<String>,
+    },
+    /// One design of a sweep: its inputs and outputs, and its tire file.
+    Design {
+        /// The sweep's output directory (with sweep.toml and results.csv).
+        dir: PathBuf,
+        /// The design id (results.csv design_id).
+        #[arg(long, allow_hyphen_values = true)]
+        id: String,
+        /// Write the complete tire file that reproduces the design.
+        #[arg(long)]
+        export: Option<PathBuf>,
     },
     /// Load-deflection curve over a range of deflections (CSV and SVG).
     Curve {
@@ -168,6 +188,9 @@ pub enum Command {
         to: String,
         #[arg(long, default_value = "15", allow_hyphen_values = true)]
         steps: String,
+        /// Override a tire-file key: --set plies.crown_angle="38 deg" (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+        set: Vec<String>,
         #[arg(long, default_value = "curve.csv")]
         out: PathBuf,
         #[arg(long, default_value = "curve.svg")]
@@ -177,7 +200,24 @@ pub enum Command {
 
 /// Load a tire and apply a `--pressure` override.
 pub fn load_tire(name: &str, pressure: Option<&str>) -> Result<Tire> {
-    let mut t = Tire::load(name)?;
+    load_tire_with(name, pressure, &[])
+}
+
+/// Load a tire with `--set key.path=value` overrides (each checked like a
+/// sweep axis), then a `--pressure` override.
+pub fn load_tire_with(name: &str, pressure: Option<&str>, sets: &[String]) -> Result<Tire> {
+    if pressure.is_some()
+        && sets
+            .iter()
+            .any(|s| s.trim_start().starts_with("inflation.pressure"))
+    {
+        anyhow::bail!("--pressure and --set inflation.pressure: give one of them");
+    }
+    let mut t = if sets.is_empty() {
+        Tire::load(name)?
+    } else {
+        sweep::design::tire_with(name, sets)?
+    };
     if let Some(p) = pressure {
         let v = quantity("--pressure", p, Dim::Pressure)?;
         if v <= 0.0 {
@@ -249,9 +289,10 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Inflate {
             tire,
             pressure,
+            set,
             format,
         } => {
-            let t = load_tire(&tire, pressure.as_deref())?;
+            let t = load_tire_with(&tire, pressure.as_deref(), &set)?;
             let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
             let d = Design::new(&t, &basis)?;
             let inf = inflate(&d, &basis)?;
@@ -265,6 +306,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             tire,
             deflection,
             load,
+            set,
             pressure,
             format,
             footprint,
@@ -276,7 +318,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 (None, Some(f)) => Err(quantity("--load", f, Dim::Force)?),
                 (None, None) => anyhow::bail!("give --deflection or --load"),
             };
-            let t = load_tire(&tire, pressure.as_deref())?;
+            let t = load_tire_with(&tire, pressure.as_deref(), &set)?;
             let mut files = output::Outputs::new();
             for p in footprint.iter().chain(&plot) {
                 files.stage(p)?;
@@ -427,10 +469,11 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             tire,
             deflection,
             repeat,
+            set,
         } => {
             let h = quantity("--deflection", &deflection, Dim::Length)?;
             let repeat = count("--repeat", &repeat)?;
-            let t = load_tire(&tire, None)?;
+            let t = load_tire_with(&tire, None, &set)?;
             let text =
                 crate::bench::load_solve(&t, h, repeat).map_err(|e| blame("--deflection", e))?;
             output::print(&text)?;
@@ -441,6 +484,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             from,
             to,
             steps,
+            set,
             out,
             plot: plot_path,
         } => {
@@ -450,7 +494,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 anyhow::bail!("--from/--to: need from < to, got {from:?} and {to:?}");
             }
             let steps = count("--steps", &steps)?;
-            let t = load_tire(&tire, pressure.as_deref())?;
+            let t = load_tire_with(&tire, pressure.as_deref(), &set)?;
             let mut files = output::Outputs::new();
             files.stage(&out)?;
             files.stage(&plot_path)?;
@@ -488,6 +532,33 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             })?;
             files.commit()?;
             crate::note!("wrote {} and {}", out.display(), plot_path.display());
+        }
+        Command::Design { dir, id, export } => {
+            let id: usize = id.trim().parse().map_err(|_| {
+                anyhow::anyhow!("--id: expected a design id (0, 1, ...), got {id:?}")
+            })?;
+            let d = sweep::design::DesignRecord::read(&dir, id)?;
+            if let Some(path) = &export {
+                if !d.tire_unchanged {
+                    anyhow::bail!(
+                        "--export: the tire {:?} has changed since the sweep in {} ran (its tire.hash differs): the file would not reproduce the row",
+                        d.spec.tire_name,
+                        dir.display()
+                    );
+                }
+                let mut files = output::Outputs::new();
+                files.bytes(path, d.tire_toml()?)?;
+                files.commit()?;
+            }
+            output::print(&d.table())?;
+            if let Some(path) = &export {
+                crate::note!(
+                    "wrote {}; reproduce the row: tiresweep load --tire {} {}",
+                    path.display(),
+                    path.display(),
+                    d.load_flag()
+                );
+            }
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -7,6 +7,9 @@ use tiresweep::inflation::InflationReport;
 use tiresweep::loading::{LoadReport, LoadSolver};
 use tiresweep::tire::Tire;
 
+mod common;
+use common::{run_fails, run_ok};
+
 const IN: f64 = 0.0254;
 
 fn with_solver<R>(t: &Tire, f: impl FnOnce(&LoadSolver) -> R) -> R {
@@ -127,4 +130,218 @@ fn safety_factor_is_the_breaking_strength_over_the_zone_tension() {
             .to_string();
         assert!(e.contains(msg), "{bad}: {e}");
     }
+}
+
+/// A small LHS sweep (continuous values, so the export carries full floats)
+/// under load control; its directory.
+fn small_sweep(dir: &std::path::Path) -> std::path::PathBuf {
+    let file = dir.join("s.toml");
+    std::fs::write(
+        &file,
+        r#"tire = "cooper-8.00-14"
+[load]
+load = "1000 lbf"
+[axes]
+"plies.crown_angle" = { from = "32 deg", to = "40 deg" }
+"rubber.shear_modulus" = { from = "0.5 MPa", to = "2 MPa" }
+"inflation.pressure" = ["20 psi", "28 psi"]
+[sampling]
+method = "lhs"
+samples = 3
+seed = 7
+"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    run_ok(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    out
+}
+
+fn json(out: &std::process::Output) -> serde_json::Value {
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn an_exported_design_reproduces_its_row_under_load() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = small_sweep(tmp.path());
+    let results = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let mut lines = results.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines
+        .find(|l| l.starts_with("2,"))
+        .unwrap()
+        .split(',')
+        .collect();
+    let tire = tmp.path().join("d2.toml");
+    let shown = run_ok(
+        &[
+            "design",
+            out.to_str().unwrap(),
+            "--id",
+            "2",
+            "--export",
+            tire.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let text = String::from_utf8(shown.stdout).unwrap();
+    // inputs in the sweep's units and SI: the angle in deg, the pressure as written
+    let angle: f64 = row[1].parse().unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("plies.crown_angle"))
+        .unwrap();
+    assert!(
+        line.contains(&format!("{} deg", angle.to_degrees()))
+            && line.contains(&format!("({angle} rad)")),
+        "{line}"
+    );
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("inflation.pressure"))
+        .unwrap();
+    assert!(line.contains(" psi") && line.contains(" Pa)"), "{line}");
+    // the outputs as in the row
+    let lc = header.iter().position(|c| *c == "load_N").unwrap();
+    assert!(
+        text.lines()
+            .any(|l| l.trim_start().starts_with("load_N ") && l.ends_with(row[lc])),
+        "{text}"
+    );
+    // the exported file, loaded at the sweep's load case, gives the row
+    let j = json(&run_ok(
+        &[
+            "load",
+            "--tire",
+            tire.to_str().unwrap(),
+            "--load",
+            "1000 lbf",
+            "--format",
+            "json",
+        ],
+        &[],
+    ));
+    let mut compared = 0;
+    for (c, v) in header.iter().zip(&row).skip(4) {
+        if *c == "status" {
+            assert_eq!(*v, "ok");
+            continue;
+        }
+        let a: f64 = v.parse().unwrap();
+        let b = j[*c]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{c} not in load's JSON"));
+        assert!(
+            (a - b).abs() <= 1e-9 * a.abs().max(b.abs()),
+            "{c}: row {a}, load {b}"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, header.len() - 5);
+    // --set gives the same as the file: the axis values as overrides
+    let angle_s = format!("plies.crown_angle={angle}");
+    let g = format!("rubber.shear_modulus={}", row[2]);
+    let p = format!("inflation.pressure={} Pa", row[3]);
+    let k = json(&run_ok(
+        &[
+            "load", "--set", &angle_s, "--set", &g, "--set", &p, "--load", "1000 lbf", "--format",
+            "json",
+        ],
+        &[],
+    ));
+    for c in header.iter().skip(4).filter(|c| **c != "status") {
+        assert_eq!(k[*c], j[*c], "{c}");
+    }
+    // a design that is not there: exit 2, the export untouched
+    std::fs::write(&tire, "keep").unwrap();
+    run_fails(
+        &[
+            "design",
+            out.to_str().unwrap(),
+            "--id",
+            "3",
+            "--export",
+            tire.to_str().unwrap(),
+        ],
+        "--id: 3 is outside the sweep's 3 designs (0 to 2)",
+    );
+    assert_eq!(std::fs::read_to_string(&tire).unwrap(), "keep");
+}
+
+#[test]
+fn set_overrides_are_checked_like_sweep_axes() {
+    // a unit string, quoted as a shell passes it
+    let a = json(&run_ok(
+        &[
+            "inflate",
+            "--set",
+            "plies.crown_angle=\"38 deg\"",
+            "--format",
+            "json",
+        ],
+        &[],
+    ));
+    let text = Tire::source_text("cooper-8.00-14")
+        .unwrap()
+        .replace("crown_angle = \"36 deg\"", "crown_angle = \"38 deg\"");
+    let tmp = tempfile::tempdir().unwrap();
+    let f = tmp.path().join("t.toml");
+    std::fs::write(&f, text).unwrap();
+    let b = json(&run_ok(
+        &["inflate", "--tire", f.to_str().unwrap(), "--format", "json"],
+        &[],
+    ));
+    assert_eq!(a["crown_cord_tension_N"], b["crown_cord_tension_N"]);
+    let c = json(&run_ok(&["inflate", "--format", "json"], &[]));
+    assert_ne!(a["crown_cord_tension_N"], c["crown_cord_tension_N"]);
+    for (set, msg) in [
+        (
+            "plies.crown_angel=38 deg",
+            "--set: \"plies.crown_angel\" is not a tire-file key; keys are: carcass.profile",
+        ),
+        ("plies.count=3", "plies.count: must be an even number >= 2"),
+        (
+            "plies.count=four",
+            "--set plies.count: expected a whole number, got \"four\"",
+        ),
+        ("plies.crown_angle=38 psi", "plies.crown_angle:"),
+        (
+            "model.prestress=yes",
+            "--set model.prestress: expected true or false",
+        ),
+        ("plies.crown_angle", "--set: expected key.path=value"),
+    ] {
+        run_fails(&["inflate", "--set", set], msg);
+    }
+    for cmd in [
+        &["load", "--deflection", "1 in"][..],
+        &["curve"][..],
+        &["bench"][..],
+        &["obstacle"][..],
+    ] {
+        let mut args = cmd.to_vec();
+        args.extend(["--set", "plies.count=3"]);
+        run_fails(&args, "plies.count: must be an even number >= 2");
+    }
+    run_fails(
+        &[
+            "load",
+            "--deflection",
+            "1 in",
+            "--pressure",
+            "20 psi",
+            "--set",
+            "inflation.pressure=30 psi",
+        ],
+        "--pressure and --set inflation.pressure: give one of them",
+    );
 }

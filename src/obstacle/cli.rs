@@ -17,6 +17,9 @@ use anyhow::{Result, anyhow, bail};
 pub struct Args {
     #[arg(long, default_value = "wes-9.00-14-2pr")]
     pub tire: String,
+    /// Override a tire-file key: --set plies.crown_angle="38 deg" (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    pub set: Vec<String>,
     /// Total static wheel load, carriage weight plus pneumatic load.
     #[arg(long, default_value = "1000 lbf", allow_hyphen_values = true)]
     pub load: String,
@@ -89,7 +92,7 @@ pub fn run(a: &Args) -> Result<Outcome> {
             );
         }
     }
-    let tire = crate::cli::load_tire(&a.tire, a.pressure.as_deref())?;
+    let tire = crate::cli::load_tire_with(&a.tire, a.pressure.as_deref(), &a.set)?;
     let segments = Segments::new(free_radius(&tire)?, segments_n, half);
     // the height limit needs only the geometry: refuse before the shell solve
     segments.check_obstacle(&obstacle, Names::Flags)?;

@@ -1,6 +1,7 @@
 //! Design sweeps (issue "Sweep engine"): sweep files, design spaces, batched
 //! parallel evaluation in stages, resumable output, shards and their merge.
 
+pub mod design;
 pub mod run;
 pub mod space;
 pub mod spec;
