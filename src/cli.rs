@@ -174,6 +174,17 @@ pub enum Command {
         #[arg(long)]
         export: Option<PathBuf>,
     },
+    /// Sobol indices of a saltelli sweep's outputs (DIR/sensitivity.csv and .svg).
+    Sensitivity {
+        /// The sweep's output directory (with sweep.toml and results.csv).
+        dir: PathBuf,
+        /// An output to analyse (repeatable; default: every output).
+        #[arg(long = "output")]
+        outputs: Vec<String>,
+        /// Bootstrap resamples for the 95 % intervals.
+        #[arg(long, default_value = "1000", allow_hyphen_values = true)]
+        resamples: String,
+    },
     /// Load-deflection curve over a range of deflections (CSV and SVG).
     Curve {
         #[arg(long, default_value = tire::DEFAULT_TIRE)]
@@ -532,6 +543,37 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             })?;
             files.commit()?;
             crate::note!("wrote {} and {}", out.display(), plot_path.display());
+        }
+        Command::Sensitivity {
+            dir,
+            outputs,
+            resamples,
+        } => {
+            let resamples = count("--resamples", &resamples)?;
+            let study = sweep::sensitivity::Study::read(&dir, &outputs, resamples)?;
+            sweep::sensitivity::write(&dir, &study)?;
+            if study.failed_rows > 0 {
+                crate::note!(
+                    "sensitivity: {} of {} base rows dropped (a design of the row failed or is missing)",
+                    study.failed_rows,
+                    study.base_rows
+                );
+            }
+            if !study.constant.is_empty() {
+                crate::note!(
+                    "sensitivity: {} outputs do not vary, no indices: {}",
+                    study.constant.len(),
+                    study.constant.join(", ")
+                );
+            }
+            crate::note!(
+                "{} outputs x {} axes from {} base rows; wrote {} and {}",
+                study.outputs.len(),
+                study.axes.len(),
+                study.base_rows - study.failed_rows,
+                dir.join("sensitivity.csv").display(),
+                dir.join("sensitivity.svg").display()
+            );
         }
         Command::Design { dir, id, export } => {
             let id: usize = id.trim().parse().map_err(|_| {

@@ -123,6 +123,9 @@ pub const COMMAND_FLAGS: &[Limit] = &[
     lim("--threads", Dim::Dimensionless, 1.0, 1024.0, ""),
     lim("--repeat", Dim::Dimensionless, 1.0, 1000.0, ""),
     lim("--shard-count", Dim::Dimensionless, 1.0, 1e6, ""),
+    // bootstrap resamples of `sensitivity`: below 100 a 95 % interval rests
+    // on a handful of points
+    lim("--resamples", Dim::Dimensionless, 100.0, 1e5, ""),
     lim("load.deflection", Dim::Length, 1e-4, 2.5, "m"),
     lim("load.load", Dim::Force, 1.0, 1e7, "N"),
     lim(

@@ -3,6 +3,7 @@
 
 pub mod design;
 pub mod run;
+pub mod sensitivity;
 pub mod space;
 pub mod spec;
 pub mod stages;

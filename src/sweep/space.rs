@@ -1,5 +1,6 @@
 //! The design space: design id -> axis values (MODEL.md "Sweeps": grid order
-//! with the last axis fastest; LHS and Sobol by sample index).
+//! with the last axis fastest; LHS and Sobol by sample index; Saltelli by
+//! base row and block, [`crate::sensitivity::locate`]).
 
 #[cfg(test)]
 use super::spec::SOBOL_MAX_SAMPLES;
@@ -44,6 +45,27 @@ impl Space {
                         .collect()
                 })
                 .collect(),
+            // A and B from one Owen-scrambled Sobol sequence of dimension 2d
+            Method::Saltelli => {
+                let d = spec.axes.len();
+                let base = |row: usize, dim: usize| {
+                    f64::from(sobol_burley::sample(
+                        row as u32,
+                        dim as u32,
+                        spec.seed as u32,
+                    ))
+                };
+                let mut f = vec![Vec::with_capacity(n); d];
+                for id in 0..n {
+                    for (k, u) in crate::sensitivity::fractions(id, d, base)
+                        .into_iter()
+                        .enumerate()
+                    {
+                        f[k].push(u);
+                    }
+                }
+                f
+            }
         };
         Space { fractions }
     }
@@ -115,5 +137,23 @@ seed = 3
             ),
             "{e}"
         );
+    }
+
+    #[test]
+    fn saltelli_blocks_are_a_b_and_a_with_one_column_of_b() {
+        let text = sobol(8).unwrap().text.replace("\"sobol\"", "\"saltelli\"");
+        let spec = SweepSpec::from_str(&text, &output_names(false)).unwrap();
+        assert_eq!(spec.total(), 8 * 4);
+        let space = Space::new(&spec);
+        let f = |id: usize| [space.fractions[0][id], space.fractions[1][id]];
+        for j in 0..8 {
+            let (a, b) = (f(4 * j), f(4 * j + 1));
+            assert_eq!(f(4 * j + 2), [b[0], a[1]]);
+            assert_eq!(f(4 * j + 3), [a[0], b[1]]);
+            // A and B are different points of the sequence
+            assert!(a[0] != b[0] && a[1] != b[1]);
+        }
+        // the A rows are the Owen-scrambled Sobol points themselves
+        assert_eq!(f(4)[0], f64::from(sobol_burley::sample(1, 0, 3)));
     }
 }

@@ -31,6 +31,9 @@ pub enum Method {
     Grid,
     Lhs,
     Sobol,
+    /// Saltelli's design for Sobol indices: `samples` base rows of
+    /// `axes + 2` designs each ([`crate::sensitivity`]).
+    Saltelli,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -243,8 +246,11 @@ impl SweepSpec {
             None | Some("grid") => Method::Grid,
             Some("lhs") => Method::Lhs,
             Some("sobol") => Method::Sobol,
+            Some("saltelli") => Method::Saltelli,
             Some(m) => {
-                bail_input!("sampling.method: {m:?} is not one of \"grid\", \"lhs\", \"sobol\"")
+                bail_input!(
+                    "sampling.method: {m:?} is not one of \"grid\", \"lhs\", \"sobol\", \"saltelli\""
+                )
             }
         };
         let samples = match (method, r.sampling.samples) {
@@ -259,8 +265,34 @@ impl SweepSpec {
                 .map_err(|e| input_err!("{e}"))?;
                 n as usize
             }
+            (Method::Saltelli, None) => bail_input!(
+                "sampling.samples: needed for method saltelli (the base rows N; the sweep has N (axes + 2) designs)"
+            ),
             (_, None) => bail_input!("sampling.samples: needed for method lhs or sobol"),
         };
+        if method == Method::Saltelli {
+            if samples > SOBOL_MAX_SAMPLES {
+                bail_input!(
+                    "sampling.samples: saltelli draws its base rows from a Sobol sequence, distinct up to {SOBOL_MAX_SAMPLES} rows, got {samples}"
+                );
+            }
+            // A and B are dimensions 0..d and d..2d of one sequence
+            let dims = 2 * r.axes.len();
+            if dims > sobol_burley::NUM_DIMENSIONS as usize {
+                bail_input!(
+                    "[axes]: saltelli takes at most {} axes (two Sobol dimensions each), got {}",
+                    sobol_burley::NUM_DIMENSIONS / 2,
+                    r.axes.len()
+                );
+            }
+            match crate::sensitivity::designs(samples, r.axes.len()) {
+                Some(n) if n <= MAX_DESIGNS => {}
+                _ => bail_input!(
+                    "sampling.samples: {samples} base rows on {} axes are more than {MAX_DESIGNS} designs, the most a sweep takes",
+                    r.axes.len()
+                ),
+            }
+        }
         if method == Method::Sobol && samples > SOBOL_MAX_SAMPLES {
             bail_input!(
                 "sampling.samples: sobol keeps designs distinct up to {SOBOL_MAX_SAMPLES} samples, got {samples}; use method = \"lhs\" for more"
@@ -396,6 +428,9 @@ impl SweepSpec {
                 .axes
                 .iter()
                 .fold(1usize, |n, a| n.saturating_mul(a.grid_len())),
+            // at most MAX_DESIGNS (checked when read)
+            Method::Saltelli => crate::sensitivity::designs(self.samples, self.axes.len())
+                .expect("checked when read"),
             _ => self.samples,
         }
     }
