@@ -583,7 +583,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             if let Some(path) = &export {
                 if !d.tire_unchanged {
                     anyhow::bail!(
-                        "--export: the tire {:?} has changed since the sweep in {} ran (its tire.hash differs): the file would not reproduce the row",
+                        "--export: the tire {:?} may have changed since the sweep in {} ran (its tire.hash differs or is missing): the file would not reproduce the row",
                         d.spec.tire_name,
                         dir.display()
                     );

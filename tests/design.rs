@@ -275,6 +275,20 @@ fn an_exported_design_reproduces_its_row_under_load() {
         "--id: 3 is outside the sweep's 3 designs (0 to 2)",
     );
     assert_eq!(std::fs::read_to_string(&tire).unwrap(), "keep");
+    // without the sweep's tire hash the export is refused, the file kept
+    std::fs::remove_file(out.join("tire.hash")).unwrap();
+    run_fails(
+        &[
+            "design",
+            out.to_str().unwrap(),
+            "--id",
+            "2",
+            "--export",
+            tire.to_str().unwrap(),
+        ],
+        "--export: the tire \"cooper-8.00-14\" may have changed since the sweep",
+    );
+    assert_eq!(std::fs::read_to_string(&tire).unwrap(), "keep");
 }
 
 #[test]

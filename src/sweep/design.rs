@@ -185,7 +185,7 @@ impl DesignRecord {
         if !self.tire_unchanged {
             let _ = writeln!(
                 s,
-                "  note: the tire {:?} has changed since the sweep ran (tire.hash): the outputs below are the sweep's",
+                "  note: the tire {:?} may have changed since the sweep ran (tire.hash differs or is missing): the outputs below are the sweep's",
                 self.spec.tire_name
             );
         }

@@ -193,7 +193,8 @@ impl Study {
                 .margin(8)
                 .x_label_area_size(30)
                 .y_label_area_size(40)
-                .build_cartesian_2d(-0.5..(d as f64 - 0.5), bottom..top * 1.05)
+                // headroom above the bars for the legend
+                .build_cartesian_2d(-0.5..(d as f64 - 0.5), bottom..top * 1.4)
                 .map_err(|e| err(&e))?;
             chart
                 .configure_mesh()
