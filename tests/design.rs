@@ -359,3 +359,48 @@ fn set_overrides_are_checked_like_sweep_axes() {
         "--pressure and --set inflation.pressure: give one of them",
     );
 }
+
+#[test]
+fn a_sweep_axis_sets_the_breaking_strength_and_its_factors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("s.toml");
+    std::fs::write(
+        &file,
+        "tire = \"cooper-8.00-14\"\n[load]\ndeflection = \"1 in\"\n[axes]\n\"plies.breaking_strength\" = [\"250 N\", \"50 lbf\"]\n[sampling]\nmethod = \"grid\"\n[objectives]\ncord_safety_factor_crown = \"max\"\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    run_ok(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let text = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .take(header.len() - 1)
+                .map(|v| v.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 2);
+    for (r, strength) in rows.iter().zip([250.0, 50.0 * 4.448_221_615_260_5]) {
+        assert!((r[col("plies.breaking_strength")] - strength).abs() < 1e-9);
+        for z in ["crown", "sidewall", "bead"] {
+            let t = r[col(&format!("max_cord_tension_{z}_N"))];
+            assert_eq!(
+                r[col(&format!("cord_safety_factor_{z}"))],
+                r[col("plies.breaking_strength")] / t,
+                "{z}"
+            );
+        }
+    }
+}
