@@ -1,7 +1,9 @@
 //! Design sweeps (issue "Sweep engine"): sweep files, design spaces, batched
 //! parallel evaluation in stages, resumable output, shards and their merge.
 
+pub mod design;
 pub mod run;
+pub mod sensitivity;
 pub mod space;
 pub mod spec;
 pub mod stages;
