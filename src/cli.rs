@@ -90,9 +90,14 @@ pub enum Command {
         /// Write the contact pressure on the tread grid as CSV.
         #[arg(long)]
         footprint: Option<std::path::PathBuf>,
-        /// Draw the footprint pressure map and the midlines at theta = 0 (SVG).
+        /// Draw the footprint pressure map and the midlines at theta = 0
+        /// (.svg or .png).
         #[arg(long)]
         plot: Option<std::path::PathBuf>,
+        /// Fix the footprint colour scale, MIN:MAX with a unit ("0:60psi"),
+        /// so that plots compare (default: 0 to this plot's maximum).
+        #[arg(long, allow_hyphen_values = true, requires = "plot")]
+        pressure_scale: Option<String>,
     },
     /// Evaluate a design space (sweep file) into results, Pareto table and plot.
     Sweep {
@@ -133,6 +138,29 @@ pub enum Command {
         /// Write here instead of standard output.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Draw the designs and the front (.svg or .png), as pareto.svg.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+    /// Scatter plot of any two numeric columns of a results table.
+    Plot {
+        results: PathBuf,
+        /// Column on the x axis.
+        #[arg(long)]
+        x: String,
+        /// Column on the y axis.
+        #[arg(long)]
+        y: String,
+        /// Column that colours the points (with a colour bar).
+        #[arg(long)]
+        color: Option<String>,
+        /// Mark the non-dominated set of (x, y): the senses of x and y,
+        /// "min,max" (x minimised, y maximised).
+        #[arg(long, value_name = "XSENSE,YSENSE")]
+        front: Option<String>,
+        /// The picture (.svg or .png).
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Tow the tire over a rigid obstacle (model B, Lessem & Green 1968).
     Obstacle {
@@ -269,7 +297,16 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             format,
             footprint,
             plot,
+            pressure_scale,
         } => {
+            let plot_format = plot
+                .as_deref()
+                .map(|p| plot::Format::of("--plot", p))
+                .transpose()?;
+            let scale = match &pressure_scale {
+                Some(t) => plot::PressureScale::parse("--pressure-scale", t)?,
+                None => plot::PressureScale::default(),
+            };
             // every flag is read before the model runs
             let target = match (&deflection, &load) {
                 (Some(h), _) => Ok(quantity("--deflection", h, Dim::Length)?),
@@ -298,8 +335,10 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             if let Some(path) = &footprint {
                 files.csv(path, &r.footprint)?;
             }
-            if let Some(path) = &plot {
-                files.write::<crate::error::Error>(path, |tmp| plot::load_plot(&r, tmp))?;
+            if let (Some(path), Some(f)) = (&plot, plot_format) {
+                files.write::<crate::error::Error>(path, |tmp| {
+                    plot::load_plot(&r, &scale, tmp, f)
+                })?;
             }
             files.commit()?;
             match format {
@@ -365,7 +404,11 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             results,
             objectives,
             out,
+            plot: plot_path,
         } => {
+            if let Some(p) = &plot_path {
+                plot::Format::of("--plot", p)?;
+            }
             let r = Results::read(&results)?;
             let objs = objectives
                 .iter()
@@ -395,12 +438,21 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 );
             }
             let front = r.front(&feasible, &objs)?;
+            if let Some(p) = &plot_path {
+                if objs.len() < 2 {
+                    anyhow::bail!("--plot: needs two objectives or more, got {}", objs.len());
+                }
+                sweep::table::plot_front(&mut files, p, &r, &feasible, &front, &objs)?;
+            }
             match out {
                 Some(p) => {
                     files.write(&p, |tmp| r.write_rows_to(tmp, &front))?;
                     files.commit()?;
                 }
-                None => r.print_rows(&front)?,
+                None => {
+                    files.commit()?;
+                    r.print_rows(&front)?
+                }
             }
         }
         Command::Obstacle {
@@ -409,13 +461,14 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             plot: plot_path,
             format,
         } => {
+            let plot_format = plot::Format::of("--plot", &plot_path)?;
             let mut files = output::Outputs::new();
             files.stage(&out)?;
             files.stage(&plot_path)?;
             let r = crate::obstacle::cli::run(&args)?;
             files.write(&out, |tmp| output::history_to(tmp, &r.run))?;
             files.write::<crate::error::Error>(&plot_path, |tmp| {
-                plot::history(tmp, &r.report, &r.run)
+                plot::history(tmp, plot_format, &r.report, &r.run)
             })?;
             files.commit()?;
             match format {
@@ -450,6 +503,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 anyhow::bail!("--from/--to: need from < to, got {from:?} and {to:?}");
             }
             let steps = count("--steps", &steps)?;
+            let plot_format = plot::Format::of("--plot", &plot_path)?;
             let t = load_tire(&tire, pressure.as_deref())?;
             let mut files = output::Outputs::new();
             files.stage(&out)?;
@@ -480,6 +534,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             files.write::<crate::error::Error>(&plot_path, |tmp| {
                 plot::curves(
                     tmp,
+                    plot_format,
                     &title,
                     "deflection (in)",
                     "load (lbf)",
@@ -489,6 +544,111 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             files.commit()?;
             crate::note!("wrote {} and {}", out.display(), plot_path.display());
         }
+        Command::Plot {
+            results,
+            x,
+            y,
+            color,
+            front,
+            out,
+        } => scatter_plot(&results, &x, &y, color.as_deref(), front.as_deref(), &out)?,
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `tiresweep plot`: columns read from the file (streaming), the front of
+/// (x, y) by [`crate::pareto::front`], the picture staged.
+fn scatter_plot(
+    results: &std::path::Path,
+    x: &str,
+    y: &str,
+    color: Option<&str>,
+    front: Option<&str>,
+    out: &std::path::Path,
+) -> Result<()> {
+    let format = plot::Format::of("--out", out)?;
+    let senses = front
+        .map(|f| {
+            let bad = || {
+                anyhow::anyhow!(
+                    "--front: expected the senses of x and y, min or max each (\"min,max\"), got {f:?}"
+                )
+            };
+            let (a, b) = f.split_once(',').ok_or_else(bad)?;
+            let sense = |s: &str| match s.trim() {
+                "min" => Ok(1.0),
+                "max" => Ok(-1.0),
+                _ => Err(bad()),
+            };
+            Ok::<_, anyhow::Error>([sense(a)?, sense(b)?])
+        })
+        .transpose()?;
+    let mut wanted = vec![("--x", x), ("--y", y)];
+    if let Some(c) = color {
+        wanted.push(("--color", c));
+    }
+    let mut files = output::Outputs::new();
+    files.stage(out)?;
+    let cols = plot::read_columns(results, &wanted)?;
+    let usable: Vec<&Vec<f64>> = cols
+        .rows
+        .iter()
+        .filter(|r| r[0].is_finite() && r[1].is_finite())
+        .collect();
+    let on_front: Vec<bool> = match senses {
+        Some(s) => {
+            let pts: Vec<Vec<f64>> = usable
+                .iter()
+                .map(|r| vec![s[0] * r[0], s[1] * r[1]])
+                .collect();
+            let mut keep = vec![false; usable.len()];
+            for i in crate::pareto::front(&pts) {
+                keep[i] = true;
+            }
+            keep
+        }
+        None => vec![false; usable.len()],
+    };
+    let points = usable
+        .iter()
+        .zip(&on_front)
+        .map(|(r, &f)| {
+            let mark = match (senses.is_some(), f) {
+                (true, true) => plot::Mark::Front,
+                (true, false) => plot::Mark::Dominated,
+                _ => plot::Mark::Plain,
+            };
+            ((*r).clone(), mark)
+        })
+        .collect::<Vec<_>>();
+    let mut notes = vec![];
+    if cols.not_ok > 0 {
+        notes.push(format!("{} failed rows (not drawn)", cols.not_ok));
+    }
+    let empty = cols.rows.len() - usable.len();
+    if empty > 0 {
+        notes.push(format!("{empty} rows without x or y"));
+    }
+    let title = match front {
+        Some(f) => format!("{} against {} (front: {f})", plot::label(y), plot::label(x)),
+        None => format!("{} against {}", plot::label(y), plot::label(x)),
+    };
+    let s = plot::Scatter {
+        title,
+        labels: wanted.iter().map(|w| plot::label(w.1)).collect(),
+        points,
+        colour: color.map(|_| 2),
+        notes,
+        pairs: false,
+    };
+    files.write::<crate::error::Error>(out, |tmp| plot::scatter(tmp, format, &s))?;
+    files.commit()?;
+    if senses.is_some() {
+        crate::note!(
+            "{} of {} points on the front of ({x}, {y})",
+            on_front.iter().filter(|&&f| f).count(),
+            on_front.len()
+        );
+    }
+    Ok(())
 }

@@ -276,8 +276,11 @@ impl Results {
     }
 }
 
-/// pareto.svg: every feasible design in grey, the front in colour by its
-/// third objective (if any), first two objectives on the axes.
+/// pareto.svg (or `pareto --plot`): the first two objectives on the axes,
+/// infeasible designs grey, dominated feasible ones light, the front on top
+/// coloured by the third objective (with its colour bar) or red; with three
+/// objectives the three pairwise views below. The format follows the
+/// extension of `path`.
 pub fn plot_front(
     files: &mut output::Outputs,
     path: &Path,
@@ -286,29 +289,51 @@ pub fn plot_front(
     front: &[usize],
     objectives: &[(String, Sense)],
 ) -> Result<()> {
+    let format = plot::Format::of("--plot", path)?;
     let c: Vec<usize> = objectives
         .iter()
+        .take(3)
         .map(|o| r.col(&o.0))
         .collect::<Result<_>>()?;
-    let pts = |rows: &[usize]| -> Vec<(f64, f64, f64)> {
-        rows.iter()
-            .map(|&i| {
-                let z = c.get(2).map_or(0.0, |&k| r.value(i, k));
-                (r.value(i, c[0]), r.value(i, c[1]), z)
-            })
-            .filter(|p| p.0.is_finite() && p.1.is_finite())
-            .collect()
+    let feasible: HashSet<usize> = feasible.iter().copied().collect();
+    let front: HashSet<usize> = front.iter().copied().collect();
+    let points = (0..r.rows.len())
+        .filter(|&i| r.ok(i))
+        .map(|i| {
+            let mark = if front.contains(&i) {
+                plot::Mark::Front
+            } else if feasible.contains(&i) {
+                plot::Mark::Dominated
+            } else {
+                plot::Mark::Infeasible
+            };
+            (c.iter().map(|&k| r.value(i, k)).collect::<Vec<f64>>(), mark)
+        })
+        .filter(|p| p.0[0].is_finite() && p.0[1].is_finite())
+        .collect();
+    let sense = |o: &(String, Sense)| match o.1 {
+        Sense::Min => format!("min {}", plot::label(&o.0)),
+        Sense::Max => format!("max {}", plot::label(&o.0)),
     };
-    let label = |o: &(String, Sense)| format!("{} ({})", o.0, super::run::sense_name(o.1));
-    let third = objectives.get(2).map(label);
-    files.write::<crate::error::Error>(path, |tmp| {
-        plot::scatter_front(
-            tmp,
-            &label(&objectives[0]),
-            &label(&objectives[1]),
-            third.as_deref(),
-            &pts(feasible),
-            &pts(front),
-        )
-    })
+    let title = format!(
+        "Pareto front: {}",
+        objectives.iter().map(sense).collect::<Vec<_>>().join(", ")
+    );
+    let mut notes = vec![];
+    if r.failed_count() > 0 {
+        notes.push(format!("{} failed (not drawn)", r.failed_count()));
+    }
+    let s = plot::Scatter {
+        title,
+        labels: objectives
+            .iter()
+            .take(3)
+            .map(|o| plot::label(&o.0))
+            .collect(),
+        points,
+        colour: (c.len() >= 3).then_some(2),
+        notes,
+        pairs: c.len() >= 3,
+    };
+    files.write::<crate::error::Error>(path, |tmp| plot::scatter(tmp, format, &s))
 }
