@@ -251,9 +251,10 @@ impl PressureScale {
             .ok_or_else(|| bad("no pressure unit"))?;
         let read = |s: &str| -> Result<f64> {
             let s = s.trim();
-            let with_unit = match units::unit_of(s, Dim::Pressure) {
-                Some("") => format!("{s} {unit}"),
-                _ => s.to_string(),
+            // a bare number takes the other end's unit
+            let with_unit = match s.parse::<f64>() {
+                Ok(_) => format!("{s} {unit}"),
+                Err(_) => s.to_string(),
             };
             units::parse(&with_unit, Dim::Pressure).map_err(|e| input_err!("{flag}: {e}"))
         };
@@ -270,9 +271,11 @@ impl PressureScale {
     /// The colour scale for a plot whose largest cell pressure is `max_pa`.
     pub fn scale(&self, max_pa: f64) -> ColourScale {
         match self.fixed {
+            // back in the unit written, the round trip's last bit removed
+            // (60 psi is 60 on the bar, not 59.99999999999999)
             Some((lo, hi, u)) => ColourScale {
-                lo: units::to_unit(lo, Dim::Pressure, u),
-                hi: units::to_unit(hi, Dim::Pressure, u),
+                lo: (units::to_unit(lo, Dim::Pressure, u) * 1e9).round() / 1e9,
+                hi: (units::to_unit(hi, Dim::Pressure, u) * 1e9).round() / 1e9,
                 title: format!("contact pressure ({u})"),
                 note: vec!["fixed by".into(), format!("--pressure-scale {}", self.text)],
             },
@@ -1004,9 +1007,12 @@ mod tests {
     fn ticks_label_both_ends_and_nice_steps_between() {
         assert_eq!(ticks(0.0, 60.0), [0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0]);
         // an odd maximum is labelled itself, the last inner tick kept clear
+        let t = ticks(0.0, 37.4);
+        assert_eq!(t, [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 37.4]);
+        // an inner tick closer than 0.4 steps to the end is dropped
         assert_eq!(
-            ticks(0.0, 37.4),
-            [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 37.4]
+            ticks(0.0, 36.0),
+            [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 36.0]
         );
         assert_eq!(tick_label(37.4, 37.4), "37.4");
         assert_eq!(tick_label(2.5, 10.0), "2.5");
