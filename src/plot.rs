@@ -106,6 +106,13 @@ fn xy_chart<'a, DB: DrawingBackend>(
     x_desc: &str,
     y_desc: &str,
 ) -> Result<Chart<'a, DB>> {
+    // labels about 90 px apart, with no more decimals than the range needs
+    let (w, h) = area.dim_in_pixel();
+    let (nx, ny) = (
+        (w as usize / 90).clamp(3, 10),
+        (h as usize / 50).clamp(3, 10),
+    );
+    let (xs, ys) = (x.end - x.start, y.end - y.start);
     let mut b = ChartBuilder::on(area);
     if !caption.is_empty() {
         b.caption(caption, ("sans-serif", 16));
@@ -118,6 +125,10 @@ fn xy_chart<'a, DB: DrawingBackend>(
         .map_err(err)?;
     chart
         .configure_mesh()
+        .x_labels(nx)
+        .y_labels(ny)
+        .x_label_formatter(&|v| tick_label(*v, xs))
+        .y_label_formatter(&|v| tick_label(*v, ys))
         .x_desc(x_desc)
         .y_desc(y_desc)
         .draw()
@@ -987,7 +998,7 @@ mod tests {
         let s = PressureScale::parse("--pressure-scale", "0:60psi").unwrap();
         let (lo, hi, u) = s.fixed.unwrap();
         assert_eq!((lo, u), (0.0, "psi"));
-        assert!((hi - 60.0 * 6894.757_293).abs() < 1e-3, "{hi}");
+        assert!((hi - 60.0 * 6_894.757_293).abs() < 1e-3, "{hi}");
         let cs = s.scale(1e9);
         assert_eq!(cs.colour(30.0), ViridisRGB::get_color(0.5));
         // beyond the ends: clamped to the end colours

@@ -12,7 +12,10 @@ mod common;
 
 use common::{run_fails, run_ok};
 
-const PSI: f64 = 6894.757_293_168_361;
+const PSI: f64 = 6_894.757_293_168_361;
+
+/// A circle of the SVG: cx, cy, r, fill, stroke.
+type Dot = (f64, f64, f64, String, String);
 
 /// (x, y, text) of every `<text>` element.
 fn texts(svg: &str) -> Vec<(f64, f64, String)> {
@@ -43,7 +46,7 @@ fn attr_str<'a>(attrs: &'a str, name: &str) -> &'a str {
 }
 
 /// (cx, cy, r, fill, stroke) of every `<circle>`.
-fn circles(svg: &str) -> Vec<(f64, f64, f64, String, String)> {
+fn circles(svg: &str) -> Vec<Dot> {
     svg.split("<circle ")
         .skip(1)
         .map(|t| {
@@ -412,8 +415,7 @@ fn plot_front_marks_exactly_the_brute_force_non_dominated_rows() {
     assert_eq!(rest.len(), pts.len() - brute.len() + 1);
     // pixel positions: affine in the data, fixed by the extreme points
     let drawn: Vec<_> = front.iter().chain(&rest).filter(|c| c.0 < 820.0).collect();
-    let fit = |data: &dyn Fn(&(f64, f64)) -> f64,
-               px: &dyn Fn(&(f64, f64, f64, String, String)) -> f64| {
+    let fit = |data: &dyn Fn(&(f64, f64)) -> f64, px: &dyn Fn(&Dot) -> f64| {
         let (d0, d1) = pts
             .iter()
             .map(data)
