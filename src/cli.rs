@@ -7,7 +7,6 @@ use crate::inflation::{InflationReport, inflate};
 use crate::loading::LoadSolver;
 use crate::sweep::run::{RunOptions, Shard};
 use crate::sweep::spec::Sense;
-use crate::sweep::table::Results;
 use crate::tire::{self, Tire};
 use crate::units::{self, Dim};
 use crate::{limits, output, plot, sweep};
@@ -352,14 +351,16 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             objectives,
             out,
         } => {
-            let r = Results::read(&results)?;
+            // header first: objectives are checked before the table is read
+            let columns = sweep::table::header(&mut sweep::table::reader(&results)?, &results)?;
             let objs = objectives
                 .iter()
                 .map(|o| {
                     let (n, s) = o.split_once('=').with_context(|| {
                         format!("--objective: expected NAME=min or NAME=max, got {o:?}")
                     })?;
-                    r.col(n).map_err(|e| anyhow::anyhow!("--objective: {e}"))?;
+                    sweep::table::col(&columns, n)
+                        .map_err(|e| anyhow::anyhow!("--objective: {e}"))?;
                     let sense = match s {
                         "min" => Sense::Min,
                         "max" => Sense::Max,
@@ -372,21 +373,28 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             if let Some(p) = &out {
                 files.stage(p)?;
             }
-            let feasible = r.feasible(&[]);
-            let dropped = r.not_a_number(&feasible, &objs)?;
+            let (columns, tally) = sweep::table::scan(&results, &objs, &[])?;
+            let (dropped, ok) = (tally.not_a_number, tally.ok);
             if dropped > 0 {
                 eprintln!(
-                    "pareto: {dropped} of {} ok rows left out: an objective is not a number",
-                    feasible.len()
+                    "pareto: {dropped} of {ok} ok rows left out: an objective is not a number"
                 );
             }
-            let front = r.front(&feasible, &objs)?;
+            let (front, _) = tally.finish();
+            let sources = [results];
             match out {
                 Some(p) => {
-                    files.write(&p, |tmp| r.write_rows_to(tmp, &front))?;
+                    files.write(&p, |tmp| {
+                        sweep::table::write_rows_to(tmp, &sources, &columns, &front)
+                    })?;
                     files.commit()?;
                 }
-                None => r.print_rows(&front)?,
+                None => sweep::table::copy_rows(
+                    &sources,
+                    &columns,
+                    &front,
+                    std::io::BufWriter::new(std::io::stdout().lock()),
+                )?,
             }
         }
         Command::Obstacle {

@@ -14,12 +14,24 @@ use std::collections::BTreeMap;
 /// Indices of the non-dominated rows of `points` (all objectives minimised;
 /// negate the ones to maximise), in increasing index order.
 pub fn front(points: &[Vec<f64>]) -> Vec<usize> {
-    let n = points.len();
-    if n == 0 {
+    let d = points.first().map_or(0, Vec::len);
+    if d == 0 {
+        // no objectives: nothing dominates anything
+        return (0..points.len()).collect();
+    }
+    let flat: Vec<f64> = points.iter().flatten().copied().collect();
+    front_flat(&flat, d)
+}
+
+/// [`front`] of `values.len() / d` points stored row after row (`d`
+/// objectives each, `d >= 1`): no allocation per point.
+pub fn front_flat(values: &[f64], d: usize) -> Vec<usize> {
+    assert!(d >= 1, "at least one objective");
+    if values.is_empty() {
         return vec![];
     }
-    let d = points[0].len();
-    let mut order: Vec<usize> = (0..n).collect();
+    let n = values.len() / d;
+    let pt = |i: usize| &values[i * d..(i + 1) * d];
     let lex = |a: &[f64], b: &[f64]| {
         a.iter()
             .zip(b)
@@ -27,7 +39,14 @@ pub fn front(points: &[Vec<f64>]) -> Vec<usize> {
             .find(|o| *o != Ordering::Equal)
             .unwrap_or(Ordering::Equal)
     };
-    order.sort_by(|&a, &b| lex(&points[a], &points[b]));
+    // sorted on the first objective's total-order key held beside the index
+    // (no indirection for most comparisons), the rest breaking ties
+    let mut keyed: Vec<(i64, usize)> = (0..n).map(|i| (total_key(values[i * d]), i)).collect();
+    keyed.sort_unstable_by(|a, b| {
+        a.0.cmp(&b.0)
+            .then_with(|| lex(&pt(a.1)[1..], &pt(b.1)[1..]))
+    });
+    let order: Vec<usize> = keyed.into_iter().map(|(_, i)| i).collect();
     let mut keep = vec![false; n];
     // groups of identical points share one verdict and never dominate each other
     let mut g = 0;
@@ -36,16 +55,15 @@ pub fn front(points: &[Vec<f64>]) -> Vec<usize> {
     let mut kept: Vec<usize> = vec![];
     while g < n {
         let mut e = g + 1;
-        while e < n && lex(&points[order[e]], &points[order[g]]) == Ordering::Equal {
+        while e < n && lex(pt(order[e]), pt(order[g])) == Ordering::Equal {
             e += 1;
         }
-        let p = &points[order[g]];
+        let p = pt(order[g]);
         let dominated = match d {
-            0 => false,
             1 => g > 0,
             2 => best2 <= p[1],
             3 => staircase.dominates(p[1], p[2]),
-            _ => kept.iter().any(|&q| weakly_better(&points[q], p)),
+            _ => kept.iter().any(|&q| weakly_better(pt(q), p)),
         };
         if !dominated {
             for &i in &order[g..e] {
@@ -60,6 +78,12 @@ pub fn front(points: &[Vec<f64>]) -> Vec<usize> {
         g = e;
     }
     (0..n).filter(|&i| keep[i]).collect()
+}
+
+/// An integer whose order is `f64::total_cmp`'s.
+fn total_key(x: f64) -> i64 {
+    let b = x.to_bits() as i64;
+    b ^ (((b >> 63) as u64) >> 1) as i64
 }
 
 /// q <= p in every objective (q != p is known from the sort).

@@ -156,11 +156,12 @@ fn shards_merge_into_the_unsharded_sweep() {
         .map(|i| sharded.join(format!("shard-{i}-of-3")))
         .collect();
     let ds: Vec<&str> = dirs.iter().map(|p| p.to_str().unwrap()).collect();
-    // a missing shard is an error naming the missing designs
+    // a missing shard is an error naming the missing designs and their shard
     run_fails(
         &["merge", ds[0], ds[1], "--out", merged.to_str().unwrap()],
-        "missing",
+        "merge: 4 of 12 designs are missing (first: [2, 5, 8, 11]) (shard 2/3); run the missing shards",
     );
+    assert!(!merged.exists());
     run_ok(
         &["sweep", s, "--out", sh, "--shard-count", "3"],
         &[("JOB_COMPLETION_INDEX", "2")],
@@ -174,8 +175,26 @@ fn shards_merge_into_the_unsharded_sweep() {
                 .all(|l| l.split(',').next().unwrap().parse::<usize>().unwrap() % 3 == i)
         );
     }
-    // the same shard twice is a duplicate
-    let out = tiresweep(
+    // a design in two shards: named, with both shards
+    let dup = d.path().join("dup");
+    std::fs::create_dir_all(&dup).unwrap();
+    for f in ["sweep.toml", "tire.hash", "summary.json", "results.csv"] {
+        std::fs::copy(dirs[0].join(f), dup.join(f)).unwrap();
+    }
+    let one = std::fs::read_to_string(dirs[1].join("results.csv")).unwrap();
+    let mut t = std::fs::read_to_string(dup.join("results.csv")).unwrap();
+    t.push_str(one.lines().nth(2).unwrap());
+    t.push('\n');
+    std::fs::write(dup.join("results.csv"), t).unwrap();
+    let dp = dup.to_str().unwrap();
+    run_fails(
+        &["merge", dp, ds[1], ds[2], "--out", merged.to_str().unwrap()],
+        &format!(
+            "merge: design_id 4 appears more than once: in {dp} and in {}",
+            ds[1]
+        ),
+    );
+    run_fails(
         &[
             "merge",
             ds[0],
@@ -185,9 +204,18 @@ fn shards_merge_into_the_unsharded_sweep() {
             "--out",
             merged.to_str().unwrap(),
         ],
-        &[],
+        &format!(
+            "merge: design_id 0 appears more than once: in {0} and in {0}",
+            ds[0]
+        ),
     );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("appears 2 times"));
+    assert!(!merged.exists());
+    // a resumed shard holds its rows in two runs of increasing id
+    let zero = dirs[0].join("results.csv");
+    let t = std::fs::read_to_string(&zero).unwrap();
+    let lines: Vec<&str> = t.lines().collect();
+    let resumed = [&lines[..1], &lines[3..], &lines[1..3]].concat().join("\n") + "\n";
+    std::fs::write(&zero, resumed).unwrap();
     run_ok(
         &[
             "merge",
@@ -199,9 +227,10 @@ fn shards_merge_into_the_unsharded_sweep() {
         ],
         &[],
     );
+    // the same rows in the same (id) order: the same bytes
     assert_eq!(
-        rows(&merged.join("results.csv")),
-        rows(&full.join("results.csv"))
+        std::fs::read_to_string(merged.join("results.csv")).unwrap(),
+        std::fs::read_to_string(full.join("results.csv")).unwrap()
     );
     assert_eq!(
         rows(&merged.join("pareto.csv")),

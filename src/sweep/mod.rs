@@ -11,7 +11,6 @@ use crate::error::{Context, Result};
 use run::Summary;
 use spec::SweepSpec;
 use std::path::{Path, PathBuf};
-use table::Results;
 
 /// Read a sweep file, validated against the outputs it may name.
 pub fn load_spec(path: &Path) -> Result<SweepSpec> {
@@ -27,7 +26,22 @@ fn spec_from_text(text: &str) -> Result<SweepSpec> {
     SweepSpec::from_str(text, &run::output_names(with_obstacle))
 }
 
-/// Unite shard outputs: every design id exactly once, then the front anew.
+/// At most this many runs of increasing design id over all shards (each is
+/// read by its own file handle while merging); a shard resumed k times holds
+/// about k + 1.
+const MAX_RUNS: usize = 512;
+
+/// A stretch of a shard's rows in increasing design id.
+struct Run {
+    shard: usize,
+    offset: u64,
+    rows: usize,
+}
+
+/// Unite shard outputs: every design id exactly once (a bitmap over the
+/// sweep's ids), rows streamed in id order into the merged table (a k-way
+/// merge of the shards' runs), then the front anew. Memory does not grow
+/// with the number of rows.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
     if dirs.is_empty() {
         bail_input!("merge: give the shard directories");
@@ -40,8 +54,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
     })?;
     let spec = spec_from_text(&text)?;
     let hash = run::tire_hash(&spec);
-    let mut merged: Option<Results> = None;
     let (mut seconds, mut threads, mut evaluated) = (0.0, 0, 0);
+    let mut shard_counts = vec![];
     for d in dirs {
         let t = std::fs::read_to_string(d.join("sweep.toml"))
             .with_context(|| format!("{}: no sweep.toml", d.display()))?;
@@ -77,59 +91,200 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
         seconds += v["seconds"].as_f64().unwrap_or(0.0);
         threads = threads.max(v["threads"].as_u64().unwrap_or(0) as usize);
         evaluated += v["designs_evaluated_this_run"].as_u64().unwrap_or(0) as usize;
-        let r = Results::read(&d.join("results.csv"))?;
-        match &mut merged {
-            None => merged = Some(r),
-            Some(m) => {
-                if m.columns != r.columns {
-                    bail_input!("{}: columns differ from {}", d.display(), dirs[0].display());
-                }
-                m.rows.extend(r.rows);
-            }
-        }
-    }
-    let mut m = merged.expect("at least one directory");
-    let ids = m.ids()?;
-    let total = spec.total();
-    let mut seen = vec![0usize; total];
-    for &id in &ids {
-        if id >= total {
-            bail_input!("merge: design_id {id} is outside the sweep's {total} designs");
-        }
-        seen[id] += 1;
-    }
-    if let Some(id) = seen.iter().position(|&n| n > 1) {
-        bail_input!("merge: design_id {id} appears {} times", seen[id]);
-    }
-    let missing: Vec<usize> = (0..total).filter(|&i| seen[i] == 0).collect();
-    if !missing.is_empty() {
-        bail_input!(
-            "merge: {} of {total} designs are missing (first: {:?}); run the missing shards (with --resume to finish one)",
-            missing.len(),
-            &missing[..missing.len().min(10)]
+        shard_counts.push(
+            v["shard"]
+                .as_str()
+                .and_then(|s| run::Shard::parse(s).ok())
+                .map(|s| s.count),
         );
     }
-    // rows by design id
-    let mut order: Vec<usize> = (0..m.rows.len()).collect();
-    order.sort_by_key(|&r| ids[r]);
-    m.rows = order
-        .into_iter()
-        .map(|r| std::mem::take(&mut m.rows[r]))
-        .collect();
+    // every id exactly once; where each shard's rows stop increasing
+    let total = spec.total();
+    let paths: Vec<PathBuf> = dirs.iter().map(|d| d.join("results.csv")).collect();
+    let mut seen = table::IdSet::new(total);
+    let mut columns: Option<Vec<String>> = None;
+    let mut runs: Vec<Run> = vec![];
+    let mut rec = csv::ByteRecord::new();
+    for (k, path) in paths.iter().enumerate() {
+        let mut rd = table::reader(path)?;
+        let c = table::header(&mut rd, path)?;
+        let id_col = table::col(&c, "design_id")?;
+        match &columns {
+            None => columns = Some(c),
+            Some(first) if *first != c => {
+                bail_input!(
+                    "{}: columns differ from {}",
+                    dirs[k].display(),
+                    dirs[0].display()
+                )
+            }
+            Some(_) => {}
+        }
+        let mut last = None;
+        while rd
+            .read_byte_record(&mut rec)
+            .with_context(|| format!("{}: row {}", path.display(), rd.position().line() + 1))?
+        {
+            let id = id_in(&rec[id_col], total, path, &rd)?;
+            if !seen.insert(id) {
+                let first = paths[..=k]
+                    .iter()
+                    .position(|p| holds(p, id_col, id).unwrap_or(false))
+                    .unwrap_or(k);
+                bail_input!(
+                    "merge: design_id {id} appears more than once: in {} and in {}",
+                    dirs[first].display(),
+                    dirs[k].display()
+                );
+            }
+            if last.is_none_or(|l| id < l) {
+                runs.push(Run {
+                    shard: k,
+                    offset: rec.position().map_or(0, |p| p.byte()),
+                    rows: 0,
+                });
+            }
+            runs.last_mut().expect("a run").rows += 1;
+            last = Some(id);
+        }
+    }
+    if seen.count() < total {
+        let missing = total - seen.count();
+        let first: Vec<usize> = seen.missing().take(10).collect();
+        // the shard a missing id belongs to, when every shard has the same N
+        let owner = match shard_counts.first() {
+            Some(Some(n)) if shard_counts.iter().all(|c| c == &Some(*n)) && *n > 1 => {
+                let mut s: Vec<usize> = first.iter().map(|id| id % n).collect();
+                s.dedup();
+                s.sort_unstable();
+                s.dedup();
+                let list: Vec<String> = s.iter().map(|i| format!("{i}/{n}")).collect();
+                format!(" (shard {})", list.join(", "))
+            }
+            _ => String::new(),
+        };
+        bail_input!(
+            "merge: {missing} of {total} designs are missing (first: {first:?}){owner}; run the missing shards (with --resume to finish one)",
+        );
+    }
+    if runs.len() > MAX_RUNS {
+        bail_input!(
+            "merge: the shards' rows fall into {} stretches of increasing design_id (at most {MAX_RUNS}): a shard was resumed too often; sort its results.csv by design_id first",
+            runs.len()
+        );
+    }
+    let columns = columns.expect("at least one directory");
     let mut files = crate::output::Outputs::new();
     files.create_dir(out)?;
-    let all: Vec<usize> = (0..m.rows.len()).collect();
-    files.write(&out.join("results.csv"), |tmp| m.write_rows_to(tmp, &all))?;
+    let merged = files.stage(&out.join("results.csv"))?;
+    // the front's rows are copied from the shards, where the tally saw them
+    let mut tally = table::Tally::new(&columns, &spec.objectives, &spec.constraints)?;
+    write_merged(&paths, &runs, &columns, &merged, &mut tally)?;
     files.bytes(&out.join("sweep.toml"), &text)?;
     files.bytes(&out.join(run::TIRE_HASH_FILE), format!("{hash}\n"))?;
     // seconds: the shards' compute time added up (not the wall time of a
     // parallel job); threads: the largest shard's
-    run::finish(&spec, out, &m, files, |counts| Summary {
-        shard: "merged".into(),
-        designs_resumed: total,
-        seconds,
-        threads,
-        designs_per_second: evaluated as f64 / seconds.max(1e-9),
-        ..Summary::of(&spec, &out.join("sweep.toml"), counts)
+    run::finish(&spec, out, &paths, &columns, tally, files, |counts| {
+        Summary {
+            shard: "merged".into(),
+            designs_resumed: total,
+            seconds,
+            threads,
+            designs_per_second: evaluated as f64 / seconds.max(1e-9),
+            ..Summary::of(&spec, &out.join("sweep.toml"), counts)
+        }
     })
+}
+
+/// The design id of a row, which must be one of the sweep's.
+fn id_in(
+    field: &[u8],
+    total: usize,
+    path: &Path,
+    rd: &csv::Reader<std::fs::File>,
+) -> Result<usize> {
+    let text = String::from_utf8_lossy(field);
+    match text.parse::<usize>() {
+        Ok(id) if id < total => Ok(id),
+        Ok(id) => bail_input!(
+            "merge: design_id {id} is outside the sweep's {total} designs ({}, row {})",
+            path.display(),
+            rd.position().line()
+        ),
+        Err(_) => bail_input!(
+            "merge: {}: row {}: bad design_id {text:?}",
+            path.display(),
+            rd.position().line()
+        ),
+    }
+}
+
+/// Does the table at `path` hold design `id`? (For naming a duplicate's
+/// first shard.)
+fn holds(path: &Path, id_col: usize, id: usize) -> Result<bool> {
+    let mut rd = table::reader(path)?;
+    let mut rec = csv::ByteRecord::new();
+    let want = id.to_string();
+    while rd.read_byte_record(&mut rec)? {
+        if &rec[id_col] == want.as_bytes() {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
+/// Stream the runs, smallest design id first, into `out`, tallying each row.
+fn write_merged(
+    paths: &[PathBuf],
+    runs: &[Run],
+    columns: &[String],
+    out: &Path,
+    tally: &mut table::Tally,
+) -> Result<()> {
+    use std::cmp::Reverse;
+    let id_col = table::col(columns, "design_id")?;
+    let mut readers = vec![];
+    let mut heads = vec![];
+    let mut left = vec![];
+    let mut heap = std::collections::BinaryHeap::new();
+    for (k, r) in runs.iter().enumerate() {
+        let mut f = std::fs::File::open(&paths[r.shard])
+            .with_context(|| format!("cannot read {}", paths[r.shard].display()))?;
+        std::io::Seek::seek(&mut f, std::io::SeekFrom::Start(r.offset))?;
+        let mut rd = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .buffer_capacity(1 << 16)
+            .from_reader(f);
+        let mut rec = csv::ByteRecord::new();
+        rd.read_byte_record(&mut rec)?;
+        heap.push(Reverse((id_of(&rec, id_col), k)));
+        readers.push(rd);
+        heads.push(rec);
+        left.push(r.rows - 1);
+    }
+    let f =
+        std::fs::File::create(out).with_context(|| format!("cannot write {}", out.display()))?;
+    let mut w = csv::WriterBuilder::new()
+        .buffer_capacity(1 << 16)
+        .from_writer(f);
+    w.write_record(columns)?;
+    while let Some(Reverse((_, k))) = heap.pop() {
+        let start = runs[k].offset + heads[k].position().map_or(0, |p| p.byte());
+        tally.add(&heads[k], runs[k].shard, start);
+        w.write_byte_record(&heads[k])?;
+        if left[k] > 0 {
+            left[k] -= 1;
+            readers[k].read_byte_record(&mut heads[k])?;
+            heap.push(Reverse((id_of(&heads[k], id_col), k)));
+        }
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn id_of(rec: &csv::ByteRecord, col: usize) -> usize {
+    std::str::from_utf8(&rec[col])
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(usize::MAX)
 }

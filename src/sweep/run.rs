@@ -4,7 +4,7 @@
 
 use super::space::Space;
 use super::spec::{LoadCase, Sense, SweepSpec};
-use super::table::{self, Results};
+use super::table::{self, Tally};
 use crate::bail_input;
 use crate::basis::BasisTables;
 use crate::design::Design;
@@ -186,6 +186,10 @@ pub fn evaluate(
     Ok(out)
 }
 
+/// At most this many midlines are cached (a grid over profiles and crown
+/// angles rarely has more distinct ones).
+const MIDLINES_KEPT: usize = 1024;
+
 /// What designs of a sweep share: basis tables for each (N, Q), and the
 /// midline for each profile and cord path (a netting shape is shot for once).
 #[derive(Default)]
@@ -213,10 +217,13 @@ impl Cache {
             return Ok(m.clone());
         }
         let m = Midline::of_tire(t).map_err(|e| e.to_string())?;
-        self.midlines
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .insert(key, m.clone());
+        let mut map = self.midlines.lock().unwrap_or_else(|e| e.into_inner());
+        // a continuous crown-angle axis gives every design its own midline:
+        // bounded, so that a long sweep's memory stays flat
+        if map.len() >= MIDLINES_KEPT {
+            map.clear();
+        }
+        map.insert(key, m.clone());
         Ok(m)
     }
 }
@@ -349,14 +356,14 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         .build()?;
     let mut files = output::Outputs::new();
     files.create_dir(&dir)?;
-    let done = if resuming {
-        table::repair_and_ids(&results_path, &columns)?
-    } else {
-        std::collections::HashSet::new()
-    };
     let total = spec.total();
+    let done = if resuming {
+        table::repair_and_ids(&results_path, &columns, total)?
+    } else {
+        table::IdSet::new(total)
+    };
     let todo: Vec<usize> = (0..total)
-        .filter(|&id| opts.shard.contains(id) && !done.contains(&id))
+        .filter(|&id| opts.shard.contains(id) && !done.contains(id))
         .collect();
     let in_shard = (0..total).filter(|&id| opts.shard.contains(id)).count();
     let space = Space::new(spec);
@@ -408,18 +415,26 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     }
     bar.finish_and_clear();
     drop(file);
-    let results = Results::read(&results_path)?;
+    let (_, tally) = table::scan(&results_path, &spec.objectives, &spec.constraints)?;
     let elapsed = start.elapsed().as_secs_f64();
-    finish(spec, &dir, &results, files, |counts| Summary {
-        shard: format!("{}/{}", opts.shard.index, opts.shard.count),
-        designs_in_shard: in_shard,
-        designs_evaluated_this_run: todo.len(),
-        designs_resumed: done.len(),
-        seconds: elapsed,
-        designs_per_second: todo.len() as f64 / elapsed.max(1e-9),
-        threads,
-        ..Summary::of(spec, &spec_copy, counts)
-    })
+    finish(
+        spec,
+        &dir,
+        &[results_path],
+        &columns,
+        tally,
+        files,
+        |counts| Summary {
+            shard: format!("{}/{}", opts.shard.index, opts.shard.count),
+            designs_in_shard: in_shard,
+            designs_evaluated_this_run: todo.len(),
+            designs_resumed: done.count(),
+            seconds: elapsed,
+            designs_per_second: todo.len() as f64 / elapsed.max(1e-9),
+            threads,
+            ..Summary::of(spec, &spec_copy, counts)
+        },
+    )
 }
 
 impl Summary {
@@ -467,45 +482,39 @@ pub fn sense_name(s: Sense) -> &'static str {
     }
 }
 
-/// Write pareto.csv, pareto.svg and summary.json for a complete results
-/// table, with the files already staged in `files`, and commit them all.
+/// Write pareto.csv, pareto.svg and summary.json from the tally of a
+/// complete results table (its rows read back from `sources`), with the files
+/// already staged in `files`, and commit them all.
 pub fn finish(
     spec: &SweepSpec,
     dir: &Path,
-    results: &Results,
+    sources: &[PathBuf],
+    columns: &[String],
+    tally: Tally,
     mut files: output::Outputs,
     summary: impl FnOnce([usize; 5]) -> Summary,
 ) -> Result<Summary> {
-    let feasible = results.feasible(&spec.constraints);
-    let nan = results.not_a_number(&feasible, &spec.objectives)?;
+    let (ok, failed, feasible, nan) = (tally.ok, tally.failed, tally.feasible, tally.not_a_number);
     if nan > 0 {
         eprintln!(
-            "{}: {nan} of {} feasible designs left out of the Pareto front: an objective is not a number",
+            "{}: {nan} of {feasible} feasible designs left out of the Pareto front: an objective is not a number",
             dir.display(),
-            feasible.len()
         );
     }
-    let front = results.front(&feasible, &spec.objectives)?;
+    let (front, cloud) = tally.finish();
     files.write(&dir.join("pareto.csv"), |tmp| {
-        results.write_rows_to(tmp, &front)
+        table::write_rows_to(tmp, sources, columns, &front)
     })?;
     if spec.objectives.len() >= 2 {
         table::plot_front(
             &mut files,
             &dir.join("pareto.svg"),
-            results,
-            &feasible,
+            &cloud,
             &front,
             &spec.objectives,
         )?;
     }
-    let s = summary([
-        results.ok_count(),
-        results.failed_count(),
-        feasible.len(),
-        nan,
-        front.len(),
-    ]);
+    let s = summary([ok, failed, feasible, nan, front.len()]);
     files.bytes(
         &dir.join("summary.json"),
         serde_json::to_string_pretty(&s)? + "\n",

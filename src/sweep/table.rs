@@ -1,13 +1,16 @@
 //! The results table (`results.csv`): columns, rows, repair of a killed run,
-//! feasibility, the Pareto front and its plot.
+//! feasibility, the Pareto front and its plot. Tables are streamed, never
+//! held: memory is bounded by the objective values of the front (and one
+//! chunk of candidates), not by the number of rows.
 
 use super::spec::{Constraint, Sense, SweepSpec};
 use crate::error::{Context, Result};
 use crate::{bail_input, input_err};
 use crate::{output, pareto, plot};
-use std::collections::HashSet;
-use std::io::{Read, Seek};
-use std::path::Path;
+use csv::ByteRecord;
+use std::fs::File;
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
 
 /// `design_id`, one column per axis (dotted path, SI), every output, `status`.
 pub fn columns(spec: &SweepSpec) -> Vec<String> {
@@ -63,242 +66,477 @@ pub fn row_line(
     csv_line(f)
 }
 
+/// A set of design ids in `0..len`, one bit each: 10^7 designs take 1.2 MB.
+pub struct IdSet {
+    bits: Vec<u64>,
+    len: usize,
+    count: usize,
+}
+
+impl IdSet {
+    pub fn new(len: usize) -> IdSet {
+        IdSet {
+            bits: vec![0; len.div_ceil(64)],
+            len,
+            count: 0,
+        }
+    }
+
+    /// Add `id` (`< len`); false if it was there already.
+    pub fn insert(&mut self, id: usize) -> bool {
+        assert!(id < self.len, "id {id} outside 0..{}", self.len);
+        let (w, b) = (id / 64, 1u64 << (id % 64));
+        let new = self.bits[w] & b == 0;
+        self.bits[w] |= b;
+        self.count += usize::from(new);
+        new
+    }
+
+    pub fn contains(&self, id: usize) -> bool {
+        id < self.len && self.bits[id / 64] & (1u64 << (id % 64)) != 0
+    }
+
+    /// How many ids are in the set.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// The ids of `0..len` not in the set, increasing.
+    pub fn missing(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.len).filter(|&i| !self.contains(i))
+    }
+}
+
+/// A CSV reader with a large buffer (results tables run to gigabytes).
+pub fn reader(path: &Path) -> Result<csv::Reader<File>> {
+    let f = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(csv::ReaderBuilder::new()
+        .buffer_capacity(1 << 20)
+        .from_reader(f))
+}
+
+/// The header of a results table, which must have `design_id` and `status`.
+pub fn header(rd: &mut csv::Reader<File>, path: &Path) -> Result<Vec<String>> {
+    let columns: Vec<String> = rd
+        .headers()
+        .with_context(|| format!("{}: no header", path.display()))?
+        .iter()
+        .map(String::from)
+        .collect();
+    if !columns.iter().any(|c| c == "design_id") || !columns.iter().any(|c| c == "status") {
+        bail_input!(
+            "{}: not a results table (needs design_id and status columns)",
+            path.display()
+        );
+    }
+    Ok(columns)
+}
+
+/// The index of column `name`.
+pub fn col(columns: &[String], name: &str) -> Result<usize> {
+    columns.iter().position(|c| c == name).with_context(|| {
+        format!(
+            "{name:?} is not a column; columns are: {}",
+            columns.join(", ")
+        )
+    })
+}
+
+/// A field as a number; empty or unreadable fields are NaN.
+fn number(field: &[u8]) -> f64 {
+    std::str::from_utf8(field)
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(f64::NAN)
+}
+
+/// A field as a design id.
+fn id_of(field: &[u8]) -> Option<usize> {
+    std::str::from_utf8(field).ok()?.parse().ok()
+}
+
+/// The next record of `rd` into `rec` and its byte offset; None at the end.
+fn next_record(
+    rd: &mut csv::Reader<impl Read>,
+    rec: &mut ByteRecord,
+    path: &Path,
+) -> Result<Option<u64>> {
+    let more = rd.read_byte_record(rec).with_context(|| {
+        format!(
+            "{}: row {}",
+            path.display(),
+            rd.position().line().saturating_add(1)
+        )
+    })?;
+    Ok(more.then(|| rec.position().map_or(0, |p| p.byte())))
+}
+
 /// Check the header, then cut a partial last line left by a killed run, and
-/// return the ids already done. A foreign file is refused before anything in
-/// it is changed.
-pub fn repair_and_ids(path: &Path, columns: &[String]) -> Result<HashSet<usize>> {
+/// return the ids already done (of the sweep's `total`). A foreign file is
+/// refused before anything in it is changed.
+pub fn repair_and_ids(path: &Path, columns: &[String], total: usize) -> Result<IdSet> {
     let mut file = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
         .open(path)
         .with_context(|| format!("cannot open {}", path.display()))?;
-    let mut bytes = vec![];
-    file.read_to_end(&mut bytes)?;
-    let keep = if bytes.last().is_none_or(|&b| b == b'\n') {
-        bytes.len()
-    } else {
-        bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1)
-    };
+    let len = file.metadata()?.len();
+    let keep = complete_lines(&mut file, len)?;
     let differ = || {
         input_err!(
             "{}: its columns differ from this sweep's; resume with the sweep that made it",
             path.display()
         )
     };
-    let r = if keep == 0 {
+    let mut done = IdSet::new(total);
+    if keep == 0 {
         // at most a partial header: it must be the start of ours
-        if !header_line(columns).as_bytes().starts_with(&bytes) {
+        let header = header_line(columns);
+        if len > header.len() as u64 {
             return Err(differ());
         }
-        None
-    } else {
-        let r = Results::parse(&bytes[..keep], path)?;
-        if r.columns != columns {
-            return Err(differ());
-        }
-        Some(r)
-    };
-    if keep < bytes.len() {
-        file.set_len(keep as u64)?;
+        let mut bytes = vec![];
         file.rewind()?;
-        eprintln!(
-            "{}: removed a partial last line left by an interrupted run",
-            path.display()
-        );
-    }
-    match r {
-        Some(r) => Ok(r.ids()?.into_iter().collect()),
-        None => Ok(HashSet::new()),
-    }
-}
-
-/// A results table in memory.
-pub struct Results {
-    pub columns: Vec<String>,
-    pub rows: Vec<Vec<String>>,
-}
-
-impl Results {
-    pub fn read(path: &Path) -> Result<Results> {
-        let bytes =
-            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-        Self::parse(&bytes, path)
-    }
-
-    fn parse(bytes: &[u8], path: &Path) -> Result<Results> {
-        let mut rd = csv::ReaderBuilder::new().from_reader(bytes);
-        let columns: Vec<String> = rd
+        file.read_to_end(&mut bytes)?;
+        if !header.as_bytes().starts_with(&bytes) {
+            return Err(differ());
+        }
+    } else {
+        file.rewind()?;
+        let mut rd = csv::ReaderBuilder::new()
+            .buffer_capacity(1 << 20)
+            .from_reader((&file).take(keep));
+        let head: Vec<String> = rd
             .headers()
             .with_context(|| format!("{}: no header", path.display()))?
             .iter()
             .map(String::from)
             .collect();
-        let mut rows = vec![];
-        for (i, rec) in rd.records().enumerate() {
-            let rec = rec.with_context(|| format!("{}: row {}", path.display(), i + 2))?;
-            rows.push(rec.iter().map(String::from).collect());
+        if head != columns {
+            return Err(differ());
         }
-        if !columns.iter().any(|c| c == "design_id") || !columns.iter().any(|c| c == "status") {
-            bail_input!(
-                "{}: not a results table (needs design_id and status columns)",
-                path.display()
-            );
-        }
-        Ok(Results { columns, rows })
-    }
-
-    pub fn col(&self, name: &str) -> Result<usize> {
-        self.columns
-            .iter()
-            .position(|c| c == name)
-            .with_context(|| {
+        let id = col(columns, "design_id")?;
+        let mut rec = ByteRecord::new();
+        while next_record(&mut rd, &mut rec, path)?.is_some() {
+            let n = id_of(&rec[id]).filter(|&n| n < total).with_context(|| {
                 format!(
-                    "{name:?} is not a column; columns are: {}",
-                    self.columns.join(", ")
+                    "{}: row {}: design_id {:?} is not one of this sweep's {total} designs",
+                    path.display(),
+                    rd.position().line(),
+                    String::from_utf8_lossy(&rec[id])
                 )
-            })
-    }
-
-    pub fn ids(&self) -> Result<Vec<usize>> {
-        let c = self.col("design_id")?;
-        self.rows
-            .iter()
-            .map(|r| {
-                r[c].parse()
-                    .with_context(|| format!("bad design_id {:?}", r[c]))
-            })
-            .collect()
-    }
-
-    fn ok(&self, r: usize) -> bool {
-        self.col("status").is_ok_and(|c| self.rows[r][c] == "ok")
-    }
-
-    pub fn ok_count(&self) -> usize {
-        (0..self.rows.len()).filter(|&r| self.ok(r)).count()
-    }
-
-    pub fn failed_count(&self) -> usize {
-        self.rows.len() - self.ok_count()
-    }
-
-    fn value(&self, r: usize, c: usize) -> f64 {
-        self.rows[r][c].parse().unwrap_or(f64::NAN)
-    }
-
-    /// Rows that are ok and inside every constraint window.
-    pub fn feasible(&self, constraints: &[Constraint]) -> Vec<usize> {
-        let cols: Vec<(usize, &Constraint)> = constraints
-            .iter()
-            .filter_map(|c| self.col(&c.name).ok().map(|i| (i, c)))
-            .collect();
-        (0..self.rows.len())
-            .filter(|&r| self.ok(r))
-            .filter(|&r| {
-                cols.iter().all(|(i, c)| {
-                    let v = self.value(r, *i);
-                    c.min.is_none_or(|m| v >= m) && c.max.is_none_or(|m| v <= m)
-                })
-            })
-            .collect()
-    }
-
-    /// The non-dominated rows among `rows`, by design id.
-    pub fn front(&self, rows: &[usize], objectives: &[(String, Sense)]) -> Result<Vec<usize>> {
-        if objectives.is_empty() {
-            return Ok(vec![]);
+            })?;
+            done.insert(n);
         }
-        let cols = objectives
+    }
+    if keep < len {
+        file.set_len(keep)?;
+        eprintln!(
+            "{}: removed a partial last line left by an interrupted run",
+            path.display()
+        );
+    }
+    Ok(done)
+}
+
+/// The length of `file` up to its last newline (all of it if it ends in
+/// one), reading backwards from the end only as far as that newline.
+fn complete_lines(file: &mut File, len: u64) -> Result<u64> {
+    let mut end = len;
+    let mut block = vec![0u8; 1 << 16];
+    while end > 0 {
+        let start = end.saturating_sub(block.len() as u64);
+        let b = &mut block[..(end - start) as usize];
+        file.seek(SeekFrom::Start(start))?;
+        file.read_exact(b)?;
+        if end == len && b.last() == Some(&b'\n') {
+            return Ok(len);
+        }
+        if let Some(i) = b.iter().rposition(|&c| c == b'\n') {
+            return Ok(start + i as u64 + 1);
+        }
+        end = start;
+    }
+    Ok(0)
+}
+
+/// Rows kept for the grey cloud of pareto.svg: every feasible design up to
+/// `2 * CLOUD`, beyond that an even thinning (every 2^k-th) plus the four
+/// extreme designs, so that the axes still span every feasible design.
+const CLOUD: usize = 10_000;
+
+/// Candidates for the front gathered before they are filtered: the front of
+/// a union is the front of the parts' fronts, so the table is filtered one
+/// chunk at a time and only the front so far is carried over.
+const CHUNK: usize = 1 << 20;
+
+/// A row on the Pareto front: where to copy it from, and its objectives.
+#[derive(Clone, Debug)]
+pub struct FrontRow {
+    pub id: usize,
+    /// Index of the file among those scanned, and the byte offset of the row.
+    pub source: usize,
+    pub offset: u64,
+    /// The objective values as written (not negated).
+    pub values: Vec<f64>,
+}
+
+/// What one pass over a results table gathers: counts, the front, a cloud.
+pub struct Tally {
+    id: usize,
+    status: usize,
+    objectives: Vec<(usize, Sense)>,
+    constraints: Vec<(usize, Option<f64>, Option<f64>)>,
+    pub ok: usize,
+    pub failed: usize,
+    pub feasible: usize,
+    /// Feasible rows with an objective that is not a number.
+    pub not_a_number: usize,
+    // candidates: objectives minimised, row after row
+    values: Vec<f64>,
+    rows: Vec<(usize, usize, u64)>,
+    chunk: usize,
+    limit: usize,
+    cloud: Vec<(f64, f64, f64)>,
+    cloud_stride: usize,
+    cloud_seen: usize,
+    extremes: [Option<(f64, f64, f64)>; 4],
+    scratch: Vec<f64>,
+}
+
+impl Tally {
+    pub fn new(
+        columns: &[String],
+        objectives: &[(String, Sense)],
+        constraints: &[Constraint],
+    ) -> Result<Tally> {
+        Ok(Tally {
+            id: col(columns, "design_id")?,
+            status: col(columns, "status")?,
+            objectives: objectives
+                .iter()
+                .map(|(n, s)| col(columns, n).map(|c| (c, *s)))
+                .collect::<Result<_>>()?,
+            constraints: constraints
+                .iter()
+                .filter_map(|c| col(columns, &c.name).ok().map(|i| (i, c.min, c.max)))
+                .collect(),
+            ok: 0,
+            failed: 0,
+            feasible: 0,
+            not_a_number: 0,
+            values: vec![],
+            rows: vec![],
+            chunk: CHUNK,
+            limit: CHUNK,
+            cloud: vec![],
+            cloud_stride: 1,
+            cloud_seen: 0,
+            extremes: [None; 4],
+            scratch: vec![],
+        })
+    }
+
+    /// Count one row (at byte `offset` of file number `source`).
+    pub fn add(&mut self, rec: &ByteRecord, source: usize, offset: u64) {
+        if &rec[self.status] != b"ok" {
+            self.failed += 1;
+            return;
+        }
+        self.ok += 1;
+        let inside = self.constraints.iter().all(|&(c, min, max)| {
+            let v = number(&rec[c]);
+            min.is_none_or(|m| v >= m) && max.is_none_or(|m| v <= m)
+        });
+        if !inside {
+            return;
+        }
+        self.feasible += 1;
+        if self.objectives.is_empty() {
+            return;
+        }
+        self.scratch.clear();
+        self.scratch
+            .extend(self.objectives.iter().map(|&(c, _)| number(&rec[c])));
+        if self.objectives.len() >= 2 && self.scratch[0].is_finite() && self.scratch[1].is_finite()
+        {
+            let p = (
+                self.scratch[0],
+                self.scratch[1],
+                self.scratch.get(2).copied().unwrap_or(0.0),
+            );
+            self.see(p);
+        }
+        if self.scratch.iter().any(|v| !v.is_finite()) {
+            self.not_a_number += 1;
+            return;
+        }
+        let id = id_of(&rec[self.id]).unwrap_or(usize::MAX);
+        for (&(_, s), &v) in self.objectives.iter().zip(&self.scratch) {
+            self.values.push(match s {
+                Sense::Min => v,
+                Sense::Max => -v,
+            });
+        }
+        self.rows.push((id, source, offset));
+        if self.rows.len() >= self.limit {
+            self.reduce();
+            self.limit = self.chunk.max(2 * self.rows.len());
+        }
+    }
+
+    /// A feasible point for the cloud.
+    fn see(&mut self, p: (f64, f64, f64)) {
+        for (k, e) in self.extremes.iter_mut().enumerate() {
+            let replace = match e {
+                None => true,
+                Some(q) => match k {
+                    0 => p.0 < q.0,
+                    1 => p.0 > q.0,
+                    2 => p.1 < q.1,
+                    _ => p.1 > q.1,
+                },
+            };
+            if replace {
+                *e = Some(p);
+            }
+        }
+        if self.cloud_seen.is_multiple_of(self.cloud_stride) {
+            self.cloud.push(p);
+            if self.cloud.len() == 2 * CLOUD {
+                // keep every other one: those at multiples of the doubled stride
+                let mut k = 0;
+                self.cloud.retain(|_| {
+                    k += 1;
+                    k % 2 == 1
+                });
+                self.cloud_stride *= 2;
+            }
+        }
+        self.cloud_seen += 1;
+    }
+
+    /// Drop the candidates dominated by others.
+    fn reduce(&mut self) {
+        let d = self.objectives.len();
+        let keep = pareto::front_flat(&self.values, d);
+        for (to, &from) in keep.iter().enumerate() {
+            self.rows[to] = self.rows[from];
+            self.values.copy_within(from * d..(from + 1) * d, to * d);
+        }
+        self.rows.truncate(keep.len());
+        self.values.truncate(keep.len() * d);
+    }
+
+    /// The front by design id (then by position), and the cloud for the plot.
+    pub fn finish(mut self) -> (Vec<FrontRow>, Vec<(f64, f64, f64)>) {
+        self.reduce();
+        let d = self.objectives.len();
+        let mut front: Vec<FrontRow> = self
+            .rows
             .iter()
-            .map(|(n, s)| self.col(n).map(|c| (c, *s)))
-            .collect::<Result<Vec<_>>>()?;
-        let usable: Vec<usize> = rows
-            .iter()
-            .copied()
-            .filter(|&r| cols.iter().all(|(c, _)| self.value(r, *c).is_finite()))
-            .collect();
-        let pts: Vec<Vec<f64>> = usable
-            .iter()
-            .map(|&r| {
-                cols.iter()
-                    .map(|(c, s)| match s {
-                        Sense::Min => self.value(r, *c),
-                        Sense::Max => -self.value(r, *c),
-                    })
-                    .collect()
+            .enumerate()
+            .map(|(i, &(id, source, offset))| FrontRow {
+                id,
+                source,
+                offset,
+                values: self.objectives[..]
+                    .iter()
+                    .zip(&self.values[i * d..(i + 1) * d])
+                    .map(|(&(_, s), &v)| if s == Sense::Max { -v } else { v })
+                    .collect(),
             })
             .collect();
-        let mut front: Vec<usize> = pareto::front(&pts).into_iter().map(|i| usable[i]).collect();
-        let id = self.col("design_id")?;
-        front.sort_by_key(|&r| self.rows[r][id].parse::<usize>().unwrap_or(usize::MAX));
-        Ok(front)
-    }
-
-    /// How many of `rows` have an objective that is not a number (left
-    /// out of the front).
-    pub fn not_a_number(&self, rows: &[usize], objectives: &[(String, Sense)]) -> Result<usize> {
-        let cols = objectives
-            .iter()
-            .map(|(n, _)| self.col(n))
-            .collect::<Result<Vec<_>>>()?;
-        Ok(rows
-            .iter()
-            .filter(|&&r| cols.iter().any(|&c| !self.value(r, c).is_finite()))
-            .count())
-    }
-
-    /// Write the header and the given rows, atomically.
-    pub fn write_rows(&self, path: &Path, rows: &[usize]) -> Result<()> {
-        output::atomically::<crate::error::Error>(path, |tmp| self.write_rows_to(tmp, rows))
-    }
-
-    /// Write the header and the given rows to `path` as it is (for a
-    /// staged [`output::Outputs`] file).
-    pub fn write_rows_to(&self, path: &Path, rows: &[usize]) -> Result<()> {
-        let mut w = csv::Writer::from_path(path)?;
-        w.write_record(&self.columns)?;
-        for &r in rows {
-            w.write_record(&self.rows[r])?;
-        }
-        w.flush()?;
-        Ok(())
-    }
-
-    /// Write to standard output.
-    pub fn print_rows(&self, rows: &[usize]) -> Result<()> {
-        let mut w = csv::Writer::from_writer(std::io::stdout().lock());
-        w.write_record(&self.columns)?;
-        for &r in rows {
-            w.write_record(&self.rows[r])?;
-        }
-        w.flush()?;
-        Ok(())
+        front.sort_by_key(|r| (r.id, r.source, r.offset));
+        let mut cloud = self.cloud;
+        cloud.extend(self.extremes.iter().flatten());
+        (front, cloud)
     }
 }
 
-/// pareto.svg: every feasible design in grey, the front in colour by its
-/// third objective (if any), first two objectives on the axes.
+/// One pass over a results table: its columns and the tally of its rows.
+pub fn scan(
+    path: &Path,
+    objectives: &[(String, Sense)],
+    constraints: &[Constraint],
+) -> Result<(Vec<String>, Tally)> {
+    let mut rd = reader(path)?;
+    let columns = header(&mut rd, path)?;
+    let mut t = Tally::new(&columns, objectives, constraints)?;
+    let mut rec = ByteRecord::new();
+    while let Some(offset) = next_record(&mut rd, &mut rec, path)? {
+        t.add(&rec, 0, offset);
+    }
+    Ok((columns, t))
+}
+
+/// Write the header and the given rows (read back from `sources` at their
+/// offsets) to `out`.
+pub fn copy_rows(
+    sources: &[PathBuf],
+    columns: &[String],
+    rows: &[FrontRow],
+    out: impl Write,
+) -> Result<()> {
+    let mut readers = sources
+        .iter()
+        .map(|p| -> Result<_> {
+            let f = File::open(p).with_context(|| format!("cannot read {}", p.display()))?;
+            Ok(csv::ReaderBuilder::new().has_headers(false).from_reader(f))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(columns)?;
+    let mut rec = ByteRecord::new();
+    for r in rows {
+        let rd = &mut readers[r.source];
+        let mut pos = csv::Position::new();
+        pos.set_byte(r.offset);
+        rd.seek(pos)?;
+        if !rd.read_byte_record(&mut rec)? {
+            bail_input!("{}: changed while it was read", sources[r.source].display());
+        }
+        w.write_byte_record(&rec)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Write the rows to `path` as it is (for a staged [`output::Outputs`] file).
+pub fn write_rows_to(
+    path: &Path,
+    sources: &[PathBuf],
+    columns: &[String],
+    rows: &[FrontRow],
+) -> Result<()> {
+    let f = File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    copy_rows(
+        sources,
+        columns,
+        rows,
+        std::io::BufWriter::with_capacity(1 << 16, f),
+    )
+}
+
+/// pareto.svg: feasible designs in grey, the front in colour by its third
+/// objective (if any), first two objectives on the axes.
 pub fn plot_front(
     files: &mut output::Outputs,
     path: &Path,
-    r: &Results,
-    feasible: &[usize],
-    front: &[usize],
+    cloud: &[(f64, f64, f64)],
+    front: &[FrontRow],
     objectives: &[(String, Sense)],
 ) -> Result<()> {
-    let c: Vec<usize> = objectives
+    let pts: Vec<(f64, f64, f64)> = front
         .iter()
-        .map(|o| r.col(&o.0))
-        .collect::<Result<_>>()?;
-    let pts = |rows: &[usize]| -> Vec<(f64, f64, f64)> {
-        rows.iter()
-            .map(|&i| {
-                let z = c.get(2).map_or(0.0, |&k| r.value(i, k));
-                (r.value(i, c[0]), r.value(i, c[1]), z)
-            })
-            .filter(|p| p.0.is_finite() && p.1.is_finite())
-            .collect()
-    };
+        .map(|r| {
+            (
+                r.values[0],
+                r.values[1],
+                r.values.get(2).copied().unwrap_or(0.0),
+            )
+        })
+        .collect();
     let label = |o: &(String, Sense)| format!("{} ({})", o.0, super::run::sense_name(o.1));
     let third = objectives.get(2).map(label);
     files.write::<crate::error::Error>(path, |tmp| {
@@ -307,8 +545,142 @@ pub fn plot_front(
             &label(&objectives[0]),
             &label(&objectives[1]),
             third.as_deref(),
-            &pts(feasible),
-            &pts(front),
+            cloud,
+            &pts,
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// The front by the definition, over the whole table in memory: ok rows
+    /// inside the constraints with finite objectives, each against all.
+    fn brute(rows: &[Vec<String>], obj: &[(usize, Sense)], cons: &[(usize, f64)]) -> Vec<usize> {
+        let v = |r: &Vec<String>, c: usize| r[c].parse::<f64>().unwrap_or(f64::NAN);
+        let pts: Vec<(usize, Vec<f64>)> = rows
+            .iter()
+            .filter(|r| r.last().unwrap() == "ok")
+            .filter(|r| cons.iter().all(|&(c, min)| v(r, c) >= min))
+            .map(|r| {
+                let p: Vec<f64> = obj
+                    .iter()
+                    .map(|&(c, s)| if s == Sense::Max { -v(r, c) } else { v(r, c) })
+                    .collect();
+                (r[0].parse().unwrap(), p)
+            })
+            .filter(|(_, p)| p.iter().all(|x| x.is_finite()))
+            .collect();
+        let mut ids: Vec<usize> = pts
+            .iter()
+            .filter(|(_, p)| {
+                !pts.iter().any(|(_, q)| {
+                    q.iter().zip(p).all(|(a, b)| a <= b) && q.iter().zip(p).any(|(a, b)| a < b)
+                })
+            })
+            .map(|(i, _)| *i)
+            .collect();
+        ids.sort_unstable();
+        ids
+    }
+
+    #[test]
+    fn streamed_front_matches_brute_force_with_ties_nan_and_infeasible_rows() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("results.csv");
+        for d in 1..=4 {
+            for trial in 0..12 {
+                let n = 20 + trial * 37;
+                // column 1..=4: objectives; 5: the constrained value
+                let mut rows: Vec<Vec<String>> = (0..n)
+                    .map(|id| {
+                        let mut r = vec![id.to_string()];
+                        for _ in 0..5 {
+                            let x = rng.random_range(0..6) as f64;
+                            r.push(match rng.random_range(0..40) {
+                                0 => "nan".into(),
+                                1 => String::new(),
+                                _ => format!("{x}"),
+                            });
+                        }
+                        let failed = rng.random_range(0..10) == 0;
+                        r.push(
+                            if failed {
+                                "contact: failed, \"quoted\""
+                            } else {
+                                "ok"
+                            }
+                            .into(),
+                        );
+                        r
+                    })
+                    .collect();
+                // exact duplicates of earlier rows (under other ids), ids shuffled
+                for k in 0..n / 5 {
+                    let mut r = rows[k * 3 % n].clone();
+                    r[0] = (n + k).to_string();
+                    rows.push(r);
+                }
+                rows.reverse();
+                let mut w = csv::Writer::from_path(&path).unwrap();
+                w.write_record(["design_id", "a", "b", "c", "e", "g", "status"])
+                    .unwrap();
+                for r in &rows {
+                    w.write_record(r).unwrap();
+                }
+                w.flush().unwrap();
+                let names = ["a", "b", "c", "e"];
+                let senses = [Sense::Min, Sense::Max, Sense::Min, Sense::Max];
+                let objectives: Vec<(String, Sense)> =
+                    (0..d).map(|k| (names[k].to_string(), senses[k])).collect();
+                let constraints = [Constraint {
+                    name: "g".into(),
+                    min: Some(1.0),
+                    max: None,
+                }];
+                let obj: Vec<(usize, Sense)> = (0..d).map(|k| (k + 1, senses[k])).collect();
+                let want = brute(&rows, &obj, &[(5, 1.0)]);
+                // whole-table and small chunks (the front carried over many times)
+                for chunk in [CHUNK, 7] {
+                    let mut rd = reader(&path).unwrap();
+                    let columns = header(&mut rd, &path).unwrap();
+                    let mut t = Tally::new(&columns, &objectives, &constraints).unwrap();
+                    t.chunk = chunk;
+                    t.limit = chunk;
+                    let mut rec = ByteRecord::new();
+                    while let Some(o) = next_record(&mut rd, &mut rec, &path).unwrap() {
+                        t.add(&rec, 0, o);
+                    }
+                    let (front, _) = t.finish();
+                    let got: Vec<usize> = front.iter().map(|r| r.id).collect();
+                    assert_eq!(got, want, "d {d} trial {trial} chunk {chunk}");
+                    // the copied rows are those rows, by id, as written
+                    let mut out = vec![];
+                    copy_rows(std::slice::from_ref(&path), &columns, &front, &mut out).unwrap();
+                    let mut expect = csv::Writer::from_writer(vec![]);
+                    expect.write_record(&columns).unwrap();
+                    for id in &want {
+                        expect
+                            .write_record(rows.iter().find(|r| r[0] == id.to_string()).unwrap())
+                            .unwrap();
+                    }
+                    assert_eq!(out, expect.into_inner().unwrap());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn id_set_counts_each_id_once() {
+        let mut s = IdSet::new(130);
+        assert!(s.insert(0) && s.insert(64) && s.insert(129));
+        assert!(!s.insert(64));
+        assert_eq!(s.count(), 3);
+        assert!(s.contains(129) && !s.contains(128) && !s.contains(130));
+        assert_eq!(s.missing().take(3).collect::<Vec<_>>(), [1, 2, 3]);
+        assert_eq!(s.missing().count(), 127);
+    }
 }
