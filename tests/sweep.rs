@@ -131,6 +131,31 @@ fn resume_after_a_kill_gives_the_same_rows() {
 }
 
 #[test]
+fn resume_refuses_a_design_id_outside_the_sweep() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let out = d.path().join("o");
+    sweep_into(&sweep, &out, &[]);
+    let results = out.join("results.csv");
+    let mut t = std::fs::read_to_string(&results).unwrap();
+    let last = t.lines().last().unwrap().to_string();
+    t.push_str(&last.replacen("11,", "99,", 1));
+    t.push('\n');
+    std::fs::write(&results, &t).unwrap();
+    run_fails(
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--resume",
+        ],
+        "row 14: design_id \"99\" is not one of this sweep's 12 designs",
+    );
+    assert_eq!(std::fs::read_to_string(&results).unwrap(), t);
+}
+
+#[test]
 fn shards_merge_into_the_unsharded_sweep() {
     let d = tempfile::tempdir().unwrap();
     let sweep = fixture(d.path(), GRID);

@@ -125,7 +125,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
             .read_byte_record(&mut rec)
             .with_context(|| format!("{}: row {}", path.display(), rd.position().line() + 1))?
         {
-            let id = id_in(&rec[id_col], total, path, &rd)?;
+            let line = rec.position().map_or(0, |p| p.line());
+            let id = id_in(&rec[id_col], total, path, line)?;
             if !seen.insert(id) {
                 let first = paths[..=k]
                     .iter()
@@ -197,24 +198,19 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
 }
 
 /// The design id of a row, which must be one of the sweep's.
-fn id_in(
-    field: &[u8],
-    total: usize,
-    path: &Path,
-    rd: &csv::Reader<std::fs::File>,
-) -> Result<usize> {
+fn id_in(field: &[u8], total: usize, path: &Path, line: u64) -> Result<usize> {
     let text = String::from_utf8_lossy(field);
     match text.parse::<usize>() {
         Ok(id) if id < total => Ok(id),
         Ok(id) => bail_input!(
             "merge: design_id {id} is outside the sweep's {total} designs ({}, row {})",
             path.display(),
-            rd.position().line()
+            line
         ),
         Err(_) => bail_input!(
             "merge: {}: row {}: bad design_id {text:?}",
             path.display(),
-            rd.position().line()
+            line
         ),
     }
 }

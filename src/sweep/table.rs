@@ -222,7 +222,7 @@ pub fn repair_and_ids(path: &Path, columns: &[String], total: usize) -> Result<I
                 format!(
                     "{}: row {}: design_id {:?} is not one of this sweep's {total} designs",
                     path.display(),
-                    rd.position().line(),
+                    rec.position().map_or(0, |p| p.line()),
                     String::from_utf8_lossy(&rec[id])
                 )
             })?;
