@@ -528,6 +528,23 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_midline_cache_stays_bounded_and_still_hits() {
+        let cache = Cache::default();
+        let mut t = Tire::load("cooper-8.00-14").unwrap();
+        let base = t.plies.crown_angle;
+        // a continuous crown-angle axis: a new midline for every design
+        for i in 0..MIDLINES_KEPT + 10 {
+            t.plies.crown_angle = base + 1e-6 * i as f64;
+            cache.midline(&t).unwrap();
+        }
+        let len = || cache.midlines.lock().unwrap().len();
+        assert_eq!(len(), 10);
+        // the same angle again is served from the cache
+        cache.midline(&t).unwrap();
+        assert_eq!(len(), 10);
+    }
+
+    #[test]
     fn a_panic_in_one_design_becomes_its_status() {
         let r = caught(|| {
             let v: Vec<usize> = vec![];
