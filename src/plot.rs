@@ -46,7 +46,8 @@ impl Format {
 /// The bitmap backend draws text with a font of its own: DejaVu Sans,
 /// compiled in, so that no system font is needed (SVG names the family and
 /// leaves it to the viewer, but text is laid out with the same metrics).
-fn fonts() {
+/// Every drawing calls this first, SVG ones too (plotters measures text).
+pub fn fonts() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let _ = plotters::style::register_font(

@@ -171,6 +171,7 @@ impl Study {
         let n = self.outputs.len().max(1);
         let nrows = n.div_ceil(cols);
         let (w, h) = (420u32, 260u32);
+        crate::plot::fonts();
         let root = SVGBackend::new(path, (w * cols as u32, h * nrows as u32)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let panels = root.split_evenly((nrows, cols));

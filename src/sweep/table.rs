@@ -345,7 +345,10 @@ impl Cloud {
 
     fn finish(self) -> Vec<(f64, f64, f64)> {
         let mut v = self.points;
-        v.extend(self.extremes.iter().flatten());
+        if self.stride > 1 {
+            // thinned: keep the extremes so the axes still span every point
+            v.extend(self.extremes.iter().flatten());
+        }
         v
     }
 }
@@ -447,6 +450,9 @@ impl Tally {
     /// Drop the candidates dominated by others.
     fn reduce(&mut self) {
         let d = self.objectives.len();
+        if d == 0 {
+            return;
+        }
         let keep = pareto::front_flat(&self.values, d);
         for (to, &from) in keep.iter().enumerate() {
             self.rows[to] = self.rows[from];
