@@ -1,6 +1,6 @@
 #!/bin/sh
 # README "Performance": pareto and merge on large tables, time and peak memory.
-# Needs GNU time (apt-get install time). Usage: sh bench_results.sh [DIR]
+# Needs GNU time (apt-get install time). Usage: sh benches/results.sh [DIR]
 set -e
 D=${1:-/tmp/tiresweep-bench}
 B=target/release
