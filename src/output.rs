@@ -332,29 +332,10 @@ impl Drop for Outputs {
     }
 }
 
-/// Write one file through a temporary beside `path`, then rename: a failed
-/// or interrupted write never leaves a half file in place of a good one.
-pub fn atomically<E: From<Error>>(
-    path: &Path,
-    write: impl FnOnce(&Path) -> std::result::Result<(), E>,
-) -> std::result::Result<(), E> {
-    let mut out = Outputs::new();
-    out.write(path, write)?;
-    out.commit()?;
-    Ok(())
-}
-
 /// Write bytes to a file atomically.
 pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
     let mut out = Outputs::new();
     out.bytes(path, bytes)?;
-    out.commit()
-}
-
-/// Serialize rows to a CSV file (atomically).
-pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    let mut out = Outputs::new();
-    out.csv(path, rows)?;
     out.commit()
 }
 
@@ -444,11 +425,6 @@ impl From<&LoadFigures> for CurveRow {
             max_cord_tension_N: f.max_cord_tension_N,
         }
     }
-}
-
-/// The time history of a traversal as CSV (README "Obstacle traversal").
-pub fn write_history(path: &Path, run: &crate::obstacle::Run) -> Result<()> {
-    atomically::<Error>(path, |tmp| history_to(tmp, run))
 }
 
 /// The time history as CSV at `path` as it is (for [`Outputs::write`]).

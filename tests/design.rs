@@ -153,15 +153,7 @@ seed = 7
     )
     .unwrap();
     let out = dir.join("out");
-    run_ok(
-        &[
-            "sweep",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
+    common::sweep_ok(&file, &out);
     out
 }
 
@@ -370,15 +362,7 @@ fn a_sweep_axis_sets_the_breaking_strength_and_its_factors() {
     )
     .unwrap();
     let out = tmp.path().join("out");
-    run_ok(
-        &[
-            "sweep",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
+    common::sweep_ok(&file, &out);
     let text = std::fs::read_to_string(out.join("results.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

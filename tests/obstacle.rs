@@ -587,13 +587,7 @@ fn sweep_obstacle_section_is_checked_up_front() {
 #[test]
 fn sweep_refuses_unusable_obstacle_values_up_front_and_tall_obstacles_per_design() {
     let d = tempfile::tempdir().unwrap();
-    let tire = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/sweeps/tires/cooper-8.00-14.toml"
-    ))
-    .unwrap()
-        + "\n[model]\nmeridional_terms = 8\nharmonics = 10\nquadrature_points = 24\ntread_cells_s = 4\ntread_cells_theta = 10\n";
-    std::fs::write(d.path().join("coarse.toml"), tire).unwrap();
+    common::coarse_tire(d.path());
     let sweep = |obstacle: &str| {
         format!(
             "tire = \"{}\"\n[load]\ndeflection = \"1.0 in\"\n[axes]\n\"inflation.pressure\" = [\"20 psi\", \"28 psi\"]\n[sampling]\nmethod = \"grid\"\n[objectives]\nmax_cord_tension_N = \"min\"\n[obstacle]\n{obstacle}\n",

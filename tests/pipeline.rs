@@ -119,14 +119,7 @@ fn staged_sweeps_equal_the_per_design_path_on_the_shipped_sweeps() {
 /// The coarse cooper tire of the CLI tests with a sweep over it; `angles` is
 /// the crown-angle axis.
 fn coarse(dir: &Path, angles: &str) -> SweepSpec {
-    let tire = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/sweeps/tires/cooper-8.00-14.toml"
-    ))
-    .unwrap()
-        + "\n[model]\nmeridional_terms = 8\nharmonics = 10\nquadrature_points = 24\ntread_cells_s = 4\ntread_cells_theta = 10\n";
-    let path = dir.join("coarse.toml");
-    std::fs::write(&path, tire).unwrap();
+    let path = common::coarse_tire(dir);
     let text = format!(
         r#"
 tire = "{}"

@@ -227,13 +227,7 @@ fn footprint_scale_defaults_to_this_plots_maximum_and_png_is_png() {
 
 /// A coarse tire and a 12-design sweep over it with `extra` appended.
 fn sweep(dir: &Path, name: &str, extra: &str) -> std::path::PathBuf {
-    let tire = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/sweeps/tires/cooper-8.00-14.toml"
-    ))
-    .unwrap()
-        + "\n[model]\nmeridional_terms = 8\nharmonics = 10\nquadrature_points = 24\ntread_cells_s = 4\ntread_cells_theta = 10\n";
-    std::fs::write(dir.join("coarse.toml"), tire).unwrap();
+    common::coarse_tire(dir);
     let spec = format!(
         r#"
 tire = "{}"
@@ -256,15 +250,7 @@ max_contact_pressure_Pa = "min"
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, spec).unwrap();
     let out = dir.join(name);
-    run_ok(
-        &[
-            "sweep",
-            path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
+    common::sweep_ok(&path, &out);
     out
 }
 

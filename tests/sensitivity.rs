@@ -61,15 +61,7 @@ fn saltelli_sweep_gives_indices_that_match_what_drives_each_output() {
     let tmp = tempfile::tempdir().unwrap();
     let file = sweep_file(tmp.path(), 256);
     let out = tmp.path().join("out");
-    let o = run_ok(
-        &[
-            "sweep",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
+    let o = common::sweep_ok(&file, &out);
     // N (d + 2) designs
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -183,15 +175,7 @@ fn sensitivity_refuses_what_it_cannot_analyse() {
     let tmp = tempfile::tempdir().unwrap();
     let file = sweep_file(tmp.path(), 4);
     let out = tmp.path().join("out");
-    run_ok(
-        &[
-            "sweep",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
+    common::sweep_ok(&file, &out);
     let dir = out.to_str().unwrap();
     run_fails(
         &["sensitivity", dir, "--output", "load_lbf"],

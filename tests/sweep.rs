@@ -11,13 +11,7 @@ use common::{run_env as tiresweep, run_fails, run_ok};
 
 /// A coarse tire (fast designs) and a sweep of 3 x 2 x 2 = 12 designs over it.
 fn fixture(dir: &Path, sampling: &str) -> PathBuf {
-    let tire = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/sweeps/tires/cooper-8.00-14.toml"
-    ))
-    .unwrap()
-        + "\n[model]\nmeridional_terms = 8\nharmonics = 10\nquadrature_points = 24\ntread_cells_s = 4\ntread_cells_theta = 10\n";
-    std::fs::write(dir.join("coarse.toml"), tire).unwrap();
+    common::coarse_tire(dir);
     let sweep = format!(
         r#"
 tire = "{}"

@@ -5,7 +5,6 @@
 
 use super::space::Space;
 use super::spec::{self, LoadCase, SweepSpec};
-use super::table::Results;
 use crate::error::{Context, Result};
 use crate::tire::{self, KeyKind, Tire};
 use crate::units::{self, Dim};
@@ -92,9 +91,20 @@ impl DesignRecord {
                 total - 1
             );
         }
-        let results = Results::read(&dir.join("results.csv"))?;
-        let ids = results.ids()?;
-        let r = ids.iter().position(|&i| i == id).ok_or_else(|| {
+        // one row of a table that may hold 10^7: streamed, never read whole
+        let path = dir.join("results.csv");
+        let mut rd = super::table::reader(&path)?;
+        let columns = super::table::header(&mut rd, &path)?;
+        let id_col = super::table::col(&columns, "design_id")?;
+        let mut row = None;
+        for rec in rd.records() {
+            let rec = rec.with_context(|| format!("cannot read {}", path.display()))?;
+            if rec.get(id_col).and_then(|v| v.parse::<usize>().ok()) == Some(id) {
+                row = Some(rec.iter().map(String::from).collect::<Vec<_>>());
+                break;
+            }
+        }
+        let row = row.ok_or_else(|| {
             input_err!(
                 "--id: design {id} is not in {}/results.csv (not run yet: --resume the sweep)",
                 dir.display()
@@ -107,8 +117,8 @@ impl DesignRecord {
             dir: dir.to_path_buf(),
             id,
             values,
-            columns: results.columns.clone(),
-            row: results.rows[r].clone(),
+            columns,
+            row,
             spec,
             tire_unchanged,
         })

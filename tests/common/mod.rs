@@ -57,3 +57,30 @@ pub fn assert_finite_keys(v: &serde_json::Value, keys: &[&str]) {
         );
     }
 }
+
+/// The cooper tire on a coarse discretisation (fast designs), written as
+/// `dir/coarse.toml`; its path.
+pub fn coarse_tire(dir: &std::path::Path) -> std::path::PathBuf {
+    let tire = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sweeps/tires/cooper-8.00-14.toml"
+    ))
+    .unwrap()
+        + "\n[model]\nmeridional_terms = 8\nharmonics = 10\nquadrature_points = 24\ntread_cells_s = 4\ntread_cells_theta = 10\n";
+    let path = dir.join("coarse.toml");
+    std::fs::write(&path, tire).unwrap();
+    path
+}
+
+/// Run `sweep FILE --out OUT` and require success.
+pub fn sweep_ok(file: &std::path::Path, out: &std::path::Path) -> Output {
+    run_ok(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    )
+}
