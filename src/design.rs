@@ -20,6 +20,10 @@ pub enum ModelError {
     NotPositiveDefinite { stage: &'static str },
     #[error("{0}")]
     Contact(String),
+    /// The nonlinear mode's Newton iteration failed; the message carries its
+    /// convergence report.
+    #[error("nonlinear solve did not converge: {0}")]
+    NotConverged(String),
 }
 
 /// What the midline of a tire depends on: its profile and cord path.

@@ -20,6 +20,7 @@ pub mod kinematics;
 pub mod laminate;
 pub mod limits;
 pub mod loading;
+pub mod nonlinear;
 pub mod obstacle;
 pub mod output;
 pub mod pareto;

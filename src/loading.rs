@@ -82,7 +82,7 @@ impl<'a> LoadSolver<'a> {
         })
     }
 
-    fn grid(&self, theta_max: f64) -> Grid {
+    pub(crate) fn grid(&self, theta_max: f64) -> Grid {
         Grid::with_theta(
             self.stations.clone(),
             self.ds,
@@ -94,7 +94,7 @@ impl<'a> LoadSolver<'a> {
 
     /// Half-angle where the rigid plane raised by `h` cuts the tread surface
     /// at a depth `factor h`.
-    fn theta_rigid(&self, h: f64, factor: f64) -> f64 {
+    pub(crate) fn theta_rigid(&self, h: f64, factor: f64) -> f64 {
         let r0 = self.surface.r0;
         ((r0 - factor * h) / r0).clamp(-1.0, 1.0).acos()
     }
@@ -104,7 +104,7 @@ impl<'a> LoadSolver<'a> {
     /// so the discrete potential is a smooth function of h there and
     /// F = dPi*/dH holds to round-off (A9.4); across a rung the results move
     /// by the grid's discretisation error only.
-    fn grid_deflection(&self, h: f64) -> f64 {
+    pub(crate) fn grid_deflection(&self, h: f64) -> f64 {
         let base = 1e-3 * self.surface.r0;
         let step = 0.25 * std::f64::consts::LN_2;
         base * (((h / base).ln() / step).ceil() * step).exp()

@@ -49,6 +49,9 @@ pub const KEYS: &[(&str, KeyKind)] = &[
     ("model.contact", KeyKind::Text),
     ("model.tread_cells_s", KeyKind::Integer),
     ("model.tread_cells_theta", KeyKind::Integer),
+    ("model.kinematics", KeyKind::Text),
+    ("model.theta_points", KeyKind::Integer),
+    ("model.load_steps", KeyKind::Integer),
 ];
 
 /// The kind of a dotted tire-file key, if it is one.
@@ -165,6 +168,23 @@ pub struct Tread {
     pub land_ratio: f64,
 }
 
+/// Shell kinematics: the linearised model (A6) or the geometrically
+/// nonlinear one (A10).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kinematics {
+    Linear,
+    Nonlinear,
+}
+
+impl Kinematics {
+    pub fn name(self) -> &'static str {
+        match self {
+            Kinematics::Linear => "linear",
+            Kinematics::Nonlinear => "nonlinear",
+        }
+    }
+}
+
 /// Discretisation and model switches (`[model]`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelOptions {
@@ -181,6 +201,11 @@ pub struct ModelOptions {
     pub tread_cells_s: usize,
     /// Tread column cells along the half patch (theta >= 0).
     pub tread_cells_theta: usize,
+    pub kinematics: Kinematics,
+    /// M: theta points on the half circle of the nonlinear energy (A10).
+    pub theta_points: usize,
+    /// Deflection steps of the nonlinear stage 2.
+    pub load_steps: usize,
 }
 
 impl ModelOptions {
@@ -191,6 +216,15 @@ impl ModelOptions {
     pub const DEFAULT_K: usize = 32;
     pub const DEFAULT_TREAD_S: usize = 8;
     pub const DEFAULT_TREAD_THETA: usize = 24;
+    /// Deflection steps of the nonlinear mode (the answer does not depend
+    /// on them, A10.6; fewer steps need more Newton iterations each).
+    pub const DEFAULT_LOAD_STEPS: usize = 4;
+
+    /// Default M for K harmonics: the smallest that integrates the degree-4
+    /// energy exactly (A10).
+    pub fn default_theta_points(k: usize) -> usize {
+        2 * k + 1
+    }
 
     /// Default quadrature for N terms: products of two basis functions have
     /// up to 2N half-waves on the half meridian; 3N Gauss points integrate
@@ -297,6 +331,9 @@ mod raw {
         pub contact: Option<String>,
         pub tread_cells_s: Option<i64>,
         pub tread_cells_theta: Option<i64>,
+        pub kinematics: Option<String>,
+        pub theta_points: Option<i64>,
+        pub load_steps: Option<i64>,
     }
 }
 
@@ -360,6 +397,25 @@ fn count(v: Option<i64>, key: &str, default: usize, min: i64) -> Result<usize, T
         Some(n) => Err(key_err(
             key,
             format!("must be an integer >= {min}, got {n}"),
+        )),
+    }
+}
+
+/// An integer key of the nonlinear mode in [min, max] (kept out of the
+/// limits table, whose tire-key array another part of the project owns).
+fn bounded_count(
+    v: Option<i64>,
+    key: &str,
+    default: usize,
+    min: i64,
+    max: i64,
+) -> Result<usize, TireError> {
+    match v {
+        None => Ok(default),
+        Some(n) if (min..=max).contains(&n) => Ok(n as usize),
+        Some(n) => Err(key_err(
+            key,
+            format!("must be an integer in [{min}, {max}], got {n}"),
         )),
     }
 }
@@ -502,9 +558,35 @@ impl Tire {
             ModelOptions::DEFAULT_N,
             1,
         )?;
+        let harmonics = count(m.harmonics, "model.harmonics", ModelOptions::DEFAULT_K, 0)?;
+        let kinematics = match m.kinematics.as_deref() {
+            None | Some("linear") => Kinematics::Linear,
+            Some("nonlinear") => Kinematics::Nonlinear,
+            Some(other) => {
+                return Err(key_err(
+                    "model.kinematics",
+                    format!("{other:?} is not one of \"linear\", \"nonlinear\""),
+                ));
+            }
+        };
         let model = ModelOptions {
             meridional_terms: n,
-            harmonics: count(m.harmonics, "model.harmonics", ModelOptions::DEFAULT_K, 0)?,
+            harmonics,
+            kinematics,
+            theta_points: bounded_count(
+                m.theta_points,
+                "model.theta_points",
+                ModelOptions::default_theta_points(harmonics),
+                2 * harmonics as i64 + 1,
+                4097,
+            )?,
+            load_steps: bounded_count(
+                m.load_steps,
+                "model.load_steps",
+                ModelOptions::DEFAULT_LOAD_STEPS,
+                1,
+                256,
+            )?,
             quadrature_points: count(
                 m.quadrature_points,
                 "model.quadrature_points",
@@ -535,6 +617,22 @@ impl Tire {
                 }
             },
         };
+        if model.kinematics == Kinematics::Nonlinear {
+            if model.contact == ContactMode::Seed {
+                return Err(key_err(
+                    "model.contact",
+                    "\"seed\" (the seed's contact rectangle) is linear-only; with \
+                     model.kinematics = \"nonlinear\" use \"unilateral\"",
+                ));
+            }
+            if !model.prestress {
+                return Err(key_err(
+                    "model.prestress",
+                    "false (the seed's purely linear model) is linear-only; the nonlinear \
+                     mode always carries the pressure",
+                ));
+            }
+        }
         let cells = model.tread_cells_s * model.tread_cells_theta;
         if cells > crate::limits::MAX_TREAD_CELLS {
             return Err(key_err(

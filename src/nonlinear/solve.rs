@@ -1,0 +1,945 @@
+//! Newton solves of the geometrically nonlinear mode (MODEL.md A10).
+//!
+//! Stage 1: Newton at k = 0 with a dense 2N tangent, pressure in steps.
+//! Stage 2: the plane raised in steps; at each step a semismooth Newton
+//! iteration on the total potential (the tread term is a one-sided
+//! quadratic, so the contact set is the set of columns with delta > 0 at the
+//! current iterate), the tangent applied matrix-free and inverted by
+//! preconditioned CG. The preconditioner is the linearised model's tangent
+//! at the nonlinear inflated state with the current contact set: its
+//! per-harmonic Cholesky factors plus the tread springs through the
+//! compliance matrix C = G^T K0^-1 G (Woodbury), all of which the linear
+//! mode computes anyway.
+
+use super::field::{Grid as QGrid, Transform};
+use super::strain::{self, NP, P, Point};
+use crate::basis::BasisTables;
+use crate::contact::compliance::Compliance;
+use crate::contact::{Contact, Grid};
+use crate::design::{Design, ModelError};
+use crate::energy::NodeTable;
+use crate::inflation::Inflation;
+use faer::linalg::solvers::Llt;
+use faer::prelude::*;
+use faer::{Mat, Side};
+use serde::Serialize;
+
+/// Newton iterations per step before giving up.
+pub const MAX_NEWTON: usize = 60;
+/// CG iterations per Newton step before giving up on the step's accuracy.
+pub const MAX_KRYLOV: usize = 400;
+/// Relative CG tolerance (inexact Newton forcing term).
+const ETA: f64 = 1e-4;
+/// Converged when the Newton decrement r . M^-1 r is below this fraction of
+/// the pressure work of inflation (about 1e-10 relative in the displacement).
+const DECREMENT: f64 = 1e-20;
+
+/// Convergence report of a nonlinear solve (JSON object `nonlinear`).
+#[allow(non_snake_case)]
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Convergence {
+    pub steps: usize,
+    pub newton_iterations: usize,
+    pub krylov_iterations: usize,
+    /// Largest entry of the final gradient of the potential (generalised
+    /// forces, N).
+    pub final_residual_N: f64,
+    /// Final Newton decrement r . M^-1 r (J).
+    pub final_decrement_J: f64,
+    /// The decrement's tolerance (J).
+    pub tolerance_J: f64,
+}
+
+fn gather(g: &QGrid, at: usize) -> P {
+    std::array::from_fn(|i| g[i][at])
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The shell part of the potential: Green-strain membrane, A3 bending and
+/// the follower pressure, on Gauss nodes x M theta points.
+pub struct Shell {
+    pub t: Transform,
+    pts: Vec<Point>,
+    /// Quadrature weight of every grid point.
+    weight: Vec<f64>,
+}
+
+impl Shell {
+    /// On the design's Gauss nodes with `thetas` points on the half circle
+    /// (midpoints; exact for the degree-4 polynomial when thetas >= 2K + 1).
+    pub fn new(
+        basis: &BasisTables,
+        nodes: &NodeTable,
+        pressure: f64,
+        harmonics: usize,
+        thetas: usize,
+        n0: Option<&[[f64; 2]]>,
+    ) -> Shell {
+        let theta: Vec<f64> = (0..thetas)
+            .map(|j| (j as f64 + 0.5) * std::f64::consts::PI / thetas as f64)
+            .collect();
+        let l = nodes.half_length;
+        let t = Transform::new(basis, &nodes.points, l, harmonics, &theta);
+        let pts = nodes
+            .points
+            .iter()
+            .zip(&nodes.laminates)
+            .enumerate()
+            .map(|(q, (g, lam))| Point {
+                a: lam.a,
+                d: lam.d,
+                k1: g.k1,
+                k2: g.k2(),
+                pressure,
+                n0: n0.map_or([0.0; 2], |n| n[q]),
+            })
+            .collect();
+        // both halves of the meridian, ds = L dxi, area rho ds dtheta, and
+        // 2 pi / (2M) per theta point of the full circle, twice (mirror)
+        let dth = 2.0 * std::f64::consts::PI / thetas as f64;
+        let mut weight = vec![0.0; nodes.points.len() * thetas];
+        for (q, g) in nodes.points.iter().enumerate() {
+            for j in 0..thetas {
+                weight[q * thetas + j] = 2.0 * basis.weight[q] * l * g.rho * dth;
+            }
+        }
+        Shell { t, pts, weight }
+    }
+
+    fn point(&self, at: usize) -> &Point {
+        &self.pts[at / self.t.thetas]
+    }
+
+    pub fn energy(&self, g: &QGrid) -> f64 {
+        (0..self.weight.len())
+            .map(|at| self.weight[at] * self.point(at).energy(&gather(g, at)))
+            .sum()
+    }
+
+    pub fn gradient(&self, g: &QGrid) -> Vec<f64> {
+        let mut out = vec![vec![0.0; self.weight.len()]; NP];
+        for at in 0..self.weight.len() {
+            let d = self.point(at).gradient(&gather(g, at));
+            for i in 0..NP {
+                out[i][at] = self.weight[at] * d[i];
+            }
+        }
+        self.t.adjoint(&out)
+    }
+
+    /// Hessian at the grid state g applied to the coefficient vector dx.
+    pub fn hessian_vec(&self, g: &QGrid, dx: &[f64]) -> Vec<f64> {
+        let dg = self.t.forward(dx);
+        let mut out = vec![vec![0.0; self.weight.len()]; NP];
+        for at in 0..self.weight.len() {
+            let h = self.point(at).hessian_vec(&gather(g, at), &gather(&dg, at));
+            for i in 0..NP {
+                out[i][at] = self.weight[at] * h[i];
+            }
+        }
+        self.t.adjoint(&out)
+    }
+
+    /// Enclosed volume (up to a constant) of the state g.
+    pub fn volume(&self, g: &QGrid) -> f64 {
+        (0..self.weight.len())
+            .map(|at| self.weight[at] * self.point(at).volume(&gather(g, at)))
+            .sum()
+    }
+
+    /// Membrane forces per unit deformed length (N_s, N_th) at Gauss node q,
+    /// k = 0 state g: the Cauchy resultants `S lambda_s / lambda_th`.
+    pub fn membrane_true(&self, g: &QGrid, q: usize) -> [f64; 2] {
+        let at = q * self.t.thetas;
+        let x = gather(g, at);
+        let s = self.pts[q].membrane(&x);
+        let e = strain::green(&x);
+        let (ls, lt) = ((1.0 + 2.0 * e[0]).sqrt(), (1.0 + 2.0 * e[1]).sqrt());
+        [s[0] * ls / lt, s[1] * lt / ls]
+    }
+}
+
+/// The tread columns of a contact grid, at the deformed surface (A10).
+pub struct Tread {
+    pub t: Transform,
+    ms: usize,
+    mt: usize,
+    thickness: Vec<f64>,
+    /// Undeformed carcass point's downward coordinate, rho cos(theta).
+    base: Vec<f64>,
+    down: Vec<[f64; 3]>,
+    /// Spring of every cell (four mirrors), 0 on the observation lines.
+    spring: Vec<f64>,
+    /// Downward coordinate of the inflated tread point at the crown (R0).
+    pub r0: f64,
+}
+
+/// The column state of every grid point: compression and its gradient.
+pub struct Columns {
+    pub delta: Vec<f64>,
+    grad: Vec<P>,
+}
+
+impl Tread {
+    pub fn new(
+        d: &Design,
+        grid: &Grid,
+        surf_modulus: &crate::contact::TreadSurface,
+        x0: &[f64],
+    ) -> Tread {
+        let n = d.tire.model.meridional_terms;
+        let l = d.midline.half_length;
+        let ms = grid.stations.len();
+        let mt = grid.theta.len();
+        let xi: Vec<f64> = grid
+            .stations
+            .iter()
+            .map(|st| (st.s / l).clamp(0.0, 1.0))
+            .collect();
+        let b = BasisTables::at(n, xi.clone(), vec![1.0; ms]);
+        let points: Vec<_> = xi.iter().map(|x| d.midline.point(x * l)).collect();
+        let t = Transform::new(&b, &points, l, d.tire.model.harmonics, &grid.theta);
+        let mut base = vec![0.0; ms * mt];
+        let mut down = vec![[0.0; 3]; ms * mt];
+        let mut spring = vec![0.0; ms * mt];
+        for i in 0..ms {
+            let (sp, cp) = points[i].phi.sin_cos();
+            for j in 0..mt {
+                let (st, ct) = grid.theta[j].sin_cos();
+                base[i * mt + j] = points[i].rho * ct;
+                down[i * mt + j] = [-sp * ct, -st, cp * ct];
+                if (1..ms - 1).contains(&i) && (1..mt - 1).contains(&j) {
+                    spring[i * mt + j] = grid.spring(surf_modulus, i, j);
+                }
+            }
+        }
+        let thickness = grid.stations.iter().map(|st| st.q).collect();
+        let mut me = Tread {
+            t,
+            ms,
+            mt,
+            thickness,
+            base,
+            down,
+            spring,
+            r0: 0.0,
+        };
+        // R0 from the inflated state, H = 0: delta = drop - (R0 - 0)
+        let c = me.columns(x0, 0.0);
+        me.r0 = c.delta[0];
+        me
+    }
+
+    /// Column compression at every grid point for the plane raised by h.
+    pub fn columns(&self, x: &[f64], h: f64) -> Columns {
+        let g = self.t.forward(x);
+        let mut delta = vec![0.0; self.ms * self.mt];
+        let mut grad = vec![[0.0; NP]; self.ms * self.mt];
+        for i in 0..self.ms {
+            for j in 0..self.mt {
+                let at = i * self.mt + j;
+                let (v, gr) = strain::tread_drop(&gather(&g, at), self.thickness[i], self.down[at]);
+                delta[at] = self.base[at] + v - (self.r0 - h);
+                grad[at] = gr;
+            }
+        }
+        Columns { delta, grad }
+    }
+
+    pub fn energy(&self, c: &Columns) -> f64 {
+        c.delta
+            .iter()
+            .zip(&self.spring)
+            .map(|(d, k)| 0.5 * k * d.max(0.0).powi(2))
+            .sum()
+    }
+
+    pub fn load(&self, c: &Columns) -> f64 {
+        c.delta
+            .iter()
+            .zip(&self.spring)
+            .map(|(d, k)| k * d.max(0.0))
+            .sum()
+    }
+
+    fn scatter(&self, f: impl Fn(usize) -> f64, c: &Columns) -> Vec<f64> {
+        let np = self.ms * self.mt;
+        let mut out = vec![vec![0.0; np]; NP];
+        for at in 0..np {
+            let s = f(at);
+            if s != 0.0 {
+                for i in 0..NP {
+                    out[i][at] = s * c.grad[at][i];
+                }
+            }
+        }
+        self.t.adjoint(&out)
+    }
+
+    pub fn gradient(&self, c: &Columns) -> Vec<f64> {
+        self.scatter(|at| self.spring[at] * c.delta[at].max(0.0), c)
+    }
+
+    /// Tangent of the tread term on the contact set of c (the rotation of
+    /// n_hat enters the direction of each column's gradient but its second
+    /// derivative is dropped: a Gauss-Newton tangent; the residual is exact).
+    pub fn hessian_vec(&self, c: &Columns, dx: &[f64]) -> Vec<f64> {
+        let dg = self.t.forward(dx);
+        self.scatter(
+            |at| {
+                if c.delta[at] > 0.0 && self.spring[at] > 0.0 {
+                    let d = gather(&dg, at);
+                    self.spring[at] * (0..NP).map(|i| c.grad[at][i] * d[i]).sum::<f64>()
+                } else {
+                    0.0
+                }
+            },
+            c,
+        )
+    }
+
+    /// Sum of k grad(delta) over the contact set: d(residual)/dH.
+    pub fn height_derivative(&self, c: &Columns) -> Vec<f64> {
+        self.scatter(
+            |at| {
+                if c.delta[at] > 0.0 {
+                    self.spring[at]
+                } else {
+                    0.0
+                }
+            },
+            c,
+        )
+    }
+
+    pub fn active_springs(&self, c: &Columns) -> f64 {
+        (0..c.delta.len())
+            .filter(|&at| c.delta[at] > 0.0)
+            .map(|at| self.spring[at])
+            .sum()
+    }
+}
+
+/// The linearised model's tangent with the tread springs of a contact set,
+/// inverted exactly: per-harmonic Cholesky solves plus a Woodbury correction
+/// over the active cells.
+pub struct Preconditioner<'a> {
+    comp: &'a Compliance,
+    n: usize,
+    /// theta factors of the grid's theta stations.
+    tf: &'a [(Vec<f64>, Vec<f64>)],
+    mt: usize,
+    /// Compliance over all cells (i-major over stations 1..=ns, theta 1..=nt).
+    c: &'a Mat<f64>,
+    active: Vec<(usize, usize)>,
+    small: Option<Llt<f64>>,
+}
+
+/// C over the interior cells of a grid (as [`crate::contact::solve`] forms it).
+pub fn cell_compliance(comp: &Compliance, grid: &Grid) -> Mat<f64> {
+    let (ns, nt) = (grid.ns(), grid.nt());
+    let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
+    let np = ns * nt;
+    let mut c = Mat::<f64>::zeros(np, np);
+    for i in 1..=ns {
+        for i2 in i..=ns {
+            let b = comp.block(i, i2, &t, &t);
+            let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
+            c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
+            if i2 != i {
+                c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
+            }
+        }
+    }
+    c
+}
+
+impl<'a> Preconditioner<'a> {
+    pub fn new(
+        comp: &'a Compliance,
+        grid: &'a Grid,
+        c: &'a Mat<f64>,
+        tread: &Tread,
+        cols: &Columns,
+    ) -> Result<Preconditioner<'a>, ModelError> {
+        let (ns, nt) = (grid.ns(), grid.nt());
+        let mt = nt + 2;
+        let mut active = vec![];
+        for i in 1..=ns {
+            for j in 1..=nt {
+                if cols.delta[i * mt + j] > 0.0 {
+                    active.push((i, j));
+                }
+            }
+        }
+        let small = if active.is_empty() {
+            None
+        } else {
+            let idx: Vec<usize> = active.iter().map(|&(i, j)| (i - 1) * nt + j - 1).collect();
+            let m = Mat::from_fn(active.len(), active.len(), |a, b| {
+                let v = c[(idx[a], idx[b])];
+                if a == b {
+                    let (i, j) = active[a];
+                    v + 1.0 / tread.spring[i * mt + j]
+                } else {
+                    v
+                }
+            });
+            Some(
+                m.llt(Side::Lower)
+                    .map_err(|_| ModelError::NotPositiveDefinite { stage: "contact" })?,
+            )
+        };
+        Ok(Preconditioner {
+            comp,
+            n: comp.terms,
+            tf: &grid.tf,
+            mt,
+            c,
+            active,
+            small,
+        })
+    }
+
+    /// K0^-1 r, harmonic by harmonic.
+    fn carcass(&self, r: &[f64]) -> Vec<f64> {
+        let n = self.n;
+        let mut out = vec![0.0; r.len()];
+        for (k, f) in self.comp.factors.iter().enumerate() {
+            let rows = if k == 0 { 2 * n } else { 3 * n };
+            let b = Mat::from_fn(rows, 1, |i, _| r[3 * n * k + i]);
+            let x = f.solve(&b);
+            for i in 0..rows {
+                out[3 * n * k + i] = x[(i, 0)];
+            }
+        }
+        crate::simd::settle();
+        out
+    }
+
+    /// Downward displacement (linear) of the active cells for coefficients z.
+    fn to_cells(&self, z: &[f64]) -> Vec<f64> {
+        let (n, ms, nk) = (self.n, self.comp.ms, self.comp.harmonics + 1);
+        let load = &self.comp.load;
+        self.active
+            .iter()
+            .map(|&(i, j)| {
+                let mut v = 0.0;
+                for k in 0..nk {
+                    let zk = &z[3 * n * k..3 * n * (k + 1)];
+                    let (a, b) = (load.col(i), load.col(ms + i));
+                    let (mut da, mut db) = (0.0, 0.0);
+                    for r in 0..3 * n {
+                        da += a[r] * zk[r];
+                        db += b[r] * zk[r];
+                    }
+                    v += self.tf[j].0[k] * da + self.tf[j].1[k] * db;
+                }
+                v
+            })
+            .collect()
+    }
+
+    /// The adjoint of [`Self::to_cells`].
+    fn cells_adjoint(&self, y: &[f64], len: usize) -> Vec<f64> {
+        let (n, ms, nk) = (self.n, self.comp.ms, self.comp.harmonics + 1);
+        let load = &self.comp.load;
+        let mut out = vec![0.0; len];
+        for (&(i, j), &yv) in self.active.iter().zip(y) {
+            let (a, b) = (load.col(i), load.col(ms + i));
+            for k in 0..nk {
+                let (fa, fb) = (yv * self.tf[j].0[k], yv * self.tf[j].1[k]);
+                let o = &mut out[3 * n * k..3 * n * (k + 1)];
+                for r in 0..3 * n {
+                    o[r] += fa * a[r] + fb * b[r];
+                }
+            }
+        }
+        let _ = (self.mt, self.c.nrows());
+        out
+    }
+
+    pub fn apply(&self, r: &[f64]) -> Vec<f64> {
+        let mut z = self.carcass(r);
+        if let Some(small) = &self.small {
+            let t = self.to_cells(&z);
+            let rhs = Mat::from_fn(t.len(), 1, |a, _| t[a]);
+            let y = small.solve(&rhs);
+            let yv: Vec<f64> = (0..t.len()).map(|a| y[(a, 0)]).collect();
+            let corr = self.carcass(&self.cells_adjoint(&yv, r.len()));
+            z.iter_mut().zip(&corr).for_each(|(a, b)| *a -= b);
+        }
+        let n = self.n;
+        z[2 * n..3 * n].iter_mut().for_each(|v| *v = 0.0);
+        z
+    }
+}
+
+/// Preconditioned CG on A x = b (x0 = 0), stopped at relative
+/// preconditioned residual `eta` or at negative curvature (then the last
+/// iterate, or the preconditioned residual if none, is returned).
+pub fn pcg(
+    a: impl Fn(&[f64]) -> Vec<f64>,
+    m: impl Fn(&[f64]) -> Vec<f64>,
+    b: &[f64],
+    eta: f64,
+    max: usize,
+) -> (Vec<f64>, usize) {
+    let mut x = vec![0.0; b.len()];
+    let mut r = b.to_vec();
+    let mut z = m(&r);
+    let mut rz = dot(&r, &z);
+    let rz0 = rz;
+    let mut pv = z.clone();
+    for it in 1..=max {
+        if rz <= eta * eta * rz0 {
+            return (x, it - 1);
+        }
+        let ap = a(&pv);
+        let curv = dot(&pv, &ap);
+        if curv <= 0.0 {
+            if it == 1 {
+                return (z, it);
+            }
+            return (x, it);
+        }
+        let alpha = rz / curv;
+        for i in 0..x.len() {
+            x[i] += alpha * pv[i];
+            r[i] -= alpha * ap[i];
+        }
+        z = m(&r);
+        let rz_new = dot(&r, &z);
+        let beta = rz_new / rz;
+        rz = rz_new;
+        for i in 0..x.len() {
+            pv[i] = z[i] + beta * pv[i];
+        }
+    }
+    (x, max)
+}
+
+impl Shell {
+    /// Set the follower pressure (stage 1 steps it up).
+    pub fn set_pressure(&mut self, p: f64) {
+        self.pts.iter_mut().for_each(|pt| pt.pressure = p);
+    }
+}
+
+/// Line search on the potential along dx (Armijo, halving); once the
+/// decrement is at round-off the full step is taken.
+fn line_search(
+    x: &[f64],
+    dx: &[f64],
+    slope: f64,
+    pi0: f64,
+    scale: f64,
+    energy: impl Fn(&[f64]) -> f64,
+) -> Vec<f64> {
+    let mut alpha = 1.0;
+    let mut xt: Vec<f64> = x.iter().zip(dx).map(|(a, b)| a + b).collect();
+    if -slope < 1e-12 * scale {
+        return xt;
+    }
+    for _ in 0..30 {
+        let pit = energy(&xt);
+        if pit <= pi0 + 1e-4 * alpha * slope {
+            break;
+        }
+        alpha *= 0.5;
+        xt = x.iter().zip(dx).map(|(a, b)| a + alpha * b).collect();
+    }
+    xt
+}
+
+/// The nonlinear inflated state: coefficients (3N, k = 0), the second
+/// Piola-Kirchhoff membrane forces at the Gauss nodes, and the report.
+pub struct Inflated {
+    pub x: Vec<f64>,
+    pub inflation: Inflation,
+    pub convergence: Convergence,
+    /// Pressure work scale p |V| (J), the decrement's reference.
+    pub energy_scale: f64,
+}
+
+/// Pressure steps of stage 1.
+pub const INFLATION_STEPS: usize = 4;
+
+/// Stage 1 (A10): Newton at k = 0, the dense 2N tangent from exact
+/// tangent-vector products.
+pub fn inflate(d: &Design, basis: &BasisTables) -> Result<Inflated, ModelError> {
+    let n = basis.terms;
+    let p = d.tire.pressure;
+    let mut shell = Shell::new(basis, &d.nodes, p, 0, 1, None);
+    let mut x = vec![0.0; 3 * n];
+    let mut conv = Convergence {
+        steps: INFLATION_STEPS,
+        ..Convergence::default()
+    };
+    // the linear inflation's pressure work sets the decrement's scale
+    let lin = crate::inflation::inflate(d, basis)?;
+    let mut xl = vec![0.0; 3 * n];
+    xl[..n].copy_from_slice(&lin.u);
+    xl[n..2 * n].copy_from_slice(&lin.w);
+    let scale = (p * shell.volume(&shell.t.forward(&xl)))
+        .abs()
+        .max(f64::MIN_POSITIVE);
+    let tol = DECREMENT * scale;
+    conv.tolerance_J = tol;
+    for step in 1..=INFLATION_STEPS {
+        shell.set_pressure(p * step as f64 / INFLATION_STEPS as f64);
+        let mut done = false;
+        for _ in 0..MAX_NEWTON {
+            let g = shell.t.forward(&x);
+            let r = shell.gradient(&g);
+            let k = Mat::from_fn(2 * n, 2 * n, |_, _| 0.0);
+            let mut k = k;
+            for j in 0..2 * n {
+                let mut e = vec![0.0; 3 * n];
+                e[j] = 1.0;
+                let col = shell.hessian_vec(&g, &e);
+                for i in 0..2 * n {
+                    k[(i, j)] = col[i];
+                }
+            }
+            let rhs = Mat::from_fn(2 * n, 1, |i, _| -r[i]);
+            let sol = k
+                .llt(Side::Lower)
+                .map_err(|_| ModelError::NotPositiveDefinite {
+                    stage: "nonlinear inflation",
+                })?
+                .solve(&rhs);
+            crate::simd::settle();
+            let mut dx = vec![0.0; 3 * n];
+            for i in 0..2 * n {
+                dx[i] = sol[(i, 0)];
+            }
+            let slope = dot(&r, &dx);
+            conv.newton_iterations += 1;
+            conv.final_decrement_J = -slope;
+            conv.final_residual_N = r.iter().fold(0.0, |m, v| m.max(v.abs()));
+            if -slope <= tol {
+                done = true;
+                break;
+            }
+            let pi0 = shell.energy(&g);
+            x = line_search(&x, &dx, slope, pi0, scale, |xt| {
+                shell.energy(&shell.t.forward(xt))
+            });
+        }
+        if !done {
+            return Err(ModelError::NotConverged(format!(
+                "inflation, pressure step {step} of {INFLATION_STEPS}: {}",
+                serde_json::to_string(&conv).unwrap_or_default()
+            )));
+        }
+    }
+    let g = shell.t.forward(&x);
+    let n0 = (0..basis.points())
+        .map(|q| {
+            let s = shell.pts[q].membrane(&gather(&g, q));
+            [s[0], s[1]]
+        })
+        .collect();
+    Ok(Inflated {
+        inflation: Inflation {
+            pressure: p,
+            u: x[..n].to_vec(),
+            w: x[n..2 * n].to_vec(),
+            n0,
+        },
+        x,
+        convergence: conv,
+        energy_scale: scale,
+    })
+}
+
+/// Stage 2 of the nonlinear mode for one design.
+pub struct NonlinearSolver<'a> {
+    /// The linearised model about the nonlinear inflated state: tread
+    /// surface and stations, grids, and the preconditioner's factors.
+    pub linear: crate::loading::LoadSolver<'a>,
+    pub shell: Shell,
+    /// Inflated state, all harmonics (only k = 0 nonzero).
+    pub x0: Vec<f64>,
+    pub stage1: Convergence,
+    pub energy_scale: f64,
+    pub steps: usize,
+}
+
+/// A solved nonlinear state on one grid.
+pub struct Solved {
+    pub contact: Contact,
+    /// Coefficients of the total displacement (inflation included).
+    pub x: Vec<f64>,
+    pub convergence: Convergence,
+}
+
+impl<'a> NonlinearSolver<'a> {
+    pub fn new(design: &'a Design, basis: &BasisTables) -> Result<NonlinearSolver<'a>, ModelError> {
+        let inf = inflate(design, basis)?;
+        let m = crate::energy::assemble(
+            basis,
+            &design.nodes,
+            &crate::loading::stage2_terms(design, &inf.inflation),
+            crate::energy::Scope::All,
+        );
+        let linear = crate::loading::LoadSolver::with_matrices(design, inf.inflation.clone(), &m)?;
+        let model = &design.tire.model;
+        let shell = Shell::new(
+            basis,
+            &design.nodes,
+            design.tire.pressure,
+            model.harmonics,
+            model.theta_points,
+            None,
+        );
+        let n = model.meridional_terms;
+        let mut x0 = vec![0.0; shell.t.dofs()];
+        x0[..2 * n].copy_from_slice(&inf.x[..2 * n]);
+        Ok(NonlinearSolver {
+            linear,
+            shell,
+            x0,
+            stage1: inf.convergence,
+            energy_scale: inf.energy_scale,
+            steps: model.load_steps,
+        })
+    }
+
+    fn potential(&self, tread: &Tread, x: &[f64], h: f64) -> f64 {
+        self.shell.energy(&self.shell.t.forward(x)) + tread.energy(&tread.columns(x, h))
+    }
+
+    /// Newton iteration at deflection h from x (updated in place).
+    fn newton(
+        &self,
+        x: &mut Vec<f64>,
+        h: f64,
+        tread: &Tread,
+        grid: &Grid,
+        c: &Mat<f64>,
+        conv: &mut Convergence,
+    ) -> Result<(), ModelError> {
+        let tol = DECREMENT * self.energy_scale;
+        conv.tolerance_J = tol;
+        for _ in 0..MAX_NEWTON {
+            let sg = self.shell.t.forward(x);
+            let cols = tread.columns(x, h);
+            let mut r = self.shell.gradient(&sg);
+            r.iter_mut()
+                .zip(tread.gradient(&cols))
+                .for_each(|(a, b)| *a += b);
+            let pre = Preconditioner::new(&self.linear.compliance, grid, c, tread, &cols)?;
+            let z = pre.apply(&r);
+            let nu2 = dot(&r, &z);
+            conv.final_decrement_J = nu2;
+            conv.final_residual_N = r.iter().fold(0.0, |m, v| m.max(v.abs()));
+            if nu2 <= tol {
+                return Ok(());
+            }
+            conv.newton_iterations += 1;
+            let b: Vec<f64> = r.iter().map(|v| -v).collect();
+            let (dx, kit) = pcg(
+                |v| {
+                    let mut hv = self.shell.hessian_vec(&sg, v);
+                    hv.iter_mut()
+                        .zip(tread.hessian_vec(&cols, v))
+                        .for_each(|(a, b)| *a += b);
+                    hv
+                },
+                |v| pre.apply(v),
+                &b,
+                ETA,
+                MAX_KRYLOV,
+            );
+            conv.krylov_iterations += kit;
+            let pi0 = self.shell.energy(&sg) + tread.energy(&cols);
+            *x = line_search(x, &dx, dot(&r, &dx), pi0, self.energy_scale, |xt| {
+                self.potential(tread, xt, h)
+            });
+        }
+        Err(ModelError::NotConverged(format!(
+            "deflection {h:.5} m: {}",
+            serde_json::to_string(&conv).unwrap_or_default()
+        )))
+    }
+
+    /// Solve on a given grid, the plane raised from `from` (state `x`) to h
+    /// in `steps` equal steps.
+    pub fn solve_grid(
+        &self,
+        grid: &Grid,
+        start: Option<(&[f64], f64)>,
+        h: f64,
+        steps: usize,
+    ) -> Result<Solved, ModelError> {
+        let d = self.linear.design;
+        let tread = Tread::new(d, grid, &self.linear.surface, &self.x0);
+        let c = cell_compliance(&self.linear.compliance, grid);
+        let (mut x, h_from) = match start {
+            Some((x, hf)) => (x.to_vec(), hf),
+            None => (self.x0.clone(), 0.0),
+        };
+        let mut conv = Convergence {
+            steps,
+            ..Convergence::default()
+        };
+        for s in 1..=steps {
+            let hs = h_from + (h - h_from) * s as f64 / steps as f64;
+            self.newton(&mut x, hs, &tread, grid, &c, &mut conv)?;
+        }
+        let cols = tread.columns(&x, h);
+        // dF/dH = sum_A k - b . H^-1 b, b = d(residual)/dH
+        let sg = self.shell.t.forward(&x);
+        let b = tread.height_derivative(&cols);
+        let pre = Preconditioner::new(&self.linear.compliance, grid, &c, &tread, &cols)?;
+        let (y, _) = pcg(
+            |v| {
+                let mut hv = self.shell.hessian_vec(&sg, v);
+                hv.iter_mut()
+                    .zip(tread.hessian_vec(&cols, v))
+                    .for_each(|(a, b)| *a += b);
+                hv
+            },
+            |v| pre.apply(v),
+            &b,
+            1e-10,
+            MAX_KRYLOV,
+        );
+        let stiffness = tread.active_springs(&cols) - dot(&b, &y);
+        let (ns, nt) = (grid.ns(), grid.nt());
+        let mt = nt + 2;
+        let mut forces = vec![];
+        for i in 1..=ns {
+            for j in 1..=nt {
+                let at = i * mt + j;
+                forces.push((i, j, tread.spring[at] * cols.delta[at].max(0.0)));
+            }
+        }
+        let energy = self.shell.energy(&sg) + tread.energy(&cols)
+            - self.shell.energy(&self.shell.t.forward(&self.x0));
+        Ok(Solved {
+            contact: Contact {
+                grid: grid.clone(),
+                forces,
+                height: h,
+                load: tread.load(&cols),
+                delta: cols.delta,
+                energy,
+                stiffness,
+                iterations: conv.newton_iterations,
+            },
+            x,
+            convergence: conv,
+        })
+    }
+
+    fn check_deflection(&self, h: f64) -> Result<(), ModelError> {
+        let h_max = self.linear.max_deflection();
+        let h_min = self.linear.min_deflection();
+        if h.is_nan() || h < h_min || h > h_max {
+            return Err(ModelError::Contact(format!(
+                "deflection {h:.4e} m must lie in [{h_min:.3e}, {h_max:.4}] m (1e-6 of the tread \
+                 radius to half the section height)"
+            )));
+        }
+        Ok(())
+    }
+
+    /// The grid of the linear mode for deflection h, widened until the
+    /// patch stays off its edge.
+    pub fn at_deflection(&self, h: f64) -> Result<Solved, ModelError> {
+        self.check_deflection(h)?;
+        let hg = self.linear.grid_deflection(h);
+        let mut factor = 1.25;
+        for _ in 0..6 {
+            let grid = self.linear.grid(self.linear.theta_rigid(hg, factor));
+            let s = self.solve_grid(&grid, None, h, self.steps)?;
+            if !reaches_edge(&s.contact) {
+                return Ok(s);
+            }
+            factor *= 1.5;
+        }
+        Err(ModelError::Contact(
+            "the contact patch keeps reaching the edge of the tread grid".into(),
+        ))
+    }
+
+    /// Load control: the deflection with `int p dA = F`, Newton on H with
+    /// the exact stiffness inside a bracket, each solve continued from the
+    /// last on one grid (sized from the first answer), to 1e-9.
+    pub fn at_load(&self, load: f64) -> Result<Solved, ModelError> {
+        if load.is_nan() || load <= 0.0 {
+            return Err(ModelError::Contact(format!(
+                "load {load} N must be positive"
+            )));
+        }
+        let h_max = self.linear.max_deflection();
+        // the tangent model is stiffer: its deflection is a lower start
+        let h_lin = self.linear.at_load(load)?.height;
+        let mut h = (1.15 * h_lin).min(0.9 * h_max);
+        let mut s = self.at_deflection(h)?;
+        let mut factor = 1.25;
+        'regrid: for _ in 0..6 {
+            let hg = self.linear.grid_deflection(1.1 * h.max(s.contact.height));
+            let grid = self.linear.grid(self.linear.theta_rigid(hg, factor));
+            s = self.solve_grid(&grid, Some((&s.x, s.contact.height)), h, 1)?;
+            let (mut lo, mut hi) = (0.0, h_max);
+            let mut total = s.convergence.clone();
+            for _ in 0..crate::contact::MAX_ITERATIONS {
+                if reaches_edge(&s.contact) {
+                    factor *= 1.5;
+                    continue 'regrid;
+                }
+                if (s.contact.load / load - 1.0).abs() < 1e-9 {
+                    total.final_decrement_J = s.convergence.final_decrement_J;
+                    total.final_residual_N = s.convergence.final_residual_N;
+                    s.convergence = total;
+                    return Ok(s);
+                }
+                if s.contact.load < load {
+                    lo = h;
+                } else {
+                    hi = h;
+                }
+                let newton = h + (load - s.contact.load) / s.contact.stiffness;
+                h = if newton > lo && newton < hi && s.contact.stiffness > 0.0 {
+                    newton
+                } else {
+                    0.5 * (lo + hi)
+                };
+                if hi - lo < 1e-12 * h_max {
+                    break;
+                }
+                s = self.solve_grid(&grid, Some((&s.x, s.contact.height)), h, 1)?;
+                total.newton_iterations += s.convergence.newton_iterations;
+                total.krylov_iterations += s.convergence.krylov_iterations;
+                total.steps += 1;
+            }
+            return Err(ModelError::Contact(format!(
+                "load {load:.1} N: the deflection search did not converge"
+            )));
+        }
+        Err(ModelError::Contact(
+            "the contact patch keeps reaching the edge of the tread grid".into(),
+        ))
+    }
+
+    /// Ritz coefficients of the loading increment, one vector (3N) per harmonic.
+    pub fn increment(&self, x: &[f64]) -> Vec<Vec<f64>> {
+        let n3 = 3 * self.linear.design.tire.model.meridional_terms;
+        x.chunks(n3)
+            .zip(self.x0.chunks(n3))
+            .map(|(a, b)| a.iter().zip(b).map(|(p, q)| p - q).collect())
+            .collect()
+    }
+}
+
+fn reaches_edge(c: &Contact) -> bool {
+    let nt = c.grid.nt();
+    c.forces.iter().any(|x| x.1 == nt && x.2 > 0.0)
+}
