@@ -7,7 +7,7 @@ use crate::inflation::{InflationReport, inflate};
 use crate::loading::LoadSolver;
 use crate::sweep::run::{RunOptions, Shard};
 use crate::sweep::spec::Sense;
-use crate::tire::{self, Tire};
+use crate::tire::{self, Kinematics, Tire};
 use crate::units::{self, Dim};
 use crate::{limits, output, plot, sweep};
 use anyhow::{Context, Result};
@@ -337,8 +337,13 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             let t = load_tire_with(&tire, pressure.as_deref(), &set)?;
             let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
             let d = Design::new(&t, &basis)?;
-            let inf = inflate(&d, &basis)?;
-            let r = InflationReport::new(&d, &inf)?;
+            let r = match t.model.kinematics {
+                Kinematics::Linear => InflationReport::new(&d, &inflate(&d, &basis)?)?,
+                Kinematics::Nonlinear => {
+                    let inf = crate::nonlinear::solve::inflate(&d, &basis)?;
+                    crate::nonlinear::solve::inflation_report(&d, &inf)?
+                }
+            };
             match format {
                 Format::Table => output::print(&output::inflation_table(&r))?,
                 Format::Json => output::print(&(serde_json::to_string_pretty(&r)? + "\n"))?,

@@ -206,6 +206,11 @@ pub struct InflationReport {
     pub figures: InflationFigures,
     pub meridional_terms: usize,
     pub quadrature_points: usize,
+    /// `"linear"` or `"nonlinear"` (`[model] kinematics`).
+    pub kinematics: &'static str,
+    /// Convergence of the nonlinear Newton solve (nonlinear mode only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nonlinear: Option<crate::nonlinear::Convergence>,
     pub profile: ProfileTable,
 }
 
@@ -264,6 +269,8 @@ impl InflationReport {
             figures,
             meridional_terms: inf.u.len(),
             quadrature_points: d.nodes.points.len(),
+            kinematics: "linear",
+            nonlinear: None,
             profile: prof,
         })
     }

@@ -464,6 +464,11 @@ pub struct LoadReport {
     pub inflation: InflationFigures,
     pub meridional_terms: usize,
     pub harmonics: usize,
+    /// `"linear"` or `"nonlinear"` (`[model] kinematics`).
+    pub kinematics: &'static str,
+    /// Convergence of the nonlinear Newton solves (nonlinear mode only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nonlinear: Option<crate::nonlinear::Convergence>,
     #[serde(skip)]
     pub footprint: Vec<FootprintCell>,
     #[serde(skip)]
@@ -487,6 +492,12 @@ fn zero_crossing(x: &[f64], y: &[f64]) -> f64 {
 
 impl LoadSolver<'_> {
     pub fn report(&self, c: &Contact) -> Result<LoadReport, ModelError> {
+        self.report_with(c, &self.coefficients(c))
+    }
+
+    /// The report of a contact state whose loading increment has Ritz
+    /// coefficients `x` (one 3N vector per harmonic).
+    pub fn report_with(&self, c: &Contact, x: &[Vec<f64>]) -> Result<LoadReport, ModelError> {
         let d = self.design;
         let tire = &d.tire;
         let g = &c.grid;
@@ -539,7 +550,6 @@ impl LoadSolver<'_> {
                 });
             }
         }
-        let x = self.coefficients(c);
         let n = tire.model.meridional_terms;
         let l = d.midline.half_length;
         // loading displacement (u, w) at theta = 0, s >= 0
@@ -547,7 +557,7 @@ impl LoadSolver<'_> {
         // loading increment, and with the inflated state added
         let mut u_load = vec![0.0; n];
         let mut w_load = vec![0.0; n];
-        for xk in &x {
+        for xk in x {
             for m in 0..n {
                 u_load[m] += xk[m];
                 w_load[m] += xk[n + m];
@@ -595,7 +605,7 @@ impl LoadSolver<'_> {
             midline.rho_deformed_m.push(p.rho - u * sp + w * cp);
             midline.z_deformed_m.push(p.z + u * cp + w * sp);
         }
-        let (cord, zones, shear) = self.cord_loads(&x)?;
+        let (cord, zones, shear) = self.cord_loads(x)?;
         let safety = |t: f64| match tire.plies.breaking_strength {
             Some(b) if t > 0.0 => b / t,
             _ => 0.0,
@@ -641,6 +651,8 @@ impl LoadSolver<'_> {
             inflation: self.inflated.clone(),
             meridional_terms: n,
             harmonics: tire.model.harmonics,
+            kinematics: "linear",
+            nonlinear: None,
             footprint,
             midline,
         })

@@ -777,6 +777,18 @@ impl<'a> NonlinearSolver<'a> {
         h: f64,
         steps: usize,
     ) -> Result<Solved, ModelError> {
+        self.solve_grid_with(grid, start, h, steps, true)
+    }
+
+    /// [`Self::solve_grid`], the stiffness (two more solves) optional.
+    pub fn solve_grid_with(
+        &self,
+        grid: &Grid,
+        start: Option<(&[f64], f64)>,
+        h: f64,
+        steps: usize,
+        stiffness: bool,
+    ) -> Result<Solved, ModelError> {
         let d = self.linear.design;
         let tread = Tread::new(d, grid, &self.linear.surface, &self.x0);
         let c = cell_compliance(&self.linear.compliance, grid);
@@ -793,24 +805,24 @@ impl<'a> NonlinearSolver<'a> {
             self.newton(&mut x, hs, &tread, grid, &c, &mut conv)?;
         }
         let cols = tread.columns(&x, h);
-        // dF/dH = sum_A k - b . H^-1 b, b = d(residual)/dH
         let sg = self.shell.t.forward(&x);
-        let b = tread.height_derivative(&cols);
-        let pre = Preconditioner::new(&self.linear.compliance, grid, &c, &tread, &cols)?;
-        let (y, _) = pcg(
-            |v| {
-                let mut hv = self.shell.hessian_vec(&sg, v);
-                hv.iter_mut()
-                    .zip(tread.hessian_vec(&cols, v))
-                    .for_each(|(a, b)| *a += b);
-                hv
-            },
-            |v| pre.apply(v),
-            &b,
-            1e-10,
-            MAX_KRYLOV,
-        );
-        let stiffness = tread.active_springs(&cols) - dot(&b, &y);
+        // dF/dH by a central difference on this grid, each side one Newton
+        // solve from the converged state (the Gauss-Newton tread tangent
+        // misses the curvature of n_hat, about 1 % of the stiffness)
+        let stiffness = if stiffness {
+            let dh = 1e-4 * h;
+            let mut side = |hh: f64| -> Result<f64, ModelError> {
+                let mut xs = x.clone();
+                let mut c2 = Convergence::default();
+                self.newton(&mut xs, hh, &tread, grid, &c, &mut c2)?;
+                conv.newton_iterations += c2.newton_iterations;
+                conv.krylov_iterations += c2.krylov_iterations;
+                Ok(tread.load(&tread.columns(&xs, hh)))
+            };
+            (side(h + dh)? - side(h - dh)?) / (2.0 * dh)
+        } else {
+            0.0
+        };
         let (ns, nt) = (grid.ns(), grid.nt());
         let mt = nt + 2;
         let mut forces = vec![];
@@ -942,4 +954,106 @@ impl<'a> NonlinearSolver<'a> {
 fn reaches_edge(c: &Contact) -> bool {
     let nt = c.grid.nt();
     c.forces.iter().any(|x| x.1 == nt && x.2 > 0.0)
+}
+
+/// The nonlinear state of stage 1 at arc length 0 <= s <= L: Green strains,
+/// curvature changes and the membrane forces per unit deformed length.
+pub struct StationState {
+    pub green: [f64; 3],
+    pub kappa: [f64; 2],
+    pub membrane: [f64; 2],
+}
+
+/// The stage-1 state at s (coefficients x: 3N, k = 0).
+pub fn station_state(d: &Design, x: &[f64], s: f64) -> Result<StationState, ModelError> {
+    let n = d.tire.model.meridional_terms;
+    let l = d.midline.half_length;
+    let xi = (s / l).clamp(0.0, 1.0);
+    let b = BasisTables::at(n, vec![xi], vec![1.0]);
+    let g = d.midline.point(xi * l);
+    let t = Transform::new(&b, &[g], l, 0, &[0.0]);
+    let q = gather(&t.forward(x), 0);
+    let lam = d.laminate_at(xi * l)?;
+    let pt = Point {
+        a: lam.a,
+        d: lam.d,
+        k1: g.k1,
+        k2: g.k2(),
+        pressure: 0.0,
+        n0: [0.0; 2],
+    };
+    let e = strain::green(&q);
+    let sv = pt.membrane(&q);
+    let (ls, lt) = ((1.0 + 2.0 * e[0]).sqrt(), (1.0 + 2.0 * e[1]).sqrt());
+    Ok(StationState {
+        green: e,
+        kappa: [q[super::strain::p::KAP_S], q[super::strain::p::KAP_TH]],
+        membrane: [sv[0] * ls / lt, sv[1] * lt / ls],
+    })
+}
+
+/// The `inflate` report of the nonlinear mode: displacements as the linear
+/// report gives them (they are exact), membrane forces and cord tensions
+/// from the Green strains (forces per unit deformed length).
+pub fn inflation_report(
+    d: &Design,
+    inf: &Inflated,
+) -> Result<crate::inflation::InflationReport, ModelError> {
+    use crate::laminate::Laminate;
+    let mut r = crate::inflation::InflationReport::new(d, &inf.inflation)?;
+    let plies = &d.tire.plies;
+    let cords = |s: f64, st: &StationState| -> Result<(f64, f64), ModelError> {
+        let lam = d.laminate_at(s)?;
+        let f: Vec<f64> = (0..plies.count)
+            .map(|k| {
+                let (z, sign) = Laminate::ply_position(k, plies);
+                let e = [
+                    st.green[0] + z * st.kappa[0],
+                    st.green[1] + z * st.kappa[1],
+                    0.0,
+                ];
+                lam.cord_force(e, sign, plies.gauge)
+            })
+            .collect();
+        Ok((
+            f.iter().sum::<f64>() / f.len() as f64,
+            f.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        ))
+    };
+    let l = d.midline.half_length;
+    let crown = station_state(d, &inf.x, 0.0)?;
+    let bead = station_state(d, &inf.x, l)?;
+    let (mean, max) = cords(0.0, &crown)?;
+    let f = &mut r.figures;
+    f.crown_N_s_N_per_m = crown.membrane[0];
+    f.crown_N_theta_N_per_m = crown.membrane[1];
+    f.bead_N_s_N_per_m = bead.membrane[0];
+    let bp = d.midline.point(l);
+    f.bead_tension_N = bead.membrane[0] * bp.phi.sin() * bp.rho;
+    f.crown_cord_tension_N = mean;
+    f.crown_cord_tension_max_N = max;
+    for i in 0..r.profile.s_m.len() {
+        let s = r.profile.s_m[i];
+        let st = station_state(d, &inf.x, s)?;
+        r.profile.N_s_N_per_m[i] = st.membrane[0];
+        r.profile.N_theta_N_per_m[i] = st.membrane[1];
+        r.profile.cord_tension_N[i] = cords(s, &st)?.0;
+    }
+    r.kinematics = "nonlinear";
+    r.nonlinear = Some(inf.convergence.clone());
+    Ok(r)
+}
+
+impl NonlinearSolver<'_> {
+    /// The A7 report of a nonlinear state (the same figures and meaning as
+    /// the linear mode's; displacements are the exact ones).
+    pub fn report(&self, s: &Solved) -> Result<crate::loading::LoadReport, ModelError> {
+        let mut r = self.linear.report_with(&s.contact, &self.increment(&s.x))?;
+        r.kinematics = "nonlinear";
+        let mut c = s.convergence.clone();
+        c.steps += self.stage1.steps;
+        c.newton_iterations += self.stage1.newton_iterations;
+        r.nonlinear = Some(c);
+        Ok(r)
+    }
 }

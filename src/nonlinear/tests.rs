@@ -323,3 +323,171 @@ fn volume_is_the_volume_of_revolution() {
         );
     }
 }
+
+/// A10.5: inflation of the default cooper tire: the crown grows by about
+/// half the linear growth (the finite-element peer: 0.064 in), and the
+/// membrane forces, nearly statically determinate, stay within 2 % of the
+/// linear ones.
+#[test]
+fn cooper_inflation_matches_the_nonlinear_peer() {
+    let t = Tire::load("cooper-8.00-14").unwrap();
+    let b = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+    let d = Design::new(&t, &b).unwrap();
+    let lin = crate::inflation::inflate(&d, &b).unwrap();
+    let rl = crate::inflation::InflationReport::new(&d, &lin)
+        .unwrap()
+        .figures;
+    let nl = super::solve::inflate(&d, &b).unwrap();
+    let rep = super::solve::inflation_report(&d, &nl).unwrap();
+    let rn = &rep.figures;
+    let growth = rn.crown_growth_m / 0.0254;
+    assert!(
+        (growth / 0.064 - 1.0).abs() < 0.05,
+        "crown growth {growth} in"
+    );
+    assert!(
+        rl.crown_growth_m / rn.crown_growth_m > 1.6,
+        "linear {}",
+        rl.crown_growth_m
+    );
+    for (a, b, name) in [
+        (rn.crown_N_s_N_per_m, rl.crown_N_s_N_per_m, "crown N_s"),
+        (
+            rn.crown_N_theta_N_per_m,
+            rl.crown_N_theta_N_per_m,
+            "crown N_theta",
+        ),
+        (
+            rn.crown_cord_tension_N,
+            rl.crown_cord_tension_N,
+            "crown cord tension",
+        ),
+    ] {
+        assert!(
+            (a / b - 1.0).abs() < 0.02,
+            "{name}: nonlinear {a}, linear {b}"
+        );
+    }
+    assert_eq!(rep.kinematics, "nonlinear");
+    let c = rep.nonlinear.as_ref().unwrap();
+    assert!(c.final_decrement_J <= c.tolerance_J && c.newton_iterations >= 4);
+}
+
+fn nonlinear_cooper(n: usize, k: usize, steps: usize) -> (Tire, BasisTables, Design) {
+    let mut t = Tire::load("cooper-8.00-14").unwrap();
+    t.model.kinematics = crate::tire::Kinematics::Nonlinear;
+    t.model.meridional_terms = n;
+    t.model.harmonics = k;
+    t.model.quadrature_points = crate::tire::ModelOptions::default_quadrature(n);
+    t.model.theta_points = 2 * k + 1;
+    t.model.load_steps = steps;
+    let b = BasisTables::new(n, t.model.quadrature_points);
+    let d = Design::new(&t, &b).unwrap();
+    (t, b, d)
+}
+
+const INCH: f64 = 0.0254;
+
+/// A10.3: the load is the derivative of the minimised potential with
+/// respect to the deflection (central difference on one grid, to 1e-5) and
+/// the integral of the contact pressure over the patch.
+#[test]
+fn load_is_the_derivative_of_the_potential() {
+    let (_, b, d) = nonlinear_cooper(16, 32, 4);
+    let nl = super::NonlinearSolver::new(&d, &b).unwrap();
+    let h = 0.8 * INCH;
+    let s = nl.at_deflection(h).unwrap();
+    let dh = 1e-3 * h;
+    let grid = s.contact.grid.clone();
+    let at = |hh: f64| {
+        nl.solve_grid_with(&grid, Some((&s.x, h)), hh, 1, false)
+            .unwrap()
+            .contact
+    };
+    let (hi, lo) = (at(h + dh), at(h - dh));
+    let fd = (hi.energy - lo.energy) / (2.0 * dh);
+    let f = s.contact.load;
+    assert!((fd / f - 1.0).abs() < 1e-5, "dPi/dH {fd} vs load {f}");
+    // the stiffness (a difference over 1e-4 h) against the secant over 1e-3 h
+    let k_fd = (hi.load - lo.load) / (2.0 * dh);
+    assert!(
+        (s.contact.stiffness / k_fd - 1.0).abs() < 1e-3,
+        "{} vs {k_fd}",
+        s.contact.stiffness
+    );
+    // the load is the contact pressure integrated over the patch
+    let r = nl.report(&s).unwrap();
+    let integral: f64 = r
+        .footprint
+        .iter()
+        .map(|c| c.pressure_Pa)
+        .zip(s.contact.forces.iter().flat_map(|&(i, j, _)| {
+            let a = s.contact.grid.area(i, j) / 4.0;
+            [a; 4]
+        }))
+        .map(|(p, a)| p * a)
+        .sum();
+    assert!((integral / f - 1.0).abs() < 1e-12, "{integral} vs {f}");
+    assert!((r.figures.load_N - f).abs() < 1e-9 * f);
+}
+
+/// A10.4 and the figure: at small deflection the nonlinear load
+/// tends to the linear one (within 2 % at 0.05 in); at 1 in it is well below
+/// the tangent model (the FE peer: 20-35 % below).
+#[test]
+fn nonlinear_load_tends_to_linear_at_small_deflection() {
+    let (mut t, b, d) = nonlinear_cooper(16, 32, 4);
+    let nl = super::NonlinearSolver::new(&d, &b).unwrap();
+    t.model.kinematics = crate::tire::Kinematics::Linear;
+    let dl = Design::new(&t, &b).unwrap();
+    let lin = crate::loading::LoadSolver::new(&dl, &b).unwrap();
+    let small = nl.at_deflection(0.05 * INCH).unwrap().contact.load
+        / lin.at_deflection(0.05 * INCH).unwrap().load;
+    assert!((small - 1.0).abs() < 0.02, "ratio at 0.05 in: {small}");
+    let big = nl.at_deflection(INCH).unwrap().contact.load / lin.at_deflection(INCH).unwrap().load;
+    assert!((0.65..0.8).contains(&big), "ratio at 1 in: {big}");
+}
+
+/// A10.6: the energy is conservative: 4 and 16 deflection steps give the
+/// same load at 1 in to 1e-6.
+#[test]
+fn load_does_not_depend_on_the_path() {
+    let (_, b, d) = nonlinear_cooper(16, 32, 4);
+    let mut nl = super::NonlinearSolver::new(&d, &b).unwrap();
+    let f4 = nl.at_deflection(INCH).unwrap();
+    nl.steps = 16;
+    let f16 = nl.at_deflection(INCH).unwrap();
+    assert_eq!(f16.convergence.steps, 16);
+    let (a, c) = (f4.contact.load, f16.contact.load);
+    assert!((a / c - 1.0).abs() < 1e-6, "{a} vs {c}");
+}
+
+/// A10.7 at a coarse base (N = 12, K = 16, M = 33, 2 steps; the default
+/// discretisation is too slow for a debug test): doubling N, K, M or the
+/// steps moves the load at 1 in by under 1 %.
+#[test]
+fn load_is_converged_in_the_discretisation() {
+    let load = |n: usize, k: usize, m: usize, steps: usize| {
+        let (_, b, mut d) = nonlinear_cooper(n, k, steps);
+        d.tire.model.theta_points = m;
+        super::NonlinearSolver::new(&d, &b)
+            .unwrap()
+            .at_deflection(INCH)
+            .unwrap()
+            .contact
+            .load
+    };
+    let base = load(12, 16, 33, 2);
+    for (name, f) in [
+        ("N", load(24, 16, 33, 2)),
+        ("K", load(12, 32, 65, 2)),
+        ("M", load(12, 16, 66, 2)),
+        ("steps", load(12, 16, 33, 4)),
+    ] {
+        eprintln!("{name}: {f} vs {base}");
+        assert!(
+            (f / base - 1.0).abs() < 0.01,
+            "doubling {name}: {f} vs {base}"
+        );
+    }
+}
