@@ -128,6 +128,9 @@ pub enum Command {
         /// Skip the designs already in DIR/results.csv.
         #[arg(long)]
         resume: bool,
+        /// Replace the results in DIR (of this or another sweep) with a new run.
+        #[arg(long, conflicts_with = "resume")]
+        force: bool,
     },
     /// Unite shard outputs into one results table and recompute the front.
     Merge {
@@ -143,6 +146,14 @@ pub enum Command {
         /// NAME=min or NAME=max, one per objective.
         #[arg(long = "objective", required = true)]
         objectives: Vec<String>,
+        /// NAME=MIN:MAX, a feasibility window on a column (repeatable; either
+        /// side may be empty: load_N=2000:, deflection_m=:"0.9 in").
+        #[arg(
+            long = "constraint",
+            value_name = "NAME=MIN:MAX",
+            allow_hyphen_values = true
+        )]
+        constraints: Vec<String>,
         /// Write here instead of standard output.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -410,6 +421,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             shard,
             shard_count,
             resume,
+            force,
         } => {
             let threads = threads.map(|t| count("--threads", &t)).transpose()?;
             let shard_count = shard_count
@@ -423,11 +435,20 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("out").join(file.file_stem().unwrap_or_else(|| "sweep".as_ref()))
             });
+            // the same sweep, complete: said, and nothing is touched
+            let dir = sweep::run::shard_dir(&out, shard);
+            if !resume && !force && dir.join("results.csv").is_file() {
+                if let Some(m) = sweep::run::held(&spec, shard, &dir).nothing_to_do() {
+                    crate::note!("{m}");
+                    return Ok(ExitCode::SUCCESS);
+                }
+            }
             let opts = RunOptions {
                 out,
                 threads,
                 shard,
                 resume,
+                force,
                 progress: std::io::stderr().is_terminal(),
                 assembler: sweep::stages::assembler_for(backend.into())?,
                 batch_size: None,
@@ -445,6 +466,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 s.pareto_designs,
                 sweep::run::shard_dir(&opts.out, shard).display()
             );
+            print_findings(&s);
         }
         Command::Merge { dirs, out } => {
             let s = sweep::merge(&dirs, &out)?;
@@ -455,10 +477,12 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 s.pareto_designs,
                 out.display()
             );
+            print_findings(&s);
         }
         Command::Pareto {
             results,
             objectives,
+            constraints,
             out,
             plot: plot_path,
         } => {
@@ -483,11 +507,15 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                     Ok((n.to_string(), sense))
                 })
                 .collect::<Result<Vec<_>>>()?;
+            let cons = constraints
+                .iter()
+                .map(|c| sweep::spec::Constraint::from_flag(c, &columns))
+                .collect::<std::result::Result<Vec<_>, _>>()?;
             let mut files = output::Outputs::new();
             if let Some(p) = &out {
                 files.stage(p)?;
             }
-            let (columns, tally) = sweep::table::scan(&results, &objs, &[])?;
+            let (columns, tally) = sweep::table::scan(&results, &objs, &cons)?;
             let (dropped, ok) = (tally.not_a_number, tally.ok);
             if dropped > 0 {
                 crate::note!(
@@ -495,6 +523,16 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 );
             }
             let pic = tally.finish();
+            for line in pic.findings.lines() {
+                crate::note!("pareto: {line}");
+            }
+            if let Some(r) = pic.front.iter().find(|r| r.rank == 1) {
+                crate::note!(
+                    "pareto: {} designs on the front; front_rank 1: design {}",
+                    pic.front.len(),
+                    r.id
+                );
+            }
             if let Some(p) = &plot_path {
                 if objs.len() < 2 {
                     anyhow::bail!("--plot: needs two objectives or more, got {}", objs.len());
@@ -680,6 +718,17 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         } => scatter_plot(&results, &x, &y, color.as_deref(), front.as_deref(), &out)?,
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The end of `sweep` and `merge`: failure reasons, constraint counts, the
+/// best design per objective and the best-ranked one (also in summary.json).
+fn print_findings(s: &sweep::run::Summary) {
+    for line in s.findings.lines() {
+        crate::note!("{line}");
+    }
+    if let Some(id) = s.front_rank_1_design_id {
+        crate::note!("front_rank 1 (nearest the ideal point): design {id}");
+    }
 }
 
 /// `tiresweep plot`: columns read from the file (streaming), the front of

@@ -22,6 +22,8 @@ pub enum Dim {
     Stiffness,
     /// Force per velocity (dashpot, "10 lbf*s/in").
     Damping,
+    /// Area (contact area, "12 in2").
+    Area,
     Dimensionless,
 }
 
@@ -39,6 +41,7 @@ impl Dim {
             Dim::Time => "a time",
             Dim::Stiffness => "a stiffness (force per length)",
             Dim::Damping => "a damping coefficient (force per speed)",
+            Dim::Area => "an area",
             Dim::Dimensionless => "a plain number",
         }
     }
@@ -96,6 +99,7 @@ impl Dim {
                 ("lbf*s/in", LBF / IN),
                 ("lbf s/in", LBF / IN),
             ],
+            Dim::Area => &[("m2", 1.0), ("cm2", 1e-4), ("mm2", 1e-6), ("in2", IN * IN)],
             Dim::Dimensionless => &[("", 1.0)],
         }
     }
@@ -216,6 +220,61 @@ pub fn to_unit(si: f64, dim: Dim, unit: &str) -> f64 {
     si / factor
 }
 
+/// Results-table column suffixes and what they hold, longest first where
+/// one ends another (`_N_per_m` before `_m`): SI columns, then the `--units
+/// us` ones.
+const COLUMN_UNITS: &[(&str, Dim, &str)] = &[
+    ("_N_per_m", Dim::Stiffness, "N/m"),
+    ("_lbf_per_in", Dim::Stiffness, "lbf/in"),
+    ("_m2", Dim::Area, "m2"),
+    ("_in2", Dim::Area, "in2"),
+    ("_Pa", Dim::Pressure, "Pa"),
+    ("_psi", Dim::Pressure, "psi"),
+    ("_N", Dim::Force, "N"),
+    ("_lbf", Dim::Force, "lbf"),
+    ("_m", Dim::Length, "m"),
+    ("_in", Dim::Length, "in"),
+    ("_rad", Dim::Angle, "rad"),
+    ("_deg", Dim::Angle, "deg"),
+    ("_s", Dim::Time, "s"),
+];
+
+/// The dimension of a results-table column and the unit its numbers are in,
+/// from its name: an axis column (a tire-file key by dotted path) holds the
+/// key's quantity in SI; an output column says its unit in its suffix
+/// (`deflection_m`, `load_lbf`, `crown_angle_deg`); any other column
+/// (`contact_iterations`, `cord_safety_factor_crown`) is a plain number.
+pub fn column_unit(name: &str) -> (Dim, &'static str) {
+    if let Some(kind) = crate::tire::key_kind(name) {
+        return match kind {
+            crate::tire::KeyKind::Quantity(d) => (d, d.units()[0].0),
+            _ => (Dim::Dimensionless, ""),
+        };
+    }
+    COLUMN_UNITS
+        .iter()
+        .find(|(suffix, _, _)| name.ends_with(suffix))
+        .map_or((Dim::Dimensionless, ""), |&(_, d, u)| (d, u))
+}
+
+/// A bound on column `column` in the column's own unit: a bare number is
+/// taken as written (in the column's unit, SI or `--units us`), a unit
+/// string is converted to the column's unit (`"0.9 in"` on `deflection_m` is
+/// 0.02286).
+pub fn column_value(text: &str, column: &str) -> Result<f64, UnitError> {
+    let (dim, unit) = column_unit(column);
+    let si = parse(text, dim)?;
+    if split(text).is_some_and(|(_, u)| u.is_empty()) {
+        return Ok(si);
+    }
+    let factor = dim
+        .units()
+        .iter()
+        .find(|(name, _)| *name == unit)
+        .map_or(1.0, |u| u.1);
+    Ok(si / factor)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -290,6 +349,7 @@ mod tests {
             Dim::Time,
             Dim::Stiffness,
             Dim::Damping,
+            Dim::Area,
         ] {
             for (i, a) in d.units().iter().enumerate() {
                 for b in &d.units()[i + 1..] {
@@ -299,5 +359,84 @@ mod tests {
         }
         let e = parse("inf in", Dim::Length).unwrap_err().to_string();
         assert_eq!(e, "\"inf in\" is not a finite number");
+    }
+
+    #[test]
+    fn a_column_name_gives_its_dimension_and_unit() {
+        for (name, dim, unit) in [
+            ("deflection_m", Dim::Length, "m"),
+            ("deflection_in", Dim::Length, "in"),
+            ("load_N", Dim::Force, "N"),
+            ("load_lbf", Dim::Force, "lbf"),
+            ("vertical_stiffness_N_per_m", Dim::Stiffness, "N/m"),
+            ("vertical_stiffness_lbf_per_in", Dim::Stiffness, "lbf/in"),
+            ("crown_N_s_N_per_m", Dim::Stiffness, "N/m"),
+            ("contact_area_m2", Dim::Area, "m2"),
+            ("contact_area_in2", Dim::Area, "in2"),
+            ("max_contact_pressure_Pa", Dim::Pressure, "Pa"),
+            ("max_contact_pressure_psi", Dim::Pressure, "psi"),
+            ("max_cord_tension_theta_rad", Dim::Angle, "rad"),
+            ("crown_angle_deg", Dim::Angle, "deg"),
+            ("obstacle_response_duration_s", Dim::Time, "s"),
+            ("max_cord_tension_s_m", Dim::Length, "m"),
+            // axis columns: the tire key's quantity, in SI
+            ("plies.crown_angle", Dim::Angle, "rad"),
+            ("inflation.pressure", Dim::Pressure, "Pa"),
+            ("plies.end_count", Dim::PerLength, "/m"),
+            ("model.tread_cells_s", Dim::Dimensionless, ""),
+            ("plies.count", Dim::Dimensionless, ""),
+            ("contact_iterations", Dim::Dimensionless, ""),
+            ("cord_safety_factor_crown", Dim::Dimensionless, ""),
+        ] {
+            assert_eq!(column_unit(name), (dim, unit), "{name}");
+        }
+    }
+
+    #[test]
+    fn bounds_convert_to_the_column_unit_and_bare_numbers_stay() {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+        assert!(close(
+            column_value("0.9 in", "deflection_m").unwrap(),
+            0.02286
+        ));
+        assert_eq!(column_value("0.0229", "deflection_m").unwrap(), 0.0229);
+        assert!(close(
+            column_value("22.86 mm", "deflection_in").unwrap(),
+            0.9
+        ));
+        assert_eq!(column_value("0.9", "deflection_in").unwrap(), 0.9);
+        assert!(close(
+            column_value("450 lbf", "load_N").unwrap(),
+            2_001.699_726_867_225
+        ));
+        assert!(close(
+            column_value("2001.7 N", "load_lbf").unwrap(),
+            450.0 * 2001.7 / 2_001.699_726_867_225
+        ));
+        assert!(close(
+            column_value("1 in2", "contact_area_m2").unwrap(),
+            6.4516e-4
+        ));
+        assert!(close(
+            column_value("20 psi", "inflation.pressure").unwrap(),
+            137_895.145_863_367
+        ));
+        assert!(close(
+            column_value("36 deg", "plies.crown_angle").unwrap(),
+            0.628_318_530_717_958_6
+        ));
+        assert!(close(
+            column_value("1 lbf/in", "vertical_stiffness_N_per_m").unwrap(),
+            175.126_835_246_476_4
+        ));
+        assert_eq!(column_value("3", "contact_iterations").unwrap(), 3.0);
+        let e = column_value("0.9 psi", "deflection_m")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("\"0.9 psi\" is not a length"), "{e}");
+        let e = column_value("2 in", "cord_safety_factor_crown")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("is not a plain number"), "{e}");
     }
 }

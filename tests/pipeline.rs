@@ -36,6 +36,7 @@ fn options(
         threads: Some(2),
         shard,
         resume: false,
+        force: false,
         progress: false,
         assembler,
         batch_size: batch,

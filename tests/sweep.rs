@@ -493,7 +493,10 @@ fn a_failing_design_gets_its_status_and_the_sweep_goes_on() {
     assert_eq!(summary["designs_failed"], failed.len());
     // failed designs never reach the front
     let front = std::fs::read_to_string(out.join("pareto.csv")).unwrap();
-    assert!(front.lines().skip(1).all(|l| l.ends_with(",ok")));
+    let mut rd = csv::Reader::from_reader(front.as_bytes());
+    let status = rd.headers().unwrap().iter().position(|c| c == "status");
+    let status = status.unwrap();
+    assert!(rd.records().all(|r| &r.unwrap()[status] == "ok"));
 }
 
 /// Every file under `dir`, path and bytes (to assert "left as it was").
@@ -627,11 +630,24 @@ fn refused_sweeps_leave_the_output_as_it_was() {
         "its columns differ from this sweep's",
     );
     assert_eq!(snapshot(&foreign), before);
-    // a full output is refused without --resume, untouched
+    // a full output of another sweep is refused without --force, untouched
+    let other = d.path().join("other.toml");
+    std::fs::write(
+        &other,
+        std::fs::read_to_string(&sweep)
+            .unwrap()
+            .replace("\"28 psi\"", "\"30 psi\""),
+    )
+    .unwrap();
     let before = snapshot(&full);
     run_fails(
-        &["sweep", s, "--out", full.to_str().unwrap()],
-        "pass --resume",
+        &[
+            "sweep",
+            other.to_str().unwrap(),
+            "--out",
+            full.to_str().unwrap(),
+        ],
+        "was made by a different sweep file (its sweep.toml differs): choose another --out, or pass --force",
     );
     assert_eq!(snapshot(&full), before);
 }
@@ -789,7 +805,15 @@ fn pareto_counts_the_rows_whose_objective_is_not_a_number() {
         .lines()
         .map(String::from)
         .collect();
-    assert_eq!(printed, ["design_id,a,b,status", "0,1,2,ok", "3,2,1,ok"]);
+    // (1, 2) and (2, 1): normalised (0, 1) and (1, 0), equally far from the ideal
+    assert_eq!(
+        printed,
+        [
+            "design_id,a,b,status,front_rank",
+            "0,1,2,ok,1",
+            "3,2,1,ok,1"
+        ]
+    );
     // an output file in a missing folder: named, nothing written
     run_fails(
         &[
@@ -858,4 +882,321 @@ fn a_panic_in_one_design_stays_in_its_row() {
         }
     }
     assert_eq!((good, caught), (6, 6));
+}
+
+/// A coarse sweep of 5 x 2 x 2 = 20 designs where some designs fail (26 deg:
+/// no netting shape reaches the bead) and each constraint, written as a unit
+/// string, removes some of the rest.
+fn constrained_fixture(dir: &Path) -> PathBuf {
+    common::coarse_tire(dir);
+    let sweep = format!(
+        r#"
+tire = "{}"
+[load]
+deflection = "1.0 in"
+[axes]
+"plies.crown_angle" = {{ from = "26 deg", to = "40 deg", steps = 5 }}
+"plies.count" = [4, 6]
+"inflation.pressure" = ["20 psi", "28 psi"]
+[objectives]
+max_cord_tension_crown_N = "min"
+load_N = "max"
+max_contact_pressure_Pa = "min"
+[constraints]
+load_N = {{ min = "1200 lbf" }}
+max_contact_pressure_Pa = {{ max = "80 psi" }}
+"#,
+        dir.join("coarse.toml").display()
+    );
+    let path = dir.join("constrained.toml");
+    std::fs::write(&path, sweep).unwrap();
+    path
+}
+
+/// results.csv as maps of column to field.
+fn table(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let mut rd = csv::Reader::from_path(path).unwrap();
+    let head: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    rd.records()
+        .map(|r| {
+            head.iter()
+                .cloned()
+                .zip(r.unwrap().iter().map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn pareto_reproduces_the_sweeps_front_and_summary_from_its_results() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = constrained_fixture(d.path());
+    let out = d.path().join("o");
+    let done = common::sweep_ok(&sweep, &out);
+    let results = out.join("results.csv");
+    let r = results.to_str().unwrap();
+    let objectives = [
+        "--objective",
+        "max_cord_tension_crown_N=min",
+        "--objective",
+        "load_N=max",
+        "--objective",
+        "max_contact_pressure_Pa=min",
+    ];
+    // the same bounds in other units and forms: the same front, byte for byte
+    for cons in [
+        ["load_N=1200 lbf:", "max_contact_pressure_Pa=:80 psi"],
+        [
+            "load_N=\"1200 lbf\":",
+            "max_contact_pressure_Pa=:\"551.58 kPa\"",
+        ],
+        [
+            "load_N=5337.865938312:",
+            "max_contact_pressure_Pa=:551580.5834534",
+        ],
+    ] {
+        let mut args = vec!["pareto", r];
+        args.extend(objectives);
+        for c in cons {
+            args.extend(["--constraint", c]);
+        }
+        let p = run_ok(&args, &[]);
+        assert_eq!(
+            String::from_utf8_lossy(&p.stdout),
+            std::fs::read_to_string(out.join("pareto.csv")).unwrap(),
+            "{cons:?}"
+        );
+    }
+    // the summary by the definitions, from the table in memory
+    let rows = table(&results);
+    let num = |r: &std::collections::HashMap<String, String>, c: &str| -> f64 {
+        r[c].parse().unwrap_or(f64::NAN)
+    };
+    let ok: Vec<_> = rows.iter().filter(|r| r["status"] == "ok").collect();
+    let failed = rows.len() - ok.len();
+    assert!(failed > 0 && !ok.is_empty());
+    type Row = std::collections::HashMap<String, String>;
+    let load_ok = |r: &Row| num(r, "load_N") >= 5337.865938312;
+    let pressure_ok = |r: &Row| num(r, "max_contact_pressure_Pa") <= 551_580.583_453_4;
+    let low = ok.iter().filter(|r| !load_ok(r)).count();
+    let high = ok.iter().filter(|r| !pressure_ok(r)).count();
+    let feasible: Vec<_> = ok.iter().filter(|r| load_ok(r) && pressure_ok(r)).collect();
+    assert!(low > 0 && high > 0 && !feasible.is_empty());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(v["constraint_removed"]["load_N"], low);
+    assert_eq!(v["constraint_removed"]["max_contact_pressure_Pa"], high);
+    assert_eq!(v["constraint_removed_any"], ok.len() - feasible.len());
+    // every failure here is the netting shape: one reason, its numbers as #
+    let f = v["failures"].as_array().unwrap();
+    assert_eq!(f.len(), 1, "{f:?}");
+    assert_eq!(f[0]["count"], failed);
+    let reason = f[0]["reason"].as_str().unwrap();
+    assert!(
+        reason.starts_with(
+            "carcass: no netting shape reaches the bead: carcass.bead_half_width = # m"
+        ),
+        "{reason}"
+    );
+    assert!(!reason.chars().any(|c| c.is_ascii_digit()), "{reason}");
+    let first = rows.iter().find(|r| r["status"] != "ok").unwrap();
+    assert_eq!(f[0]["first_design_id"].to_string(), first["design_id"]);
+    // best per objective over the feasible designs
+    for (obj, min) in [
+        ("max_cord_tension_crown_N", true),
+        ("load_N", false),
+        ("max_contact_pressure_Pa", true),
+    ] {
+        let best = feasible
+            .iter()
+            .min_by(|a, b| {
+                let (x, y) = (num(a, obj), num(b, obj));
+                if min {
+                    x.total_cmp(&y)
+                } else {
+                    y.total_cmp(&x)
+                }
+            })
+            .unwrap();
+        assert_eq!(v["best"][obj]["design_id"].to_string(), best["design_id"]);
+        assert_eq!(v["best"][obj]["value"].as_f64().unwrap(), num(best, obj));
+    }
+    // the end of sweep says the same
+    let err = String::from_utf8_lossy(&done.stderr);
+    assert!(
+        err.contains(&format!(
+            "removed by constraints: {} designs (by each: load_N {low}, max_contact_pressure_Pa {high})",
+            ok.len() - feasible.len()
+        )),
+        "{err}"
+    );
+    assert!(
+        err.contains(&format!("failed: {failed} designs, by reason")),
+        "{err}"
+    );
+    let rank1 = v["front_rank_1_design_id"].to_string();
+    assert!(err.contains(&format!(
+        "front_rank 1 (nearest the ideal point): design {rank1}"
+    )));
+    // front_rank 1 is in pareto.csv with that id
+    let front = table(&out.join("pareto.csv"));
+    assert!(
+        front
+            .iter()
+            .any(|r| r["design_id"] == rank1 && r["front_rank"] == "1")
+    );
+}
+
+#[test]
+fn constraint_bounds_of_the_wrong_dimension_or_column_are_named() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = constrained_fixture(d.path());
+    let text = std::fs::read_to_string(&sweep).unwrap();
+    // in the sweep file: refused before any design runs
+    std::fs::write(&sweep, text.replace("\"1200 lbf\"", "\"1200 psi\"")).unwrap();
+    let out = d.path().join("o");
+    run_fails(
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "constraints.load_N.min: \"1200 psi\" is not a force",
+    );
+    assert!(!out.exists());
+    std::fs::write(&sweep, &text).unwrap();
+    common::sweep_ok(&sweep, &out);
+    let r = out.join("results.csv");
+    let pareto = |c: &str, needle: &str| {
+        run_fails(
+            &[
+                "pareto",
+                r.to_str().unwrap(),
+                "--objective",
+                "load_N=max",
+                "--constraint",
+                c,
+            ],
+            needle,
+        )
+    };
+    pareto(
+        "deflection_m=:0.9 psi",
+        "--constraint deflection_m: MAX: \"0.9 psi\" is not a length",
+    );
+    pareto(
+        "lod_N=1:",
+        "--constraint: \"lod_N\" is not a column; columns are: design_id, plies.crown_angle",
+    );
+    pareto("load_N=1", "--constraint: expected NAME=MIN:MAX");
+    pareto("load_N=:", "--constraint load_N: give MIN, MAX or both");
+    pareto("load_N=9:1", "--constraint load_N: min 9 is above max 1");
+    pareto("load_N=inf:", "is not a finite number");
+    // an axis column takes its key's unit: 34 deg and up
+    let p = run_ok(
+        &[
+            "pareto",
+            r.to_str().unwrap(),
+            "--objective",
+            "load_N=max",
+            "--constraint",
+            "plies.crown_angle=34 deg:",
+        ],
+        &[],
+    );
+    let rows = String::from_utf8_lossy(&p.stdout).to_string();
+    let front = table_text(&rows);
+    assert!(!front.is_empty());
+    assert!(
+        front
+            .iter()
+            .all(|r| r["plies.crown_angle"].parse::<f64>().unwrap() >= 34f64.to_radians() - 1e-12)
+    );
+}
+
+fn table_text(text: &str) -> Vec<std::collections::HashMap<String, String>> {
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    let head: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    rd.records()
+        .map(|r| {
+            head.iter()
+                .cloned()
+                .zip(r.unwrap().iter().map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn rerunning_a_sweep_explains_itself() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let s = sweep.to_str().unwrap();
+    let out = d.path().join("o");
+    let o = out.to_str().unwrap();
+    common::sweep_ok(&sweep, &out);
+    // the same sweep, complete: said, exit 0, nothing touched
+    let before = snapshot(&out);
+    let again = tiresweep(&["sweep", s, "--out", o], &[]);
+    assert_eq!(again.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        err.contains(&format!(
+            "nothing to do: 12 designs already in {o}; use --resume to recompute its front and summary, or --force to start again"
+        )),
+        "{err}"
+    );
+    assert_eq!(snapshot(&out), before);
+    // incomplete (the last 5 rows gone): use --resume, nothing touched
+    let cut = d.path().join("cut");
+    std::fs::create_dir(&cut).unwrap();
+    for f in ["sweep.toml", "tire.hash"] {
+        std::fs::copy(out.join(f), cut.join(f)).unwrap();
+    }
+    let text = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    std::fs::write(cut.join("results.csv"), lines[..8].join("\n") + "\n").unwrap();
+    let before = snapshot(&cut);
+    run_fails(
+        &["sweep", s, "--out", cut.to_str().unwrap()],
+        "holds 7 of the 12 designs of this sweep: pass --resume to finish it, or --force to start again",
+    );
+    assert_eq!(snapshot(&cut), before);
+    // all rows but no summary (stopped before the front was written)
+    std::fs::write(cut.join("results.csv"), &text).unwrap();
+    let before = snapshot(&cut);
+    run_fails(
+        &["sweep", s, "--out", cut.to_str().unwrap()],
+        "holds all 12 designs of this sweep but no summary.json",
+    );
+    assert_eq!(snapshot(&cut), before);
+    // --force replaces another sweep's results: the new sweep's files alone
+    let other = d.path().join("other.toml");
+    std::fs::write(
+        &other,
+        std::fs::read_to_string(&sweep)
+            .unwrap()
+            .replace("\"28 psi\"", "\"30 psi\""),
+    )
+    .unwrap();
+    let fresh = d.path().join("fresh");
+    common::sweep_ok(&other, &fresh);
+    std::fs::write(out.join("sensitivity.csv"), "stale").unwrap();
+    run_ok(
+        &["sweep", other.to_str().unwrap(), "--out", o, "--force"],
+        &[],
+    );
+    for f in ["results.csv", "pareto.csv", "sweep.toml", "tire.hash"] {
+        assert_eq!(
+            std::fs::read(out.join(f)).unwrap(),
+            std::fs::read(fresh.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    assert!(!out.join("sensitivity.csv").exists());
+    // --force and --resume contradict each other
+    let both = tiresweep(&["sweep", s, "--out", o, "--force", "--resume"], &[]);
+    assert_eq!(both.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&both.stderr).contains("cannot be used with"));
 }

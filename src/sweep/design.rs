@@ -243,6 +243,7 @@ fn si_unit(d: Dim) -> &'static str {
         Dim::Time => "s",
         Dim::Stiffness => "N/m",
         Dim::Damping => "N*s/m",
+        Dim::Area => "m2",
         Dim::Dimensionless => "",
     }
 }

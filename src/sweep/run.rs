@@ -8,7 +8,6 @@ use super::spec::{LoadCase, Sense, SweepSpec};
 use super::stages::{self, Pipeline};
 use super::table::{self, Tally};
 use crate::assembly::Assembler;
-use crate::bail_input;
 use crate::basis::BasisTables;
 use crate::design::Design;
 use crate::error::{Context, Result};
@@ -16,6 +15,7 @@ use crate::geometry::Midline;
 use crate::loading::{LoadFigures, LoadSolver};
 use crate::output;
 use crate::tire::Tire;
+use crate::{bail_input, input_err};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 use std::collections::HashMap;
@@ -129,6 +129,8 @@ pub struct RunOptions {
     pub threads: Option<usize>,
     pub shard: Shard,
     pub resume: bool,
+    /// Replace the results in `out` (of this or another sweep).
+    pub force: bool,
     /// Show a progress bar (only drawn on a terminal).
     pub progress: bool,
     /// The assembly backend ([`super::stages::assembler_for`]).
@@ -173,6 +175,20 @@ pub struct Summary {
     pub objectives: Vec<String>,
     /// [`tire_hash`] of the tire the rows were computed with.
     pub tire_hash: String,
+    /// Failed designs grouped by [`table::reason`] (the error text with its
+    /// numbers as `#`), most frequent first.
+    pub failures: Vec<table::Failure>,
+    /// Each constraint: the ok designs outside it.
+    pub constraint_removed: serde_json::Map<String, serde_json::Value>,
+    /// Ok designs outside any constraint.
+    pub constraint_removed_any: usize,
+    /// Each objective: the best feasible design (`design_id`, `value`).
+    pub best: serde_json::Map<String, serde_json::Value>,
+    /// The design of `front_rank` 1 (the smallest id among ties).
+    pub front_rank_1_design_id: Option<usize>,
+    /// The same, for printing.
+    #[serde(skip)]
+    pub findings: table::Findings,
 }
 
 /// Evaluate one design from tire table to outputs, all its stages in one go
@@ -316,6 +332,115 @@ fn has_rows(path: &Path) -> bool {
     r.take(4096).read_to_end(&mut next).is_ok() && next.iter().any(|c| !c.is_ascii_whitespace())
 }
 
+/// The files of an output directory that `--force` removes before the new
+/// run writes its rows (results.csv itself is started afresh).
+const REPLACED_BY_FORCE: &[&str] = &[
+    "pareto.csv",
+    "pareto.svg",
+    "pareto.png",
+    "summary.json",
+    "sensitivity.csv",
+    "sensitivity.svg",
+];
+
+/// What an output directory whose results.csv has rows holds, as far as a
+/// new run into it is concerned (read only).
+pub enum Held {
+    /// This sweep (the same sweep file and tire): `done` of the shard's
+    /// `in_shard` designs, and whether its summary was written.
+    Same {
+        dir: PathBuf,
+        done: usize,
+        in_shard: usize,
+        summary: bool,
+    },
+    /// Another sweep, or a table that cannot be checked: why.
+    Other { results: PathBuf, why: String },
+}
+
+/// What `dir` holds for a run of `spec` (shard `shard`).
+pub fn held(spec: &SweepSpec, shard: Shard, dir: &Path) -> Held {
+    let results = dir.join("results.csv");
+    let other = |why: &str| Held::Other {
+        results: results.clone(),
+        why: why.to_string(),
+    };
+    match std::fs::read_to_string(dir.join("sweep.toml")) {
+        Ok(t) if t == spec.text => {}
+        Ok(_) => return other("was made by a different sweep file (its sweep.toml differs)"),
+        Err(_) => return other("has no sweep.toml beside it"),
+    }
+    match stored_tire_hash(dir) {
+        Some(h) if h == tire_hash(spec) => {}
+        Some(_) => return other("was computed with another tire (its tire.hash differs)"),
+        None => return other("has no tire.hash beside it, so its tire cannot be checked"),
+    }
+    let total = spec.total();
+    let Ok(ids) = table::done_ids(&results, &table::columns(spec), total) else {
+        return other("has other columns than this sweep's, or a design_id outside it");
+    };
+    let in_shard = (0..total).filter(|&id| shard.contains(id)).count();
+    let done = (0..total)
+        .filter(|&id| shard.contains(id) && ids.contains(id))
+        .count();
+    Held::Same {
+        dir: dir.to_path_buf(),
+        done,
+        in_shard,
+        summary: dir.join("summary.json").is_file(),
+    }
+}
+
+impl Held {
+    /// Every design of this sweep is there and its summary written: the
+    /// message that says so (a re-run has nothing to do).
+    pub fn nothing_to_do(&self) -> Option<String> {
+        match self {
+            Held::Same {
+                dir,
+                done,
+                in_shard,
+                summary: true,
+            } if done == in_shard => Some(format!(
+                "nothing to do: {done} designs already in {}; use --resume to recompute its front and summary, or --force to start again",
+                dir.display()
+            )),
+            _ => None,
+        }
+    }
+
+    /// The error for a run without --resume or --force.
+    pub fn refusal(&self) -> crate::error::Error {
+        if let Some(m) = self.nothing_to_do() {
+            return input_err!("{m}");
+        }
+        match self {
+            Held::Same {
+                dir,
+                done,
+                in_shard,
+                ..
+            } if done == in_shard => input_err!(
+                "{} holds all {done} designs of this sweep but no summary.json (the run stopped before its front was written): pass --resume to write pareto.csv and summary.json, or --force to start again",
+                dir.display()
+            ),
+            Held::Same {
+                dir,
+                done,
+                in_shard,
+                ..
+            } => input_err!(
+                "{} holds {done} of the {in_shard} designs of this sweep: pass --resume to finish it, or --force to start again",
+                dir.display()
+            ),
+            Held::Other { results, why } => input_err!(
+                "{} exists and {why}: choose another --out, or pass --force to replace its results",
+                results.display()
+            ),
+        }
+    }
+}
+
 /// Run (or resume) a sweep. Everything is checked before a file is
 /// touched: a refused run leaves the output directory as it was.
 pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
@@ -325,13 +450,12 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     let spec_copy = dir.join("sweep.toml");
     let columns = table::columns(spec);
     let hash = tire_hash(spec);
-    // a results table with rows is never replaced; a header alone holds nothing
-    let resuming = opts.resume && has_rows(&results_path);
-    if has_rows(&results_path) && !opts.resume {
-        bail_input!(
-            "{} exists: pass --resume to continue that sweep, or choose another --out",
-            results_path.display()
-        );
+    // a results table with rows is replaced only with --force; a header
+    // alone holds nothing
+    let rows = has_rows(&results_path);
+    let resuming = opts.resume && rows;
+    if rows && !opts.resume && !opts.force {
+        return Err(held(spec, opts.shard, &dir).refusal());
     }
     if resuming {
         let old = std::fs::read_to_string(&spec_copy).unwrap_or_default();
@@ -375,7 +499,22 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     let in_shard = (0..total).filter(|&id| opts.shard.contains(id)).count();
     let space = Space::new(spec);
     let cache = Cache::default();
-    // from here on the directory describes this sweep
+    // from here on the directory describes this sweep: with --force the old
+    // front, summary and sensitivity study go now, with the old rows, so
+    // that no file describes the replaced sweep beside the new rows
+    if opts.force && rows {
+        for f in REPLACED_BY_FORCE {
+            match std::fs::remove_file(dir.join(f)) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(input_err!(
+                        "--force: cannot remove {}: {e}",
+                        dir.join(f).display()
+                    ));
+                }
+                _ => {}
+            }
+        }
+    }
     output::write_atomic(&spec_copy, &spec.text)?;
     output::write_atomic(&dir.join(TIRE_HASH_FILE), format!("{hash}\n"))?;
     let mut file = std::fs::OpenOptions::new()
@@ -498,7 +637,40 @@ impl Summary {
                 .map(|o| format!("{}={}", o.0, sense_name(o.1)))
                 .collect(),
             tire_hash: tire_hash(spec),
+            failures: vec![],
+            constraint_removed: serde_json::Map::new(),
+            constraint_removed_any: 0,
+            best: serde_json::Map::new(),
+            front_rank_1_design_id: None,
+            findings: table::Findings::default(),
         }
+    }
+}
+
+impl Summary {
+    /// The table's findings and the front's best-ranked design.
+    pub fn set_findings(&mut self, f: &table::Findings, front: &[table::FrontRow]) {
+        use serde_json::{Value, json};
+        self.failures = f.failures.clone();
+        self.constraint_removed = f
+            .constraint_removed
+            .iter()
+            .map(|(n, c)| (n.clone(), Value::from(*c)))
+            .collect();
+        self.constraint_removed_any = f.constraint_removed_any;
+        self.best = f
+            .best
+            .iter()
+            .map(|b| {
+                (
+                    b.objective.clone(),
+                    json!({"design_id": b.design_id, "value": b.value}),
+                )
+            })
+            .collect();
+        // the front is in id order: the first of rank 1 has the smallest id
+        self.front_rank_1_design_id = front.iter().find(|r| r.rank == 1).map(|r| r.id);
+        self.findings = f.clone();
     }
 }
 
@@ -536,7 +708,8 @@ pub fn finish(
     if spec.objectives.len() >= 2 {
         table::plot_front(&mut files, &dir.join("pareto.svg"), &pic, &spec.objectives)?;
     }
-    let s = summary([ok, failed, feasible, nan, front.len()]);
+    let mut s = summary([ok, failed, feasible, nan, front.len()]);
+    s.set_findings(&pic.findings, front);
     files.bytes(
         &dir.join("summary.json"),
         serde_json::to_string_pretty(&s)? + "\n",

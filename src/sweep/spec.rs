@@ -71,6 +71,57 @@ pub struct Constraint {
     pub max: Option<f64>,
 }
 
+impl Constraint {
+    /// `pareto --constraint NAME=MIN:MAX` against the table's `columns`:
+    /// either side may be empty (`load_N=2000:`); a bound is a number in the
+    /// column's unit or a unit string of the column's dimension
+    /// ([`units::column_value`]).
+    pub fn from_flag(text: &str, columns: &[String]) -> Result<Constraint> {
+        let bad = || {
+            input_err!(
+                "--constraint: expected NAME=MIN:MAX, either side may be empty (load_N=2000:), got {text:?}"
+            )
+        };
+        let (name, range) = text.split_once('=').ok_or_else(bad)?;
+        let name = name.trim();
+        let (lo, hi) = range.split_once(':').ok_or_else(bad)?;
+        if hi.contains(':') {
+            return Err(bad());
+        }
+        super::table::col(columns, name).map_err(|e| input_err!("--constraint: {e}"))?;
+        let bound = |t: &str, side: &str| -> Result<Option<f64>> {
+            // quotes a shell passed on (`=:'"0.9 in"'`) are not part of the value
+            let t = t.trim().trim_matches('"').trim();
+            if t.is_empty() {
+                return Ok(None);
+            }
+            units::column_value(t, name)
+                .map(Some)
+                .map_err(|e| input_err!("--constraint {name}: {side}: {e}"))
+        };
+        let c = Constraint {
+            name: name.to_string(),
+            min: bound(lo, "MIN")?,
+            max: bound(hi, "MAX")?,
+        };
+        c.check(&format!("--constraint {name}"), "MIN, MAX")?;
+        Ok(c)
+    }
+
+    /// At least one bound, and min <= max.
+    fn check(&self, what: &str, sides: &str) -> Result<()> {
+        if self.min.is_none() && self.max.is_none() {
+            bail_input!("{what}: give {sides} or both");
+        }
+        if let (Some(lo), Some(hi)) = (self.min, self.max) {
+            if lo > hi {
+                bail_input!("{what}: min {lo} is above max {hi}; no design could meet it");
+            }
+        }
+        Ok(())
+    }
+}
+
 /// A validated sweep.
 #[derive(Clone, Debug)]
 pub struct SweepSpec {
@@ -379,28 +430,22 @@ impl SweepSpec {
                         toml::Value::Float(f) => bail_input!(
                             "constraints.{name}.{b}: {f} is not a finite number; no design could meet it"
                         ),
+                        // a unit string, in the output's dimension ("0.9 in")
+                        toml::Value::String(t) => units::column_value(t, name)
+                            .map_err(|e| input_err!("constraints.{name}.{b}: {e}")),
                         _ => bail_input!(
-                            "constraints.{name}.{b}: expected a number in the output's SI unit"
+                            "constraints.{name}.{b}: expected a number in the output's SI unit or a unit string (\"0.9 in\")"
                         ),
                     })
                     .transpose()
             };
-            let (min, max) = (num(&w.min, "min")?, num(&w.max, "max")?);
-            if min.is_none() && max.is_none() {
-                bail_input!("constraints.{name}: give min, max or both");
-            }
-            if let (Some(lo), Some(hi)) = (min, max) {
-                if lo > hi {
-                    bail_input!(
-                        "constraints.{name}: min {lo} is above max {hi}; no design could meet it"
-                    );
-                }
-            }
-            constraints.push(Constraint {
+            let c = Constraint {
                 name: name.clone(),
-                min,
-                max,
-            });
+                min: num(&w.min, "min")?,
+                max: num(&w.max, "max")?,
+            };
+            c.check(&format!("constraints.{name}"), "min, max")?;
+            constraints.push(c);
         }
         if let Some(ob) = &r.obstacle {
             crate::obstacle::SweepObstacle::from_table(ob)?;

@@ -239,6 +239,41 @@ pub fn repair_and_ids(path: &Path, columns: &[String], total: usize) -> Result<I
     Ok(done)
 }
 
+/// The ids in a results table that has `columns`, read only (no repair): a
+/// partial last line left by a kill is not counted, an unreadable row ends
+/// the table; another header or an id outside the sweep's `total` is an
+/// error.
+pub fn done_ids(path: &Path, columns: &[String], total: usize) -> Result<IdSet> {
+    let mut file = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let len = file.metadata()?.len();
+    let keep = complete_lines(&mut file, len)?;
+    file.rewind()?;
+    let mut rd = csv::ReaderBuilder::new()
+        .buffer_capacity(1 << 20)
+        .from_reader(file.take(keep));
+    let head: Vec<String> = rd
+        .headers()
+        .with_context(|| format!("{}: no header", path.display()))?
+        .iter()
+        .map(String::from)
+        .collect();
+    if head != columns {
+        bail_input!("{}: its columns differ from this sweep's", path.display());
+    }
+    let id = col(columns, "design_id")?;
+    let mut done = IdSet::new(total);
+    let mut rec = ByteRecord::new();
+    while let Ok(Some(_)) = next_record(&mut rd, &mut rec, path) {
+        match id_of(&rec[id]) {
+            Some(n) if n < total => {
+                done.insert(n);
+            }
+            _ => bail_input!("{}: a design_id outside this sweep", path.display()),
+        }
+    }
+    Ok(done)
+}
+
 /// The length of `file` up to its last newline (all of it if it ends in
 /// one), reading backwards from the end only as far as that newline.
 fn complete_lines(file: &mut File, len: u64) -> Result<u64> {
@@ -279,6 +314,217 @@ pub struct FrontRow {
     pub offset: u64,
     /// The objective values as written (not negated).
     pub values: Vec<f64>,
+    /// `front_rank`: 1 for the design nearest the ideal point ([`rank`]).
+    pub rank: usize,
+}
+
+/// Distinct failure reasons kept apart; the rest are counted together, so
+/// that a table of many different errors cannot grow the tally.
+const MAX_REASONS: usize = 100;
+
+/// The reason under which a failed design is counted: its error text with
+/// every number replaced by `#` (`"no root after 50 iterations at h=0.0254
+/// m"` -> `"no root after # iterations at h=# m"`), so that designs failing
+/// the same way at different values count together.
+pub fn reason(status: &str) -> String {
+    let b = status.as_bytes();
+    let mut out = String::with_capacity(status.len());
+    let mut i = 0;
+    let digit = |j: usize| b.get(j).is_some_and(u8::is_ascii_digit);
+    while i < b.len() {
+        let c = b[i];
+        // a signed number: the sign only where it cannot be a hyphen in a word
+        let signed = (c == b'-' || c == b'+')
+            && (digit(i + 1) || (b.get(i + 1) == Some(&b'.') && digit(i + 2)))
+            && (i == 0 || !b[i - 1].is_ascii_alphanumeric());
+        let starts = c.is_ascii_digit() || (c == b'.' && digit(i + 1) && (i == 0 || !digit(i - 1)));
+        if !(signed || starts) {
+            // copy one character (UTF-8 aware)
+            let ch = status[i..].chars().next().expect("in bounds");
+            out.push(ch);
+            i += ch.len_utf8();
+            continue;
+        }
+        let mut j = i + usize::from(signed);
+        while digit(j) {
+            j += 1;
+        }
+        if b.get(j) == Some(&b'.') && digit(j + 1) {
+            j += 1;
+            while digit(j) {
+                j += 1;
+            }
+        }
+        if matches!(b.get(j), Some(b'e' | b'E')) {
+            let k = j + 1 + usize::from(matches!(b.get(j + 1), Some(b'+' | b'-')));
+            if digit(k) {
+                j = k;
+                while digit(j) {
+                    j += 1;
+                }
+            }
+        }
+        out.push('#');
+        i = j;
+    }
+    out
+}
+
+/// Failed designs of one reason.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Failure {
+    pub reason: String,
+    pub count: usize,
+    /// The smallest design id that failed so (`design DIR --id` shows it).
+    pub first_design_id: usize,
+}
+
+/// The best feasible design in one objective.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Best {
+    pub objective: String,
+    pub design_id: usize,
+    pub value: f64,
+}
+
+/// What a table says beyond its front: why designs failed, what each
+/// constraint removed, the best design per objective.
+#[derive(Clone, Debug, Default)]
+pub struct Findings {
+    /// Most frequent first (then by reason).
+    pub failures: Vec<Failure>,
+    /// Each constraint and the ok designs outside it (a design outside two
+    /// counts for both).
+    pub constraint_removed: Vec<(String, usize)>,
+    /// Ok designs outside any constraint.
+    pub constraint_removed_any: usize,
+    pub best: Vec<Best>,
+}
+
+impl Findings {
+    /// The lines printed at the end of `sweep`, `merge` and `pareto`.
+    pub fn lines(&self) -> Vec<String> {
+        let mut v = vec![];
+        if !self.failures.is_empty() {
+            let n: usize = self.failures.iter().map(|f| f.count).sum();
+            v.push(format!("failed: {n} designs, by reason (numbers as #):"));
+            for f in &self.failures {
+                v.push(format!(
+                    "  {:>7}  {} (first: design {})",
+                    f.count, f.reason, f.first_design_id
+                ));
+            }
+        }
+        if !self.constraint_removed.is_empty() {
+            let each: Vec<String> = self
+                .constraint_removed
+                .iter()
+                .map(|(n, c)| format!("{n} {c}"))
+                .collect();
+            v.push(format!(
+                "removed by constraints: {} designs (by each: {})",
+                self.constraint_removed_any,
+                each.join(", ")
+            ));
+        }
+        for b in &self.best {
+            v.push(format!(
+                "best {}: {} (design {})",
+                b.objective, b.value, b.design_id
+            ));
+        }
+        v
+    }
+}
+
+/// Failed designs by [`reason`], at most [`MAX_REASONS`] of them apart.
+#[derive(Default)]
+struct Reasons {
+    /// reason -> (count, first design id)
+    groups: std::collections::HashMap<String, (usize, usize)>,
+    other: (usize, usize),
+}
+
+impl Reasons {
+    fn add(&mut self, status: &[u8], id: usize) {
+        let r = reason(&String::from_utf8_lossy(status));
+        let full = self.groups.len() >= MAX_REASONS;
+        let slot = match self.groups.get_mut(&r) {
+            Some(g) => g,
+            None if full => &mut self.other,
+            None => self.groups.entry(r).or_insert((0, usize::MAX)),
+        };
+        slot.0 += 1;
+        slot.1 = slot.1.min(id);
+    }
+
+    fn finish(self) -> Vec<Failure> {
+        let mut v: Vec<Failure> = self
+            .groups
+            .into_iter()
+            .map(|(reason, (count, first))| Failure {
+                reason,
+                count,
+                first_design_id: first,
+            })
+            .collect();
+        v.sort_by(|a, b| b.count.cmp(&a.count).then_with(|| a.reason.cmp(&b.reason)));
+        if self.other.0 > 0 {
+            v.push(Failure {
+                reason: format!("(other reasons: more than {MAX_REASONS} distinct ones)"),
+                count: self.other.0,
+                first_design_id: self.other.1,
+            });
+        }
+        v
+    }
+}
+
+/// Rank the front by distance to the ideal point: each objective is
+/// normalised to [0, 1] over the front (0 at its best value there, 1 at its
+/// worst; an objective constant over the front is 0), the ideal point is 0 in
+/// every objective, and `front_rank` 1 is the design nearest it (Euclidean
+/// distance). Equal distances share a rank (1, 2, 2, 4), so identical
+/// designs get the same one.
+pub fn rank(front: &mut [FrontRow], senses: &[Sense]) {
+    let d = senses.len();
+    let minimised = |r: &FrontRow, k: usize| match senses[k] {
+        Sense::Min => r.values[k],
+        Sense::Max => -r.values[k],
+    };
+    let mut lo = vec![f64::INFINITY; d];
+    let mut hi = vec![f64::NEG_INFINITY; d];
+    for r in front.iter() {
+        for k in 0..d {
+            lo[k] = lo[k].min(minimised(r, k));
+            hi[k] = hi[k].max(minimised(r, k));
+        }
+    }
+    let dist: Vec<f64> = front
+        .iter()
+        .map(|r| {
+            (0..d)
+                .map(|k| {
+                    let span = hi[k] - lo[k];
+                    if span > 0.0 {
+                        ((minimised(r, k) - lo[k]) / span).powi(2)
+                    } else {
+                        0.0
+                    }
+                })
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..front.len()).collect();
+    order.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]));
+    for (pos, &i) in order.iter().enumerate() {
+        front[i].rank = if pos > 0 && dist[order[pos - 1]] == dist[i] {
+            front[order[pos - 1]].rank
+        } else {
+            pos + 1
+        };
+    }
 }
 
 /// What one pass over a results table gathers: counts, the front, a cloud.
@@ -286,7 +532,12 @@ pub struct Tally {
     id: usize,
     status: usize,
     objectives: Vec<(usize, Sense)>,
+    objective_names: Vec<String>,
+    constraint_names: Vec<String>,
     constraints: Vec<(usize, Option<f64>, Option<f64>)>,
+    /// Ok designs outside each constraint.
+    removed: Vec<usize>,
+    reasons: Reasons,
     pub ok: usize,
     pub failed: usize,
     pub feasible: usize,
@@ -357,6 +608,7 @@ impl Cloud {
 /// cloud of the feasible designs and one of the infeasible ones.
 pub struct Picture {
     pub front: Vec<FrontRow>,
+    pub findings: Findings,
     pub feasible: Vec<(f64, f64, f64)>,
     pub infeasible: Vec<(f64, f64, f64)>,
     pub failed: usize,
@@ -368,6 +620,10 @@ impl Tally {
         objectives: &[(String, Sense)],
         constraints: &[Constraint],
     ) -> Result<Tally> {
+        let kept: Vec<(&Constraint, usize)> = constraints
+            .iter()
+            .filter_map(|c| col(columns, &c.name).ok().map(|i| (c, i)))
+            .collect();
         Ok(Tally {
             id: col(columns, "design_id")?,
             status: col(columns, "status")?,
@@ -375,10 +631,11 @@ impl Tally {
                 .iter()
                 .map(|(n, s)| col(columns, n).map(|c| (c, *s)))
                 .collect::<Result<_>>()?,
-            constraints: constraints
-                .iter()
-                .filter_map(|c| col(columns, &c.name).ok().map(|i| (i, c.min, c.max)))
-                .collect(),
+            objective_names: objectives.iter().map(|o| o.0.clone()).collect(),
+            constraint_names: kept.iter().map(|(c, _)| c.name.clone()).collect(),
+            constraints: kept.iter().map(|&(c, i)| (i, c.min, c.max)).collect(),
+            removed: vec![0; kept.len()],
+            reasons: Reasons::default(),
             ok: 0,
             failed: 0,
             feasible: 0,
@@ -397,13 +654,20 @@ impl Tally {
     pub fn add(&mut self, rec: &ByteRecord, source: usize, offset: u64) {
         if &rec[self.status] != b"ok" {
             self.failed += 1;
+            let id = id_of(&rec[self.id]).unwrap_or(usize::MAX);
+            self.reasons.add(&rec[self.status], id);
             return;
         }
         self.ok += 1;
-        let inside = self.constraints.iter().all(|&(c, min, max)| {
+        // every constraint is tested: one outside two counts for both
+        let mut inside = true;
+        for (k, &(c, min, max)) in self.constraints.iter().enumerate() {
             let v = number(&rec[c]);
-            min.is_none_or(|m| v >= m) && max.is_none_or(|m| v <= m)
-        });
+            if !(min.is_none_or(|m| v >= m) && max.is_none_or(|m| v <= m)) {
+                self.removed[k] += 1;
+                inside = false;
+            }
+        }
         if inside {
             self.feasible += 1;
         }
@@ -479,11 +743,46 @@ impl Tally {
                     .zip(&self.values[i * d..(i + 1) * d])
                     .map(|(&(_, s), &v)| if s == Sense::Max { -v } else { v })
                     .collect(),
+                rank: 0,
             })
             .collect();
         front.sort_by_key(|r| (r.id, r.source, r.offset));
+        let senses: Vec<Sense> = self.objectives.iter().map(|o| o.1).collect();
+        rank(&mut front, &senses);
+        // the best value of an objective over the candidates is on the
+        // (weak) front; ties go to the smallest id
+        let best = senses
+            .iter()
+            .enumerate()
+            .filter_map(|(k, &s)| {
+                let better = |a: f64, b: f64| if s == Sense::Min { a < b } else { a > b };
+                let r = front
+                    .iter()
+                    .fold(None, |acc: Option<&FrontRow>, r| match acc {
+                        Some(b) if !better(r.values[k], b.values[k]) => Some(b),
+                        _ => Some(r),
+                    })?;
+                Some(Best {
+                    objective: self.objective_names[k].clone(),
+                    design_id: r.id,
+                    value: r.values[k],
+                })
+            })
+            .collect();
+        let findings = Findings {
+            failures: std::mem::take(&mut self.reasons).finish(),
+            constraint_removed: self
+                .constraint_names
+                .iter()
+                .cloned()
+                .zip(self.removed.iter().copied())
+                .collect(),
+            constraint_removed_any: self.ok - self.feasible,
+            best,
+        };
         Picture {
             front,
+            findings,
             feasible: self.cloud.finish(),
             infeasible: self.infeasible.finish(),
             failed: self.failed,
@@ -507,8 +806,11 @@ pub fn scan(
     Ok((columns, t))
 }
 
+/// The column pareto.csv adds to the results table's ([`rank`]).
+pub const FRONT_RANK: &str = "front_rank";
+
 /// Write the header and the given rows (read back from `sources` at their
-/// offsets) to `out`.
+/// offsets) to `out`, each with its `front_rank` last.
 pub fn copy_rows(
     sources: &[PathBuf],
     columns: &[String],
@@ -523,8 +825,15 @@ pub fn copy_rows(
         })
         .collect::<Result<Vec<_>>>()?;
     let mut w = csv::Writer::from_writer(out);
-    w.write_record(columns)?;
+    // a table that has the column already (a pareto.csv) gets it rewritten
+    let had = columns.iter().position(|c| c == FRONT_RANK);
+    if had.is_some() {
+        w.write_record(columns)?;
+    } else {
+        w.write_record(columns.iter().map(String::as_str).chain([FRONT_RANK]))?;
+    }
     let mut rec = ByteRecord::new();
+    let mut ranked = ByteRecord::new();
     for r in rows {
         let rd = &mut readers[r.source];
         let mut pos = csv::Position::new();
@@ -533,7 +842,15 @@ pub fn copy_rows(
         if !rd.read_byte_record(&mut rec)? {
             bail_input!("{}: changed while it was read", sources[r.source].display());
         }
-        w.write_byte_record(&rec)?;
+        let rank = r.rank.to_string();
+        ranked.clear();
+        for (i, f) in rec.iter().enumerate() {
+            ranked.push_field(if Some(i) == had { rank.as_bytes() } else { f });
+        }
+        if had.is_none() {
+            ranked.push_field(rank.as_bytes());
+        }
+        w.write_byte_record(&ranked)?;
     }
     w.flush()?;
     Ok(())
@@ -763,11 +1080,17 @@ mod tests {
                     let mut out = vec![];
                     copy_rows(std::slice::from_ref(&path), &columns, &front, &mut out).unwrap();
                     let mut expect = csv::Writer::from_writer(vec![]);
-                    expect.write_record(&columns).unwrap();
-                    for id in &want {
-                        expect
-                            .write_record(rows.iter().find(|r| r[0] == id.to_string()).unwrap())
-                            .unwrap();
+                    expect
+                        .write_record(columns.iter().map(String::as_str).chain([FRONT_RANK]))
+                        .unwrap();
+                    for (id, f) in want.iter().zip(&front) {
+                        let mut r = rows
+                            .iter()
+                            .find(|r| r[0] == id.to_string())
+                            .unwrap()
+                            .clone();
+                        r.push(f.rank.to_string());
+                        expect.write_record(&r).unwrap();
                     }
                     assert_eq!(out, expect.into_inner().unwrap());
                 }
@@ -784,5 +1107,158 @@ mod tests {
         assert!(s.contains(129) && !s.contains(128) && !s.contains(130));
         assert_eq!(s.missing().take(3).collect::<Vec<_>>(), [1, 2, 3]);
         assert_eq!(s.missing().count(), 127);
+    }
+
+    fn row(id: usize, values: &[f64]) -> FrontRow {
+        FrontRow {
+            id,
+            source: 0,
+            offset: 0,
+            values: values.to_vec(),
+            rank: 0,
+        }
+    }
+
+    #[test]
+    fn the_front_is_ranked_by_normalised_distance_to_the_ideal_point() {
+        // min a over [0, 10], max b over [0, 100]: normalised (a/10, 1 - b/100)
+        // distances: 0 -> (0, 1) 1; 1 -> (0.2, 0.4) 0.447; 2 -> (0.5, 0.1)
+        // 0.510; 3 -> (1, 0) 1; 4 -> (0.3, 0.3) 0.424; 5 = 1 (a tie)
+        let pts = [
+            [0.0, 0.0],
+            [2.0, 60.0],
+            [5.0, 90.0],
+            [10.0, 100.0],
+            [3.0, 70.0],
+            [2.0, 60.0],
+        ];
+        let mut front: Vec<FrontRow> = pts.iter().enumerate().map(|(i, p)| row(i, p)).collect();
+        rank(&mut front, &[Sense::Min, Sense::Max]);
+        let ranks: Vec<usize> = front.iter().map(|r| r.rank).collect();
+        assert_eq!(ranks, [5, 2, 4, 5, 1, 2]);
+        // scale does not matter: b in other units, the same ranks
+        for r in &mut front {
+            r.values[1] *= 1e-6;
+        }
+        rank(&mut front, &[Sense::Min, Sense::Max]);
+        assert_eq!(front.iter().map(|r| r.rank).collect::<Vec<_>>(), ranks);
+        // three objectives, one constant over the front: it adds nothing
+        let mut front: Vec<FrontRow> = [[1.0, 4.0, 7.0], [2.0, 2.0, 7.0], [4.0, 1.0, 7.0]]
+            .iter()
+            .enumerate()
+            .map(|(i, p)| row(i, p))
+            .collect();
+        // (0, 1), (1/3, 1/3), (1, 0)
+        rank(&mut front, &[Sense::Min, Sense::Min, Sense::Max]);
+        assert_eq!(front.iter().map(|r| r.rank).collect::<Vec<_>>(), [2, 1, 2]);
+        // one design: rank 1
+        let mut one = vec![row(7, &[3.0])];
+        rank(&mut one, &[Sense::Min]);
+        assert_eq!(one[0].rank, 1);
+    }
+
+    #[test]
+    fn failure_reasons_strip_numbers_but_not_words() {
+        assert_eq!(
+            reason("contact: no root after 50 iterations at h=0.0254 m (-1.5e-3 N)"),
+            "contact: no root after # iterations at h=# m (# N)"
+        );
+        assert_eq!(
+            reason("plies.count: must be an even number >= 2, got 3"),
+            "plies.count: must be an even number >= #, got #"
+        );
+        // hyphens in words and the 3 of "A3" : a number only where it stands alone
+        assert_eq!(
+            reason("non-finite value in A-3 at .5"),
+            "non-finite value in A-# at #"
+        );
+        assert_eq!(reason("θ = 1.0e+2 °"), "θ = # °");
+    }
+
+    #[test]
+    fn the_tally_counts_reasons_constraints_and_best_designs() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("results.csv");
+        std::fs::write(
+            &path,
+            "design_id,a,b,g,h,status\n\
+             0,1,5,1,1,ok\n\
+             1,2,6,0,1,ok\n\
+             2,3,9,0,0,ok\n\
+             3,,,,,no root after 50 iterations\n\
+             4,4,8,1,0,ok\n\
+             5,,,,,no root after 12 iterations\n\
+             6,,,,,bad ply at 3 deg\n\
+             7,5,9,1,1,ok\n\
+             8,0.5,1,1,1,ok\n",
+        )
+        .unwrap();
+        let cons = [
+            Constraint {
+                name: "g".into(),
+                min: Some(0.5),
+                max: None,
+            },
+            Constraint {
+                name: "h".into(),
+                min: None,
+                max: Some(0.5),
+            },
+        ];
+        // h <= 0.5 and g >= 0.5: only design 4 is inside both
+        let (_, t) = scan(
+            &path,
+            &[("a".into(), Sense::Min), ("b".into(), Sense::Max)],
+            &cons[..1],
+        )
+        .unwrap();
+        let pic = t.finish();
+        let f = &pic.findings;
+        assert_eq!(
+            f.failures,
+            [
+                Failure {
+                    reason: "no root after # iterations".into(),
+                    count: 2,
+                    first_design_id: 3
+                },
+                Failure {
+                    reason: "bad ply at # deg".into(),
+                    count: 1,
+                    first_design_id: 6
+                }
+            ]
+        );
+        assert_eq!(f.constraint_removed, [("g".to_string(), 2)]);
+        assert_eq!(f.constraint_removed_any, 2);
+        // feasible: 0 (1, 5), 4 (4, 8), 7 (5, 9), 8 (0.5, 1); front: 8, 0, 4, 7
+        assert_eq!(
+            pic.front.iter().map(|r| r.id).collect::<Vec<_>>(),
+            [0, 4, 7, 8]
+        );
+        assert_eq!(
+            f.best,
+            [
+                Best {
+                    objective: "a".into(),
+                    design_id: 8,
+                    value: 0.5
+                },
+                Best {
+                    objective: "b".into(),
+                    design_id: 7,
+                    value: 9.0
+                }
+            ]
+        );
+        let (_, t) = scan(&path, &[("a".into(), Sense::Min)], &cons).unwrap();
+        let pic = t.finish();
+        assert_eq!(
+            pic.findings.constraint_removed,
+            [("g".to_string(), 2), ("h".to_string(), 4)]
+        );
+        // 1 and 2 outside g; 0, 1, 7, 8 outside h: 5 designs outside any
+        assert_eq!(pic.findings.constraint_removed_any, 5);
+        assert_eq!(pic.front.iter().map(|r| r.id).collect::<Vec<_>>(), [4]);
     }
 }
