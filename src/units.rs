@@ -236,6 +236,8 @@ const COLUMN_UNITS: &[(&str, Dim, &str)] = &[
     ("_in", Dim::Length, "in"),
     ("_rad", Dim::Angle, "rad"),
     ("_deg", Dim::Angle, "deg"),
+    ("_m_per_s", Dim::Speed, "m/s"),
+    ("_ft_per_s", Dim::Speed, "ft/s"),
     ("_s", Dim::Time, "s"),
 ];
 
@@ -378,6 +380,7 @@ mod tests {
             ("max_cord_tension_theta_rad", Dim::Angle, "rad"),
             ("crown_angle_deg", Dim::Angle, "deg"),
             ("obstacle_response_duration_s", Dim::Time, "s"),
+            ("speed_m_per_s", Dim::Speed, "m/s"),
             ("max_cord_tension_s_m", Dim::Length, "m"),
             // axis columns: the tire key's quantity, in SI
             ("plies.crown_angle", Dim::Angle, "rad"),

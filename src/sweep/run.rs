@@ -502,7 +502,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     // from here on the directory describes this sweep: with --force the old
     // front, summary and sensitivity study go now, with the old rows, so
     // that no file describes the replaced sweep beside the new rows
-    if opts.force && rows {
+    if opts.force {
         for f in REPLACED_BY_FORCE {
             match std::fs::remove_file(dir.join(f)) {
                 Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
