@@ -1038,8 +1038,44 @@ fn pareto_reproduces_the_sweeps_front_and_summary_from_its_results() {
     assert!(err.contains(&format!(
         "front_rank 1 (nearest the ideal point): design {rank1}"
     )));
-    // front_rank 1 is in pareto.csv with that id
+    // front_rank by its definition: each objective scaled to [0, 1] over the
+    // front (0 best), Euclidean distance to 0, rank 1 nearest
     let front = table(&out.join("pareto.csv"));
+    assert!(front.len() >= 3);
+    let objs = [
+        ("max_cord_tension_crown_N", 1.0),
+        ("load_N", -1.0),
+        ("max_contact_pressure_Pa", 1.0),
+    ];
+    let scaled: Vec<Vec<f64>> = front
+        .iter()
+        .map(|r| objs.iter().map(|(o, s)| s * num(r, o)).collect())
+        .collect();
+    let dist: Vec<f64> = scaled
+        .iter()
+        .map(|p| {
+            (0..3)
+                .map(|k| {
+                    let lo = scaled.iter().map(|q| q[k]).fold(f64::INFINITY, f64::min);
+                    let hi = scaled
+                        .iter()
+                        .map(|q| q[k])
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    ((p[k] - lo) / (hi - lo)).powi(2)
+                })
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
+    for (r, d) in front.iter().zip(&dist) {
+        let nearer = dist.iter().filter(|e| *e < d).count();
+        assert_eq!(
+            r["front_rank"],
+            (nearer + 1).to_string(),
+            "{}",
+            r["design_id"]
+        );
+    }
     assert!(
         front
             .iter()
