@@ -1219,6 +1219,21 @@ fn rerunning_a_sweep_explains_itself() {
     let fresh = d.path().join("fresh");
     common::sweep_ok(&other, &fresh);
     std::fs::write(out.join("sensitivity.csv"), "stale").unwrap();
+    // a --force run refused on a flag replaces nothing
+    let before = snapshot(&out);
+    run_fails(
+        &[
+            "sweep",
+            other.to_str().unwrap(),
+            "--out",
+            o,
+            "--force",
+            "--threads",
+            "0",
+        ],
+        "--threads: 0 is outside the plausible range",
+    );
+    assert_eq!(snapshot(&out), before);
     run_ok(
         &["sweep", other.to_str().unwrap(), "--out", o, "--force"],
         &[],
