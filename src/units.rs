@@ -226,6 +226,8 @@ pub fn to_unit(si: f64, dim: Dim, unit: &str) -> f64 {
 const COLUMN_UNITS: &[(&str, Dim, &str)] = &[
     ("_N_per_m", Dim::Stiffness, "N/m"),
     ("_lbf_per_in", Dim::Stiffness, "lbf/in"),
+    ("_per_m", Dim::PerLength, "/m"),
+    ("_per_in", Dim::PerLength, "/in"),
     ("_m2", Dim::Area, "m2"),
     ("_in2", Dim::Area, "in2"),
     ("_Pa", Dim::Pressure, "Pa"),
@@ -381,6 +383,7 @@ mod tests {
             ("crown_angle_deg", Dim::Angle, "deg"),
             ("obstacle_response_duration_s", Dim::Time, "s"),
             ("speed_m_per_s", Dim::Speed, "m/s"),
+            ("plies.end_count_per_in", Dim::PerLength, "/in"),
             ("max_cord_tension_s_m", Dim::Length, "m"),
             // axis columns: the tire key's quantity, in SI
             ("plies.crown_angle", Dim::Angle, "rad"),
