@@ -132,6 +132,28 @@ pub enum Command {
         #[arg(long, conflicts_with = "resume")]
         force: bool,
     },
+    /// Re-solve a finished sweep's Pareto front (and the designs within
+    /// --margin of it) in the nonlinear mode: DIR/pareto-nonlinear.csv, .svg.
+    Refine {
+        /// The sweep's output directory.
+        dir: PathBuf,
+        /// Keep designs beaten by at most this fraction of each objective's
+        /// range (and constraints met to this fraction of each bound).
+        #[arg(long, allow_hyphen_values = true)]
+        margin: Option<String>,
+        #[arg(long, allow_hyphen_values = true)]
+        threads: Option<String>,
+        #[arg(long, value_enum, default_value_t = Backend::Auto)]
+        backend: Backend,
+        /// Solve shard I of N of the candidates (ids with id % N == I).
+        #[arg(long, allow_hyphen_values = true)]
+        shard: Option<String>,
+        #[arg(long, allow_hyphen_values = true)]
+        shard_count: Option<String>,
+        /// Start the refinement again (DIR/refine is removed).
+        #[arg(long)]
+        force: bool,
+    },
     /// Unite shard outputs into one results table and recompute the front.
     Merge {
         /// Shard output directories.
@@ -472,6 +494,67 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 sweep::run::shard_dir(&opts.out, shard).display()
             );
             print_findings(&s);
+        }
+        Command::Refine {
+            dir,
+            margin,
+            threads,
+            backend,
+            shard,
+            shard_count,
+            force,
+        } => {
+            let margin = match margin {
+                None => sweep::refine::DEFAULT_MARGIN,
+                Some(m) => {
+                    let v: f64 = m.trim().parse().map_err(|_| {
+                        anyhow::anyhow!("--margin: expected a fraction such as 0.05, got {m:?}")
+                    })?;
+                    limits::check("--margin", "--margin", v, &m)?
+                }
+            };
+            let threads = threads.map(|t| count("--threads", &t)).transpose()?;
+            let shard_count = shard_count
+                .map(|n| count("--shard-count", &n))
+                .transpose()?;
+            let shard = match shard {
+                Some(s) => Shard::parse(&s)?,
+                None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
+            };
+            let s = sweep::refine::refine(&sweep::refine::RefineOptions {
+                dir: dir.clone(),
+                margin,
+                threads,
+                shard,
+                force,
+                progress: std::io::stderr().is_terminal(),
+                assembler: sweep::stages::assembler_for(backend.into())?,
+            })?;
+            if s.complete {
+                crate::note!(
+                    "{} of {} candidates re-solved nonlinear this run ({:.1} s); nonlinear front: {} designs ({} of the linear front's {} kept, {} new), rank 1: design {}; {} failed, {} now infeasible; in {}",
+                    s.evaluated_this_run,
+                    s.candidates,
+                    s.seconds,
+                    s.nonlinear_front,
+                    s.kept_on_front,
+                    s.linear_front,
+                    s.new_on_front,
+                    s.front_rank_1_design_id
+                        .map_or("none".into(), |i| i.to_string()),
+                    s.nonlinear_failed,
+                    s.nonlinear_infeasible,
+                    dir.join("pareto-nonlinear.csv").display()
+                );
+            } else {
+                crate::note!(
+                    "{} candidates re-solved nonlinear this run; {} of {} done: run `tiresweep refine {}` when every shard has finished",
+                    s.evaluated_this_run,
+                    s.candidates_done,
+                    s.candidates,
+                    dir.display()
+                );
+            }
         }
         Command::Merge { dirs, out } => {
             let s = sweep::merge(&dirs, &out)?;

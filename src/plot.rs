@@ -802,6 +802,98 @@ fn scatter_panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// A design that moved between two evaluations: from the linear mode's
+/// objectives to the nonlinear mode's (`refine`).
+pub struct Move {
+    pub from: (f64, f64),
+    pub to: (f64, f64),
+    /// On the front of the second evaluation.
+    pub front: bool,
+}
+
+/// How far each design moved: a grey line from its first position (hollow
+/// circle) to its second (filled: red with a ring on the new front, light
+/// blue off it).
+pub fn moves(
+    path: &Path,
+    format: Format,
+    title: &str,
+    labels: &[String; 2],
+    m: &[Move],
+) -> Result<()> {
+    render!(path, format, (1100, 640), draw_moves(title, labels, m))
+}
+
+fn draw_moves<DB: DrawingBackend>(
+    root: &Area<DB>,
+    title: &str,
+    labels: &[String; 2],
+    m: &[Move],
+) -> Result<()> {
+    let (head, body) = root.split_vertically(34);
+    head.draw(&Text::new(title.to_string(), (16, 10), ("sans-serif", 15)))
+        .map_err(err)?;
+    let (main, side) = body.split_horizontally(860);
+    let ((x0, x1), (y0, y1)) = padded_bounds(m.iter().flat_map(|v| [v.from, v.to]));
+    let mut chart = xy_chart(&main, "", x0..x1, y0..y1, &labels[0], &labels[1])?;
+    chart
+        .draw_series(
+            m.iter()
+                .map(|v| PathElement::new(vec![v.from, v.to], GREY.stroke_width(1))),
+        )
+        .map_err(err)?;
+    chart
+        .draw_series(
+            m.iter()
+                .map(|v| Circle::new(v.from, 3, GREY.stroke_width(1))),
+        )
+        .map_err(err)?;
+    for front in [false, true] {
+        let k = if front { Mark::Front } else { Mark::Dominated };
+        chart
+            .draw_series(
+                m.iter()
+                    .filter(|v| v.front == front)
+                    .map(|v| Circle::new(v.to, k.radius(), k.fixed_colour().filled())),
+            )
+            .map_err(err)?;
+        if front {
+            chart
+                .draw_series(
+                    m.iter()
+                        .filter(|v| v.front)
+                        .map(|v| Circle::new(v.to, k.radius(), BLACK.stroke_width(1))),
+                )
+                .map_err(err)?;
+        }
+    }
+    let style = ("sans-serif", 13)
+        .into_font()
+        .into_text_style(&side)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    let on = m.iter().filter(|v| v.front).count();
+    let rows: [(Option<Mark>, String); 3] = [
+        (None, format!("linear ({})", m.len())),
+        (
+            Some(Mark::Dominated),
+            format!("nonlinear, dominated ({})", m.len() - on),
+        ),
+        (Some(Mark::Front), format!("nonlinear front ({on})")),
+    ];
+    for (n, (k, text)) in rows.into_iter().enumerate() {
+        let y = 16 + 20 * n as i32;
+        match k {
+            Some(k) => draw_mark(&side, (20, y), k, k.fixed_colour())?,
+            None => side
+                .draw(&Circle::new((20, y), 3, GREY.stroke_width(1)))
+                .map_err(err)?,
+        }
+        side.draw(&Text::new(text, (32, y), style.clone()))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
 /// The seed's Fig. 17 quantities against time: obstacle height under the
 /// axle, vertical axle displacement, horizontal force.
 pub fn history(

@@ -2,6 +2,7 @@
 //! parallel evaluation in stages, resumable output, shards and their merge.
 
 pub mod design;
+pub mod refine;
 pub mod run;
 pub mod sensitivity;
 pub mod space;

@@ -441,6 +441,19 @@ impl Held {
     }
 }
 
+/// The progress bar of `len` designs on standard error (hidden unless `show`).
+pub fn progress_bar(show: bool, len: usize) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::stderr());
+    b.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} designs  {per_sec}  eta {eta}")
+            .expect("template"),
+    );
+    b
+}
+
 /// Run (or resume) a sweep. Everything is checked before a file is
 /// touched: a refused run leaves the output directory as it was.
 pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
@@ -527,17 +540,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         file.set_len(0)?;
         writeln!(file, "{}", table::header_line(&columns))?;
     }
-    let bar = if opts.progress {
-        let b =
-            ProgressBar::with_draw_target(Some(todo.len() as u64), ProgressDrawTarget::stderr());
-        b.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} designs  {per_sec}  eta {eta}")
-                .expect("template"),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = progress_bar(opts.progress, todo.len());
     // batches of 32 designs per thread on the CPU (enough to keep the cores
     // busy), larger for a device; rows written in id order after each batch;
     // a kill loses at most the batches in flight (two when overlapped)
