@@ -381,18 +381,17 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             }
             let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
             let d = Design::new(&t, &basis)?;
-            let solver = LoadSolver::new(&d, &basis)?;
-            let contact = match target {
+            let solver = crate::nonlinear::ShellModel::new(&d, &basis)?;
+            let r = match target {
                 Ok(h) => {
                     let text = deflection.as_deref().unwrap_or_default();
-                    within_reach("--deflection", text, h, &solver)?;
+                    within_reach("--deflection", text, h, solver.linear())?;
                     solver
-                        .at_deflection(h)
+                        .report_at_deflection(h)
                         .map_err(|e| blame("--deflection", e))?
                 }
-                Err(f) => solver.at_load(f).map_err(|e| blame("--load", e))?,
+                Err(f) => solver.report_at_load(f).map_err(|e| blame("--load", e))?,
             };
-            let r = solver.report(&contact)?;
             if let Some(path) = &footprint {
                 files.csv(path, &r.footprint)?;
             }
@@ -583,14 +582,13 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             files.stage(&plot_path)?;
             let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
             let d = Design::new(&t, &basis)?;
-            let solver = LoadSolver::new(&d, &basis)?;
-            within_reach("--to", &to, h1, &solver)?;
+            let solver = crate::nonlinear::ShellModel::new(&d, &basis)?;
+            within_reach("--to", &to, h1, solver.linear())?;
             let mut rows = vec![];
             for i in 0..steps {
                 let h = h0 + (h1 - h0) * i as f64 / (steps - 1) as f64;
                 let r = solver
-                    .at_deflection(h)
-                    .and_then(|c| solver.report(&c))
+                    .report_at_deflection(h)
                     .with_context(|| format!("--from/--to: at {h:.5} m"))?;
                 rows.push(output::CurveRow::from(&r.figures));
             }

@@ -135,7 +135,7 @@ impl<'a> LoadSolver<'a> {
     }
 
     /// Solve at deflection h on the unilateral grid sized for deflection `hg`.
-    fn solve_on(&self, h: f64, hg: f64) -> Result<Contact, ModelError> {
+    pub(crate) fn solve_on(&self, h: f64, hg: f64) -> Result<Contact, ModelError> {
         let h_max = self.max_deflection();
         let h_min = self.min_deflection();
         let inch = |v: f64| v / 0.0254;

@@ -217,8 +217,8 @@ impl ModelOptions {
     pub const DEFAULT_TREAD_S: usize = 8;
     pub const DEFAULT_TREAD_THETA: usize = 24;
     /// Deflection steps of the nonlinear mode (the answer does not depend
-    /// on them, A10.6; fewer steps need more Newton iterations each).
-    pub const DEFAULT_LOAD_STEPS: usize = 4;
+    /// on them, A10.6; a step whose Newton iteration fails is halved).
+    pub const DEFAULT_LOAD_STEPS: usize = 2;
 
     /// Default M for K harmonics: the smallest that integrates the degree-4
     /// energy exactly (A10).

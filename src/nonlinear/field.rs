@@ -11,6 +11,8 @@ use super::strain::{COS, NP, P, p};
 use crate::basis::BasisTables;
 use crate::geometry::MidlinePoint;
 use crate::kinematics::{self, Fields};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
 
 const NF: usize = 7;
 
@@ -165,22 +167,15 @@ impl Transform {
                 }
             }
         }
+        // out_i (m x ns, column-major) = T (m x nk) amp_i (nk x ns)
         let mut out = vec![vec![0.0; ns * m]; NP];
         for (i, o) in out.iter_mut().enumerate() {
-            let t = self.trig(i);
-            for q in 0..ns {
-                let row = &mut o[q * m..(q + 1) * m];
-                for k in 0..nk {
-                    let a = amp[i][q * nk + k];
-                    if a == 0.0 {
-                        continue;
-                    }
-                    for (r, tv) in row.iter_mut().zip(&t[k * m..(k + 1) * m]) {
-                        *r += a * tv;
-                    }
-                }
-            }
+            let t = MatRef::from_column_major_slice(self.trig(i), m, nk);
+            let a = MatRef::from_column_major_slice(&amp[i], nk, ns);
+            let mut dst = MatMut::from_column_major_slice_mut(o, m, ns);
+            matmul(&mut dst, Accum::Replace, t, a, 1.0, Par::Seq);
         }
+        crate::simd::settle();
         out
     }
 
@@ -190,20 +185,15 @@ impl Transform {
         let (n, nk, ns, m) = (self.terms, self.nk, self.stations, self.thetas);
         let b = &self.basis;
         let l = self.l;
+        // amp_i (nk x ns) = T^T (nk x m) g_i (m x ns)
         let mut amp = vec![vec![0.0; ns * nk]; NP];
         for (i, a) in amp.iter_mut().enumerate() {
-            let t = self.trig(i);
-            for q in 0..ns {
-                let row = &g[i][q * m..(q + 1) * m];
-                for k in 0..nk {
-                    a[q * nk + k] = row
-                        .iter()
-                        .zip(&t[k * m..(k + 1) * m])
-                        .map(|(x, y)| x * y)
-                        .sum();
-                }
-            }
+            let t = MatRef::from_column_major_slice(self.trig(i), m, nk);
+            let gi = MatRef::from_column_major_slice(&g[i], m, ns);
+            let mut dst = MatMut::from_column_major_slice_mut(a, nk, ns);
+            matmul(&mut dst, Accum::Replace, t.transpose(), gi, 1.0, Par::Seq);
         }
+        crate::simd::settle();
         let mut x = vec![0.0; self.dofs()];
         for q in 0..ns {
             let jq = &self.j[q];

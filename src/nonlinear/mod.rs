@@ -7,9 +7,11 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod field;
+pub mod model;
 pub mod solve;
 pub mod strain;
 
+pub use model::ShellModel;
 pub use solve::{Convergence, NonlinearSolver, Solved};
 
 #[cfg(test)]

@@ -25,7 +25,7 @@ use faer::{Mat, Side};
 use serde::Serialize;
 
 /// Newton iterations per step before giving up.
-pub const MAX_NEWTON: usize = 60;
+pub const MAX_NEWTON: usize = 30;
 /// CG iterations per Newton step before giving up on the step's accuracy.
 pub const MAX_KRYLOV: usize = 400;
 /// Relative CG tolerance (inexact Newton forcing term).
@@ -181,6 +181,7 @@ pub struct Tread {
 pub struct Columns {
     pub delta: Vec<f64>,
     grad: Vec<P>,
+    state: Vec<P>,
 }
 
 impl Tread {
@@ -238,15 +239,17 @@ impl Tread {
         let g = self.t.forward(x);
         let mut delta = vec![0.0; self.ms * self.mt];
         let mut grad = vec![[0.0; NP]; self.ms * self.mt];
+        let mut state = vec![[0.0; NP]; self.ms * self.mt];
         for i in 0..self.ms {
             for j in 0..self.mt {
                 let at = i * self.mt + j;
-                let (v, gr) = strain::tread_drop(&gather(&g, at), self.thickness[i], self.down[at]);
+                state[at] = gather(&g, at);
+                let (v, gr) = strain::tread_drop(&state[at], self.thickness[i], self.down[at]);
                 delta[at] = self.base[at] + v - (self.r0 - h);
                 grad[at] = gr;
             }
         }
-        Columns { delta, grad }
+        Columns { delta, grad, state }
     }
 
     pub fn energy(&self, c: &Columns) -> f64 {
@@ -283,22 +286,31 @@ impl Tread {
         self.scatter(|at| self.spring[at] * c.delta[at].max(0.0), c)
     }
 
-    /// Tangent of the tread term on the contact set of c (the rotation of
-    /// n_hat enters the direction of each column's gradient but its second
-    /// derivative is dropped: a Gauss-Newton tangent; the residual is exact).
+    /// Tangent of the tread term on the contact set of c: `k (g g^T + delta
+    /// hess(delta))` per column, exact (the rotation of n_hat included).
     pub fn hessian_vec(&self, c: &Columns, dx: &[f64]) -> Vec<f64> {
         let dg = self.t.forward(dx);
-        self.scatter(
-            |at| {
-                if c.delta[at] > 0.0 && self.spring[at] > 0.0 {
-                    let d = gather(&dg, at);
-                    self.spring[at] * (0..NP).map(|i| c.grad[at][i] * d[i]).sum::<f64>()
-                } else {
-                    0.0
-                }
-            },
-            c,
-        )
+        let np = self.ms * self.mt;
+        let mut out = vec![vec![0.0; np]; NP];
+        for at in 0..np {
+            if c.delta[at] <= 0.0 || self.spring[at] == 0.0 {
+                continue;
+            }
+            let d = gather(&dg, at);
+            let k = self.spring[at];
+            let s = k * (0..NP).map(|i| c.grad[at][i] * d[i]).sum::<f64>();
+            let i_st = at / self.mt;
+            let h2 = strain::tread_drop_hessian_vec(
+                &c.state[at],
+                self.thickness[i_st],
+                self.down[at],
+                &d,
+            );
+            for i in 0..NP {
+                out[i][at] = s * c.grad[at][i] + k * c.delta[at] * h2[i];
+            }
+        }
+        self.t.adjoint(&out)
     }
 
     /// Sum of k grad(delta) over the contact set: d(residual)/dH.
@@ -420,25 +432,33 @@ impl<'a> Preconditioner<'a> {
         out
     }
 
-    /// Downward displacement (linear) of the active cells for coefficients z.
+    /// Downward displacement (linear) of the active cells for coefficients
+    /// z: station dot products first, then the theta factors.
     fn to_cells(&self, z: &[f64]) -> Vec<f64> {
         let (n, ms, nk) = (self.n, self.comp.ms, self.comp.harmonics + 1);
         let load = &self.comp.load;
+        let mut da = vec![0.0; ms * nk];
+        let mut db = vec![0.0; ms * nk];
+        for i in 0..ms {
+            let (a, b) = (load.col(i), load.col(ms + i));
+            for k in 0..nk {
+                let zk = &z[3 * n * k..3 * n * (k + 1)];
+                let (mut sa, mut sb) = (0.0, 0.0);
+                for r in 0..3 * n {
+                    sa += a[r] * zk[r];
+                    sb += b[r] * zk[r];
+                }
+                da[i * nk + k] = sa;
+                db[i * nk + k] = sb;
+            }
+        }
         self.active
             .iter()
             .map(|&(i, j)| {
-                let mut v = 0.0;
-                for k in 0..nk {
-                    let zk = &z[3 * n * k..3 * n * (k + 1)];
-                    let (a, b) = (load.col(i), load.col(ms + i));
-                    let (mut da, mut db) = (0.0, 0.0);
-                    for r in 0..3 * n {
-                        da += a[r] * zk[r];
-                        db += b[r] * zk[r];
-                    }
-                    v += self.tf[j].0[k] * da + self.tf[j].1[k] * db;
-                }
-                v
+                let (tc, ts) = (&self.tf[j].0, &self.tf[j].1);
+                (0..nk)
+                    .map(|k| tc[k] * da[i * nk + k] + ts[k] * db[i * nk + k])
+                    .sum()
             })
             .collect()
     }
@@ -447,11 +467,22 @@ impl<'a> Preconditioner<'a> {
     fn cells_adjoint(&self, y: &[f64], len: usize) -> Vec<f64> {
         let (n, ms, nk) = (self.n, self.comp.ms, self.comp.harmonics + 1);
         let load = &self.comp.load;
-        let mut out = vec![0.0; len];
+        let mut wa = vec![0.0; ms * nk];
+        let mut wb = vec![0.0; ms * nk];
         for (&(i, j), &yv) in self.active.iter().zip(y) {
+            for k in 0..nk {
+                wa[i * nk + k] += yv * self.tf[j].0[k];
+                wb[i * nk + k] += yv * self.tf[j].1[k];
+            }
+        }
+        let mut out = vec![0.0; len];
+        for i in 0..ms {
             let (a, b) = (load.col(i), load.col(ms + i));
             for k in 0..nk {
-                let (fa, fb) = (yv * self.tf[j].0[k], yv * self.tf[j].1[k]);
+                let (fa, fb) = (wa[i * nk + k], wb[i * nk + k]);
+                if fa == 0.0 && fb == 0.0 {
+                    continue;
+                }
                 let o = &mut out[3 * n * k..3 * n * (k + 1)];
                 for r in 0..3 * n {
                     o[r] += fa * a[r] + fb * b[r];
@@ -800,26 +831,71 @@ impl<'a> NonlinearSolver<'a> {
             steps,
             ..Convergence::default()
         };
-        for s in 1..=steps {
-            let hs = h_from + (h - h_from) * s as f64 / steps as f64;
-            self.newton(&mut x, hs, &tread, grid, &c, &mut conv)?;
+        // predictor: the linear model's increment for the first step from
+        // the inflated state, then the secant through the last two states.
+        // A step whose Newton iteration fails is halved (at most 4 times).
+        let mut prev: Option<(Vec<f64>, f64)> = None;
+        let mut targets: Vec<f64> = (1..=steps)
+            .rev()
+            .map(|s| h_from + (h - h_from) * s as f64 / steps as f64)
+            .collect();
+        let (mut h_last, mut halvings) = (h_from, 0);
+        conv.steps = 0;
+        while let Some(hs) = targets.pop() {
+            let last = x.clone();
+            match &prev {
+                Some((p, hp)) => {
+                    let f = (hs - h_last) / (h_last - hp);
+                    x.iter_mut().zip(p).for_each(|(a, b)| *a += f * (*a - b));
+                }
+                None if start.is_none() => {
+                    if let Ok(lc) = self.linear.solve_on(hs, self.linear.grid_deflection(h)) {
+                        let inc = self.linear.coefficients(&lc);
+                        for (xk, ik) in x.chunks_mut(inc[0].len()).zip(&inc) {
+                            xk.iter_mut().zip(ik).for_each(|(a, b)| *a += b);
+                        }
+                    }
+                }
+                None => {}
+            }
+            match self.newton(&mut x, hs, &tread, grid, &c, &mut conv) {
+                Ok(()) => {
+                    conv.steps += 1;
+                    prev = Some((last, h_last));
+                    h_last = hs;
+                }
+                Err(ModelError::NotConverged(_)) if halvings < 4 => {
+                    halvings += 1;
+                    x = last;
+                    targets.push(hs);
+                    targets.push(0.5 * (h_last + hs));
+                }
+                Err(e) => return Err(e),
+            }
         }
         let cols = tread.columns(&x, h);
         let sg = self.shell.t.forward(&x);
-        // dF/dH by a central difference on this grid, each side one Newton
-        // solve from the converged state (the Gauss-Newton tread tangent
-        // misses the curvature of n_hat, about 1 % of the stiffness)
+        // dF/dH = sum_A k - b . H^-1 b with b = d(residual)/dH: the exact
+        // tangent at the converged contact set (A10: the tangent includes
+        // the rotation of n_hat)
         let stiffness = if stiffness {
-            let dh = 1e-4 * h;
-            let mut side = |hh: f64| -> Result<f64, ModelError> {
-                let mut xs = x.clone();
-                let mut c2 = Convergence::default();
-                self.newton(&mut xs, hh, &tread, grid, &c, &mut c2)?;
-                conv.newton_iterations += c2.newton_iterations;
-                conv.krylov_iterations += c2.krylov_iterations;
-                Ok(tread.load(&tread.columns(&xs, hh)))
-            };
-            (side(h + dh)? - side(h - dh)?) / (2.0 * dh)
+            let b = tread.height_derivative(&cols);
+            let pre = Preconditioner::new(&self.linear.compliance, grid, &c, &tread, &cols)?;
+            let (y, kit) = pcg(
+                |v| {
+                    let mut hv = self.shell.hessian_vec(&sg, v);
+                    hv.iter_mut()
+                        .zip(tread.hessian_vec(&cols, v))
+                        .for_each(|(a, b)| *a += b);
+                    hv
+                },
+                |v| pre.apply(v),
+                &b,
+                1e-8,
+                MAX_KRYLOV,
+            );
+            conv.krylov_iterations += kit;
+            tread.active_springs(&cols) - dot(&b, &y)
         } else {
             0.0
         };

@@ -318,6 +318,41 @@ pub fn tread_drop(q: &P, thickness: f64, down: [f64; 3]) -> (f64, P) {
     (value, g)
 }
 
+/// Hessian of [`tread_drop`]'s value at q applied to dq (the rotation of
+/// n_hat: `n_hat . e = m . e / |m|` with `m = -(b x a)` bilinear).
+pub fn tread_drop_hessian_vec(q: &P, thickness: f64, down: [f64; 3], dq: &P) -> P {
+    let (_, b, a) = vectors(q);
+    let b = [b[0], 1.0 + b[1], b[2]];
+    let a = [1.0 + a[0], a[1], a[2]];
+    let (_, db, da) = vectors(dq);
+    let mc = cross(b, a);
+    let m = [-mc[0], -mc[1], -mc[2]];
+    let len2 = dot(m, m);
+    let len = len2.sqrt();
+    let nh = [m[0] / len, m[1] / len, m[2] / len];
+    let nd = dot(nh, down);
+    let ge: [f64; 3] = std::array::from_fn(|i| (down[i] - nh[i] * nd) / len);
+    // J d = -(db x a + b x da), the direction of m
+    let jd = {
+        let (x, y) = (cross(db, a), cross(b, da));
+        [-(x[0] + y[0]), -(x[1] + y[1]), -(x[2] + y[2])]
+    };
+    // Hessian of f(m) = m . e / |m| along jd
+    let (me, mj, ej) = (dot(m, down), dot(m, jd), dot(down, jd));
+    let l3 = len2 * len;
+    let hf: [f64; 3] = std::array::from_fn(|i| {
+        (-down[i] * mj - m[i] * ej - me * jd[i]) / l3 + 3.0 * me * m[i] * mj / (l3 * len2)
+    });
+    // J^T hf, plus the bilinear part of m with ge fixed
+    let (jb, ja) = (cross(a, hf), cross(hf, b));
+    let (bb, ba) = (cross(da, ge), cross(ge, db));
+    let gb = [-(jb[0] + bb[0]), -(jb[1] + bb[1]), -(jb[2] + bb[2])];
+    let ga = [-(ja[0] + ba[0]), -(ja[1] + ba[1]), -(ja[2] + ba[2])];
+    let mut g = [0.0; NP];
+    scatter([0.0; 3], gb, ga, thickness, &mut g);
+    g
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -384,6 +419,18 @@ mod tests {
             b[i] -= 1e-6;
             let fd = (tread_drop(&a, 0.011, down).0 - tread_drop(&b, 0.011, down).0) / 2e-6;
             assert!((fd - g[i]).abs() < 1e-9, "{i}: {fd} vs {}", g[i]);
+        }
+        // the Hessian-vector product against differences of the gradient
+        let dq = sample(1.9);
+        let hv = tread_drop_hessian_vec(&q, 0.011, down, &dq);
+        let sh = |t: f64| -> P { std::array::from_fn(|i| q[i] + t * dq[i]) };
+        let (gp, gm) = (
+            tread_drop(&sh(1e-6), 0.011, down).1,
+            tread_drop(&sh(-1e-6), 0.011, down).1,
+        );
+        for i in 0..NP {
+            let fd = (gp[i] - gm[i]) / 2e-6;
+            assert!((fd - hv[i]).abs() < 1e-8, "{i}: {fd} vs {}", hv[i]);
         }
         // undeformed: the tread point is q along n
         let (v, _) = tread_drop(&[0.0; NP], 0.011, down);

@@ -457,7 +457,7 @@ fn load_does_not_depend_on_the_path() {
     let f4 = nl.at_deflection(INCH).unwrap();
     nl.steps = 16;
     let f16 = nl.at_deflection(INCH).unwrap();
-    assert_eq!(f16.convergence.steps, 16);
+    assert!(f16.convergence.steps >= 16);
     let (a, c) = (f4.contact.load, f16.contact.load);
     assert!((a / c - 1.0).abs() < 1e-6, "{a} vs {c}");
 }

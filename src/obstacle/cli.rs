@@ -6,7 +6,6 @@ use super::{
 };
 use crate::basis::BasisTables;
 use crate::design::Design;
-use crate::loading::LoadSolver;
 use crate::units::{self, Dim};
 use anyhow::{Result, anyhow, bail};
 
@@ -101,11 +100,13 @@ pub fn run(a: &Args) -> Result<Outcome> {
         Calibration::Shell { delta } => {
             let basis = BasisTables::new(tire.model.meridional_terms, tire.model.quadrature_points);
             let d = Design::new(&tire, &basis)?;
-            let s = LoadSolver::new(&d, &basis)?;
-            let c = s
-                .at_deflection(delta)
-                .map_err(|e| anyhow!("--calibrate: {e}"))?;
-            (c.load, delta, "shell (model A)".to_string())
+            let s = crate::nonlinear::ShellModel::new(&d, &basis)?;
+            let f1 = s.load_at(delta).map_err(|e| anyhow!("--calibrate: {e}"))?;
+            let how = match tire.model.kinematics {
+                crate::tire::Kinematics::Linear => "shell (model A)".to_string(),
+                crate::tire::Kinematics::Nonlinear => "shell (model A, nonlinear)".to_string(),
+            };
+            (f1, delta, how)
         }
     };
     let k = segments

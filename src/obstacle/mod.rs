@@ -897,12 +897,11 @@ impl SweepObstacle {
     }
 
     /// The traversal of one design, K from its shell model, checked.
-    pub fn traversal(&self, t: &Tire, solver: &crate::loading::LoadSolver) -> Result<Traversal> {
+    pub fn traversal(&self, t: &Tire, solver: &crate::nonlinear::ShellModel) -> Result<Traversal> {
         let segments = Segments::new(free_radius(t)?, self.segments, self.half_angle);
         let f1 = solver
-            .at_deflection(self.calibration_deflection)
-            .map_err(|e| crate::input_err!("obstacle.calibration_deflection: {e}"))?
-            .load;
+            .load_at(self.calibration_deflection)
+            .map_err(|e| crate::input_err!("obstacle.calibration_deflection: {e}"))?;
         let mut tr = Traversal {
             k: segments
                 .calibrate(f1, self.calibration_deflection)
@@ -929,7 +928,7 @@ pub const DEFAULT_SPEED: f64 = 2.0 * 0.3048;
 pub fn sweep_outputs(
     ob: &toml::Table,
     t: &Tire,
-    solver: &crate::loading::LoadSolver,
+    solver: &crate::nonlinear::ShellModel,
 ) -> Result<Vec<f64>> {
     let tr = SweepObstacle::from_table(ob)?.traversal(t, solver)?;
     let r = tr.run()?.summary;

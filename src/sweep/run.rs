@@ -13,7 +13,7 @@ use crate::basis::BasisTables;
 use crate::design::Design;
 use crate::error::{Context, Result};
 use crate::geometry::Midline;
-use crate::loading::{LoadFigures, LoadSolver};
+use crate::loading::LoadFigures;
 use crate::output;
 use crate::tire::Tire;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -170,6 +170,9 @@ pub struct Summary {
     pub harmonics: usize,
     pub quadrature_points: usize,
     pub tread_cells: [usize; 2],
+    /// `[model] kinematics` of the base tire, or `"by axis"` when the sweep
+    /// varies it (then results.csv has its column).
+    pub kinematics: &'static str,
     pub objectives: Vec<String>,
     /// [`tire_hash`] of the tire the rows were computed with.
     pub tire_hash: String,
@@ -185,7 +188,7 @@ pub fn evaluate(
     let t = Tire::from_table(tire).map_err(|e| e.to_string())?;
     let b = cache.basis(t.model.meridional_terms, t.model.quadrature_points);
     let d = Design::with_midline(&t, &b, cache.midline(&t)?).map_err(|e| e.to_string())?;
-    let s = LoadSolver::new(&d, &b).map_err(|e| e.to_string())?;
+    let s = crate::nonlinear::ShellModel::new(&d, &b).map_err(|e| e.to_string())?;
     design_outputs(spec, &t, &s)
 }
 
@@ -194,14 +197,13 @@ pub fn evaluate(
 pub fn design_outputs(
     spec: &SweepSpec,
     t: &Tire,
-    s: &LoadSolver,
+    s: &crate::nonlinear::ShellModel,
 ) -> std::result::Result<Vec<f64>, String> {
-    let c = match spec.load {
-        LoadCase::Deflection(h) => s.at_deflection(h),
-        LoadCase::Load(f) => s.at_load(f),
+    let r = match spec.load {
+        LoadCase::Deflection(h) => s.report_at_deflection(h),
+        LoadCase::Load(f) => s.report_at_load(f),
     }
     .map_err(|e| e.to_string())?;
-    let r = s.report(&c).map_err(|e| e.to_string())?;
     let mut out = values(&r.figures);
     out.extend(values(&r.inflation));
     if let Some(ob) = &spec.obstacle {
@@ -492,6 +494,11 @@ impl Summary {
             harmonics: tire.model.harmonics,
             quadrature_points: tire.model.quadrature_points,
             tread_cells: [tire.model.tread_cells_s, tire.model.tread_cells_theta],
+            kinematics: if spec.axes.iter().any(|a| a.path == "model.kinematics") {
+                "by axis"
+            } else {
+                tire.model.kinematics.name()
+            },
             objectives: spec
                 .objectives
                 .iter()

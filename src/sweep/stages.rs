@@ -434,7 +434,9 @@ pub fn solve_stage2(spec: &SweepSpec, s: Assembled2, tick: &(dyn Fn() + Sync)) -
             prepared,
             inflation,
         } = r.inflated;
+        // the nonlinear mode solves its own stages from the design (A10)
         let out = LoadSolver::with_matrices(&prepared.design, inflation, &r.matrices)
+            .and_then(|solver| crate::nonlinear::ShellModel::from_linear(solver, &prepared.basis))
             .map_err(|e| e.to_string())
             .and_then(|solver| {
                 drop(r.matrices);
