@@ -459,3 +459,104 @@ fn failing_commands_leave_every_output_as_it_was() {
     names.sort();
     assert_eq!(names, ["adir", "c.csv", "c.svg", "fp.csv", "h.csv"]);
 }
+
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = tiresweep(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// `[model] kinematics = "nonlinear"`: the same A7 keys as the linear mode,
+/// the kinematics stated, a convergence report, and the load at 1 in well
+/// below the linear tangent's (this model: 25 % below; the FE peer: 20-35 %).
+#[test]
+fn nonlinear_load_has_every_linear_key_and_carries_less() {
+    let args = ["load", "--deflection", "1 in", "--format", "json"];
+    let lin = json_of(&args);
+    let nl = json_of(&[&args[..], &["--set", "model.kinematics=nonlinear"]].concat());
+    assert_eq!(lin["kinematics"], "linear");
+    assert_eq!(nl["kinematics"], "nonlinear");
+    assert!(lin.get("nonlinear").is_none());
+    let (lk, nk) = (lin.as_object().unwrap(), nl.as_object().unwrap());
+    for k in lk.keys() {
+        assert!(nk.contains_key(k), "nonlinear JSON lacks {k}");
+    }
+    assert_eq!(nk.len(), lk.len() + 1);
+    let c = &nl["nonlinear"];
+    for k in ["steps", "newton_iterations", "krylov_iterations"] {
+        assert!(c[k].as_u64().unwrap() >= 1, "{k}");
+    }
+    assert!(c["final_decrement_J"].as_f64().unwrap() <= c["tolerance_J"].as_f64().unwrap());
+    let ratio = nl["load_N"].as_f64().unwrap() / lin["load_N"].as_f64().unwrap();
+    assert!(
+        (0.65..0.8).contains(&ratio),
+        "nonlinear / linear load {ratio}"
+    );
+    // the deflection is the one asked for, the patch is longer than the
+    // linear one's (a softer tire)
+    assert!((nl["deflection_m"].as_f64().unwrap() - 0.0254).abs() < 1e-12);
+    assert!(
+        nl["patch_half_length_m"].as_f64().unwrap() > lin["patch_half_length_m"].as_f64().unwrap()
+    );
+    // load control returns to the deflection
+    let f = format!("{} N", nl["load_N"].as_f64().unwrap());
+    let back = json_of(&[
+        "load",
+        "--load",
+        &f,
+        "--format",
+        "json",
+        "--set",
+        "model.kinematics=nonlinear",
+    ]);
+    let h = back["deflection_m"].as_f64().unwrap();
+    assert!((h / 0.0254 - 1.0).abs() < 1e-6, "deflection {h}");
+}
+
+/// Nonlinear inflation through the CLI: the crown grows about 0.064 in.
+#[test]
+fn nonlinear_inflate_reports_the_nonlinear_growth() {
+    let v = json_of(&[
+        "inflate",
+        "--format",
+        "json",
+        "--set",
+        "model.kinematics=nonlinear",
+    ]);
+    assert_eq!(v["kinematics"], "nonlinear");
+    let g = v["crown_growth_m"].as_f64().unwrap() / 0.0254;
+    assert!((g / 0.064 - 1.0).abs() < 0.05, "{g} in");
+    assert!(v["nonlinear"]["newton_iterations"].as_u64().unwrap() >= 4);
+}
+
+#[test]
+fn kinematics_key_errors_name_the_key() {
+    run_fails(
+        &["inflate", "--set", "model.kinematics=geometric"],
+        "model.kinematics",
+    );
+    run_fails(
+        &["inflate", "--set", "model.kinematics=geometric"],
+        "is not one of \"linear\", \"nonlinear\"",
+    );
+    run_fails(
+        &[
+            "load",
+            "--deflection",
+            "1 in",
+            "--set",
+            "model.kinematics=nonlinear",
+            "--set",
+            "model.contact=seed",
+        ],
+        "linear-only",
+    );
+    run_fails(
+        &["inflate", "--set", "model.theta_points=3"],
+        "model.theta_points",
+    );
+}

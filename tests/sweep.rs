@@ -859,3 +859,55 @@ fn a_panic_in_one_design_stays_in_its_row() {
     }
     assert_eq!((good, caught), (6, 6));
 }
+
+/// `model.kinematics` as a sweep axis: each design is solved in its own
+/// mode (the last axis varies fastest: odd design ids are nonlinear),
+/// summary.json says the kinematics vary by axis, and the nonlinear rows
+/// carry less load at 1 in.
+#[test]
+fn kinematics_is_a_sweep_axis() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    common::coarse_tire(dir);
+    let sweep = format!(
+        r#"
+tire = "{}"
+[load]
+deflection = "1.0 in"
+[axes]
+"inflation.pressure" = ["20 psi", "28 psi"]
+"model.kinematics" = ["linear", "nonlinear"]
+[sampling]
+method = "grid"
+[objectives]
+load_N = "max"
+"#,
+        dir.join("coarse.toml").display()
+    );
+    let path = dir.join("sweep.toml");
+    std::fs::write(&path, sweep).unwrap();
+    let out = dir.join("out");
+    common::sweep_ok(&path, &out);
+    let mut rd = csv::Reader::from_path(out.join("results.csv")).unwrap();
+    let head = rd.headers().unwrap().clone();
+    let col = |name: &str| head.iter().position(|h| h == name).unwrap();
+    let (lc, ic, sc) = (col("load_N"), col("design_id"), col("status"));
+    assert!(head.iter().any(|h| h == "model.kinematics"));
+    let rows: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 4);
+    let load = |id: &str| -> f64 {
+        let r = rows.iter().find(|r| &r[ic] == id).unwrap();
+        assert_eq!(&r[sc], "ok");
+        r[lc].parse().unwrap()
+    };
+    for (lin, nl) in [("0", "1"), ("2", "3")] {
+        let ratio = load(nl) / load(lin);
+        assert!(
+            (0.65..0.85).contains(&ratio),
+            "designs {lin}, {nl}: {ratio}"
+        );
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["kinematics"], "by axis");
+}
