@@ -773,6 +773,12 @@ fn sweep_level_values_are_checked_up_front() {
         "[sampling]\nmethod = \"sobol\"\nsamples = 65537",
         "sampling.samples: sobol keeps designs distinct up to 65536 samples",
     );
+    // sobol_burley's seed is 32 bits: 2^32 + 1 would silently be seed 1
+    case(
+        sampling,
+        "[sampling]\nmethod = \"sobol\"\nsamples = 8\nseed = 4294967297",
+        "sampling.seed: a sobol or saltelli plan takes a seed in [0, 4294967295], got 4294967297",
+    );
 }
 
 #[test]

@@ -76,6 +76,9 @@ impl Shard {
         if count == 0 || index >= count {
             bail_input!("--shard: need 0 <= I < N, got {s:?}");
         }
+        // N is a shard count: the same range as --shard-count
+        crate::limits::check("--shard-count", "--shard N", count as f64, n.trim())
+            .map_err(|e| input_err!("{e}"))?;
         Ok(Shard { index, count })
     }
 
@@ -755,6 +758,16 @@ mod tests {
         assert_eq!(
             caught::<Vec<f64>>(|| Err("bad".into())),
             Err("bad".to_string())
+        );
+    }
+
+    #[test]
+    fn a_shard_count_beyond_its_range_is_named() {
+        assert_eq!(Shard::parse("3/8").unwrap(), Shard { index: 3, count: 8 });
+        let e = Shard::parse("0/2000000").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "--shard N: 2000000 is outside the plausible range [1, 1000000]"
         );
     }
 }

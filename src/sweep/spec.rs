@@ -372,6 +372,14 @@ impl SweepSpec {
             Some(s) if s >= 0 => s as u64,
             Some(s) => bail_input!("sampling.seed: must be >= 0, got {s}"),
         };
+        // sobol_burley scrambles with a 32-bit seed: a larger one would silently
+        // give the plan of seed mod 2^32
+        if matches!(method, Method::Sobol | Method::Saltelli) && seed > u64::from(u32::MAX) {
+            bail_input!(
+                "sampling.seed: a sobol or saltelli plan takes a seed in [0, {}], got {seed}",
+                u32::MAX
+            );
+        }
         if r.axes.is_empty() {
             bail_input!("[axes]: give at least one axis");
         }
