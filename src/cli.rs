@@ -8,7 +8,7 @@ use crate::loading::LoadSolver;
 use crate::sweep::run::{RunOptions, Shard};
 use crate::sweep::spec::Sense;
 use crate::tire::{self, Tire};
-use crate::units::{self, Dim};
+use crate::units::{self, Dim, System};
 use crate::{limits, output, plot, sweep};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -72,6 +72,10 @@ pub enum Command {
         set: Vec<String>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Units of the outputs: si, or us (psi, lbf, in, deg; each name
+        /// carries its unit).
+        #[arg(long, value_enum, default_value_t = System::Si)]
+        units: System,
     },
     /// Press the inflated tire against a flat frictionless plane (model A, stage 2).
     Load {
@@ -106,6 +110,10 @@ pub enum Command {
         /// so that plots compare (default: 0 to this plot's maximum).
         #[arg(long, allow_hyphen_values = true, requires = "plot")]
         pressure_scale: Option<String>,
+        /// Units of the outputs: si, or us (psi, lbf, in, deg; each name
+        /// carries its unit).
+        #[arg(long, value_enum, default_value_t = System::Si)]
+        units: System,
     },
     /// Evaluate a design space (sweep file) into results, Pareto table and plot.
     Sweep {
@@ -128,6 +136,10 @@ pub enum Command {
         /// Skip the designs already in DIR/results.csv.
         #[arg(long)]
         resume: bool,
+        /// Units of the tables: si or us (default: si for a new sweep,
+        /// the directory's own on --resume).
+        #[arg(long, value_enum)]
+        units: Option<System>,
     },
     /// Unite shard outputs into one results table and recompute the front.
     Merge {
@@ -136,6 +148,9 @@ pub enum Command {
         dirs: Vec<PathBuf>,
         #[arg(long)]
         out: PathBuf,
+        /// The units the shards hold (si or us; default: theirs).
+        #[arg(long, value_enum)]
+        units: Option<System>,
     },
     /// Recompute a Pareto front from any results file.
     Pareto {
@@ -149,6 +164,11 @@ pub enum Command {
         /// Draw the designs and the front (.svg or .png), as pareto.svg.
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// The units of the results file (si or us): objectives may then
+        /// be named in SI (`load_N`) and read from the file's columns
+        /// (`load_lbf`); the file must be in these units.
+        #[arg(long, value_enum)]
+        units: Option<System>,
     },
     /// Scatter plot of any two numeric columns of a results table.
     Plot {
@@ -180,6 +200,10 @@ pub enum Command {
         plot: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Units of the outputs: si, or us (psi, lbf, in, deg; each name
+        /// carries its unit).
+        #[arg(long, value_enum, default_value_t = System::Si)]
+        units: System,
     },
     /// Time a single load solve by phase (median of repeats, one thread).
     Bench {
@@ -236,6 +260,10 @@ pub enum Command {
         out: PathBuf,
         #[arg(long, default_value = "curve.svg")]
         plot: PathBuf,
+        /// Units of the outputs: si, or us (psi, lbf, in, deg; each name
+        /// carries its unit).
+        #[arg(long, value_enum, default_value_t = System::Si)]
+        units: System,
     },
 }
 
@@ -288,6 +316,12 @@ pub fn count(flag: &str, text: &str) -> Result<usize> {
     Ok(v as usize)
 }
 
+/// A report as pretty JSON, keys and values in `sys`.
+fn json<T: serde::Serialize>(r: &T, sys: System) -> Result<String> {
+    let v = units::json(serde_json::to_value(r)?, sys);
+    Ok(serde_json::to_string_pretty(&v)? + "\n")
+}
+
 /// Name the flag in a solver error (whose text names the quantity only).
 fn blame(flag: &str, e: impl std::fmt::Display) -> anyhow::Error {
     let e = e.to_string();
@@ -333,6 +367,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             pressure,
             set,
             format,
+            units,
         } => {
             let t = load_tire_with(&tire, pressure.as_deref(), &set)?;
             let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
@@ -340,8 +375,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             let inf = inflate(&d, &basis)?;
             let r = InflationReport::new(&d, &inf)?;
             match format {
-                Format::Table => output::print(&output::inflation_table(&r))?,
-                Format::Json => output::print(&(serde_json::to_string_pretty(&r)? + "\n"))?,
+                Format::Table => output::print(&output::inflation_table(&r, units))?,
+                Format::Json => output::print(&json(&r, units)?)?,
             }
         }
         Command::Load {
@@ -354,6 +389,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             footprint,
             plot,
             pressure_scale,
+            units,
         } => {
             let plot_format = plot
                 .as_deref()
@@ -389,7 +425,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             };
             let r = solver.report(&contact)?;
             if let Some(path) = &footprint {
-                files.csv(path, &r.footprint)?;
+                files.csv_in(path, &r.footprint, units)?;
             }
             if let (Some(path), Some(f)) = (&plot, plot_format) {
                 files.write::<crate::error::Error>(path, |tmp| {
@@ -398,8 +434,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             }
             files.commit()?;
             match format {
-                Format::Table => output::print(&output::load_table(&r))?,
-                Format::Json => output::print(&(serde_json::to_string_pretty(&r)? + "\n"))?,
+                Format::Table => output::print(&output::load_table(&r, units))?,
+                Format::Json => output::print(&json(&r, units)?)?,
             }
         }
         Command::Sweep {
@@ -410,6 +446,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             shard,
             shard_count,
             resume,
+            units,
         } => {
             let threads = threads.map(|t| count("--threads", &t)).transpose()?;
             let shard_count = shard_count
@@ -419,10 +456,16 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 Some(s) => Shard::parse(&s)?,
                 None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
             };
-            let spec = sweep::load_spec(&file)?;
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("out").join(file.file_stem().unwrap_or_else(|| "sweep".as_ref()))
             });
+            // fixed when the sweep starts: a resumed one keeps its own
+            let units = match units {
+                Some(u) => u,
+                None if resume => sweep::run::stored_units(&sweep::run::shard_dir(&out, shard))?,
+                None => System::Si,
+            };
+            let spec = sweep::load_spec(&file)?.with_units(units);
             let opts = RunOptions {
                 out,
                 threads,
@@ -446,8 +489,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 sweep::run::shard_dir(&opts.out, shard).display()
             );
         }
-        Command::Merge { dirs, out } => {
-            let s = sweep::merge(&dirs, &out)?;
+        Command::Merge { dirs, out, units } => {
+            let s = sweep::merge(&dirs, &out, units)?;
             crate::note!(
                 "merged {} designs ({} ok); {} on the Pareto front; in {}",
                 s.designs_total,
@@ -461,26 +504,44 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             objectives,
             out,
             plot: plot_path,
+            units,
         } => {
             if let Some(p) = &plot_path {
                 plot::Format::of("--plot", p)?;
             }
             // header first: objectives are checked before the table is read
             let columns = sweep::table::header(&mut sweep::table::reader(&results)?, &results)?;
+            if let Some(u) = units {
+                let held = units::system_of(&columns);
+                if held.is_some_and(|h| h != u) {
+                    anyhow::bail!(
+                        "--units: {} holds {} columns, not {}: pass --units {} or leave it out",
+                        results.display(),
+                        held.map_or("", System::name),
+                        u.name(),
+                        held.map_or("", System::name)
+                    );
+                }
+            }
             let objs = objectives
                 .iter()
                 .map(|o| {
                     let (n, s) = o.split_once('=').with_context(|| {
                         format!("--objective: expected NAME=min or NAME=max, got {o:?}")
                     })?;
-                    sweep::table::col(&columns, n)
+                    // an SI name reads the column of the file's units
+                    let n = match units {
+                        Some(u) if !columns.iter().any(|c| c == n) => units::output(n, u).name,
+                        _ => n.to_string(),
+                    };
+                    sweep::table::col(&columns, &n)
                         .map_err(|e| anyhow::anyhow!("--objective: {e}"))?;
                     let sense = match s {
                         "min" => Sense::Min,
                         "max" => Sense::Max,
                         _ => anyhow::bail!("--objective: {s:?} is not min or max in {o:?}"),
                     };
-                    Ok((n.to_string(), sense))
+                    Ok((n, sense))
                 })
                 .collect::<Result<Vec<_>>>()?;
             let mut files = output::Outputs::new();
@@ -526,20 +587,21 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             out,
             plot: plot_path,
             format,
+            units,
         } => {
             let plot_format = plot::Format::of("--plot", &plot_path)?;
             let mut files = output::Outputs::new();
             files.stage(&out)?;
             files.stage(&plot_path)?;
             let r = crate::obstacle::cli::run(&args)?;
-            files.write(&out, |tmp| output::history_to(tmp, &r.run))?;
+            files.write(&out, |tmp| output::history_to(tmp, &r.run, units))?;
             files.write::<crate::error::Error>(&plot_path, |tmp| {
                 plot::history(tmp, plot_format, &r.report, &r.run)
             })?;
             files.commit()?;
             match format {
-                Format::Table => output::print(&output::obstacle_table(&r.report))?,
-                Format::Json => output::print(&(serde_json::to_string_pretty(&r.report)? + "\n"))?,
+                Format::Table => output::print(&output::obstacle_table(&r.report, units))?,
+                Format::Json => output::print(&json(&r.report, units)?)?,
             }
         }
         Command::Bench {
@@ -564,6 +626,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             set,
             out,
             plot: plot_path,
+            units,
         } => {
             let h0 = quantity("--from", &from, Dim::Length)?;
             let h1 = quantity("--to", &to, Dim::Length)?;
@@ -589,7 +652,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                     .with_context(|| format!("--from/--to: at {h:.5} m"))?;
                 rows.push(output::CurveRow::from(&r.figures));
             }
-            files.csv(&out, &rows)?;
+            files.csv_in(&out, &rows, units)?;
             let pts: Vec<(f64, f64)> = rows
                 .iter()
                 .map(|r| (r.deflection_m / 0.0254, r.load_N / 4.448_221_615_260_5))
@@ -715,7 +778,14 @@ fn scatter_plot(
     }
     let mut files = output::Outputs::new();
     files.stage(out)?;
-    let cols = plot::read_columns(results, &wanted)?;
+    let mut cols = plot::read_columns(results, &wanted)?;
+    // angles drawn in degrees, as labelled
+    let factors: Vec<f64> = wanted.iter().map(|w| plot::drawn_factor(w.1)).collect();
+    for r in &mut cols.rows {
+        for (v, f) in r.iter_mut().zip(&factors) {
+            *v *= f;
+        }
+    }
     let usable: Vec<&Vec<f64>> = cols
         .rows
         .iter()

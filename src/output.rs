@@ -3,23 +3,44 @@
 use crate::error::{Error, Result};
 use crate::inflation::InflationReport;
 use crate::loading::{LoadFigures, LoadReport};
-use crate::units::{Dim, to_unit};
+use crate::units::{self, Dim, System, to_unit};
 use serde::Serialize;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 /// One row of a person-readable table: label, SI value, SI unit, and the
 /// customary unit shown beside it.
-fn row(out: &mut String, label: &str, si: f64, dim: Dim, si_unit: &str, alt: Option<&str>) {
-    let _ = write!(out, "  {label:<30} {si:>12.5e} {si_unit:<7}");
-    if let Some(u) = alt {
-        let _ = write!(out, " ({:.4} {u})", to_unit(si, dim, u));
+/// In `us` the customary unit comes first and SI beside it.
+fn row(
+    out: &mut String,
+    sys: System,
+    label: &str,
+    si: f64,
+    dim: Dim,
+    si_unit: &str,
+    alt: Option<&str>,
+) {
+    match sys {
+        System::Si => {
+            let _ = write!(out, "  {label:<30} {si:>12.5e} {si_unit:<7}");
+            if let Some(u) = alt {
+                let _ = write!(out, " ({:.4} {u})", to_unit(si, dim, u));
+            }
+        }
+        System::Us => {
+            let u = units::shown_unit(dim, sys);
+            let _ = write!(
+                out,
+                "  {label:<30} {:>12.5e} {u:<7} ({si:.5e} {si_unit})",
+                to_unit(si, dim, u)
+            );
+        }
     }
     out.push('\n');
 }
 
 /// The short table printed by `tiresweep inflate`.
-pub fn inflation_table(rep: &InflationReport) -> String {
+pub fn inflation_table(rep: &InflationReport, sys: System) -> String {
     let r = &rep.figures;
     let mut s = String::new();
     let _ = writeln!(
@@ -29,6 +50,7 @@ pub fn inflation_table(rep: &InflationReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "pressure",
         r.pressure_Pa,
         Dim::Pressure,
@@ -37,6 +59,7 @@ pub fn inflation_table(rep: &InflationReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "crown radius",
         r.crown_radius_m,
         Dim::Length,
@@ -45,6 +68,7 @@ pub fn inflation_table(rep: &InflationReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "max-width radius",
         r.rho_max_width_m,
         Dim::Length,
@@ -53,6 +77,7 @@ pub fn inflation_table(rep: &InflationReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "crown growth",
         r.crown_growth_m,
         Dim::Length,
@@ -61,6 +86,7 @@ pub fn inflation_table(rep: &InflationReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "section width growth",
         r.section_width_growth_m,
         Dim::Length,
@@ -73,10 +99,11 @@ pub fn inflation_table(rep: &InflationReport) -> String {
         ("crown N_theta", r.crown_N_theta_N_per_m),
         ("bead N_s", r.bead_N_s_N_per_m),
     ] {
-        row(&mut s, label, v, Dim::Stiffness, "N/m", Some("lbf/in"));
+        row(&mut s, sys, label, v, Dim::Stiffness, "N/m", Some("lbf/in"));
     }
     row(
         &mut s,
+        sys,
         "bead tension",
         r.bead_tension_N,
         Dim::Force,
@@ -85,6 +112,7 @@ pub fn inflation_table(rep: &InflationReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "crown cord tension",
         r.crown_cord_tension_N,
         Dim::Force,
@@ -95,7 +123,7 @@ pub fn inflation_table(rep: &InflationReport) -> String {
 }
 
 /// The short table printed by `tiresweep load`.
-pub fn load_table(rep: &LoadReport) -> String {
+pub fn load_table(rep: &LoadReport, sys: System) -> String {
     let r = &rep.figures;
     let mut s = String::new();
     let _ = writeln!(
@@ -105,6 +133,7 @@ pub fn load_table(rep: &LoadReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "pressure",
         rep.inflation.pressure_Pa,
         Dim::Pressure,
@@ -113,15 +142,17 @@ pub fn load_table(rep: &LoadReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "deflection",
         r.deflection_m,
         Dim::Length,
         "m",
         Some("in"),
     );
-    row(&mut s, "load", r.load_N, Dim::Force, "N", Some("lbf"));
+    row(&mut s, sys, "load", r.load_N, Dim::Force, "N", Some("lbf"));
     row(
         &mut s,
+        sys,
         "vertical stiffness",
         r.vertical_stiffness_N_per_m,
         Dim::Stiffness,
@@ -130,6 +161,7 @@ pub fn load_table(rep: &LoadReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "patch half-length",
         r.patch_half_length_m,
         Dim::Length,
@@ -138,21 +170,29 @@ pub fn load_table(rep: &LoadReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "patch width",
         r.patch_width_m,
         Dim::Length,
         "m",
         Some("in"),
     );
-    let _ = writeln!(
-        s,
-        "  {:<30} {:>12.5e} m^2     ({:.3} in^2)",
-        "contact area",
-        r.contact_area_m2,
-        r.contact_area_m2 / 0.0254f64.powi(2)
-    );
+    let in2 = r.contact_area_m2 / 0.0254f64.powi(2);
+    let _ = match sys {
+        System::Si => writeln!(
+            s,
+            "  {:<30} {:>12.5e} m^2     ({in2:.3} in^2)",
+            "contact area", r.contact_area_m2
+        ),
+        System::Us => writeln!(
+            s,
+            "  {:<30} {in2:>12.5e} in^2    ({:.5e} m^2)",
+            "contact area", r.contact_area_m2
+        ),
+    };
     row(
         &mut s,
+        sys,
         "mean contact pressure",
         r.mean_contact_pressure_Pa,
         Dim::Pressure,
@@ -161,6 +201,7 @@ pub fn load_table(rep: &LoadReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "max contact pressure",
         r.max_contact_pressure_Pa,
         Dim::Pressure,
@@ -174,6 +215,7 @@ pub fn load_table(rep: &LoadReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "crown deflection",
         r.crown_deflection_m,
         Dim::Length,
@@ -182,6 +224,7 @@ pub fn load_table(rep: &LoadReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "sidewall bulge",
         r.sidewall_bulge_m,
         Dim::Length,
@@ -190,6 +233,7 @@ pub fn load_table(rep: &LoadReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "max cord tension",
         r.max_cord_tension_N,
         Dim::Force,
@@ -198,14 +242,20 @@ pub fn load_table(rep: &LoadReport) -> String {
     );
     let _ = writeln!(
         s,
-        "  {:<30} ply {} at s = {:.4} m, theta = {:.1} deg",
+        "  {:<30} ply {} at s = {:.4} {}, theta = {:.1} deg",
         "  (where)",
         r.max_cord_tension_ply,
-        r.max_cord_tension_s_m,
+        to_unit(
+            r.max_cord_tension_s_m,
+            Dim::Length,
+            units::shown_unit(Dim::Length, sys)
+        ),
+        units::shown_unit(Dim::Length, sys),
         r.max_cord_tension_theta_rad.to_degrees()
     );
     row(
         &mut s,
+        sys,
         "max interply shear",
         r.max_interply_shear_Pa,
         Dim::Pressure,
@@ -283,7 +333,12 @@ impl Outputs {
     }
 
     pub fn csv<T: Serialize>(&mut self, path: &Path, rows: &[T]) -> Result<()> {
-        self.write(path, |tmp| csv_to(tmp, rows))
+        self.csv_in(path, rows, System::Si)
+    }
+
+    /// Rows as CSV with names and values in `sys` ([`csv_to`]).
+    pub fn csv_in<T: Serialize>(&mut self, path: &Path, rows: &[T], sys: System) -> Result<()> {
+        self.write(path, |tmp| csv_to(tmp, rows, sys))
     }
 
     /// Create an output directory (and its parents); the ones created here
@@ -339,11 +394,42 @@ pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
     out.commit()
 }
 
-/// Serialize rows to a CSV file at `path` as it is.
-pub fn csv_to<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    let mut w = csv::Writer::from_path(path)?;
+/// Serialize rows to a CSV file at `path` as it is: column names and
+/// values in `sys` ([`units::output`]), floats shortest round-trip
+/// ([`units::shortest`]). Whole numbers in a column without a unit (counts,
+/// ids) stay as they are.
+pub fn csv_to<T: Serialize>(path: &Path, rows: &[T], sys: System) -> Result<()> {
+    // serialized once in memory (the csv crate names the columns), then
+    // every field rewritten: the files are small (curves, footprints)
+    let mut mem = csv::Writer::from_writer(vec![]);
     for r in rows {
-        w.serialize(r)?;
+        mem.serialize(r)?;
+    }
+    let bytes = mem
+        .into_inner()
+        .map_err(|e| Error::Input(format!("cannot write {}: {e}", path.display())))?;
+    let mut rd = csv::Reader::from_reader(&bytes[..]);
+    let cols: Vec<units::Column> = rd
+        .headers()?
+        .iter()
+        .map(|h| units::output(h, sys))
+        .collect();
+    let mut w = csv::Writer::from_path(path)?;
+    if rows.is_empty() {
+        w.flush()?;
+        return Ok(());
+    }
+    w.write_record(cols.iter().map(|c| c.name.as_str()))?;
+    for rec in rd.records() {
+        let rec = rec?;
+        let fields = rec.iter().zip(&cols).map(|(f, c)| {
+            let whole = f.parse::<i64>().is_ok();
+            match f.parse::<f64>() {
+                Ok(v) if !(whole && c.unit_si == 1.0) => units::shortest(c.value(v)),
+                _ => f.to_string(),
+            }
+        });
+        w.write_record(fields.collect::<Vec<_>>())?;
     }
     w.flush()?;
     Ok(())
@@ -427,8 +513,9 @@ impl From<&LoadFigures> for CurveRow {
     }
 }
 
-/// The time history as CSV at `path` as it is (for [`Outputs::write`]).
-pub fn history_to(path: &Path, run: &crate::obstacle::Run) -> Result<()> {
+/// The time history as CSV at `path` as it is (for [`Outputs::write`]),
+/// names and values in `sys`.
+pub fn history_to(path: &Path, run: &crate::obstacle::Run, sys: System) -> Result<()> {
     let mut w = csv::Writer::from_path(path)?;
     let n = run.history.first().map_or(0, |s| s.deltas.len());
     let mut header: Vec<String> = [
@@ -444,21 +531,23 @@ pub fn history_to(path: &Path, run: &crate::obstacle::Run) -> Result<()> {
     .map(|s| s.to_string())
     .collect();
     header.extend((1..=n).map(|i| format!("delta_{i}_m")));
-    w.write_record(&header)?;
+    let cols: Vec<units::Column> = header.iter().map(|h| units::output(h, sys)).collect();
+    w.write_record(cols.iter().map(|c| c.name.as_str()))?;
     for s in &run.history {
-        let mut rec: Vec<String> = [s.t, s.x, s.z, s.z_acc, s.fx, s.fz, s.ground]
+        let head = [s.t, s.x, s.z, s.z_acc, s.fx, s.fz, s.ground];
+        let rec = head
             .iter()
-            .map(|v| format!("{v}"))
-            .collect();
-        rec.extend(s.deltas.iter().map(|v| format!("{v}")));
-        w.write_record(&rec)?;
+            .chain(&s.deltas)
+            .zip(&cols)
+            .map(|(&v, c)| units::shortest(c.value(v)));
+        w.write_record(rec.collect::<Vec<_>>())?;
     }
     w.flush()?;
     Ok(())
 }
 
 /// The short table printed by `tiresweep obstacle`.
-pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
+pub fn obstacle_table(r: &crate::obstacle::ObstacleReport, sys: System) -> String {
     let f = &r.figures;
     let mut s = String::new();
     let _ = writeln!(
@@ -473,6 +562,7 @@ pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "segment spring K",
         r.K_N_per_m,
         Dim::Stiffness,
@@ -481,6 +571,7 @@ pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "static load",
         r.static_load_N,
         Dim::Force,
@@ -489,6 +580,7 @@ pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "static deflection",
         f.static_deflection_m,
         Dim::Length,
@@ -497,6 +589,7 @@ pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "peak propelling force fx",
         f.peak_fx_N,
         Dim::Force,
@@ -505,6 +598,7 @@ pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "peak restraining force fx",
         f.min_fx_N,
         Dim::Force,
@@ -513,6 +607,7 @@ pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "peak vertical force fz",
         f.peak_fz_N,
         Dim::Force,
@@ -521,6 +616,7 @@ pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "highest axle z",
         f.peak_z_m,
         Dim::Length,
@@ -529,6 +625,7 @@ pub fn obstacle_table(r: &crate::obstacle::ObstacleReport) -> String {
     );
     row(
         &mut s,
+        sys,
         "lowest axle z",
         f.min_z_m,
         Dim::Length,

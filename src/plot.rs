@@ -150,7 +150,8 @@ pub fn label(column: &str) -> String {
         ("_ft_per_s", "ft/s"),
         ("_m2", "m²"),
         ("_in2", "in²"),
-        ("_rad", "rad"),
+        // drawn in degrees ([`drawn_factor`])
+        ("_rad", "deg"),
         ("_deg", "deg"),
         ("_psi", "psi"),
         ("_lbf", "lbf"),
@@ -187,11 +188,27 @@ fn si_unit(d: Dim) -> Option<&'static str> {
     Some(match d {
         Dim::Length => "m",
         Dim::Pressure => "Pa",
-        Dim::Angle => "rad",
+        Dim::Angle => "deg",
         Dim::Force => "N",
         Dim::PerLength => "1/m",
         _ => return None,
     })
+}
+
+/// The factor from a column's values to the drawn ones: angles are drawn
+/// in degrees in both unit systems (an SI `_rad` column, an angle tire key
+/// such as `plies.crown_angle`), everything else as written.
+pub fn drawn_factor(column: &str) -> f64 {
+    let rad = column.strip_suffix("_rad").is_some_and(|b| !b.is_empty())
+        || matches!(
+            crate::tire::key_kind(column),
+            Some(crate::tire::KeyKind::Quantity(Dim::Angle))
+        );
+    if rad {
+        180.0 / std::f64::consts::PI
+    } else {
+        1.0
+    }
 }
 
 /// A value-to-colour map (viridis) with what its colour bar says.
@@ -989,7 +1006,16 @@ mod tests {
             "vertical stiffness (N/m)"
         );
         assert_eq!(label("contact_area_m2"), "contact area (m²)");
-        assert_eq!(label("plies.crown_angle"), "plies crown angle (rad)");
+        assert_eq!(label("plies.crown_angle"), "plies crown angle (deg)");
+        assert_eq!(
+            label("max_cord_tension_theta_rad"),
+            "max cord tension theta (deg)"
+        );
+        assert_eq!(label("plies.crown_angle_deg"), "plies crown angle (deg)");
+        assert_eq!(label("load_lbf"), "load (lbf)");
+        assert!((drawn_factor("plies.crown_angle") * 0.5 - 0.5f64.to_degrees()).abs() < 1e-12);
+        assert_eq!(drawn_factor("plies.crown_angle_deg"), 1.0);
+        assert_eq!(drawn_factor("load_N"), 1.0);
         assert_eq!(label("plies.count"), "plies count");
         assert_eq!(label("design_id"), "design id");
     }

@@ -83,7 +83,8 @@ pub struct DesignRecord {
 impl DesignRecord {
     pub fn read(dir: &Path, id: usize) -> Result<DesignRecord> {
         let spec = super::load_spec(&dir.join("sweep.toml"))
-            .with_context(|| format!("{}: not a sweep output directory", dir.display()))?;
+            .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
+            .with_units(super::run::stored_units(dir)?);
         let total = spec.total();
         if id >= total {
             bail_input!(
@@ -160,8 +161,22 @@ impl DesignRecord {
         }
     }
 
-    /// The unit an axis was written in (a range's `from`, else SI).
+    /// The unit an axis is shown in: US customary in a `us` sweep, else
+    /// the unit it was written in (a range's `from`), degrees for an angle
+    /// written in SI.
     fn axis_unit(&self, k: usize) -> Option<&'static str> {
+        let a = &self.spec.axes[k];
+        let KeyKind::Quantity(dim) = a.kind else {
+            return None;
+        };
+        match (self.spec.units, dim) {
+            (units::System::Si, d) if d != Dim::Angle => self.written_unit(k),
+            (sys, d) => Some(units::shown_unit(d, sys)),
+        }
+    }
+
+    /// The unit an axis was written in (a range's `from`), if any.
+    fn written_unit(&self, k: usize) -> Option<&'static str> {
         let a = &self.spec.axes[k];
         let KeyKind::Quantity(dim) = a.kind else {
             return None;
@@ -203,10 +218,16 @@ impl DesignRecord {
         for (k, (a, v)) in self.spec.axes.iter().zip(&self.values).enumerate() {
             let si = a.si_value(v);
             let shown = match (a.kind, self.axis_unit(k), v) {
-                (_, _, toml::Value::String(t)) => t.clone(),
+                // as written where written in the unit shown
+                (KeyKind::Quantity(dim), Some(u), toml::Value::String(t))
+                    if units::unit_of(t, dim) == Some(u) =>
+                {
+                    t.clone()
+                }
                 (KeyKind::Quantity(dim), Some(u), _) => {
                     format!("{} {u}", units::to_unit(si, dim, u))
                 }
+                (_, _, toml::Value::String(t)) => t.clone(),
                 _ => v.to_string(),
             };
             match a.kind {
@@ -222,12 +243,28 @@ impl DesignRecord {
         let _ = writeln!(s, "outputs:");
         let n_axes = self.spec.axes.len();
         for (c, v) in self.columns.iter().zip(&self.row).skip(1 + n_axes) {
-            if c != "status" {
-                let _ = writeln!(s, "  {c:<36} {v}");
+            if c == "status" {
+                continue;
+            }
+            // angles in degrees for people, also beside an SI column
+            match (c.strip_suffix("_rad"), v.parse::<f64>()) {
+                (Some(_), Ok(x)) => {
+                    let deg = units::to_unit(x, Dim::Angle, "deg");
+                    let _ = writeln!(s, "  {c:<36} {v} ({} deg)", readable(deg));
+                }
+                _ => {
+                    let _ = writeln!(s, "  {c:<36} {v}");
+                }
             }
         }
         s
     }
+}
+
+/// A value for people: ten significant digits, no conversion noise
+/// (`32`, not `31.999999999999996`).
+fn readable(x: f64) -> String {
+    units::shortest(format!("{x:.9e}").parse().unwrap_or(x))
 }
 
 /// The SI unit of a dimension (the unit of every results.csv column).

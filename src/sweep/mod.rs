@@ -45,7 +45,9 @@ struct Run {
 /// sweep's ids), rows streamed in id order into the merged table (a k-way
 /// merge of the shards' runs), then the front anew. Memory does not grow
 /// with the number of rows.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
+/// `units`: the unit system the shards must hold (None: whichever they
+/// hold, the same in all).
+pub fn merge(dirs: &[PathBuf], out: &Path, units: Option<crate::units::System>) -> Result<Summary> {
     if dirs.is_empty() {
         bail_input!("merge: give the shard directories");
     }
@@ -55,7 +57,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
             dirs[0].display()
         )
     })?;
-    let spec = spec_from_text(&text)?;
+    let held = run::stored_units(&dirs[0])?;
+    if let Some(u) = units {
+        run::check_units(&dirs[0], held, u, "merge it")?;
+    }
+    let spec = spec_from_text(&text)?.with_units(held);
     let hash = run::tire_hash(&spec);
     let (mut seconds, mut threads, mut evaluated) = (0.0, 0, 0);
     let mut shard_counts = vec![];
@@ -67,6 +73,16 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
                 "{} was made by a different sweep file than {}",
                 d.display(),
                 dirs[0].display()
+            );
+        }
+        let u = run::stored_units(d)?;
+        if u != held {
+            bail_input!(
+                "merge: {} holds a sweep in {} units, {} in {}: merge shards of one unit system",
+                d.display(),
+                u.name(),
+                dirs[0].display(),
+                held.name()
             );
         }
         match run::stored_tire_hash(d) {
@@ -182,10 +198,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary> {
     files.create_dir(out)?;
     let merged = files.stage(&out.join("results.csv"))?;
     // the front's rows are copied from the shards, where the tally saw them
-    let mut tally = table::Tally::new(&columns, &spec.objectives, &spec.constraints)?;
+    let mut tally = table::Tally::new(
+        &columns,
+        &spec.table_objectives(),
+        &spec.table_constraints(),
+    )?;
     write_merged(&paths, &runs, &columns, &merged, &mut tally)?;
     files.bytes(&out.join("sweep.toml"), &text)?;
     files.bytes(&out.join(run::TIRE_HASH_FILE), format!("{hash}\n"))?;
+    files.bytes(&out.join(run::UNITS_FILE), format!("{}\n", held.name()))?;
     // seconds: the shards' compute time added up (not the wall time of a
     // parallel job); threads: the largest shard's
     run::finish(&spec, out, &paths, &columns, tally, files, |counts| {

@@ -16,6 +16,7 @@ use crate::geometry::Midline;
 use crate::loading::{LoadFigures, LoadSolver};
 use crate::output;
 use crate::tire::Tire;
+use crate::units::System;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 use std::collections::HashMap;
@@ -173,6 +174,8 @@ pub struct Summary {
     pub objectives: Vec<String>,
     /// [`tire_hash`] of the tire the rows were computed with.
     pub tire_hash: String,
+    /// The unit system of results.csv and pareto.csv (`si` or `us`).
+    pub units: &'static str,
 }
 
 /// Evaluate one design from tire table to outputs, all its stages in one go
@@ -300,6 +303,39 @@ pub fn stored_tire_hash(dir: &Path) -> Option<String> {
         .map(|s| s.trim().to_string())
 }
 
+/// The file in an output directory that names the unit system of its
+/// tables (`si` or `us`), fixed when the sweep starts.
+pub const UNITS_FILE: &str = "units";
+
+/// The unit system of an output directory's tables: its [`UNITS_FILE`], or
+/// `si` for a directory without one (written before `--units` existed).
+pub fn stored_units(dir: &Path) -> Result<System> {
+    match std::fs::read_to_string(dir.join(UNITS_FILE)) {
+        Err(_) => Ok(System::Si),
+        Ok(t) => System::parse(&t).ok_or_else(|| {
+            crate::input_err!(
+                "{}: expected si or us, found {:?}",
+                dir.join(UNITS_FILE).display(),
+                t.trim()
+            )
+        }),
+    }
+}
+
+/// Refuse to add tables in `want` units to a directory that holds `held`.
+pub fn check_units(dir: &Path, held: System, want: System, what: &str) -> Result<()> {
+    if held != want {
+        bail_input!(
+            "--units: {} holds a sweep in {} units (its columns are named for them), not {}: {what} with --units {}",
+            dir.display(),
+            held.name(),
+            want.name(),
+            held.name()
+        );
+    }
+    Ok(())
+}
+
 /// Does `path` hold at least one row beyond the header? (Reads the header
 /// and the start of the next line only: results tables get large.)
 fn has_rows(path: &Path) -> bool {
@@ -353,6 +389,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
                 dir.display()
             ),
         }
+        check_units(&dir, stored_units(&dir)?, spec.units, "resume it")?;
     }
     let threads = opts
         .threads
@@ -378,6 +415,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     // from here on the directory describes this sweep
     output::write_atomic(&spec_copy, &spec.text)?;
     output::write_atomic(&dir.join(TIRE_HASH_FILE), format!("{hash}\n"))?;
+    output::write_atomic(&dir.join(UNITS_FILE), format!("{}\n", spec.units.name()))?;
     let mut file = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
@@ -433,7 +471,11 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     })?;
     bar.finish_and_clear();
     drop(file);
-    let (_, tally) = table::scan(&results_path, &spec.objectives, &spec.constraints)?;
+    let (_, tally) = table::scan(
+        &results_path,
+        &spec.table_objectives(),
+        &spec.table_constraints(),
+    )?;
     let elapsed = start.elapsed().as_secs_f64();
     finish(
         spec,
@@ -493,11 +535,12 @@ impl Summary {
             quadrature_points: tire.model.quadrature_points,
             tread_cells: [tire.model.tread_cells_s, tire.model.tread_cells_theta],
             objectives: spec
-                .objectives
+                .table_objectives()
                 .iter()
                 .map(|o| format!("{}={}", o.0, sense_name(o.1)))
                 .collect(),
             tire_hash: tire_hash(spec),
+            units: spec.units.name(),
         }
     }
 }
@@ -534,7 +577,8 @@ pub fn finish(
         table::write_rows_to(tmp, sources, columns, front)
     })?;
     if spec.objectives.len() >= 2 {
-        table::plot_front(&mut files, &dir.join("pareto.svg"), &pic, &spec.objectives)?;
+        let objectives = spec.table_objectives();
+        table::plot_front(&mut files, &dir.join("pareto.svg"), &pic, &objectives)?;
     }
     let s = summary([ok, failed, feasible, nan, front.len()]);
     files.bytes(

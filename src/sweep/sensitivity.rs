@@ -48,7 +48,8 @@ impl Study {
     /// (empty: every output of the sweep).
     pub fn read(dir: &Path, names: &[String], resamples: usize) -> Result<Study> {
         let spec = super::load_spec(&dir.join("sweep.toml"))
-            .with_context(|| format!("{}: not a sweep output directory", dir.display()))?;
+            .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
+            .with_units(super::run::stored_units(dir)?);
         let results = Results::read(&dir.join("results.csv"))?;
         Self::of(&spec, &results, names, resamples)
     }
@@ -65,19 +66,26 @@ impl Study {
                 spec.method
             );
         }
-        let all = super::run::output_names(spec.obstacle.is_some());
+        // by the table's names; an SI name also picks its `us` column
+        let si = super::run::output_names(spec.obstacle.is_some());
+        let all: Vec<String> = si
+            .iter()
+            .map(|n| crate::units::output(n, spec.units).name)
+            .collect();
         let outputs: Vec<String> = if names.is_empty() {
             all
         } else {
-            for n in names {
-                if !all.contains(n) {
-                    bail_input!(
+            names
+                .iter()
+                .map(|n| match si.iter().position(|s| s == n) {
+                    Some(i) => Ok(all[i].clone()),
+                    None if all.contains(n) => Ok(n.clone()),
+                    None => Err(input_err!(
                         "--output: {n:?} is not an output; outputs are: {}",
                         all.join(", ")
-                    );
-                }
-            }
-            names.to_vec()
+                    )),
+                })
+                .collect::<Result<_>>()?
         };
         let d = spec.axes.len();
         let base_rows = spec.samples;
@@ -93,7 +101,11 @@ impl Study {
         let complete = |j: usize| (0..d + 2).all(|k| at[j * (d + 2) + k].is_some());
         let failed_rows = (0..base_rows).filter(|&j| !complete(j)).count();
         let mut study = Study {
-            axes: spec.axes.iter().map(|a| a.path.clone()).collect(),
+            axes: spec
+                .axes
+                .iter()
+                .map(|a| a.column(spec.units).name)
+                .collect(),
             outputs: vec![],
             constant: vec![],
             base_rows,

@@ -3,7 +3,7 @@
 
 use crate::error::Result;
 use crate::tire::{self, KeyKind, Tire};
-use crate::units::{self, Dim};
+use crate::units::{self, Dim, System};
 use crate::{bail_input, input_err};
 
 /// The most designs a sweep may have: results.csv and the list of ids to do
@@ -63,6 +63,17 @@ pub struct Axis {
     pub values: AxisValues,
 }
 
+impl Axis {
+    /// This axis's results column in `sys` (`plies.crown_angle_deg` in `us`).
+    pub fn column(&self, sys: System) -> units::Column {
+        let dim = match self.kind {
+            KeyKind::Quantity(d) => Some(d),
+            _ => None,
+        };
+        units::axis(&self.path, dim, sys)
+    }
+}
+
 /// A feasibility window on an output.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Constraint {
@@ -88,6 +99,11 @@ pub struct SweepSpec {
     pub constraints: Vec<Constraint>,
     /// `[obstacle]` section, if any (model B for every design).
     pub obstacle: Option<toml::Table>,
+    /// The units of the results tables (`--units`; set by [`Self::with_units`]).
+    pub units: System,
+    /// The size in SI of each results column's unit after `design_id`
+    /// (axes, then outputs): all 1 in `si`.
+    pub unit_si: Vec<f64>,
 }
 
 mod raw {
@@ -417,7 +433,49 @@ impl SweepSpec {
             objectives,
             constraints,
             obstacle: r.obstacle,
-        })
+            units: System::Si,
+            unit_si: vec![],
+        }
+        .with_units(System::Si))
+    }
+
+    /// The sweep with its tables in `sys`: column names by
+    /// [`units::axis`] and [`units::output`], values converted on writing.
+    pub fn with_units(mut self, sys: System) -> SweepSpec {
+        self.units = sys;
+        let names = crate::sweep::run::output_names(self.obstacle.is_some());
+        self.unit_si = self
+            .axes
+            .iter()
+            .map(|a| a.column(sys).unit_si)
+            .chain(names.iter().map(|n| units::output(n, sys).unit_si))
+            .collect();
+        self
+    }
+
+    /// The objectives by their results-table names (the sweep file names
+    /// them in SI in both unit systems).
+    pub fn table_objectives(&self) -> Vec<(String, Sense)> {
+        self.objectives
+            .iter()
+            .map(|(n, s)| (units::output(n, self.units).name, *s))
+            .collect()
+    }
+
+    /// The constraints by their results-table names, bounds in the table's
+    /// units.
+    pub fn table_constraints(&self) -> Vec<Constraint> {
+        self.constraints
+            .iter()
+            .map(|c| {
+                let col = units::output(&c.name, self.units);
+                Constraint {
+                    min: c.min.map(|v| col.value(v)),
+                    max: c.max.map(|v| col.value(v)),
+                    name: col.name,
+                }
+            })
+            .collect()
     }
 
     /// Number of designs in the space.

@@ -12,13 +12,24 @@ use std::fs::File;
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-/// `design_id`, one column per axis (dotted path, SI), every output, `status`.
+/// `design_id`, one column per axis (dotted path), every output, `status`;
+/// names and units by the sweep's unit system ([`SweepSpec::with_units`]).
 pub fn columns(spec: &SweepSpec) -> Vec<String> {
     let mut c = vec!["design_id".to_string()];
-    c.extend(spec.axes.iter().map(|a| a.path.clone()));
-    c.extend(super::run::output_names(spec.obstacle.is_some()));
+    c.extend(spec.axes.iter().map(|a| a.column(spec.units).name));
+    c.extend(
+        super::run::output_names(spec.obstacle.is_some())
+            .iter()
+            .map(|n| crate::units::output(n, spec.units).name),
+    );
     c.push("status".into());
     c
+}
+
+/// A value of results column `k` (after `design_id`) as written.
+fn field(spec: &SweepSpec, k: usize, si: f64) -> String {
+    let f = spec.unit_si.get(k).copied().unwrap_or(1.0);
+    crate::units::shortest(if f == 1.0 { si } else { si / f })
 }
 
 /// One CSV record as a line (quoting by the csv crate), without newline.
@@ -46,16 +57,22 @@ pub fn row_line(
     ncols: usize,
 ) -> String {
     let mut f = vec![id.to_string()];
+    let n_axes = spec.axes.len();
     f.extend(
         spec.axes
             .iter()
             .zip(values)
-            .map(|(a, v)| format!("{}", a.si_value(v))),
+            .enumerate()
+            .map(|(k, (a, v))| field(spec, k, a.si_value(v))),
     );
-    let n_out = ncols - 2 - spec.axes.len();
+    let n_out = ncols - 2 - n_axes;
     match result {
         Ok(out) => {
-            f.extend(out.iter().map(|v| format!("{v}")));
+            f.extend(
+                out.iter()
+                    .enumerate()
+                    .map(|(k, &v)| field(spec, n_axes + k, v)),
+            );
             f.push("ok".into());
         }
         Err(e) => {
@@ -604,7 +621,18 @@ pub fn plot_front(
 ) -> Result<()> {
     let format = plot::Format::of("--plot", path)?;
     let d = objectives.len().min(3);
-    let coords = |p: &(f64, f64, f64)| [p.0, p.1, p.2][..d].to_vec();
+    // angles drawn in degrees, as labelled
+    let f: Vec<f64> = objectives[..d]
+        .iter()
+        .map(|o| plot::drawn_factor(&o.0))
+        .collect();
+    let coords = |p: &(f64, f64, f64)| {
+        [p.0, p.1, p.2][..d]
+            .iter()
+            .zip(&f)
+            .map(|(v, f)| v * f)
+            .collect::<Vec<f64>>()
+    };
     let on_front: std::collections::HashSet<[u64; 2]> = pic
         .front
         .iter()
@@ -621,11 +649,16 @@ pub fn plot_front(
             .filter(|p| !on_front.contains(&[p.0.to_bits(), p.1.to_bits()]))
             .map(|p| (coords(p), plot::Mark::Dominated)),
     );
-    points.extend(
-        pic.front
-            .iter()
-            .map(|r| (r.values[..d].to_vec(), plot::Mark::Front)),
-    );
+    points.extend(pic.front.iter().map(|r| {
+        (
+            coords(&(
+                r.values[0],
+                r.values[1],
+                r.values.get(2).copied().unwrap_or(0.0),
+            )),
+            plot::Mark::Front,
+        )
+    }));
     let sense = |o: &(String, Sense)| match o.1 {
         Sense::Min => format!("min {}", plot::label(&o.0)),
         Sense::Max => format!("max {}", plot::label(&o.0)),
