@@ -420,3 +420,71 @@ fn resume_or_merge_in_other_units_is_refused_and_leaves_the_files() {
     );
     assert_eq!(snapshot(&si), before);
 }
+
+#[test]
+fn obstacle_json_and_history_in_us_units() {
+    let d = tempfile::tempdir().unwrap();
+    let tire = common::coarse_tire(d.path());
+    let t = tire.to_str().unwrap();
+    let mut reports = vec![];
+    for u in ["si", "us"] {
+        let h = d.path().join(format!("{u}.csv"));
+        let p = d.path().join(format!("{u}.svg"));
+        reports.push(json(&[
+            "obstacle",
+            "--tire",
+            t,
+            "--format",
+            "json",
+            "--units",
+            u,
+            "--out",
+            h.to_str().unwrap(),
+            "--plot",
+            p.to_str().unwrap(),
+        ]));
+    }
+    let (si, us) = (&reports[0], &reports[1]);
+    assert!(close(
+        us["static_load_lbf"].as_f64().unwrap(),
+        1000.0,
+        1e-12
+    ));
+    assert!(close(us["speed_in_per_s"].as_f64().unwrap(), 24.0, 1e-12));
+    assert!(close(
+        us["active_half_angle_deg"].as_f64().unwrap(),
+        40.0,
+        1e-12
+    ));
+    assert!(close(
+        us["K_lbf_per_in"].as_f64().unwrap(),
+        si["K_N_per_m"].as_f64().unwrap() * 0.0254 / LBF,
+        1e-12
+    ));
+    let (hs, rs) = table(&d.path().join("si.csv"));
+    let (hu, ru) = table(&d.path().join("us.csv"));
+    assert_eq!(
+        hu[..7],
+        [
+            "t_s",
+            "x_in",
+            "z_in",
+            "z_acc_in_per_s2",
+            "fx_lbf",
+            "fz_lbf",
+            "obstacle_height_in"
+        ]
+    );
+    assert_eq!(rs.len(), ru.len());
+    for (r, q) in rs.iter().zip(&ru) {
+        for ((h, x), y) in hs.iter().zip(r).zip(q) {
+            let (_, want) = units::convert(h, x.parse().unwrap(), System::Us);
+            let got: f64 = y.parse().unwrap();
+            assert!(
+                close(got, want, 1e-12) || (got - want).abs() < 1e-300,
+                "{h}: {got} vs {want}"
+            );
+            assert_eq!(units::shortest(got), *y);
+        }
+    }
+}
