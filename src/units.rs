@@ -421,13 +421,18 @@ pub fn json(v: serde_json::Value, sys: System) -> serde_json::Value {
     }
 }
 
-/// A float as written to a CSV file: the shortest text that parses back to
-/// the same bits (the shorter of Rust's `{}` and `{:e}`, both shortest
-/// round-trip in their digits: `0.1`, `2`, `1e-20`, not `0.00...01`).
+/// A float as written to a CSV file: the fewest significant digits that
+/// parse back to the same bits (Rust's `{}` and `{:e}` are both shortest
+/// round-trip), in positional form for 1e-4 <= |v| < 1e16 and zero (`0.1`,
+/// `32`, `100000`) and in exponent form outside (`1e-20`, `2.5e16`), as
+/// Python's `repr` writes floats, never `0.00000000000000000001`.
 pub fn shortest(v: f64) -> String {
-    let plain = format!("{v}");
-    let exp = format!("{v:e}");
-    if exp.len() < plain.len() { exp } else { plain }
+    let a = v.abs();
+    if a == 0.0 || (1e-4..1e16).contains(&a) || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
 }
 
 #[cfg(test)]
@@ -594,7 +599,13 @@ mod tests {
             (1e21, "1e21"),
             (-0.5, "-0.5"),
             (123456.0, "123456"),
+            (100000.0, "100000"),
+            (0.00012, "0.00012"),
+            (1.2e-5, "1.2e-5"),
+            (-2.5e16, "-2.5e16"),
+            (0.0, "0"),
             (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
         ] {
             assert_eq!(shortest(v), want);
         }
@@ -607,6 +618,8 @@ mod tests {
             }
             let s = shortest(v);
             assert_eq!(s.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{s}");
+            // never a run of zeros that the other form would not need
+            assert!(s.len() <= 24, "{s}");
             // no fewer significant digits read back the same value
             let digits = s
                 .split(['e', 'E'])

@@ -488,3 +488,67 @@ fn obstacle_json_and_history_in_us_units() {
         }
     }
 }
+
+#[test]
+fn sensitivity_of_a_us_sweep_names_its_columns_and_gives_the_same_indices() {
+    let d = tempfile::tempdir().unwrap();
+    let tire = common::coarse_tire(d.path());
+    let file = d.path().join("s.toml");
+    std::fs::write(
+        &file,
+        format!("tire = {:?}\n", tire.to_str().unwrap())
+            + r#"[load]
+deflection = "1 in"
+[axes]
+"plies.crown_angle" = { from = "30 deg", to = "42 deg" }
+"inflation.pressure" = { from = "16 psi", to = "32 psi" }
+[sampling]
+method = "saltelli"
+samples = 16
+seed = 1
+"#,
+    )
+    .unwrap();
+    let mut tables = vec![];
+    for u in ["si", "us"] {
+        let out = d.path().join(u);
+        sweep(&file, &out, &["--units", u]);
+        // the SI name picks the us column too
+        run_ok(
+            &[
+                "sensitivity",
+                out.to_str().unwrap(),
+                "--output",
+                "load_N",
+                "--resamples",
+                "100",
+            ],
+            &[],
+        );
+        tables.push(table(&out.join("sensitivity.csv")));
+    }
+    let ((h, si), (_, us)) = (&tables[0], &tables[1]);
+    assert_eq!(h[..2], ["output", "axis"]);
+    assert_eq!(si.len(), 2);
+    for (a, b) in si.iter().zip(us) {
+        assert_eq!(a[0], "load_N");
+        assert_eq!(b[0], "load_lbf");
+        assert_eq!(
+            format!(
+                "{}_{}",
+                a[1],
+                if a[1].ends_with("angle") {
+                    "deg"
+                } else {
+                    "psi"
+                }
+            ),
+            b[1]
+        );
+        // Sobol indices do not depend on the unit of the output
+        for k in [2, 5] {
+            let (x, y): (f64, f64) = (a[k].parse().unwrap(), b[k].parse().unwrap());
+            assert!((x - y).abs() < 1e-9, "{}: {x} vs {y}", h[k]);
+        }
+    }
+}
