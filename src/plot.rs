@@ -144,8 +144,16 @@ fn xy_chart<'a, DB: DrawingBackend>(
 pub fn label(column: &str) -> String {
     // longest first: `_N_per_m` before `_m`
     const SUFFIXES: &[(&str, &str)] = &[
+        ("_lbf_s_per_in", "lbf·s/in"),
+        ("_N_s_per_m", "N·s/m"),
         ("_lbf_per_in", "lbf/in"),
         ("_N_per_m", "N/m"),
+        ("_in_per_s2", "in/s²"),
+        ("_m_per_s2", "m/s²"),
+        ("_in_per_s", "in/s"),
+        ("_per_in", "1/in"),
+        ("_lbf_in", "lbf·in"),
+        ("_lbm", "lbm"),
         ("_m_per_s", "m/s"),
         ("_ft_per_s", "ft/s"),
         ("_m2", "m²"),
@@ -1013,6 +1021,11 @@ mod tests {
         );
         assert_eq!(label("plies.crown_angle_deg"), "plies crown angle (deg)");
         assert_eq!(label("load_lbf"), "load (lbf)");
+        assert_eq!(
+            label("potential_energy_lbf_in"),
+            "potential energy (lbf·in)"
+        );
+        assert_eq!(label("obstacle_K_lbf_per_in"), "obstacle K (lbf/in)");
         assert!((drawn_factor("plies.crown_angle") * 0.5 - 0.5f64.to_degrees()).abs() < 1e-12);
         assert_eq!(drawn_factor("plies.crown_angle_deg"), 1.0);
         assert_eq!(drawn_factor("load_N"), 1.0);
