@@ -666,6 +666,7 @@ mod tests {
         assert!(e.contains("is not a plain number"), "{e}");
     }
 
+    #[test]
     fn us_names_follow_the_fixed_scheme() {
         let us = |n: &str| output(n, System::Us).name;
         for (si, want) in [
