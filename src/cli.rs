@@ -8,7 +8,7 @@ use crate::loading::LoadSolver;
 use crate::sweep::run::{RunOptions, Shard};
 use crate::sweep::spec::Sense;
 use crate::tire::{self, Kinematics, Tire};
-use crate::units::{self, Dim};
+use crate::units::{self, Dim, System};
 use crate::{limits, output, plot, sweep};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -72,6 +72,10 @@ pub enum Command {
         set: Vec<String>,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Units of the outputs: si, or us (psi, lbf, in, deg; each name
+        /// carries its unit).
+        #[arg(long, value_enum, default_value_t = System::Si)]
+        units: System,
     },
     /// Press the inflated tire against a flat frictionless plane (model A, stage 2).
     Load {
@@ -106,6 +110,10 @@ pub enum Command {
         /// so that plots compare (default: 0 to this plot's maximum).
         #[arg(long, allow_hyphen_values = true, requires = "plot")]
         pressure_scale: Option<String>,
+        /// Units of the outputs: si, or us (psi, lbf, in, deg; each name
+        /// carries its unit).
+        #[arg(long, value_enum, default_value_t = System::Si)]
+        units: System,
     },
     /// Evaluate a design space (sweep file) into results, Pareto table and plot.
     Sweep {
@@ -131,6 +139,10 @@ pub enum Command {
         /// Replace the results in DIR (of this or another sweep) with a new run.
         #[arg(long, conflicts_with = "resume")]
         force: bool,
+        /// Units of the tables: si or us (default: si for a new sweep,
+        /// the directory's own on --resume).
+        #[arg(long, value_enum)]
+        units: Option<System>,
     },
     /// Re-solve a finished sweep's Pareto front (and the designs within
     /// --margin of it) in the nonlinear mode: DIR/pareto-nonlinear.csv, .svg.
@@ -161,6 +173,9 @@ pub enum Command {
         dirs: Vec<PathBuf>,
         #[arg(long)]
         out: PathBuf,
+        /// The units the shards hold (si or us; default: theirs).
+        #[arg(long, value_enum)]
+        units: Option<System>,
     },
     /// Recompute a Pareto front from any results file.
     Pareto {
@@ -182,6 +197,11 @@ pub enum Command {
         /// Draw the designs and the front (.svg or .png), as pareto.svg.
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// The units of the results file (si or us): objectives may then
+        /// be named in SI (`load_N`) and read from the file's columns
+        /// (`load_lbf`); the file must be in these units.
+        #[arg(long, value_enum)]
+        units: Option<System>,
     },
     /// Scatter plot of any two numeric columns of a results table.
     Plot {
@@ -213,6 +233,10 @@ pub enum Command {
         plot: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// Units of the outputs: si, or us (psi, lbf, in, deg; each name
+        /// carries its unit).
+        #[arg(long, value_enum, default_value_t = System::Si)]
+        units: System,
     },
     /// Time a single load solve by phase (median of repeats, one thread).
     Bench {
@@ -269,6 +293,10 @@ pub enum Command {
         out: PathBuf,
         #[arg(long, default_value = "curve.svg")]
         plot: PathBuf,
+        /// Units of the outputs: si, or us (psi, lbf, in, deg; each name
+        /// carries its unit).
+        #[arg(long, value_enum, default_value_t = System::Si)]
+        units: System,
     },
 }
 
@@ -321,6 +349,12 @@ pub fn count(flag: &str, text: &str) -> Result<usize> {
     Ok(v as usize)
 }
 
+/// A report as pretty JSON, keys and values in `sys`.
+fn json<T: serde::Serialize>(r: &T, sys: System) -> Result<String> {
+    let v = units::json(serde_json::to_value(r)?, sys);
+    Ok(serde_json::to_string_pretty(&v)? + "\n")
+}
+
 /// Name the flag in a solver error (whose text names the quantity only).
 fn blame(flag: &str, e: impl std::fmt::Display) -> anyhow::Error {
     let e = e.to_string();
@@ -366,6 +400,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             pressure,
             set,
             format,
+            units,
         } => {
             let t = load_tire_with(&tire, pressure.as_deref(), &set)?;
             let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
@@ -378,8 +413,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 }
             };
             match format {
-                Format::Table => output::print(&output::inflation_table(&r))?,
-                Format::Json => output::print(&(serde_json::to_string_pretty(&r)? + "\n"))?,
+                Format::Table => output::print(&output::inflation_table(&r, units))?,
+                Format::Json => output::print(&json(&r, units)?)?,
             }
         }
         Command::Load {
@@ -392,6 +427,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             footprint,
             plot,
             pressure_scale,
+            units,
         } => {
             let plot_format = plot
                 .as_deref()
@@ -426,7 +462,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 Err(f) => solver.report_at_load(f).map_err(|e| blame("--load", e))?,
             };
             if let Some(path) = &footprint {
-                files.csv(path, &r.footprint)?;
+                files.csv_in(path, &r.footprint, units)?;
             }
             if let (Some(path), Some(f)) = (&plot, plot_format) {
                 files.write::<crate::error::Error>(path, |tmp| {
@@ -435,8 +471,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             }
             files.commit()?;
             match format {
-                Format::Table => output::print(&output::load_table(&r))?,
-                Format::Json => output::print(&(serde_json::to_string_pretty(&r)? + "\n"))?,
+                Format::Table => output::print(&output::load_table(&r, units))?,
+                Format::Json => output::print(&json(&r, units)?)?,
             }
         }
         Command::Sweep {
@@ -448,6 +484,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             shard_count,
             resume,
             force,
+            units,
         } => {
             let threads = threads.map(|t| count("--threads", &t)).transpose()?;
             let shard_count = shard_count
@@ -457,12 +494,20 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 Some(s) => Shard::parse(&s)?,
                 None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
             };
-            let spec = sweep::load_spec(&file)?;
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("out").join(file.file_stem().unwrap_or_else(|| "sweep".as_ref()))
             });
-            // the same sweep, complete: said, and nothing is touched
+            // fixed when the sweep starts: a resumed (or re-run) one keeps its own
             let dir = sweep::run::shard_dir(&out, shard);
+            let units = match units {
+                Some(u) => u,
+                None if resume || dir.join("results.csv").is_file() => {
+                    sweep::run::stored_units(&dir)?
+                }
+                None => System::Si,
+            };
+            let spec = sweep::load_spec(&file)?.with_units(units);
+            // the same sweep, complete: said, and nothing is touched
             if !resume && !force && dir.join("results.csv").is_file() {
                 if let Some(m) = sweep::run::held(&spec, shard, &dir).nothing_to_do() {
                     crate::note!("{m}");
@@ -555,8 +600,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 );
             }
         }
-        Command::Merge { dirs, out } => {
-            let s = sweep::merge(&dirs, &out)?;
+        Command::Merge { dirs, out, units } => {
+            let s = sweep::merge(&dirs, &out, units)?;
             crate::note!(
                 "merged {} designs ({} ok); {} on the Pareto front; in {}",
                 s.designs_total,
@@ -572,26 +617,44 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             constraints,
             out,
             plot: plot_path,
+            units,
         } => {
             if let Some(p) = &plot_path {
                 plot::Format::of("--plot", p)?;
             }
             // header first: objectives are checked before the table is read
             let columns = sweep::table::header(&mut sweep::table::reader(&results)?, &results)?;
+            if let Some(u) = units {
+                let held = units::system_of(&columns);
+                if held.is_some_and(|h| h != u) {
+                    anyhow::bail!(
+                        "--units: {} holds {} columns, not {}: pass --units {} or leave it out",
+                        results.display(),
+                        held.map_or("", System::name),
+                        u.name(),
+                        held.map_or("", System::name)
+                    );
+                }
+            }
             let objs = objectives
                 .iter()
                 .map(|o| {
                     let (n, s) = o.split_once('=').with_context(|| {
                         format!("--objective: expected NAME=min or NAME=max, got {o:?}")
                     })?;
-                    sweep::table::col(&columns, n)
+                    // an SI name reads the column of the file's units
+                    let n = match units {
+                        Some(u) if !columns.iter().any(|c| c == n) => units::output(n, u).name,
+                        _ => n.to_string(),
+                    };
+                    sweep::table::col(&columns, &n)
                         .map_err(|e| anyhow::anyhow!("--objective: {e}"))?;
                     let sense = match s {
                         "min" => Sense::Min,
                         "max" => Sense::Max,
                         _ => anyhow::bail!("--objective: {s:?} is not min or max in {o:?}"),
                     };
-                    Ok((n.to_string(), sense))
+                    Ok((n, sense))
                 })
                 .collect::<Result<Vec<_>>>()?;
             let cons = constraints
@@ -651,20 +714,21 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             out,
             plot: plot_path,
             format,
+            units,
         } => {
             let plot_format = plot::Format::of("--plot", &plot_path)?;
             let mut files = output::Outputs::new();
             files.stage(&out)?;
             files.stage(&plot_path)?;
             let r = crate::obstacle::cli::run(&args)?;
-            files.write(&out, |tmp| output::history_to(tmp, &r.run))?;
+            files.write(&out, |tmp| output::history_to(tmp, &r.run, units))?;
             files.write::<crate::error::Error>(&plot_path, |tmp| {
                 plot::history(tmp, plot_format, &r.report, &r.run)
             })?;
             files.commit()?;
             match format {
-                Format::Table => output::print(&output::obstacle_table(&r.report))?,
-                Format::Json => output::print(&(serde_json::to_string_pretty(&r.report)? + "\n"))?,
+                Format::Table => output::print(&output::obstacle_table(&r.report, units))?,
+                Format::Json => output::print(&json(&r.report, units)?)?,
             }
         }
         Command::Bench {
@@ -689,6 +753,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             set,
             out,
             plot: plot_path,
+            units,
         } => {
             let h0 = quantity("--from", &from, Dim::Length)?;
             let h1 = quantity("--to", &to, Dim::Length)?;
@@ -713,7 +778,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                     .with_context(|| format!("--from/--to: at {h:.5} m"))?;
                 rows.push(output::CurveRow::from(&r.figures));
             }
-            files.csv(&out, &rows)?;
+            files.csv_in(&out, &rows, units)?;
             let pts: Vec<(f64, f64)> = rows
                 .iter()
                 .map(|r| (r.deflection_m / 0.0254, r.load_N / 4.448_221_615_260_5))
@@ -850,7 +915,14 @@ fn scatter_plot(
     }
     let mut files = output::Outputs::new();
     files.stage(out)?;
-    let cols = plot::read_columns(results, &wanted)?;
+    let mut cols = plot::read_columns(results, &wanted)?;
+    // angles drawn in degrees, as labelled
+    let factors: Vec<f64> = wanted.iter().map(|w| plot::drawn_factor(w.1)).collect();
+    for r in &mut cols.rows {
+        for (v, f) in r.iter_mut().zip(&factors) {
+            *v *= f;
+        }
+    }
     let usable: Vec<&Vec<f64>> = cols
         .rows
         .iter()

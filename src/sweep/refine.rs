@@ -106,14 +106,13 @@ fn candidates(path: &Path, spec: &SweepSpec, margin: f64) -> Result<Vec<Candidat
     let columns = table::header(&mut rd, path)?;
     let id = table::col(&columns, "design_id")?;
     let status = table::col(&columns, "status")?;
-    let obj: Vec<usize> = spec
-        .objectives
+    let (objectives, constraints) = (spec.table_objectives(), spec.table_constraints());
+    let obj: Vec<usize> = objectives
         .iter()
         .map(|(n, _)| table::col(&columns, n))
         .collect::<Result<_>>()?;
-    let senses: Vec<Sense> = spec.objectives.iter().map(|o| o.1).collect();
-    let cons: Vec<(usize, &Constraint)> = spec
-        .constraints
+    let senses: Vec<Sense> = objectives.iter().map(|o| o.1).collect();
+    let cons: Vec<(usize, &Constraint)> = constraints
         .iter()
         .map(|c| Ok((table::col(&columns, &c.name)?, c)))
         .collect::<Result<_>>()?;
@@ -205,7 +204,8 @@ fn candidates(path: &Path, spec: &SweepSpec, margin: f64) -> Result<Vec<Candidat
 /// The sweep of `dir` with the nonlinear kinematics.
 fn nonlinear_spec(dir: &Path) -> Result<(SweepSpec, SweepSpec)> {
     let spec = super::load_spec(&dir.join("sweep.toml"))
-        .with_context(|| format!("{}: not a sweep output directory", dir.display()))?;
+        .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
+        .with_units(super::run::stored_units(dir)?);
     if stored_tire_hash(dir).is_none_or(|h| h != tire_hash(&spec)) {
         bail_input!(
             "{}: the tire {:?} is not the one this sweep ran with (tire hash): refine would mix two tires; restore the tire file",
@@ -417,17 +417,16 @@ fn write_front(
     s: &mut RefineSummary,
 ) -> Result<()> {
     let status = table::col(columns, "status")?;
-    let obj: Vec<usize> = nl
-        .objectives
+    let (objectives, constraints) = (nl.table_objectives(), nl.table_constraints());
+    let obj: Vec<usize> = objectives
         .iter()
         .map(|(n, _)| table::col(columns, n))
         .collect::<Result<_>>()?;
-    let cons: Vec<(usize, &Constraint)> = nl
-        .constraints
+    let cons: Vec<(usize, &Constraint)> = constraints
         .iter()
         .map(|c| Ok((table::col(columns, &c.name)?, c)))
         .collect::<Result<_>>()?;
-    let senses: Vec<Sense> = nl.objectives.iter().map(|o| o.1).collect();
+    let senses: Vec<Sense> = objectives.iter().map(|o| o.1).collect();
     // the nonlinear values and status of each candidate
     let mut state: Vec<(Vec<f64>, String)> = vec![];
     for c in cands {
@@ -486,8 +485,9 @@ fn write_front(
     let mut order: Vec<usize> = (0..cands.len()).collect();
     order.sort_by_key(|i| (rank.get(i).copied().unwrap_or(usize::MAX), cands[*i].id));
     let mut head = vec!["design_id".to_string()];
-    head.extend(nl.axes.iter().map(|a| a.path.clone()));
-    for (n, _) in &nl.objectives {
+    // the axis columns as results.csv names them (with their unit in us)
+    head.extend(columns[1..=nl.axes.len()].iter().cloned());
+    for (n, _) in &objectives {
         head.push(format!("{n}_linear"));
         head.push(format!("{n}_nonlinear"));
     }
@@ -526,10 +526,7 @@ fn write_front(
                 front: rank.contains_key(&i),
             })
             .collect();
-        let labels = [
-            plot::label(&nl.objectives[0].0),
-            plot::label(&nl.objectives[1].0),
-        ];
+        let labels = [plot::label(&objectives[0].0), plot::label(&objectives[1].0)];
         let title = format!(
             "{}: {} designs re-solved nonlinear, {} on the nonlinear front ({} of them on the linear one)",
             nl.tire_name, s.candidates, s.nonlinear_front, s.kept_on_front

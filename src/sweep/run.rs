@@ -15,6 +15,7 @@ use crate::geometry::Midline;
 use crate::loading::LoadFigures;
 use crate::output;
 use crate::tire::Tire;
+use crate::units::System;
 use crate::{bail_input, input_err};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
@@ -76,6 +77,9 @@ impl Shard {
         if count == 0 || index >= count {
             bail_input!("--shard: need 0 <= I < N, got {s:?}");
         }
+        // N is a shard count: the same range as --shard-count
+        crate::limits::check("--shard-count", "--shard N", count as f64, n.trim())
+            .map_err(|e| input_err!("{e}"))?;
         Ok(Shard { index, count })
     }
 
@@ -192,6 +196,8 @@ pub struct Summary {
     /// The same, for printing.
     #[serde(skip)]
     pub findings: table::Findings,
+    /// The unit system of results.csv and pareto.csv (`si` or `us`).
+    pub units: &'static str,
 }
 
 /// Evaluate one design from tire table to outputs, all its stages in one go
@@ -316,6 +322,39 @@ pub fn stored_tire_hash(dir: &Path) -> Option<String> {
     std::fs::read_to_string(dir.join(TIRE_HASH_FILE))
         .ok()
         .map(|s| s.trim().to_string())
+}
+
+/// The file in an output directory that names the unit system of its
+/// tables (`si` or `us`), fixed when the sweep starts.
+pub const UNITS_FILE: &str = "units";
+
+/// The unit system of an output directory's tables: its [`UNITS_FILE`], or
+/// `si` for a directory without one (written before `--units` existed).
+pub fn stored_units(dir: &Path) -> Result<System> {
+    match std::fs::read_to_string(dir.join(UNITS_FILE)) {
+        Err(_) => Ok(System::Si),
+        Ok(t) => System::parse(&t).ok_or_else(|| {
+            crate::input_err!(
+                "{}: expected si or us, found {:?}",
+                dir.join(UNITS_FILE).display(),
+                t.trim()
+            )
+        }),
+    }
+}
+
+/// Refuse to add tables in `want` units to a directory that holds `held`.
+pub fn check_units(dir: &Path, held: System, want: System, what: &str) -> Result<()> {
+    if held != want {
+        bail_input!(
+            "--units: {} holds a sweep in {} units (its columns are named for them), not {}: {what} with --units {}",
+            dir.display(),
+            held.name(),
+            want.name(),
+            held.name()
+        );
+    }
+    Ok(())
 }
 
 /// Does `path` hold at least one row beyond the header? (Reads the header
@@ -492,6 +531,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
                 dir.display()
             ),
         }
+        check_units(&dir, stored_units(&dir)?, spec.units, "resume it")?;
     }
     let threads = opts
         .threads
@@ -532,6 +572,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     }
     output::write_atomic(&spec_copy, &spec.text)?;
     output::write_atomic(&dir.join(TIRE_HASH_FILE), format!("{hash}\n"))?;
+    output::write_atomic(&dir.join(UNITS_FILE), format!("{}\n", spec.units.name()))?;
     let mut file = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
@@ -577,7 +618,11 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     })?;
     bar.finish_and_clear();
     drop(file);
-    let (_, tally) = table::scan(&results_path, &spec.objectives, &spec.constraints)?;
+    let (_, tally) = table::scan(
+        &results_path,
+        &spec.table_objectives(),
+        &spec.table_constraints(),
+    )?;
     let elapsed = start.elapsed().as_secs_f64();
     finish(
         spec,
@@ -642,7 +687,7 @@ impl Summary {
                 tire.model.kinematics.name()
             },
             objectives: spec
-                .objectives
+                .table_objectives()
                 .iter()
                 .map(|o| format!("{}={}", o.0, sense_name(o.1)))
                 .collect(),
@@ -653,6 +698,7 @@ impl Summary {
             best: serde_json::Map::new(),
             front_rank_1_design_id: None,
             findings: table::Findings::default(),
+            units: spec.units.name(),
         }
     }
 }
@@ -716,7 +762,8 @@ pub fn finish(
         table::write_rows_to(tmp, sources, columns, front)
     })?;
     if spec.objectives.len() >= 2 {
-        table::plot_front(&mut files, &dir.join("pareto.svg"), &pic, &spec.objectives)?;
+        let objectives = spec.table_objectives();
+        table::plot_front(&mut files, &dir.join("pareto.svg"), &pic, &objectives)?;
     }
     let mut s = summary([ok, failed, feasible, nan, front.len()]);
     s.set_findings(&pic.findings, front);
@@ -765,6 +812,16 @@ mod tests {
         assert_eq!(
             caught::<Vec<f64>>(|| Err("bad".into())),
             Err("bad".to_string())
+        );
+    }
+
+    #[test]
+    fn a_shard_count_beyond_its_range_is_named() {
+        assert_eq!(Shard::parse("3/8").unwrap(), Shard { index: 3, count: 8 });
+        let e = Shard::parse("0/2000000").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "--shard N: 2000000 is outside the plausible range [1, 1000000]"
         );
     }
 }
