@@ -297,6 +297,10 @@ pub enum Command {
         /// carries its unit).
         #[arg(long, value_enum, default_value_t = System::Si)]
         units: System,
+        /// Also solve the other kinematics (linear / nonlinear): both curves
+        /// in the CSV (column `kinematics`) and in one plot.
+        #[arg(long)]
+        compare: bool,
     },
 }
 
@@ -754,6 +758,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             out,
             plot: plot_path,
             units,
+            compare,
         } => {
             let h0 = quantity("--from", &from, Dim::Length)?;
             let h1 = quantity("--to", &to, Dim::Length)?;
@@ -767,27 +772,44 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
             files.stage(&out)?;
             files.stage(&plot_path)?;
             let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
-            let d = Design::new(&t, &basis)?;
-            let solver = crate::nonlinear::ShellModel::new(&d, &basis)?;
-            within_reach("--to", &to, h1, solver.linear())?;
+            // the tire's own mode first, then the other one with --compare
+            let mut modes = vec![t.model.kinematics];
+            if compare {
+                modes.push(match t.model.kinematics {
+                    Kinematics::Linear => Kinematics::Nonlinear,
+                    Kinematics::Nonlinear => Kinematics::Linear,
+                });
+            }
             let mut rows = vec![];
-            for i in 0..steps {
-                let h = h0 + (h1 - h0) * i as f64 / (steps - 1) as f64;
-                let r = solver
-                    .report_at_deflection(h)
-                    .with_context(|| format!("--from/--to: at {h:.5} m"))?;
-                rows.push(output::CurveRow::from(&r.figures));
+            let mut series = vec![];
+            for mode in modes {
+                let mut tm = t.clone();
+                tm.model.kinematics = mode;
+                let d = Design::new(&tm, &basis)?;
+                let solver = crate::nonlinear::ShellModel::new(&d, &basis)?;
+                within_reach("--to", &to, h1, solver.linear())?;
+                let mut pts = vec![];
+                for i in 0..steps {
+                    let h = h0 + (h1 - h0) * i as f64 / (steps - 1) as f64;
+                    let r = solver
+                        .report_at_deflection(h)
+                        .with_context(|| format!("--from/--to: at {h:.5} m ({})", mode.name()))?;
+                    let row = output::CurveRow::of(&r);
+                    pts.push((row.deflection_m / 0.0254, row.load_N / 4.448_221_615_260_5));
+                    rows.push(row);
+                }
+                series.push((format!("model A, {}", mode.name()), pts));
             }
             files.csv_in(&out, &rows, units)?;
-            let pts: Vec<(f64, f64)> = rows
-                .iter()
-                .map(|r| (r.deflection_m / 0.0254, r.load_N / 4.448_221_615_260_5))
-                .collect();
             let title = format!(
                 "{} at {:.1} psi: load-deflection",
                 t.name,
                 units::to_unit(t.pressure, Dim::Pressure, "psi")
             );
+            let series: Vec<(&str, Vec<(f64, f64)>)> = series
+                .iter()
+                .map(|(n, p)| (n.as_str(), p.clone()))
+                .collect();
             files.write::<crate::error::Error>(&plot_path, |tmp| {
                 plot::curves(
                     tmp,
@@ -795,7 +817,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                     &title,
                     "deflection (in)",
                     "load (lbf)",
-                    &[("model A", pts.clone())],
+                    &series,
                 )
             })?;
             files.commit()?;

@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::inflation::InflationReport;
-use crate::loading::{LoadFigures, LoadReport};
+use crate::loading::LoadReport;
 use crate::units::{self, Dim, System, to_unit};
 use serde::Serialize;
 use std::fmt::Write;
@@ -495,10 +495,15 @@ pub struct CurveRow {
     pub crown_deflection_m: f64,
     pub sidewall_bulge_m: f64,
     pub max_cord_tension_N: f64,
+    /// `linear` or `nonlinear`: the mode of this point (`curve --compare`
+    /// writes both).
+    pub kinematics: &'static str,
 }
 
-impl From<&LoadFigures> for CurveRow {
-    fn from(f: &LoadFigures) -> CurveRow {
+impl CurveRow {
+    /// The curve point of a load report.
+    pub fn of(r: &LoadReport) -> CurveRow {
+        let f = &r.figures;
         CurveRow {
             deflection_m: f.deflection_m,
             load_N: f.load_N,
@@ -509,6 +514,7 @@ impl From<&LoadFigures> for CurveRow {
             crown_deflection_m: f.crown_deflection_m,
             sidewall_bulge_m: f.sidewall_bulge_m,
             max_cord_tension_N: f.max_cord_tension_N,
+            kinematics: r.kinematics,
         }
     }
 }

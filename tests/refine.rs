@@ -1,4 +1,5 @@
-//! `tiresweep refine`: the linear front re-solved in the nonlinear mode.
+//! The two kinematics side by side: `tiresweep refine` (the linear front
+//! re-solved in the nonlinear mode) and `curve --compare`.
 
 mod common;
 use common::{coarse_tire, run_fails, run_ok, sweep_ok};
@@ -202,4 +203,48 @@ fn refine_errors_name_the_flag_and_touch_nothing() {
         &["refine", d.path().to_str().unwrap()],
         "not a sweep output directory",
     );
+}
+
+#[test]
+fn curve_compare_holds_both_modes_and_the_linear_one_unchanged() {
+    let d = tempfile::tempdir().unwrap();
+    let tire = coarse_tire(d.path());
+    let csv = |name: &str| d.path().join(name).to_str().unwrap().to_string();
+    let args = |out: &str, plot: &str| {
+        vec![
+            "curve".to_string(),
+            "--tire".into(),
+            tire.to_str().unwrap().into(),
+            "--from".into(),
+            "0.05 in".into(),
+            "--to".into(),
+            "1 in".into(),
+            "--steps".into(),
+            "3".into(),
+            "--out".into(),
+            out.into(),
+            "--plot".into(),
+            plot.into(),
+        ]
+    };
+    let plain = args(&csv("a.csv"), &csv("a.svg"));
+    run_ok(&plain.iter().map(String::as_str).collect::<Vec<_>>(), &[]);
+    let mut both = args(&csv("b.csv"), &csv("b.svg"));
+    both.push("--compare".into());
+    run_ok(&both.iter().map(String::as_str).collect::<Vec<_>>(), &[]);
+    let a = table(Path::new(&csv("a.csv")));
+    let b = table(Path::new(&csv("b.csv")));
+    assert_eq!(b.len(), 2 * a.len());
+    // the tire's own (linear) curve first, exactly as without --compare
+    assert_eq!(&b[..a.len()], &a[..]);
+    assert!(a.iter().all(|r| r["kinematics"] == "linear"));
+    for (l, n) in a.iter().zip(&b[a.len()..]) {
+        assert_eq!(n["kinematics"], "nonlinear");
+        assert_eq!(l["deflection_m"], n["deflection_m"]);
+    }
+    let ratio = |i: usize| num(&b[a.len() + i], "load_N") / num(&a[i], "load_N");
+    // A10.4: the modes agree at small deflection; at 1 in the nonlinear
+    // load is well below the tangent's
+    assert!((ratio(0) - 1.0).abs() < 0.02, "{}", ratio(0));
+    assert!(ratio(2) < 0.9, "{}", ratio(2));
 }
