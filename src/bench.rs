@@ -16,6 +16,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Median wall time of each phase over `repeat` runs.
 pub fn load_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
+    if t.model.kinematics == crate::tire::Kinematics::Nonlinear {
+        return nonlinear_solve(t, h, repeat);
+    }
     let m = &t.model;
     let mut times: [Vec<f64>; 5] = Default::default();
     let mut last = None;
@@ -75,6 +78,77 @@ pub fn load_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
         "  {:<45} {:>9.3} ms",
         "single load solve (geometry .. contact)",
         med[1] + med[2] + med[3]
+    );
+    Ok(out)
+}
+
+/// The nonlinear mode's phases (MODEL.md A10): stage-1 Newton, the
+/// linearised model about the inflated state (the preconditioner), stage-2
+/// Newton-Krylov with contact, report.
+fn nonlinear_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
+    use crate::nonlinear::{NonlinearSolver, solve};
+    let m = &t.model;
+    let mut times: [Vec<f64>; 6] = Default::default();
+    let mut last = None;
+    for _ in 0..repeat {
+        let t0 = Instant::now();
+        let basis = BasisTables::new(m.meridional_terms, m.quadrature_points);
+        let t1 = Instant::now();
+        let d = Design::new(t, &basis)?;
+        let t2 = Instant::now();
+        let inf = solve::inflate(&d, &basis)?;
+        let t3 = Instant::now();
+        let s = NonlinearSolver::inflated(&d, &basis, inf)?;
+        let t4 = Instant::now();
+        let c = s.at_deflection(h)?;
+        let t5 = Instant::now();
+        let r = s.report(&c)?;
+        let t6 = Instant::now();
+        for (v, (a, b)) in
+            times
+                .iter_mut()
+                .zip([(t0, t1), (t1, t2), (t2, t3), (t3, t4), (t4, t5), (t5, t6)])
+        {
+            v.push((b - a).as_secs_f64() * 1e3);
+        }
+        last = Some((r.figures.load_N, c.convergence.clone()));
+    }
+    let (load, conv) = last.expect("repeat >= 1");
+    let names = [
+        "basis tables (once per sweep)",
+        "geometry + laminate at nodes",
+        "stage 1: Newton at k = 0",
+        "linearised model: assemble + factor + compliance",
+        "stage 2: Newton-Krylov with contact",
+        "report (cord loads, interply shear)",
+    ];
+    let med: Vec<f64> = times.iter().map(|v| median(v.clone())).collect();
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{} at {:.4} m, nonlinear: N = {}, K = {}, Q = {}, M = {}, tread cells {} x {}; load {:.1} N; \
+         {} steps, {} Newton and {} Krylov iterations",
+        t.name,
+        h,
+        m.meridional_terms,
+        m.harmonics,
+        m.quadrature_points,
+        m.theta_points,
+        m.tread_cells_s,
+        m.tread_cells_theta,
+        load,
+        conv.steps,
+        conv.newton_iterations,
+        conv.krylov_iterations
+    );
+    for (n, t) in names.iter().zip(&med) {
+        let _ = writeln!(out, "  {n:<50} {t:>9.3} ms");
+    }
+    let _ = writeln!(
+        out,
+        "  {:<50} {:>9.3} ms",
+        "single load solve (geometry .. stage 2)",
+        med[1] + med[2] + med[3] + med[4]
     );
     Ok(out)
 }

@@ -321,6 +321,9 @@ struct StrainField {
     points: Vec<crate::geometry::MidlinePoint>,
     /// `[station][k]`
     amp: Vec<Vec<Strains>>,
+    /// Green-Lagrange membrane strains (the nonlinear mode, A10) instead of
+    /// the A3 ones.
+    green: bool,
 }
 
 impl StrainField {
@@ -352,7 +355,11 @@ impl StrainField {
                     .collect()
             })
             .collect();
-        StrainField { points, amp }
+        StrainField {
+            points,
+            amp,
+            green: d.tire.model.kinematics == crate::tire::Kinematics::Nonlinear,
+        }
     }
 
     /// Membrane strain (eps_s, eps_th, gam) and curvature change at station q
@@ -378,7 +385,38 @@ impl StrainField {
             out[3][1] -= kf * s * cosv[3];
             out[3][2] += kf * c * a.kap_sth2;
         }
+        if self.green {
+            self.add_green(q, trig, &mut out);
+        }
         out
+    }
+
+    /// The quadratic parts of the Green strains (A10) and their
+    /// theta-derivatives, added to the membrane rows of `at`.
+    fn add_green(&self, q: usize, trig: &(Vec<f64>, Vec<f64>), out: &mut [[f64; 3]; 4]) {
+        // psi_s (cos), psi_th, chi_s, chi_th (sin), each with d/dtheta
+        let mut v = [[0.0; 2]; 4];
+        for (k, a) in self.amp[q].iter().enumerate() {
+            let kf = k as f64;
+            let (c, s) = (trig.0[k], trig.1[k]);
+            let sins = [a.psi_th, 0.5 * a.gam + a.omega, 0.5 * a.gam - a.omega];
+            v[0][0] += c * a.psi_s;
+            v[0][1] -= kf * s * a.psi_s;
+            for (i, amp) in sins.iter().enumerate() {
+                v[i + 1][0] += s * amp;
+                v[i + 1][1] += kf * c * amp;
+            }
+        }
+        let [ps, pt, cs, ct] = v;
+        let (es, et) = (out[0][0], out[0][1]);
+        let (des, det) = (out[2][0], out[2][1]);
+        out[0][0] += 0.5 * (es * es + ps[0] * ps[0] + cs[0] * cs[0]);
+        out[0][1] += 0.5 * (et * et + pt[0] * pt[0] + ct[0] * ct[0]);
+        out[0][2] += es * ct[0] + et * cs[0] + ps[0] * pt[0];
+        out[2][0] += es * des + ps[0] * ps[1] + cs[0] * cs[1];
+        out[2][1] += et * det + pt[0] * pt[1] + ct[0] * ct[1];
+        out[2][2] +=
+            des * ct[0] + es * ct[1] + det * cs[0] + et * cs[1] + ps[1] * pt[0] + ps[0] * pt[1];
     }
 }
 

@@ -711,7 +711,16 @@ pub struct Solved {
 
 impl<'a> NonlinearSolver<'a> {
     pub fn new(design: &'a Design, basis: &BasisTables) -> Result<NonlinearSolver<'a>, ModelError> {
-        let inf = inflate(design, basis)?;
+        Self::inflated(design, basis, inflate(design, basis)?)
+    }
+
+    /// From the nonlinear inflated state: the linearised model about it
+    /// (assembly, factors, compliance) and the shell grid.
+    pub fn inflated(
+        design: &'a Design,
+        basis: &BasisTables,
+        inf: Inflated,
+    ) -> Result<NonlinearSolver<'a>, ModelError> {
         let m = crate::energy::assemble(
             basis,
             &design.nodes,

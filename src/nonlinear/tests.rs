@@ -444,8 +444,30 @@ fn nonlinear_load_tends_to_linear_at_small_deflection() {
     let small = nl.at_deflection(0.05 * INCH).unwrap().contact.load
         / lin.at_deflection(0.05 * INCH).unwrap().load;
     assert!((small - 1.0).abs() < 0.02, "ratio at 0.05 in: {small}");
-    let big = nl.at_deflection(INCH).unwrap().contact.load / lin.at_deflection(INCH).unwrap().load;
+    let (sn, cl) = (
+        nl.at_deflection(INCH).unwrap(),
+        lin.at_deflection(INCH).unwrap(),
+    );
+    let big = sn.contact.load / cl.load;
     assert!((0.65..0.8).contains(&big), "ratio at 1 in: {big}");
+    // the cord loads follow the Green strains: the most loaded cord carries
+    // its share of a smaller load, not the spurious A3 strains of rotations
+    let (rn, rl) = (
+        nl.report(&sn).unwrap().figures,
+        lin.report(&cl).unwrap().figures,
+    );
+    // (with the A3 strains of the total displacement the interply shear came
+    // out 4x the linear mode's)
+    for (a, b, name) in [
+        (rn.max_cord_tension_N, rl.max_cord_tension_N, "cord tension"),
+        (
+            rn.max_interply_shear_Pa,
+            rl.max_interply_shear_Pa,
+            "interply shear",
+        ),
+    ] {
+        assert!((0.6..1.0).contains(&(a / b)), "{name}: {a} vs linear {b}");
+    }
 }
 
 /// A10.6: the energy is conservative: 4 and 16 deflection steps give the
