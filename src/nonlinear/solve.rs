@@ -28,8 +28,8 @@ use serde::Serialize;
 pub const MAX_NEWTON: usize = 30;
 /// CG iterations per Newton step before giving up on the step's accuracy.
 pub const MAX_KRYLOV: usize = 400;
-/// Relative CG tolerance (inexact Newton forcing term).
-const ETA: f64 = 1e-4;
+/// Smallest relative CG tolerance (inexact Newton forcing term).
+const ETA: f64 = 1e-6;
 /// Converged when the Newton decrement r . M^-1 r is below this fraction of
 /// the pressure work of inflation (about 1e-10 relative in the displacement).
 const DECREMENT: f64 = 1e-20;
@@ -793,7 +793,9 @@ impl<'a> NonlinearSolver<'a> {
                 },
                 |v| pre.apply(v),
                 &b,
-                ETA,
+                // forcing term ~ the residual's size (superlinear Newton,
+                // loose CG far from the solution)
+                (nu2 / self.energy_scale).sqrt().clamp(ETA, 1e-2),
                 MAX_KRYLOV,
             );
             conv.krylov_iterations += kit;
@@ -900,7 +902,7 @@ impl<'a> NonlinearSolver<'a> {
                 },
                 |v| pre.apply(v),
                 &b,
-                1e-8,
+                1e-6,
                 MAX_KRYLOV,
             );
             conv.krylov_iterations += kit;

@@ -513,3 +513,47 @@ fn load_is_converged_in_the_discretisation() {
         );
     }
 }
+
+/// The shipped tires converge over the working range, 0.25-1.5 in at
+/// 10-36 psi (the corners, at a coarse discretisation N = 8, K = 12; the
+/// full grid at the defaults is in the README), and the load behaves: it
+/// rises with the deflection and with the pressure.
+#[test]
+fn shipped_tires_converge_over_the_working_range() {
+    for (name, _) in crate::tire::EMBEDDED {
+        let mut loads = vec![];
+        for psi in [10.0, 36.0] {
+            let mut t = Tire::load(name).unwrap();
+            t.model.kinematics = crate::tire::Kinematics::Nonlinear;
+            t.model.meridional_terms = 8;
+            t.model.harmonics = 12;
+            t.model.quadrature_points = crate::tire::ModelOptions::default_quadrature(8);
+            t.model.theta_points = 25;
+            t.pressure = psi * 6894.757293168;
+            let b = BasisTables::new(8, t.model.quadrature_points);
+            let d = Design::new(&t, &b).unwrap();
+            let nl = super::NonlinearSolver::new(&d, &b).unwrap();
+            let f: Vec<f64> = [0.25, 1.5]
+                .iter()
+                .map(|h| {
+                    let s = nl
+                        .at_deflection(h * INCH)
+                        .unwrap_or_else(|e| panic!("{name} at {psi} psi, {h} in: {e}"));
+                    assert!(s.convergence.final_decrement_J <= s.convergence.tolerance_J);
+                    s.contact.load
+                })
+                .collect();
+            assert!(
+                f[0] > 0.0 && f[1] > 3.0 * f[0],
+                "{name} at {psi} psi: {f:?}"
+            );
+            loads.push(f);
+        }
+        for h in 0..2 {
+            assert!(
+                loads[1][h] > loads[0][h],
+                "{name}: pressure stiffening {loads:?}"
+            );
+        }
+    }
+}
