@@ -609,7 +609,13 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                     &title,
                     "deflection (in)",
                     "load (lbf)",
-                    &[("model A", pts.clone())],
+                    &[(
+                        match t.model.kinematics {
+                            Kinematics::Linear => "model A",
+                            Kinematics::Nonlinear => "model A, nonlinear",
+                        },
+                        pts.clone(),
+                    )],
                 )
             })?;
             files.commit()?;

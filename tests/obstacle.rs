@@ -629,3 +629,27 @@ fn sweep_refuses_unusable_obstacle_values_up_front_and_tall_obstacles_per_design
         "{r}"
     );
 }
+
+/// `--calibrate shell` honours `[model] kinematics`: the nonlinear shell is
+/// softer at the calibration deflection (3,642 N against 4,884 N at 1 in),
+/// so the segment stiffness K is smaller, and the report says which shell.
+#[test]
+fn shell_calibration_follows_the_kinematics() {
+    let k = |extra: &[&str]| {
+        let mut args = vec!["obstacle", "--format", "json", "--calibrate", "shell@1in"];
+        args.extend(extra);
+        let out = run_ok(&args, &[]);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (
+            v["K_N_per_m"].as_f64().unwrap(),
+            v["calibration"].as_str().unwrap().to_string(),
+        )
+    };
+    let (kl, cl) = k(&[]);
+    let (kn, cn) = k(&["--set", "model.kinematics=nonlinear"]);
+    assert_eq!(cl, "shell (model A)");
+    assert_eq!(cn, "shell (model A, nonlinear)");
+    // measured 0.783 (K is not proportional to F1: the segments engaged at
+    // 1 in share the load)
+    assert!((0.7..0.85).contains(&(kn / kl)), "{kn} / {kl}");
+}
