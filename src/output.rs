@@ -24,8 +24,14 @@ pub fn inflation_table(rep: &InflationReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "inflated tire {} (N = {} terms, {} Gauss points)",
-        rep.tire, rep.meridional_terms, rep.quadrature_points
+        "inflated tire {} (N = {} terms, {} Gauss points{})",
+        rep.tire,
+        rep.meridional_terms,
+        rep.quadrature_points,
+        match &rep.nonlinear {
+            None => String::new(),
+            Some(c) => format!(", nonlinear: {} Newton iterations", c.newton_iterations),
+        }
     );
     row(
         &mut s,
@@ -98,11 +104,29 @@ pub fn inflation_table(rep: &InflationReport) -> String {
 pub fn load_table(rep: &LoadReport) -> String {
     let r = &rep.figures;
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "loaded tire {} ({} contact, N = {}, K = {}, {} contact iterations)",
-        rep.tire, rep.contact, rep.meridional_terms, rep.harmonics, r.contact_iterations
-    );
+    match &rep.nonlinear {
+        None => {
+            let _ = writeln!(
+                s,
+                "loaded tire {} ({} contact, N = {}, K = {}, {} contact iterations)",
+                rep.tire, rep.contact, rep.meridional_terms, rep.harmonics, r.contact_iterations
+            );
+        }
+        Some(c) => {
+            let _ = writeln!(
+                s,
+                "loaded tire {} (nonlinear, {} contact, N = {}, K = {}, {} steps, {} Newton and \
+                 {} Krylov iterations)",
+                rep.tire,
+                rep.contact,
+                rep.meridional_terms,
+                rep.harmonics,
+                c.steps,
+                c.newton_iterations,
+                c.krylov_iterations
+            );
+        }
+    }
     row(
         &mut s,
         "pressure",
