@@ -981,12 +981,12 @@ impl<'a> NonlinearSolver<'a> {
         // the tangent model is stiffer: its deflection is a lower start
         let h_lin = self.linear.at_load(load)?.height;
         let mut h = (1.15 * h_lin).min(0.9 * h_max);
-        let mut s = self.at_deflection(h)?;
         let mut factor = 1.25;
         'regrid: for _ in 0..6 {
-            let hg = self.linear.grid_deflection(1.1 * h.max(s.contact.height));
+            // one grid for the whole search, sized a little beyond the start
+            let hg = self.linear.grid_deflection(1.1 * h);
             let grid = self.linear.grid(self.linear.theta_rigid(hg, factor));
-            s = self.solve_grid(&grid, Some((&s.x, s.contact.height)), h, 1)?;
+            let mut s = self.solve_grid(&grid, None, h, self.steps)?;
             let (mut lo, mut hi) = (0.0, h_max);
             let mut total = s.convergence.clone();
             for _ in 0..crate::contact::MAX_ITERATIONS {
@@ -1018,6 +1018,12 @@ impl<'a> NonlinearSolver<'a> {
                 total.newton_iterations += s.convergence.newton_iterations;
                 total.krylov_iterations += s.convergence.krylov_iterations;
                 total.steps += 1;
+            }
+            if s.contact.load < load && h > 0.99 * h_max {
+                return Err(ModelError::Contact(format!(
+                    "load {load:.1} N needs more than half the section height of deflection \
+                     ({h_max:.4} m)"
+                )));
             }
             return Err(ModelError::Contact(format!(
                 "load {load:.1} N: the deflection search did not converge"
