@@ -188,7 +188,7 @@ impl Tread {
     pub fn new(
         d: &Design,
         grid: &Grid,
-        surf_modulus: &crate::contact::TreadSurface,
+        surface: &crate::contact::TreadSurface,
         x0: &[f64],
     ) -> Tread {
         let n = d.tire.model.meridional_terms;
@@ -213,7 +213,7 @@ impl Tread {
                 base[i * mt + j] = points[i].rho * ct;
                 down[i * mt + j] = [-sp * ct, -st, cp * ct];
                 if (1..ms - 1).contains(&i) && (1..mt - 1).contains(&j) {
-                    spring[i * mt + j] = grid.spring(surf_modulus, i, j);
+                    spring[i * mt + j] = grid.spring(surface, i, j);
                 }
             }
         }
@@ -343,9 +343,6 @@ pub struct Preconditioner<'a> {
     n: usize,
     /// theta factors of the grid's theta stations.
     tf: &'a [(Vec<f64>, Vec<f64>)],
-    mt: usize,
-    /// Compliance over all cells (i-major over stations 1..=ns, theta 1..=nt).
-    c: &'a Mat<f64>,
     active: Vec<(usize, usize)>,
     small: Option<Llt<f64>>,
 }
@@ -370,10 +367,11 @@ pub fn cell_compliance(comp: &Compliance, grid: &Grid) -> Mat<f64> {
 }
 
 impl<'a> Preconditioner<'a> {
+    /// `c`: the compliance over all cells ([`cell_compliance`]).
     pub fn new(
         comp: &'a Compliance,
         grid: &'a Grid,
-        c: &'a Mat<f64>,
+        c: &Mat<f64>,
         tread: &Tread,
         cols: &Columns,
     ) -> Result<Preconditioner<'a>, ModelError> {
@@ -409,8 +407,6 @@ impl<'a> Preconditioner<'a> {
             comp,
             n: comp.terms,
             tf: &grid.tf,
-            mt,
-            c,
             active,
             small,
         })
@@ -489,7 +485,6 @@ impl<'a> Preconditioner<'a> {
                 }
             }
         }
-        let _ = (self.mt, self.c.nrows());
         out
     }
 
@@ -810,8 +805,9 @@ impl<'a> NonlinearSolver<'a> {
         )))
     }
 
-    /// Solve on a given grid, the plane raised from `from` (state `x`) to h
-    /// in `steps` equal steps.
+    /// Solve on a given grid, the plane raised from `start` (a converged
+    /// state and its deflection; the inflated tire if none) to h in `steps`
+    /// equal steps.
     pub fn solve_grid(
         &self,
         grid: &Grid,
@@ -822,7 +818,7 @@ impl<'a> NonlinearSolver<'a> {
         self.solve_grid_with(grid, start, h, steps, true)
     }
 
-    /// [`Self::solve_grid`], the stiffness (two more solves) optional.
+    /// [`Self::solve_grid`], the stiffness (one more CG solve) optional.
     pub fn solve_grid_with(
         &self,
         grid: &Grid,
