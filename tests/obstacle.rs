@@ -635,8 +635,20 @@ fn sweep_refuses_unusable_obstacle_values_up_front_and_tall_obstacles_per_design
 /// so the segment stiffness K is smaller, and the report says which shell.
 #[test]
 fn shell_calibration_follows_the_kinematics() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (csv, svg) = (tmp.path().join("h.csv"), tmp.path().join("h.svg"));
     let k = |extra: &[&str]| {
-        let mut args = vec!["obstacle", "--format", "json", "--calibrate", "shell@1in"];
+        let mut args = vec![
+            "obstacle",
+            "--format",
+            "json",
+            "--calibrate",
+            "shell@1in",
+            "--out",
+            csv.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ];
         args.extend(extra);
         let out = run_ok(&args, &[]);
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
