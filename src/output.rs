@@ -45,8 +45,14 @@ pub fn inflation_table(rep: &InflationReport, sys: System) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "inflated tire {} (N = {} terms, {} Gauss points)",
-        rep.tire, rep.meridional_terms, rep.quadrature_points
+        "inflated tire {} (N = {} terms, {} Gauss points{})",
+        rep.tire,
+        rep.meridional_terms,
+        rep.quadrature_points,
+        match &rep.nonlinear {
+            None => String::new(),
+            Some(c) => format!(", nonlinear: {} Newton iterations", c.newton_iterations),
+        }
     );
     row(
         &mut s,
@@ -126,11 +132,29 @@ pub fn inflation_table(rep: &InflationReport, sys: System) -> String {
 pub fn load_table(rep: &LoadReport, sys: System) -> String {
     let r = &rep.figures;
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "loaded tire {} ({} contact, N = {}, K = {}, {} contact iterations)",
-        rep.tire, rep.contact, rep.meridional_terms, rep.harmonics, r.contact_iterations
-    );
+    match &rep.nonlinear {
+        None => {
+            let _ = writeln!(
+                s,
+                "loaded tire {} ({} contact, N = {}, K = {}, {} contact iterations)",
+                rep.tire, rep.contact, rep.meridional_terms, rep.harmonics, r.contact_iterations
+            );
+        }
+        Some(c) => {
+            let _ = writeln!(
+                s,
+                "loaded tire {} (nonlinear, {} contact, N = {}, K = {}, {} steps, {} Newton and \
+                 {} Krylov iterations)",
+                rep.tire,
+                rep.contact,
+                rep.meridional_terms,
+                rep.harmonics,
+                c.steps,
+                c.newton_iterations,
+                c.krylov_iterations
+            );
+        }
+    }
     row(
         &mut s,
         sys,

@@ -28,8 +28,8 @@ use serde::Serialize;
 pub const MAX_NEWTON: usize = 30;
 /// CG iterations per Newton step before giving up on the step's accuracy.
 pub const MAX_KRYLOV: usize = 400;
-/// Relative CG tolerance (inexact Newton forcing term).
-const ETA: f64 = 1e-4;
+/// Smallest relative CG tolerance (inexact Newton forcing term).
+const ETA: f64 = 1e-6;
 /// Converged when the Newton decrement r . M^-1 r is below this fraction of
 /// the pressure work of inflation (about 1e-10 relative in the displacement).
 const DECREMENT: f64 = 1e-20;
@@ -188,7 +188,7 @@ impl Tread {
     pub fn new(
         d: &Design,
         grid: &Grid,
-        surf_modulus: &crate::contact::TreadSurface,
+        surface: &crate::contact::TreadSurface,
         x0: &[f64],
     ) -> Tread {
         let n = d.tire.model.meridional_terms;
@@ -213,7 +213,7 @@ impl Tread {
                 base[i * mt + j] = points[i].rho * ct;
                 down[i * mt + j] = [-sp * ct, -st, cp * ct];
                 if (1..ms - 1).contains(&i) && (1..mt - 1).contains(&j) {
-                    spring[i * mt + j] = grid.spring(surf_modulus, i, j);
+                    spring[i * mt + j] = grid.spring(surface, i, j);
                 }
             }
         }
@@ -343,9 +343,6 @@ pub struct Preconditioner<'a> {
     n: usize,
     /// theta factors of the grid's theta stations.
     tf: &'a [(Vec<f64>, Vec<f64>)],
-    mt: usize,
-    /// Compliance over all cells (i-major over stations 1..=ns, theta 1..=nt).
-    c: &'a Mat<f64>,
     active: Vec<(usize, usize)>,
     small: Option<Llt<f64>>,
 }
@@ -370,10 +367,11 @@ pub fn cell_compliance(comp: &Compliance, grid: &Grid) -> Mat<f64> {
 }
 
 impl<'a> Preconditioner<'a> {
+    /// `c`: the compliance over all cells ([`cell_compliance`]).
     pub fn new(
         comp: &'a Compliance,
         grid: &'a Grid,
-        c: &'a Mat<f64>,
+        c: &Mat<f64>,
         tread: &Tread,
         cols: &Columns,
     ) -> Result<Preconditioner<'a>, ModelError> {
@@ -409,8 +407,6 @@ impl<'a> Preconditioner<'a> {
             comp,
             n: comp.terms,
             tf: &grid.tf,
-            mt,
-            c,
             active,
             small,
         })
@@ -489,7 +485,6 @@ impl<'a> Preconditioner<'a> {
                 }
             }
         }
-        let _ = (self.mt, self.c.nrows());
         out
     }
 
@@ -711,7 +706,16 @@ pub struct Solved {
 
 impl<'a> NonlinearSolver<'a> {
     pub fn new(design: &'a Design, basis: &BasisTables) -> Result<NonlinearSolver<'a>, ModelError> {
-        let inf = inflate(design, basis)?;
+        Self::inflated(design, basis, inflate(design, basis)?)
+    }
+
+    /// From the nonlinear inflated state: the linearised model about it
+    /// (assembly, factors, compliance) and the shell grid.
+    pub fn inflated(
+        design: &'a Design,
+        basis: &BasisTables,
+        inf: Inflated,
+    ) -> Result<NonlinearSolver<'a>, ModelError> {
         let m = crate::energy::assemble(
             basis,
             &design.nodes,
@@ -784,7 +788,9 @@ impl<'a> NonlinearSolver<'a> {
                 },
                 |v| pre.apply(v),
                 &b,
-                ETA,
+                // forcing term ~ the residual's size (superlinear Newton,
+                // loose CG far from the solution)
+                (nu2 / self.energy_scale).sqrt().clamp(ETA, 1e-2),
                 MAX_KRYLOV,
             );
             conv.krylov_iterations += kit;
@@ -799,8 +805,9 @@ impl<'a> NonlinearSolver<'a> {
         )))
     }
 
-    /// Solve on a given grid, the plane raised from `from` (state `x`) to h
-    /// in `steps` equal steps.
+    /// Solve on a given grid, the plane raised from `start` (a converged
+    /// state and its deflection; the inflated tire if none) to h in `steps`
+    /// equal steps.
     pub fn solve_grid(
         &self,
         grid: &Grid,
@@ -811,7 +818,7 @@ impl<'a> NonlinearSolver<'a> {
         self.solve_grid_with(grid, start, h, steps, true)
     }
 
-    /// [`Self::solve_grid`], the stiffness (two more solves) optional.
+    /// [`Self::solve_grid`], the stiffness (one more CG solve) optional.
     pub fn solve_grid_with(
         &self,
         grid: &Grid,
@@ -891,7 +898,7 @@ impl<'a> NonlinearSolver<'a> {
                 },
                 |v| pre.apply(v),
                 &b,
-                1e-8,
+                1e-6,
                 MAX_KRYLOV,
             );
             conv.krylov_iterations += kit;
@@ -970,12 +977,12 @@ impl<'a> NonlinearSolver<'a> {
         // the tangent model is stiffer: its deflection is a lower start
         let h_lin = self.linear.at_load(load)?.height;
         let mut h = (1.15 * h_lin).min(0.9 * h_max);
-        let mut s = self.at_deflection(h)?;
         let mut factor = 1.25;
         'regrid: for _ in 0..6 {
-            let hg = self.linear.grid_deflection(1.1 * h.max(s.contact.height));
+            // one grid for the whole search, sized a little beyond the start
+            let hg = self.linear.grid_deflection(1.1 * h);
             let grid = self.linear.grid(self.linear.theta_rigid(hg, factor));
-            s = self.solve_grid(&grid, Some((&s.x, s.contact.height)), h, 1)?;
+            let mut s = self.solve_grid(&grid, None, h, self.steps)?;
             let (mut lo, mut hi) = (0.0, h_max);
             let mut total = s.convergence.clone();
             for _ in 0..crate::contact::MAX_ITERATIONS {
@@ -1007,6 +1014,12 @@ impl<'a> NonlinearSolver<'a> {
                 total.newton_iterations += s.convergence.newton_iterations;
                 total.krylov_iterations += s.convergence.krylov_iterations;
                 total.steps += 1;
+            }
+            if s.contact.load < load && h > 0.99 * h_max {
+                return Err(ModelError::Contact(format!(
+                    "load {load:.1} N needs more than half the section height of deflection \
+                     ({h_max:.4} m)"
+                )));
             }
             return Err(ModelError::Contact(format!(
                 "load {load:.1} N: the deflection search did not converge"

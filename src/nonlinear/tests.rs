@@ -444,8 +444,30 @@ fn nonlinear_load_tends_to_linear_at_small_deflection() {
     let small = nl.at_deflection(0.05 * INCH).unwrap().contact.load
         / lin.at_deflection(0.05 * INCH).unwrap().load;
     assert!((small - 1.0).abs() < 0.02, "ratio at 0.05 in: {small}");
-    let big = nl.at_deflection(INCH).unwrap().contact.load / lin.at_deflection(INCH).unwrap().load;
+    let (sn, cl) = (
+        nl.at_deflection(INCH).unwrap(),
+        lin.at_deflection(INCH).unwrap(),
+    );
+    let big = sn.contact.load / cl.load;
     assert!((0.65..0.8).contains(&big), "ratio at 1 in: {big}");
+    // the cord loads follow the Green strains: the most loaded cord carries
+    // its share of a smaller load, not the spurious A3 strains of rotations
+    let (rn, rl) = (
+        nl.report(&sn).unwrap().figures,
+        lin.report(&cl).unwrap().figures,
+    );
+    // (with the A3 strains of the total displacement the interply shear came
+    // out 4x the linear mode's)
+    for (a, b, name) in [
+        (rn.max_cord_tension_N, rl.max_cord_tension_N, "cord tension"),
+        (
+            rn.max_interply_shear_Pa,
+            rl.max_interply_shear_Pa,
+            "interply shear",
+        ),
+    ] {
+        assert!((0.6..1.0).contains(&(a / b)), "{name}: {a} vs linear {b}");
+    }
 }
 
 /// A10.6: the energy is conservative: 4 and 16 deflection steps give the
@@ -489,5 +511,49 @@ fn load_is_converged_in_the_discretisation() {
             (f / base - 1.0).abs() < 0.01,
             "doubling {name}: {f} vs {base}"
         );
+    }
+}
+
+/// The shipped tires converge over the working range, 0.25-1.5 in at
+/// 10-36 psi (the corners, at a coarse discretisation N = 8, K = 12; the
+/// full grid at the defaults is in the README), and the load behaves: it
+/// rises with the deflection and with the pressure.
+#[test]
+fn shipped_tires_converge_over_the_working_range() {
+    for (name, _) in crate::tire::EMBEDDED {
+        let mut loads = vec![];
+        for psi in [10.0, 36.0] {
+            let mut t = Tire::load(name).unwrap();
+            t.model.kinematics = crate::tire::Kinematics::Nonlinear;
+            t.model.meridional_terms = 8;
+            t.model.harmonics = 12;
+            t.model.quadrature_points = crate::tire::ModelOptions::default_quadrature(8);
+            t.model.theta_points = 25;
+            t.pressure = psi * 6894.757293168;
+            let b = BasisTables::new(8, t.model.quadrature_points);
+            let d = Design::new(&t, &b).unwrap();
+            let nl = super::NonlinearSolver::new(&d, &b).unwrap();
+            let f: Vec<f64> = [0.25, 1.5]
+                .iter()
+                .map(|h| {
+                    let s = nl
+                        .at_deflection(h * INCH)
+                        .unwrap_or_else(|e| panic!("{name} at {psi} psi, {h} in: {e}"));
+                    assert!(s.convergence.final_decrement_J <= s.convergence.tolerance_J);
+                    s.contact.load
+                })
+                .collect();
+            assert!(
+                f[0] > 0.0 && f[1] > 3.0 * f[0],
+                "{name} at {psi} psi: {f:?}"
+            );
+            loads.push(f);
+        }
+        for h in 0..2 {
+            assert!(
+                loads[1][h] > loads[0][h],
+                "{name}: pressure stiffening {loads:?}"
+            );
+        }
     }
 }
