@@ -253,10 +253,15 @@ fn curve_writes_a_rising_load_deflection_curve() {
     );
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("deflection_m,load_N,vertical_stiffness_N_per_m"));
+    // every column a number but the last, the mode of the point
     let rows: Vec<Vec<f64>> = text
         .lines()
         .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .map(|l| {
+            let (nums, mode) = l.rsplit_once(',').unwrap();
+            assert_eq!(mode, "linear");
+            nums.split(',').map(|v| v.parse().unwrap()).collect()
+        })
         .collect();
     assert_eq!(rows.len(), 6);
     for w in rows.windows(2) {

@@ -1293,11 +1293,15 @@ load_N = "max"
     assert!(head.iter().any(|h| h == "model.kinematics"));
     let rows: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
     assert_eq!(rows.len(), 4);
+    let kc = col("model.kinematics");
     let load = |id: &str| -> f64 {
         let r = rows.iter().find(|r| &r[ic] == id).unwrap();
         assert_eq!(&r[sc], "ok");
         r[lc].parse().unwrap()
     };
+    // the switch is written as the sweep file gives it
+    let modes: Vec<&str> = rows.iter().map(|r| &r[kc]).collect();
+    assert_eq!(modes, ["linear", "nonlinear", "linear", "nonlinear"]);
     for (lin, nl) in [("0", "1"), ("2", "3")] {
         let ratio = load(nl) / load(lin);
         assert!(

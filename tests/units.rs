@@ -208,6 +208,11 @@ fn curve_and_footprint_csv_in_us_units_and_shortest_floats() {
     assert_eq!(hu.len(), hs.len());
     for (r, q) in rs.iter().zip(&ru) {
         for ((h, x), y) in hs.iter().zip(r).zip(q) {
+            if h == "kinematics" {
+                // the mode of the point, text in both systems
+                assert_eq!((x.as_str(), y.as_str()), ("linear", "linear"));
+                continue;
+            }
             let (_, want) = units::convert(h, x.parse().unwrap(), System::Us);
             let got: f64 = y.parse().unwrap();
             assert!(close(got, want, 1e-12), "{h}: {got} vs {want}");
@@ -478,6 +483,11 @@ fn obstacle_json_and_history_in_us_units() {
     assert_eq!(rs.len(), ru.len());
     for (r, q) in rs.iter().zip(&ru) {
         for ((h, x), y) in hs.iter().zip(r).zip(q) {
+            if h == "kinematics" {
+                // the mode of the point, text in both systems
+                assert_eq!((x.as_str(), y.as_str()), ("linear", "linear"));
+                continue;
+            }
             let (_, want) = units::convert(h, x.parse().unwrap(), System::Us);
             let got: f64 = y.parse().unwrap();
             assert!(

@@ -63,7 +63,11 @@ pub fn row_line(
             .iter()
             .zip(values)
             .enumerate()
-            .map(|(k, (a, v))| field(spec, k, a.si_value(v))),
+            .map(|(k, (a, v))| match (a.kind, v) {
+                // a switch (`model.kinematics`, `model.contact`) as written
+                (crate::tire::KeyKind::Text, toml::Value::String(t)) => t.clone(),
+                _ => field(spec, k, a.si_value(v)),
+            }),
     );
     let n_out = ncols - 2 - n_axes;
     match result {
