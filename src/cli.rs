@@ -122,17 +122,8 @@ pub enum Command {
         /// Output directory (default: out/<sweep file name>).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Worker threads (default: all cores).
-        #[arg(long, allow_hyphen_values = true)]
-        threads: Option<String>,
-        #[arg(long, value_enum, default_value_t = Backend::Auto)]
-        backend: Backend,
-        /// Evaluate shard I of N (ids with id % N == I), into DIR/shard-I-of-N.
-        #[arg(long, allow_hyphen_values = true)]
-        shard: Option<String>,
-        /// Shard count for Kubernetes Indexed Jobs (with JOB_COMPLETION_INDEX).
-        #[arg(long, allow_hyphen_values = true)]
-        shard_count: Option<String>,
+        #[command(flatten)]
+        workers: Workers,
         /// Skip the designs already in DIR/results.csv.
         #[arg(long)]
         resume: bool,
@@ -153,15 +144,8 @@ pub enum Command {
         /// range (and constraints met to this fraction of each bound).
         #[arg(long, allow_hyphen_values = true)]
         margin: Option<String>,
-        #[arg(long, allow_hyphen_values = true)]
-        threads: Option<String>,
-        #[arg(long, value_enum, default_value_t = Backend::Auto)]
-        backend: Backend,
-        /// Solve shard I of N of the candidates (ids with id % N == I).
-        #[arg(long, allow_hyphen_values = true)]
-        shard: Option<String>,
-        #[arg(long, allow_hyphen_values = true)]
-        shard_count: Option<String>,
+        #[command(flatten)]
+        workers: Workers,
         /// Start the refinement again (DIR/refine is removed).
         #[arg(long)]
         force: bool,
@@ -302,6 +286,49 @@ pub enum Command {
         #[arg(long)]
         compare: bool,
     },
+}
+
+/// The flags of the commands that evaluate designs in batches (`sweep`,
+/// `refine`).
+#[derive(clap::Args, Debug)]
+pub struct Workers {
+    /// Worker threads (default: all cores).
+    #[arg(long, allow_hyphen_values = true)]
+    threads: Option<String>,
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Evaluate shard I of N (ids with id % N == I), into DIR/shard-I-of-N.
+    #[arg(long, allow_hyphen_values = true)]
+    shard: Option<String>,
+    /// Shard count for Kubernetes Indexed Jobs (with JOB_COMPLETION_INDEX).
+    #[arg(long, allow_hyphen_values = true)]
+    shard_count: Option<String>,
+}
+
+impl Workers {
+    /// The thread count and the shard (from the flags or the batch
+    /// system's variables), checked.
+    fn resolve(&self) -> Result<(Option<usize>, Shard)> {
+        let threads = self
+            .threads
+            .as_ref()
+            .map(|t| count("--threads", t))
+            .transpose()?;
+        let shard_count = self
+            .shard_count
+            .as_ref()
+            .map(|n| count("--shard-count", n))
+            .transpose()?;
+        let shard = match &self.shard {
+            Some(s) => Shard::parse(s)?,
+            None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
+        };
+        Ok((threads, shard))
+    }
+
+    fn assembler(&self) -> Result<Box<dyn crate::assembly::Assembler>> {
+        Ok(sweep::stages::assembler_for(self.backend.into())?)
+    }
 }
 
 /// Load a tire and apply a `--pressure` override.
@@ -482,22 +509,12 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Sweep {
             file,
             out,
-            threads,
-            backend,
-            shard,
-            shard_count,
+            workers,
             resume,
             force,
             units,
         } => {
-            let threads = threads.map(|t| count("--threads", &t)).transpose()?;
-            let shard_count = shard_count
-                .map(|n| count("--shard-count", &n))
-                .transpose()?;
-            let shard = match shard {
-                Some(s) => Shard::parse(&s)?,
-                None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
-            };
+            let (threads, shard) = workers.resolve()?;
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("out").join(file.file_stem().unwrap_or_else(|| "sweep".as_ref()))
             });
@@ -525,7 +542,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 resume,
                 force,
                 progress: std::io::stderr().is_terminal(),
-                assembler: sweep::stages::assembler_for(backend.into())?,
+                assembler: workers.assembler()?,
                 batch_size: None,
             };
             let s = sweep::run::run(&spec, &opts)?;
@@ -546,10 +563,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Refine {
             dir,
             margin,
-            threads,
-            backend,
-            shard,
-            shard_count,
+            workers,
             force,
         } => {
             let margin = match margin {
@@ -561,14 +575,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                     limits::check("--margin", "--margin", v, &m)?
                 }
             };
-            let threads = threads.map(|t| count("--threads", &t)).transpose()?;
-            let shard_count = shard_count
-                .map(|n| count("--shard-count", &n))
-                .transpose()?;
-            let shard = match shard {
-                Some(s) => Shard::parse(&s)?,
-                None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
-            };
+            let (threads, shard) = workers.resolve()?;
             let s = sweep::refine::refine(&sweep::refine::RefineOptions {
                 dir: dir.clone(),
                 margin,
@@ -576,7 +583,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
                 shard,
                 force,
                 progress: std::io::stderr().is_terminal(),
-                assembler: sweep::stages::assembler_for(backend.into())?,
+                assembler: workers.assembler()?,
             })?;
             if s.complete {
                 crate::note!(

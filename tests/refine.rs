@@ -2,7 +2,7 @@
 //! re-solved in the nonlinear mode) and `curve --compare`.
 
 mod common;
-use common::{coarse_tire, run_fails, run_ok, sweep_ok};
+use common::{coarse_tire, csv_file as table, run_fails, run_ok, sweep_ok};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -22,20 +22,6 @@ fn finished_sweep(dir: &Path) -> std::path::PathBuf {
     let out = dir.join("o");
     sweep_ok(&file, &out);
     out
-}
-
-/// pareto-nonlinear.csv as rows of named fields.
-fn table(path: &Path) -> Vec<BTreeMap<String, String>> {
-    let mut rd = csv::Reader::from_path(path).unwrap();
-    let head: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
-    rd.records()
-        .map(|r| {
-            head.iter()
-                .cloned()
-                .zip(r.unwrap().iter().map(String::from))
-                .collect()
-        })
-        .collect()
 }
 
 fn num(r: &BTreeMap<String, String>, k: &str) -> f64 {

@@ -919,20 +919,6 @@ max_contact_pressure_Pa = {{ max = "80 psi" }}
     path
 }
 
-/// results.csv as maps of column to field.
-fn table(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
-    let mut rd = csv::Reader::from_path(path).unwrap();
-    let head: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
-    rd.records()
-        .map(|r| {
-            head.iter()
-                .cloned()
-                .zip(r.unwrap().iter().map(String::from))
-                .collect()
-        })
-        .collect()
-}
-
 #[test]
 fn pareto_reproduces_the_sweeps_front_and_summary_from_its_results() {
     let d = tempfile::tempdir().unwrap();
@@ -974,14 +960,14 @@ fn pareto_reproduces_the_sweeps_front_and_summary_from_its_results() {
         );
     }
     // the summary by the definitions, from the table in memory
-    let rows = table(&results);
-    let num = |r: &std::collections::HashMap<String, String>, c: &str| -> f64 {
+    let rows = common::csv_file(&results);
+    let num = |r: &std::collections::BTreeMap<String, String>, c: &str| -> f64 {
         r[c].parse().unwrap_or(f64::NAN)
     };
     let ok: Vec<_> = rows.iter().filter(|r| r["status"] == "ok").collect();
     let failed = rows.len() - ok.len();
     assert!(failed > 0 && !ok.is_empty());
-    type Row = std::collections::HashMap<String, String>;
+    type Row = std::collections::BTreeMap<String, String>;
     let load_ok = |r: &Row| num(r, "load_N") >= 5337.865938312;
     let pressure_ok = |r: &Row| num(r, "max_contact_pressure_Pa") <= 551_580.583_453_4;
     let low = ok.iter().filter(|r| !load_ok(r)).count();
@@ -1046,7 +1032,7 @@ fn pareto_reproduces_the_sweeps_front_and_summary_from_its_results() {
     )));
     // front_rank by its definition: each objective scaled to [0, 1] over the
     // front (0 best), Euclidean distance to 0, rank 1 nearest
-    let front = table(&out.join("pareto.csv"));
+    let front = common::csv_file(&out.join("pareto.csv"));
     assert!(front.len() >= 3);
     let objs = [
         ("max_cord_tension_crown_N", 1.0),
@@ -1148,26 +1134,13 @@ fn constraint_bounds_of_the_wrong_dimension_or_column_are_named() {
         &[],
     );
     let rows = String::from_utf8_lossy(&p.stdout).to_string();
-    let front = table_text(&rows);
+    let front = common::csv_rows(&rows);
     assert!(!front.is_empty());
     assert!(
         front
             .iter()
             .all(|r| r["plies.crown_angle"].parse::<f64>().unwrap() >= 34f64.to_radians() - 1e-12)
     );
-}
-
-fn table_text(text: &str) -> Vec<std::collections::HashMap<String, String>> {
-    let mut rd = csv::Reader::from_reader(text.as_bytes());
-    let head: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
-    rd.records()
-        .map(|r| {
-            head.iter()
-                .cloned()
-                .zip(r.unwrap().iter().map(String::from))
-                .collect()
-        })
-        .collect()
 }
 
 #[test]

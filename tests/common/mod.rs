@@ -84,3 +84,22 @@ pub fn sweep_ok(file: &std::path::Path, out: &std::path::Path) -> Output {
         &[],
     )
 }
+
+/// A CSV text as rows of column name -> field.
+pub fn csv_rows(text: &str) -> Vec<std::collections::BTreeMap<String, String>> {
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    let head: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    rd.records()
+        .map(|r| {
+            head.iter()
+                .cloned()
+                .zip(r.unwrap().iter().map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+/// A CSV file as rows of column name -> field.
+pub fn csv_file(path: &std::path::Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    csv_rows(&std::fs::read_to_string(path).unwrap())
+}
