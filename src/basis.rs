@@ -114,11 +114,20 @@ impl BasisTables {
             w_xx: table(),
         };
         for &x in &xi {
+            // sin/cos of j pi x and (j - 1/2) pi x by the Chebyshev recurrence
+            // (two sincos per point instead of 2N: these tables are built per
+            // design at the report and tread stations)
+            let (s1, c1) = (PI * x).sin_cos();
+            let (sh, ch) = (0.5 * PI * x).sin_cos();
+            let (mut sa0, mut ca0, mut sa, mut ca) = (0.0, 1.0, s1, c1);
+            let (mut sb0, mut cb0, mut sb, mut cb) = (-sh, ch, sh, ch);
             for j in 1..=terms {
+                if j > 1 {
+                    (sa0, ca0, sa, ca) = (sa, ca, 2.0 * c1 * sa - sa0, 2.0 * c1 * ca - ca0);
+                    (sb0, cb0, sb, cb) = (sb, cb, 2.0 * c1 * sb - sb0, 2.0 * c1 * cb - cb0);
+                }
                 let (a, sg) = (j as f64 * PI, if j % 2 == 0 { 1.0 } else { -1.0 });
                 let b = (2 * j - 1) as f64 * PI / 2.0;
-                let (sa, ca) = (a * x).sin_cos();
-                let (sb, cb) = (b * x).sin_cos();
                 t.u.push(sa);
                 t.u_x.push(a * ca);
                 t.v.push(cb);

@@ -144,7 +144,13 @@ pub fn dof_fields(b: &BasisTables, qn: usize, j: usize, l: f64) -> Fields {
 
 /// The generalized quantities of harmonic k for given fields.
 pub fn generalized(k: f64, g: &MidlinePoint, f: &Fields) -> [f64; NQ] {
-    let s = kinematics::strains(k, g, f);
+    generalized_with(k, g, g.phi.sin_cos(), f)
+}
+
+/// [`generalized`] with `(sin(phi), cos(phi))` of the point given
+/// ([`kinematics::strains_with`]).
+pub fn generalized_with(k: f64, g: &MidlinePoint, sc: (f64, f64), f: &Fields) -> [f64; NQ] {
+    let s = kinematics::strains_with(k, g, sc, f);
     let mut out = [0.0; NQ];
     out[q::EPS_S] = s.eps_s;
     out[q::EPS_TH] = s.eps_th;
@@ -225,6 +231,38 @@ pub fn assemble(
     scope: Scope,
 ) -> HarmonicMatrices {
     let powers = if scope == Scope::All { 3 } else { 1 };
+    let len = powers * NQ * b.points() * 3 * b.terms;
+    SCRATCH.with_borrow_mut(|(g, cg)| {
+        // every entry that the products read is written below, so the
+        // buffers are only grown, never cleared
+        for buf in [&mut *g, &mut *cg] {
+            if buf.len() < len {
+                buf.resize(len, 0.0);
+            }
+        }
+        assemble_in(b, t, terms, scope, g, cg)
+    })
+}
+
+thread_local! {
+    /// The G and C G columns of [`assemble`] (about 1.5 MB at the
+    /// defaults), kept per thread for the next design: allocating them per
+    /// design cost a fresh mapping, page faults and a memset each time.
+    static SCRATCH: std::cell::RefCell<(Vec<f64>, Vec<f64>)> =
+        const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+}
+
+/// [`assemble`] with scratch space for G and C G (`powers * rows * nd`
+/// each; power a's columns start at `a * rows * nd`).
+fn assemble_in(
+    b: &BasisTables,
+    t: &NodeTable,
+    terms: &EnergyTerms,
+    scope: Scope,
+    g_all: &mut [f64],
+    cg_all: &mut [f64],
+) -> HarmonicMatrices {
+    let powers = if scope == Scope::All { 3 } else { 1 };
     let n = b.terms;
     let nd = 3 * n;
     let nq = b.points();
@@ -238,22 +276,23 @@ pub fn assemble(
             COS * nq + qn * (NQ - COS) + (i - COS)
         }
     };
-    // column-major (rows x nd) storage, written through plain slices
-    let mut g: Vec<Vec<f64>> = vec![vec![0.0; rows * nd]; powers];
-    let mut cg: Vec<Vec<f64>> = vec![vec![0.0; rows * nd]; powers];
+    // column-major (rows x nd) storage per power of k, written through plain slices
+    let mut g: Vec<&mut [f64]> = g_all.chunks_mut(rows * nd).take(powers).collect();
+    let mut cg: Vec<&mut [f64]> = cg_all.chunks_mut(rows * nd).take(powers).collect();
     for qn in 0..nq {
         let pt = &t.points[qn];
         // both halves of the meridian: factor 2; ds = L dxi; area rho ds dtheta
         let wq = 2.0 * b.weight[qn] * l * pt.rho;
         let n0 = terms.prestress.map(|n0| n0[qn]);
         let c = density(&t.laminates[qn], pt, n0, terms.pressure_v2);
+        let sc = pt.phi.sin_cos();
         let dofs = if scope == Scope::All { nd } else { 2 * n };
         for j in 0..dofs {
             let f = dof_fields(b, qn, j, l);
-            let g0 = generalized(0.0, pt, &f);
+            let g0 = generalized_with(0.0, pt, sc, &f);
             let parts = if scope == Scope::All {
-                let gp = generalized(1.0, pt, &f);
-                let gm = generalized(-1.0, pt, &f);
+                let gp = generalized_with(1.0, pt, sc, &f);
+                let gm = generalized_with(-1.0, pt, sc, &f);
                 // g(k) = g0 + k g1 + k^2 g2, recovered exactly from k = 0, +-1
                 let g1: [f64; NQ] = std::array::from_fn(|i| 0.5 * (gp[i] - gm[i]));
                 let g2: [f64; NQ] = std::array::from_fn(|i| 0.5 * (gp[i] + gm[i]) - g0[i]);
@@ -263,11 +302,13 @@ pub fn assemble(
             };
             for (a, ga) in parts.iter().enumerate().take(powers) {
                 let (col, ccol) = (&mut g[a][j * rows..], &mut cg[a][j * rows..]);
-                for (i, &v) in ga.iter().enumerate() {
-                    col[row(qn, i)] = v;
-                }
+                let mut acc = [0.0; NQ];
                 for &(i, m, cim) in &c {
-                    ccol[row(qn, i)] += wq * cim * ga[m];
+                    acc[i] += wq * cim * ga[m];
+                }
+                for (i, (&v, &cv)) in ga.iter().zip(&acc).enumerate() {
+                    col[row(qn, i)] = v;
+                    ccol[row(qn, i)] = cv;
                 }
             }
         }
@@ -302,8 +343,8 @@ pub fn assemble(
                     continue;
                 };
                 let mut x = Mat::<f64>::zeros(ca.len(), cb.len());
-                let ga = MatRef::from_column_major_slice(&g[a], rows, nd);
-                let cgb = MatRef::from_column_major_slice(&cg[bb], rows, nd);
+                let ga = MatRef::from_column_major_slice(&*g[a], rows, nd);
+                let cgb = MatRef::from_column_major_slice(&*cg[bb], rows, nd);
                 matmul(
                     &mut x,
                     Accum::Replace,

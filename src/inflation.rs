@@ -209,8 +209,10 @@ pub struct InflationReport {
     pub profile: ProfileTable,
 }
 
-impl InflationReport {
-    pub fn new(d: &Design, inf: &Inflation) -> Result<InflationReport, ModelError> {
+impl InflationFigures {
+    /// The stage-1 figures alone (three stations: crown, bead, max width),
+    /// without the profile table of [`InflationReport`]: what a sweep reads.
+    pub fn new(d: &Design, inf: &Inflation) -> Result<InflationFigures, ModelError> {
         let l = d.midline.half_length;
         let crown = inf.station(d, 0.0)?;
         let bead = inf.station(d, l)?;
@@ -219,6 +221,28 @@ impl InflationReport {
         let (sp, cp) = mw.phi.sin_cos();
         // lateral displacement of the max-width point, both sides
         let lateral = width.fields.u * cp + width.fields.w * sp;
+        Ok(InflationFigures {
+            pressure_Pa: inf.pressure,
+            rho_max_width_m: d.midline.rho_max_width,
+            crown_radius_m: crown.point.rho,
+            half_meridian_length_m: l,
+            crown_growth_m: crown.fields.w,
+            section_width_growth_m: 2.0 * lateral,
+            crown_N_s_N_per_m: crown.membrane[0],
+            crown_N_theta_N_per_m: crown.membrane[1],
+            bead_N_s_N_per_m: bead.membrane[0],
+            // hoop force of the bead ring under the radial pull of the carcass
+            bead_tension_N: bead.membrane[0] * bead.point.phi.sin() * bead.point.rho,
+            crown_cord_tension_N: crown.cord_tension,
+            crown_cord_tension_max_N: crown.cord_tension_max,
+        })
+    }
+}
+
+impl InflationReport {
+    pub fn new(d: &Design, inf: &Inflation) -> Result<InflationReport, ModelError> {
+        let l = d.midline.half_length;
+        let figures = InflationFigures::new(d, inf)?;
         let mut prof = ProfileTable {
             s_m: vec![],
             rho_m: vec![],
@@ -244,21 +268,6 @@ impl InflationReport {
             prof.N_theta_N_per_m.push(st.membrane[1]);
             prof.cord_tension_N.push(st.cord_tension);
         }
-        let figures = InflationFigures {
-            pressure_Pa: inf.pressure,
-            rho_max_width_m: d.midline.rho_max_width,
-            crown_radius_m: crown.point.rho,
-            half_meridian_length_m: l,
-            crown_growth_m: crown.fields.w,
-            section_width_growth_m: 2.0 * lateral,
-            crown_N_s_N_per_m: crown.membrane[0],
-            crown_N_theta_N_per_m: crown.membrane[1],
-            bead_N_s_N_per_m: bead.membrane[0],
-            // hoop force of the bead ring under the radial pull of the carcass
-            bead_tension_N: bead.membrane[0] * bead.point.phi.sin() * bead.point.rho,
-            crown_cord_tension_N: crown.cord_tension,
-            crown_cord_tension_max_N: crown.cord_tension_max,
-        };
         Ok(InflationReport {
             tire: d.tire.name.clone(),
             figures,

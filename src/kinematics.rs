@@ -61,7 +61,13 @@ impl Strains {
 
 /// The strain amplitudes of harmonic `k` (MODEL.md A3).
 pub fn strains(k: f64, g: &MidlinePoint, f: &Fields) -> Strains {
-    let (sp, cp) = g.phi.sin_cos();
+    strains_with(k, g, g.phi.sin_cos(), f)
+}
+
+/// [`strains`] with `(sin(phi), cos(phi))` of the point given: the
+/// assembly evaluates thousands of fields at each node, one sincos serves
+/// them all.
+pub fn strains_with(k: f64, g: &MidlinePoint, (sp, cp): (f64, f64), f: &Fields) -> Strains {
     let r = g.rho;
     let k2 = cp / r;
     let eps_s = f.u_s + f.w * g.k1;

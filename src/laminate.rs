@@ -48,6 +48,9 @@ pub struct Laminate {
     pub d: Ortho,
     /// Ply stiffness in material axes (1 along the cords).
     pub ply: PlyStiffness,
+    /// (cos beta, sin beta), kept for the ply stresses: the report
+    /// evaluates them at thousands of points per design.
+    pub cos_sin_beta: (f64, f64),
 }
 
 /// Lamina engineering constants, cord direction 1 (MODEL.md A2).
@@ -129,6 +132,7 @@ impl Laminate {
             a: scale(qbar, h),
             d: scale(qbar, h.powi(3) / 12.0),
             ply,
+            cos_sin_beta: (c, sn),
         })
     }
 
@@ -150,7 +154,7 @@ impl Laminate {
     /// under the ply strain (eps_s, eps_th, gam), through its material axes.
     pub fn ply_stress(&self, strain: [f64; 3], sign: f64) -> [f64; 3] {
         let [es, et, g] = strain;
-        let (c, s) = (self.beta.cos(), sign * self.beta.sin());
+        let (c, s) = (self.cos_sin_beta.0, sign * self.cos_sin_beta.1);
         let e1 = et * c * c + es * s * s + g * s * c;
         let e2 = et * s * s + es * c * c - g * s * c;
         let g12 = 2.0 * s * c * (es - et) + (c * c - s * s) * g;
@@ -167,7 +171,7 @@ impl Laminate {
     /// (eps_s, eps_th, gam) (MODEL.md A7: `P = sigma_11 t / n`).
     pub fn cord_force(&self, strain: [f64; 3], sign: f64, gauge: f64) -> f64 {
         let [es, et, g] = strain;
-        let (c, s) = (self.beta.cos(), sign * self.beta.sin());
+        let (c, s) = (self.cos_sin_beta.0, sign * self.cos_sin_beta.1);
         let e1 = et * c * c + es * s * s + g * s * c;
         let e2 = et * s * s + es * c * c - g * s * c;
         let sigma11 = self.ply.q11 * e1 + self.ply.q12 * e2;

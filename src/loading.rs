@@ -7,10 +7,12 @@ use crate::contact::compliance::Compliance;
 use crate::contact::{self, Contact, Grid, Mode, TreadStation, TreadSurface};
 use crate::design::{Design, ModelError};
 use crate::energy::{self, EnergyTerms};
-use crate::inflation::{Inflation, InflationFigures, InflationReport, fields_at, inflate};
+use crate::inflation::{Inflation, InflationFigures, fields_at, inflate};
 use crate::kinematics::{self, Strains};
 use crate::laminate::Laminate;
 use crate::tire::ContactMode;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
 use serde::Serialize;
 
 /// A design inflated and ready to be loaded: harmonic factors and tread
@@ -70,7 +72,7 @@ impl<'a> LoadSolver<'a> {
         let points: Vec<_> = s_at.iter().map(|&s| design.midline.point(s)).collect();
         let compliance =
             Compliance::new(m, tire.model.harmonics, &points, design.midline.half_length)?;
-        let inflated = InflationReport::new(design, &inflation)?.figures;
+        let inflated = InflationFigures::new(design, &inflation)?;
         Ok(LoadSolver {
             inflated,
             design,
@@ -342,12 +344,13 @@ impl StrainField {
             .collect();
         let amp = (0..xi.len())
             .map(|q| {
+                let sc = points[q].phi.sin_cos();
                 coeffs
                     .iter()
                     .enumerate()
                     .map(|(k, xk)| {
                         let f = fields_at(&b, q, l, &xk[..n], &xk[2 * n..], &xk[n..2 * n]);
-                        kinematics::strains(k as f64, &points[q], &f)
+                        kinematics::strains_with(k as f64, &points[q], sc, &f)
                     })
                     .collect()
             })
@@ -355,28 +358,60 @@ impl StrainField {
         StrainField { points, amp }
     }
 
-    /// Membrane strain (eps_s, eps_th, gam) and curvature change at station q
-    /// and the angle of `trig` (cos and sin of k theta), and their
-    /// theta-derivatives.
-    fn at(&self, q: usize, trig: &(Vec<f64>, Vec<f64>)) -> [[f64; 3]; 4] {
-        let mut out = [[0.0; 3]; 4];
-        for (k, a) in self.amp[q].iter().enumerate() {
-            let kf = k as f64;
-            let (c, s) = (trig.0[k], trig.1[k]);
-            let cosv = [a.eps_s, a.eps_th, a.kap_s, a.kap_th];
-            out[0][0] += c * cosv[0];
-            out[0][1] += c * cosv[1];
-            out[0][2] += s * a.gam;
-            out[1][0] += c * cosv[2];
-            out[1][1] += c * cosv[3];
-            out[1][2] += s * a.kap_sth2;
-            // d/dtheta
-            out[2][0] -= kf * s * cosv[0];
-            out[2][1] -= kf * s * cosv[1];
-            out[2][2] += kf * c * a.gam;
-            out[3][0] -= kf * s * cosv[2];
-            out[3][1] -= kf * s * cosv[3];
-            out[3][2] += kf * c * a.kap_sth2;
+    /// Membrane strain (eps_s, eps_th, gam) and curvature change at every
+    /// station q and every angle of `trig` (cos and sin of k theta), and
+    /// their theta-derivatives: `[q * trig.len() + j]`. The harmonic sums of
+    /// all stations and angles are two matrix products (amplitudes times
+    /// trig tables) rather than one sum per station and angle.
+    fn table(&self, trig: &[(Vec<f64>, Vec<f64>)]) -> Vec<[[f64; 3]; 4]> {
+        let (np, mt) = (self.amp.len(), trig.len());
+        let nk = self.amp.first().map_or(0, Vec::len);
+        // cos-class amplitudes (eps_s, eps_th, kap_s, kap_th) and sin-class
+        // ones (gam, kap_sth2), one row per station and quantity
+        let x1 = Mat::from_fn(4 * np, nk, |r, k| {
+            let a = &self.amp[r / 4][k];
+            [a.eps_s, a.eps_th, a.kap_s, a.kap_th][r % 4]
+        });
+        let x2 = Mat::from_fn(2 * np, nk, |r, k| {
+            let a = &self.amp[r / 2][k];
+            [a.gam, a.kap_sth2][r % 2]
+        });
+        // [cos(k theta) | k sin(k theta)] and [sin(k theta) | k cos(k theta)]
+        let t1 = Mat::from_fn(nk, 2 * mt, |k, j| {
+            if j < mt {
+                trig[j].0[k]
+            } else {
+                k as f64 * trig[j - mt].1[k]
+            }
+        });
+        let t2 = Mat::from_fn(nk, 2 * mt, |k, j| {
+            if j < mt {
+                trig[j].1[k]
+            } else {
+                k as f64 * trig[j - mt].0[k]
+            }
+        });
+        let mut r1 = Mat::<f64>::zeros(4 * np, 2 * mt);
+        let mut r2 = Mat::<f64>::zeros(2 * np, 2 * mt);
+        matmul(&mut r1, Accum::Replace, &x1, &t1, 1.0, Par::Seq);
+        matmul(&mut r2, Accum::Replace, &x2, &t2, 1.0, Par::Seq);
+        crate::simd::settle();
+        let mut out = Vec::with_capacity(np * mt);
+        for q in 0..np {
+            for j in 0..mt {
+                let (c1, c2) = (4 * q, 2 * q);
+                out.push([
+                    [r1[(c1, j)], r1[(c1 + 1, j)], r2[(c2, j)]],
+                    [r1[(c1 + 2, j)], r1[(c1 + 3, j)], r2[(c2 + 1, j)]],
+                    // d/dtheta
+                    [-r1[(c1, mt + j)], -r1[(c1 + 1, mt + j)], r2[(c2, mt + j)]],
+                    [
+                        -r1[(c1 + 2, mt + j)],
+                        -r1[(c1 + 3, mt + j)],
+                        r2[(c2 + 1, mt + j)],
+                    ],
+                ]);
+            }
         }
         out
     }
@@ -486,7 +521,18 @@ fn zero_crossing(x: &[f64], y: &[f64]) -> f64 {
 }
 
 impl LoadSolver<'_> {
+    /// The full report: figures, footprint cells and deformed midline.
     pub fn report(&self, c: &Contact) -> Result<LoadReport, ModelError> {
+        self.report_with(c, true)
+    }
+
+    /// The figures only (footprint and midline tables left empty): what a
+    /// sweep's row holds, without the 80 midline stations it never reads.
+    pub fn report_figures(&self, c: &Contact) -> Result<LoadReport, ModelError> {
+        self.report_with(c, false)
+    }
+
+    fn report_with(&self, c: &Contact, tables: bool) -> Result<LoadReport, ModelError> {
         let d = self.design;
         let tire = &d.tire;
         let g = &c.grid;
@@ -528,6 +574,9 @@ impl LoadSolver<'_> {
             }
             let p = f / a;
             p_max = p_max.max(p);
+            if !tables {
+                continue;
+            }
             let st = &g.stations[i];
             for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
                 footprint.push(FootprintCell {
@@ -584,7 +633,7 @@ impl LoadSolver<'_> {
             rho_deformed_m: vec![],
             z_deformed_m: vec![],
         };
-        for i in 0..=80 {
+        for i in (0..=80).filter(|_| tables) {
             let s = -l + 2.0 * l * i as f64 / 80.0;
             let p = d.midline.point(s);
             let (u, w) = disp_at(s, true);
@@ -716,18 +765,19 @@ impl LoadSolver<'_> {
             .iter()
             .map(|&t| crate::basis::harmonic_trig(t, nk))
             .collect();
+        let table = field.table(&trig);
+        let at = |q: usize, jt: usize| &table[q * mth + jt];
         for (i, &s) in s_st.iter().enumerate().take(ms) {
             let q = 3 * i + 1;
             let rho = field.points[q].rho;
             let zone = self.zone_of(s);
             for (jt, &th) in thetas.iter().enumerate() {
-                let tr = &trig[jt];
-                let (em, e0, ep) = (field.at(q - 1, tr), field.at(q, tr), field.at(q + 1, tr));
+                let (em, e0, ep) = (at(q - 1, jt), at(q, jt), at(q + 1, jt));
                 let mut tau_s = 0.0;
                 let mut tau_t = 0.0;
                 // plies from the outermost inward; interface below ply k
                 for k in (0..plies.count).rev() {
-                    let (_, strain, sign) = stress(q, &e0, k, false);
+                    let (_, strain, sign) = stress(q, e0, k, false);
                     let f = lams[q].cord_force(strain, sign, plies.gauge);
                     if f > best.0 {
                         best = (f, k + 1, field.points[q].s, th);
@@ -736,9 +786,9 @@ impl LoadSolver<'_> {
                     if k == 0 {
                         break;
                     }
-                    let (sm, _, _) = stress(q - 1, &em, k, false);
-                    let (sp, _, _) = stress(q + 1, &ep, k, false);
-                    let (dth, _, _) = stress(q, &e0, k, true);
+                    let (sm, _, _) = stress(q - 1, em, k, false);
+                    let (sp, _, _) = stress(q + 1, ep, k, false);
+                    let (dth, _, _) = stress(q, e0, k, true);
                     let t = plies.gauge;
                     tau_s += t * ((sp[0] - sm[0]) / (2.0 * hs) + dth[2] / rho);
                     tau_t += t * ((sp[2] - sm[2]) / (2.0 * hs) + dth[1] / rho);

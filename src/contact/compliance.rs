@@ -165,6 +165,25 @@ impl Compliance {
         out
     }
 
+    /// Accumulate `D_ii2 y` into `out`: the s-block between stations i and
+    /// i2 applied to a vector of theta amplitudes `y` (2 (K+1): the cos rows
+    /// then the sin rows, as a column of [`Compliance::theta_matrix`] times
+    /// forces). The displacement a set of forces causes at one station costs
+    /// O(K) per station pair this way, against a block product in
+    /// [`Compliance::block`].
+    pub fn apply(&self, i: usize, i2: usize, y: &[f64], out: &mut [f64]) {
+        let nk = self.harmonics + 1;
+        let at = (i * self.ms + i2) * nk;
+        let (aa, ab) = (&self.s_aa[at..at + nk], &self.s_ab[at..at + nk]);
+        let (ba, bb) = (&self.s_ba[at..at + nk], &self.s_bb[at..at + nk]);
+        let (yc, ys) = y.split_at(nk);
+        let (oc, os) = out.split_at_mut(nk);
+        for k in 0..nk {
+            oc[k] += aa[k] * yc[k] + ab[k] * ys[k];
+            os[k] += ba[k] * yc[k] + bb[k] * ys[k];
+        }
+    }
+
     /// Carcass coefficients of harmonic k under upward forces `(i, j, F)` at
     /// s-station i and theta-station j (factors `tf`):
     /// `x_k = -K_k^-1 G_k F` (3N; for k = 0 the v part is zero).
@@ -182,9 +201,24 @@ impl Compliance {
             w[ms + i] += f * tf[j].1[k];
         }
         let rows = if k == 0 { 2 * n } else { 3 * n };
-        let g = Mat::from_fn(rows, 1, |r, _| {
-            (0..2 * ms).map(|c| self.load[(r, c)] * w[c]).sum::<f64>()
-        });
+        // g = load w, column by column (the load matrix is column-major)
+        let mut g = Mat::<f64>::zeros(rows, 1);
+        let gs = g
+            .col_mut(0)
+            .try_as_col_major_mut()
+            .expect("owned column")
+            .as_slice_mut();
+        for (c, &wc) in w.iter().enumerate() {
+            let col = self
+                .load
+                .col(c)
+                .try_as_col_major()
+                .expect("owned column")
+                .as_slice();
+            for (gr, &l) in gs.iter_mut().zip(&col[..rows]) {
+                *gr += l * wc;
+            }
+        }
         let x = self.factors[k].solve(&g);
         crate::simd::settle();
         let mut out = vec![0.0; 3 * n];

@@ -111,14 +111,25 @@ fn solve_set(
     active: &[usize],
 ) -> Result<Reduced, ModelError> {
     let na = active.len();
-    let m = Mat::from_fn(na, na, |a, b| {
-        let v = c[(active[a], active[b])];
-        if a == b {
-            v + 1.0 / springs[active[a]]
-        } else {
-            v
+    // gathered column by column from C's contiguous columns (a closure per
+    // entry cost more than the factorisation's setup)
+    let mut m = Mat::<f64>::zeros(na, na);
+    for (b, &pb) in active.iter().enumerate() {
+        let src = c
+            .col(pb)
+            .try_as_col_major()
+            .expect("owned column")
+            .as_slice();
+        let dst = m
+            .col_mut(b)
+            .try_as_col_major_mut()
+            .expect("owned column")
+            .as_slice_mut();
+        for (d, &pa) in dst.iter_mut().zip(active) {
+            *d = src[pa];
         }
-    });
+        dst[b] += 1.0 / springs[pb];
+    }
     let llt = m
         .llt(Side::Lower)
         .map_err(|_| ModelError::NotPositiveDefinite { stage: "contact" })?;
@@ -233,28 +244,40 @@ pub fn solve(
         delta[i * mt + j] = hx[p] - cf[p];
     }
     let all_theta = comp.theta_matrix(&grid.tf.iter().collect::<Vec<_>>());
-    let ends = comp.theta_matrix(&[&grid.tf[0], &grid.tf[nt + 1]]);
+    // theta amplitudes of each cell row's forces, y_i2 = T f_i2; the
+    // displacement at station i is then left^T sum_i2 D_ii2 y_i2
+    let nk2 = t.nrows();
+    let y: Vec<Option<Vec<f64>>> = (1..=ns)
+        .map(|i2| {
+            let fi = &f[(i2 - 1) * nt..i2 * nt];
+            if fi.iter().all(|&v| v == 0.0) {
+                return None;
+            }
+            Some(
+                (0..nk2)
+                    .map(|r| (0..nt).map(|j| t[(r, j)] * fi[j]).sum::<f64>())
+                    .collect(),
+            )
+        })
+        .collect();
+    let mut z = vec![0.0; nk2];
     for i in 0..ns + 2 {
         // all angles on the crown and shoulder lines, the two ends elsewhere
         let full = i == 0 || i == ns + 1;
-        let (left, js): (&Mat<f64>, Vec<usize>) = if full {
-            (&all_theta, (0..mt).collect())
+        let js: Vec<usize> = if full {
+            (0..mt).collect()
         } else {
-            (&ends, vec![0, nt + 1])
+            vec![0, nt + 1]
         };
-        let mut disp = vec![0.0; js.len()];
-        for i2 in 1..=ns {
-            let fi: Vec<f64> = (1..=nt).map(|j| f[(i2 - 1) * nt + (j - 1)]).collect();
-            if fi.iter().all(|&v| v == 0.0) {
-                continue;
-            }
-            let b = comp.block(i, i2, left, &t);
-            for (r, d) in disp.iter_mut().enumerate() {
-                *d += (0..nt).map(|j| b[(r, j)] * fi[j]).sum::<f64>();
+        z.iter_mut().for_each(|v| *v = 0.0);
+        for (i2, yi) in y.iter().enumerate() {
+            if let Some(yi) = yi {
+                comp.apply(i, i2 + 1, yi, &mut z);
             }
         }
-        for (r, &j) in js.iter().enumerate() {
-            delta[i * mt + j] = grid.intrusion(surf, h, i, j) - disp[r];
+        for &j in &js {
+            let disp = (0..nk2).map(|r| all_theta[(r, j)] * z[r]).sum::<f64>();
+            delta[i * mt + j] = grid.intrusion(surf, h, i, j) - disp;
         }
     }
     Ok(Contact {

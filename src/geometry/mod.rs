@@ -59,6 +59,9 @@ pub struct Midline {
     pub half_length: f64,
     /// Radius of maximum section width (where cos(phi) = 0).
     pub rho_max_width: f64,
+    /// [`Midline::max_width_point`], found once when the midline is built
+    /// (every design of a sweep that shares the midline reads it).
+    max_width: MidlinePoint,
     shape: Shape,
 }
 
@@ -107,9 +110,18 @@ impl Midline {
         let mut m = Midline {
             half_length,
             rho_max_width: f64::NAN,
+            max_width: MidlinePoint {
+                s: f64::NAN,
+                rho: f64::NAN,
+                z: f64::NAN,
+                phi: f64::NAN,
+                k1: f64::NAN,
+                dk1: f64::NAN,
+            },
             shape,
         };
-        m.rho_max_width = m.max_width_point().rho;
+        m.max_width = m.find_max_width_point();
+        m.rho_max_width = m.max_width.rho;
         m
     }
 
@@ -126,6 +138,12 @@ impl Midline {
     /// The point of maximum section width (cos(phi) = 0), or the widest point
     /// if phi never reaches 90 deg.
     pub fn max_width_point(&self) -> MidlinePoint {
+        self.max_width
+    }
+
+    /// The search behind [`Midline::max_width_point`]: 100 samples, then
+    /// bisection on the sign of cos(phi).
+    fn find_max_width_point(&self) -> MidlinePoint {
         let l = self.half_length;
         let n = 100;
         let samples: Vec<MidlinePoint> = (0..=n)

@@ -32,23 +32,36 @@ pub(super) struct Netting {
 struct Law {
     rho_c: f64,
     rho_m: f64,
-    beta_c: f64,
     pantograph: bool,
+    /// sin and cos of the crown angle, once (the shape equation is
+    /// evaluated four times per RK4 step, thousands of steps per shape).
+    sin_bc: f64,
+    cos_bc: f64,
 }
 
 impl Law {
+    fn new(rho_c: f64, rho_m: f64, beta_c: f64, pantograph: bool) -> Law {
+        Law {
+            rho_c,
+            rho_m,
+            pantograph,
+            sin_bc: beta_c.sin(),
+            cos_bc: beta_c.cos(),
+        }
+    }
+
     /// (f, f', f'') at rho.
     fn f(&self, rho: f64) -> [f64; 3] {
-        let denom = (self.rho_c.powi(2) - self.rho_m.powi(2)) * self.beta_c.sin();
+        let denom = (self.rho_c.powi(2) - self.rho_m.powi(2)) * self.sin_bc;
         // S = sin(beta(rho)) and its derivatives in rho; cos(beta) = c rho.
         let (s, s1, s2) = if self.pantograph {
-            let c = self.beta_c.cos() / self.rho_c;
+            let c = self.cos_bc / self.rho_c;
             let s = (1.0 - (c * rho).powi(2)).max(1e-300).sqrt();
             let s1 = -c * c * rho / s;
             let s2 = -c * c / s - c.powi(4) * rho * rho / s.powi(3);
             (s, s1, s2)
         } else {
-            (self.beta_c.sin(), 0.0, 0.0)
+            (self.sin_bc, 0.0, 0.0)
         };
         let g = rho * rho - self.rho_m.powi(2);
         [
@@ -130,43 +143,46 @@ fn shoot_max_width(
     let eps = 1e-9 * rho_c;
     let tol = 1e-10 * rho_c;
     let (a, b) = (rho_b + eps, rho_c - eps);
-    let mut samples: Vec<(f64, Option<f64>)> = (0..=GRID)
-        .map(|k| {
-            let rm = a + (b - a) * k as f64 / GRID as f64;
-            (rm, z_at(rm))
-        })
-        .collect();
     let f = |rm: f64| z_at(rm).map(|z| z - z_b).ok_or(());
-    // the first sign change of z - z_b between neighbouring shapes
-    let solve = |samples: &[(f64, Option<f64>)]| {
-        for w in samples.windows(2) {
-            let (Some(za), Some(zb)) = (w[0].1, w[1].1) else {
-                continue;
-            };
-            let (fa, fb) = (za - z_b, zb - z_b);
-            if fa.abs() <= tol {
-                return Some(w[0].0);
-            }
-            if fa * fb < 0.0 {
-                // illinois wants f(a) > 0 > f(b)
-                let sign = fa.signum();
-                let root = crate::roots::illinois(
-                    |rm| f(rm).map(|v| (sign * v, ())),
-                    (w[0].0, sign * fa),
-                    (w[1].0, sign * fb),
-                    tol,
-                    eps,
-                    100,
-                );
-                if let Ok(Some((rm, _, _))) = root {
-                    return Some(rm);
-                }
+    // the root in one window of neighbouring samples, if z - z_b changes sign there
+    let window = |w: &[(f64, Option<f64>)]| {
+        let (Some(za), Some(zb)) = (w[0].1, w[1].1) else {
+            return None;
+        };
+        let (fa, fb) = (za - z_b, zb - z_b);
+        if fa.abs() <= tol {
+            return Some(w[0].0);
+        }
+        if fa * fb < 0.0 {
+            // illinois wants f(a) > 0 > f(b)
+            let sign = fa.signum();
+            let root = crate::roots::illinois(
+                |rm| f(rm).map(|v| (sign * v, ())),
+                (w[0].0, sign * fa),
+                (w[1].0, sign * fb),
+                tol,
+                eps,
+                100,
+            );
+            if let Ok(Some((rm, _, _))) = root {
+                return Some(rm);
             }
         }
         None
     };
-    if let Some(rm) = solve(&samples) {
-        return Ok(rm);
+    // the first sign change of z - z_b between neighbouring shapes
+    let solve = |samples: &[(f64, Option<f64>)]| samples.windows(2).find_map(window);
+    // The grid is shot in order and each window tried as soon as it is
+    // complete: the first window with a root is the one a scan of the whole
+    // grid would pick, so the root is the same, and the shapes beyond it
+    // (about half the grid for common tires) are never traced.
+    let mut samples: Vec<(f64, Option<f64>)> = Vec::with_capacity(GRID + 1);
+    for k in 0..=GRID {
+        let rm = a + (b - a) * k as f64 / GRID as f64;
+        samples.push((rm, z_at(rm)));
+        if let Some(rm) = samples[k.saturating_sub(1)..].windows(2).find_map(window) {
+            return Ok(rm);
+        }
     }
     let mut edges = vec![];
     for w in samples.windows(2) {
@@ -217,12 +233,7 @@ pub fn netting_profile(
     beta_c: f64,
     law: AngleLaw,
 ) -> Result<Midline, GeometryError> {
-    let make = |rho_m: f64| Law {
-        rho_c,
-        rho_m,
-        beta_c,
-        pantograph: law == AngleLaw::Pantograph,
-    };
+    let make = |rho_m: f64| Law::new(rho_c, rho_m, beta_c, law == AngleLaw::Pantograph);
     let law = match closure {
         NettingClosure::MaxWidthRadius(rho_m) => {
             let l = make(rho_m);

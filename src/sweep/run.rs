@@ -201,7 +201,7 @@ pub fn design_outputs(
         LoadCase::Load(f) => s.at_load(f),
     }
     .map_err(|e| e.to_string())?;
-    let r = s.report(&c).map_err(|e| e.to_string())?;
+    let r = s.report_figures(&c).map_err(|e| e.to_string())?;
     let mut out = values(&r.figures);
     out.extend(values(&r.inflation));
     if let Some(ob) = &spec.obstacle {
