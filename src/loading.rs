@@ -27,7 +27,13 @@ pub struct LoadSolver<'a> {
     pub ds: f64,
     /// The inflation figures, reported with every load.
     pub inflated: InflationFigures,
+    /// The contact systems of the grids solved on so far, by half-angle
+    /// (bits): a load-controlled solve comes back to the same grids.
+    systems: std::sync::Mutex<Vec<(u64, std::sync::Arc<contact::System>)>>,
 }
+
+/// Contact systems kept per design (one grid is ~300 kB).
+const SYSTEMS_KEPT: usize = 8;
 
 /// The energy terms of stage 2: the prestress of the design's own stage 1
 /// and the pressure's second-order work (A5.2, A5.3), unless `prestress` is off.
@@ -81,7 +87,38 @@ impl<'a> LoadSolver<'a> {
             compliance,
             stations,
             ds,
+            systems: std::sync::Mutex::new(vec![]),
         })
+    }
+
+    /// Contact on the grid of half-angle `theta_max` for the plane raised
+    /// by `h`, the grid's system built once per design.
+    fn contact_on(&self, theta_max: f64, h: f64, mode: Mode) -> Result<Contact, ModelError> {
+        let key = theta_max.to_bits();
+        let known = {
+            let systems = self.systems.lock().unwrap_or_else(|e| e.into_inner());
+            systems
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, s)| s.clone())
+        };
+        let sys = match known {
+            Some(s) => s,
+            None => {
+                let s = std::sync::Arc::new(contact::System::new(
+                    &self.compliance,
+                    &self.surface,
+                    self.grid(theta_max),
+                ));
+                let mut systems = self.systems.lock().unwrap_or_else(|e| e.into_inner());
+                if systems.len() >= SYSTEMS_KEPT {
+                    systems.remove(0);
+                }
+                systems.push((key, s.clone()));
+                s
+            }
+        };
+        contact::solve_system(&self.compliance, &self.surface, &sys, h, mode)
     }
 
     fn grid(&self, theta_max: f64) -> Grid {
@@ -163,13 +200,7 @@ impl<'a> LoadSolver<'a> {
                 // if contact reaches its edge
                 let mut factor = 1.25;
                 for _ in 0..6 {
-                    let c = contact::solve(
-                        &self.compliance,
-                        &self.surface,
-                        self.grid(self.theta_rigid(hg, factor)),
-                        h,
-                        Mode::Unilateral,
-                    )?;
+                    let c = self.contact_on(self.theta_rigid(hg, factor), h, Mode::Unilateral)?;
                     let nt = c.grid.nt();
                     let edge = c.forces.iter().any(|x| x.1 == nt && x.2 > 0.0);
                     if !edge {
@@ -208,8 +239,7 @@ impl<'a> LoadSolver<'a> {
                 / ns as f64
         };
         let solve = |tc: f64| -> Result<(f64, Contact), ModelError> {
-            let grid = self.grid(tc);
-            let c = contact::solve(&self.compliance, &self.surface, grid, h, Mode::Rectangle)?;
+            let c = self.contact_on(tc, h, Mode::Rectangle)?;
             Ok((edge_pressure(&c), c))
         };
         let tg = self.theta_rigid(h, 1.0);

@@ -104,13 +104,21 @@ struct Reduced {
     df_dh: Vec<f64>,
 }
 
-fn solve_set(
-    c: &Mat<f64>,
-    springs: &[f64],
-    hx: &[f64],
-    active: &[usize],
-) -> Result<Reduced, ModelError> {
+fn solve_set(sys: &System, hx: &[f64], active: &[usize]) -> Result<Reduced, ModelError> {
+    let (c, springs) = (&sys.c, &sys.springs);
     let na = active.len();
+    let rhs = Mat::from_fn(na, 2, |a, col| if col == 0 { hx[active[a]] } else { 1.0 });
+    // an active set met before on this grid (the deflection search of a
+    // load passes the same sets again): the same matrix, so its factor
+    let mut known = sys.factors.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, llt)) = known.iter().find(|(set, _)| set.as_slice() == active) {
+        let x = llt.solve(&rhs);
+        crate::simd::settle();
+        return Ok(Reduced {
+            f: (0..na).map(|a| x[(a, 0)]).collect(),
+            df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
+        });
+    }
     // gathered column by column from C's contiguous columns (a closure per
     // entry cost more than the factorisation's setup)
     let mut m = Mat::<f64>::zeros(na, na);
@@ -133,13 +141,69 @@ fn solve_set(
     let llt = m
         .llt(Side::Lower)
         .map_err(|_| ModelError::NotPositiveDefinite { stage: "contact" })?;
-    let rhs = Mat::from_fn(na, 2, |a, col| if col == 0 { hx[active[a]] } else { 1.0 });
     let x = llt.solve(&rhs);
     crate::simd::settle();
+    if known.len() >= FACTORS_KEPT {
+        known.remove(0);
+    }
+    known.push((active.to_vec(), llt));
     Ok(Reduced {
         f: (0..na).map(|a| x[(a, 0)]).collect(),
         df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
     })
+}
+
+/// Factorisations of active sets kept per grid ([`System`]).
+const FACTORS_KEPT: usize = 8;
+
+/// What every solve on one grid shares, whatever the deflection: the
+/// compliance over its cells, the spring stiffnesses, and the factors of
+/// the active sets met so far (a load-controlled solve passes the same grid
+/// and often the same sets several times).
+pub struct System {
+    pub grid: Grid,
+    /// theta factors of the cell angles, `Compliance::theta_matrix`.
+    t: Mat<f64>,
+    /// C over the cells (i-major).
+    c: Mat<f64>,
+    springs: Vec<f64>,
+    cells: Vec<(usize, usize)>,
+    factors: std::sync::Mutex<Vec<(Vec<usize>, faer::linalg::solvers::Llt<f64>)>>,
+}
+
+impl System {
+    pub fn new(comp: &Compliance, surf: &TreadSurface, grid: Grid) -> System {
+        let (ns, nt) = (grid.ns(), grid.nt());
+        let cells: Vec<(usize, usize)> = (1..=ns)
+            .flat_map(|i| (1..=nt).map(move |j| (i, j)))
+            .collect();
+        let np = cells.len();
+        // C over the cells (i-major), block by block of s-station pairs
+        let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
+        let mut c = Mat::<f64>::zeros(np, np);
+        for i in 1..=ns {
+            for i2 in i..=ns {
+                let b = comp.block(i, i2, &t, &t);
+                let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
+                c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
+                if i2 != i {
+                    c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
+                }
+            }
+        }
+        let springs: Vec<f64> = cells
+            .iter()
+            .map(|&(i, j)| grid.spring(surf, i, j))
+            .collect();
+        System {
+            grid,
+            t,
+            c,
+            springs,
+            cells,
+            factors: std::sync::Mutex::new(vec![]),
+        }
+    }
 }
 
 /// C f, one faer product.
@@ -168,28 +232,21 @@ pub fn solve(
     h: f64,
     mode: Mode,
 ) -> Result<Contact, ModelError> {
+    solve_system(comp, surf, &System::new(comp, surf, grid), h, mode)
+}
+
+/// [`solve`] on a grid whose [`System`] is already built.
+pub fn solve_system(
+    comp: &Compliance,
+    surf: &TreadSurface,
+    sys: &System,
+    h: f64,
+    mode: Mode,
+) -> Result<Contact, ModelError> {
+    let grid = &sys.grid;
     let (ns, nt) = (grid.ns(), grid.nt());
-    let cells: Vec<(usize, usize)> = (1..=ns)
-        .flat_map(|i| (1..=nt).map(move |j| (i, j)))
-        .collect();
+    let (cells, c, springs, t) = (&sys.cells, &sys.c, &sys.springs, &sys.t);
     let np = cells.len();
-    // C over the cells (i-major), block by block of s-station pairs
-    let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
-    let mut c = Mat::<f64>::zeros(np, np);
-    for i in 1..=ns {
-        for i2 in i..=ns {
-            let b = comp.block(i, i2, &t, &t);
-            let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
-            c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
-            if i2 != i {
-                c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
-            }
-        }
-    }
-    let springs: Vec<f64> = cells
-        .iter()
-        .map(|&(i, j)| grid.spring(surf, i, j))
-        .collect();
     let hx: Vec<f64> = cells
         .iter()
         .map(|&(i, j)| grid.intrusion(surf, h, i, j))
@@ -204,7 +261,7 @@ pub fn solve(
         if active.is_empty() {
             break (vec![0.0; np], None);
         }
-        let red = solve_set(&c, &springs, &hx, &active)?;
+        let red = solve_set(sys, &hx, &active)?;
         let mut f = vec![0.0; np];
         for (a, &p) in active.iter().enumerate() {
             f[p] = red.f[a];
@@ -213,7 +270,7 @@ pub fn solve(
             break (f, Some((red, active.clone())));
         }
         // compression everywhere; the consistent set is {delta > 0}
-        let cf = mat_vec(&c, &f);
+        let cf = mat_vec(c, &f);
         let next: Vec<usize> = (0..np).filter(|&p| hx[p] - cf[p] > 0.0).collect();
         if next == active {
             break (f, Some((red, active.clone())));
@@ -227,7 +284,7 @@ pub fn solve(
         active = next;
     };
     let load: f64 = f.iter().sum();
-    let cf = mat_vec(&c, &f);
+    let cf = mat_vec(c, &f);
     let energy = 0.5 * (0..np).map(|p| f[p] * cf[p]).sum::<f64>()
         + (0..np).map(|p| 0.5 * f[p] * f[p] / springs[p]).sum::<f64>();
     let stiffness = reduced.map_or(0.0, |(r, _)| r.df_dh.iter().sum());
@@ -281,7 +338,7 @@ pub fn solve(
         }
     }
     Ok(Contact {
-        grid,
+        grid: grid.clone(),
         forces,
         height: h,
         delta,
