@@ -10,6 +10,19 @@ fn main() -> ExitCode {
         // SAFETY: single-threaded at this point (nothing has been spawned)
         unsafe { std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir()) };
     }
+    // glibc maps every block above 128 kB afresh and hands freed heap tops
+    // above 128 kB back to the kernel: each design of a sweep then pays page
+    // faults for its contact compliance (192 x 192) and factors, about 60
+    // per design (README "Performance"). Blocks up to 4 MB come from the
+    // heap and 8 MB of free top stay mapped instead (the bound on what a
+    // run keeps beyond its live data).
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets allocator parameters; called before any
+    // thread exists
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 4 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 8 << 20);
+    }
     let cli = tiresweep::cli::Cli::parse();
     match tiresweep::cli::run(cli) {
         Ok(code) => code,

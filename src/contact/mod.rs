@@ -11,6 +11,7 @@ pub mod tread;
 
 use crate::design::ModelError;
 use compliance::{Compliance, theta_factors};
+use faer::linalg::solvers::Llt;
 use faer::prelude::*;
 use faer::{Mat, Side};
 pub use tread::{TreadStation, TreadSurface};
@@ -104,21 +105,31 @@ struct Reduced {
     df_dh: Vec<f64>,
 }
 
-fn solve_set(sys: &System, hx: &[f64], active: &[usize]) -> Result<Reduced, ModelError> {
+/// The forces on one active set, and the factor of its matrix when it was
+/// newly factored (None: a factor kept by the grid's [`System`] served).
+fn solve_set(
+    sys: &System,
+    hx: &[f64],
+    active: &[usize],
+) -> Result<(Reduced, Option<Llt<f64>>), ModelError> {
     let (c, springs) = (&sys.c, &sys.springs);
     let na = active.len();
     let rhs = Mat::from_fn(na, 2, |a, col| if col == 0 { hx[active[a]] } else { 1.0 });
-    // an active set met before on this grid (the deflection search of a
-    // load passes the same sets again): the same matrix, so its factor
-    let mut known = sys.factors.lock().unwrap_or_else(|e| e.into_inner());
+    // the settled set of an earlier solve on this grid (the deflection
+    // search of a load comes back to it): the same matrix, so its factor
+    let known = sys.factors.lock().unwrap_or_else(|e| e.into_inner());
     if let Some((_, llt)) = known.iter().find(|(set, _)| set.as_slice() == active) {
         let x = llt.solve(&rhs);
         crate::simd::settle();
-        return Ok(Reduced {
-            f: (0..na).map(|a| x[(a, 0)]).collect(),
-            df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
-        });
+        return Ok((
+            Reduced {
+                f: (0..na).map(|a| x[(a, 0)]).collect(),
+                df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
+            },
+            None,
+        ));
     }
+    drop(known);
     // gathered column by column from C's contiguous columns (a closure per
     // entry cost more than the factorisation's setup)
     let mut m = Mat::<f64>::zeros(na, na);
@@ -143,18 +154,18 @@ fn solve_set(sys: &System, hx: &[f64], active: &[usize]) -> Result<Reduced, Mode
         .map_err(|_| ModelError::NotPositiveDefinite { stage: "contact" })?;
     let x = llt.solve(&rhs);
     crate::simd::settle();
-    if known.len() >= FACTORS_KEPT {
-        known.remove(0);
-    }
-    known.push((active.to_vec(), llt));
-    Ok(Reduced {
-        f: (0..na).map(|a| x[(a, 0)]).collect(),
-        df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
-    })
+    Ok((
+        Reduced {
+            f: (0..na).map(|a| x[(a, 0)]).collect(),
+            df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
+        },
+        Some(llt),
+    ))
 }
 
-/// Factorisations of active sets kept per grid ([`System`]).
-const FACTORS_KEPT: usize = 8;
+/// Factors of settled active sets kept per grid ([`System`]): only the
+/// settled ones, so that a solve's memory does not grow with its iterations.
+const FACTORS_KEPT: usize = 2;
 
 /// What every solve on one grid shares, whatever the deflection: the
 /// compliance over its cells, the spring stiffnesses, and the factors of
@@ -168,7 +179,7 @@ pub struct System {
     c: Mat<f64>,
     springs: Vec<f64>,
     cells: Vec<(usize, usize)>,
-    factors: std::sync::Mutex<Vec<(Vec<usize>, faer::linalg::solvers::Llt<f64>)>>,
+    factors: std::sync::Mutex<Vec<(Vec<usize>, Llt<f64>)>>,
 }
 
 impl System {
@@ -261,18 +272,29 @@ pub fn solve_system(
         if active.is_empty() {
             break (vec![0.0; np], None);
         }
-        let red = solve_set(sys, &hx, &active)?;
+        let (red, factor) = solve_set(sys, &hx, &active)?;
         let mut f = vec![0.0; np];
         for (a, &p) in active.iter().enumerate() {
             f[p] = red.f[a];
         }
-        if mode == Mode::Rectangle {
-            break (f, Some((red, active.clone())));
-        }
         // compression everywhere; the consistent set is {delta > 0}
-        let cf = mat_vec(c, &f);
-        let next: Vec<usize> = (0..np).filter(|&p| hx[p] - cf[p] > 0.0).collect();
-        if next == active {
+        let settled = mode == Mode::Rectangle || {
+            let cf = mat_vec(c, &f);
+            let next: Vec<usize> = (0..np).filter(|&p| hx[p] - cf[p] > 0.0).collect();
+            let same = next == active;
+            if !same {
+                active = next;
+            }
+            same
+        };
+        if settled {
+            if let Some(llt) = factor {
+                let mut known = sys.factors.lock().unwrap_or_else(|e| e.into_inner());
+                if known.len() >= FACTORS_KEPT {
+                    known.remove(0);
+                }
+                known.push((active.clone(), llt));
+            }
             break (f, Some((red, active.clone())));
         }
         if iterations >= MAX_ITERATIONS {
@@ -281,7 +303,6 @@ pub fn solve_system(
                  (deflection {h:.5} m); try contact = \"seed\" or a finer tread grid"
             )));
         }
-        active = next;
     };
     let load: f64 = f.iter().sum();
     let cf = mat_vec(c, &f);
