@@ -8,7 +8,7 @@ use crate::contact::{self, Contact, Grid, Mode, TreadStation, TreadSurface};
 use crate::design::{Design, ModelError};
 use crate::energy::{self, EnergyTerms};
 use crate::inflation::{Inflation, InflationFigures, fields_at, inflate};
-use crate::kinematics::{self, Strains};
+use crate::kinematics::{self, Fields, Strains};
 use crate::laminate::Laminate;
 use crate::tire::ContactMode;
 use faer::linalg::matmul::matmul;
@@ -372,14 +372,36 @@ impl StrainField {
         let coeffs: Vec<&[f64]> = std::iter::once(x0.as_slice())
             .chain(x[1..].iter().map(Vec::as_slice))
             .collect();
-        let amp = (0..xi.len())
+        // the fields of every station and harmonic at once: basis table
+        // (stations x N) times coefficients (N x harmonics), one product per
+        // field instead of a dot product per station, harmonic and field
+        let (np, nk) = (xi.len(), coeffs.len());
+        let group = |off: usize| Mat::from_fn(n, nk, |j, k| coeffs[k][off + j]);
+        let (cu, cw, cv) = (group(0), group(n), group(2 * n));
+        let field = |table: &[f64], c: &Mat<f64>| {
+            let mut out = Mat::<f64>::zeros(np, nk);
+            let t = faer::MatRef::from_row_major_slice(table, np, n);
+            matmul(&mut out, Accum::Replace, t, c, 1.0, Par::Seq);
+            out
+        };
+        let (u, u_x) = (field(&b.u, &cu), field(&b.u_x, &cu));
+        let (v, v_x) = (field(&b.v, &cv), field(&b.v_x, &cv));
+        let (w, w_x, w_xx) = (field(&b.w, &cw), field(&b.w_x, &cw), field(&b.w_xx, &cw));
+        crate::simd::settle();
+        let amp = (0..np)
             .map(|q| {
                 let sc = points[q].phi.sin_cos();
-                coeffs
-                    .iter()
-                    .enumerate()
-                    .map(|(k, xk)| {
-                        let f = fields_at(&b, q, l, &xk[..n], &xk[2 * n..], &xk[n..2 * n]);
+                (0..nk)
+                    .map(|k| {
+                        let f = Fields {
+                            u: u[(q, k)],
+                            u_s: u_x[(q, k)] / l,
+                            v: v[(q, k)],
+                            v_s: v_x[(q, k)] / l,
+                            w: w[(q, k)],
+                            w_s: w_x[(q, k)] / l,
+                            w_ss: w_xx[(q, k)] / (l * l),
+                        };
                         kinematics::strains_with(k as f64, &points[q], sc, &f)
                     })
                     .collect()
@@ -807,7 +829,9 @@ impl LoadSolver<'_> {
                 let mut tau_t = 0.0;
                 // plies from the outermost inward; interface below ply k
                 for k in (0..plies.count).rev() {
-                    let (_, strain, sign) = stress(q, e0, k, false);
+                    // the ply strain alone (its stress is not needed here)
+                    let (z, sign) = Laminate::ply_position(k, plies);
+                    let strain: [f64; 3] = std::array::from_fn(|c| e0[0][c] + z * e0[1][c]);
                     let f = lams[q].cord_force(strain, sign, plies.gauge);
                     if f > best.0 {
                         best = (f, k + 1, field.points[q].s, th);
