@@ -279,15 +279,24 @@ fn assemble_in(
     // column-major (rows x nd) storage per power of k, written through plain slices
     let mut g: Vec<&mut [f64]> = g_all.chunks_mut(rows * nd).take(powers).collect();
     let mut cg: Vec<&mut [f64]> = cg_all.chunks_mut(rows * nd).take(powers).collect();
-    for qn in 0..nq {
-        let pt = &t.points[qn];
-        // both halves of the meridian: factor 2; ds = L dxi; area rho ds dtheta
-        let wq = 2.0 * b.weight[qn] * l * pt.rho;
-        let n0 = terms.prestress.map(|n0| n0[qn]);
-        let c = density(&t.laminates[qn], pt, n0, terms.pressure_v2);
-        let sc = pt.phi.sin_cos();
-        let dofs = if scope == Scope::All { nd } else { 2 * n };
-        for j in 0..dofs {
+    // per node: weight, energy density and sin/cos(phi)
+    let nodes: Vec<(f64, Vec<(usize, usize, f64)>, (f64, f64))> = (0..nq)
+        .map(|qn| {
+            let pt = &t.points[qn];
+            // both halves of the meridian: factor 2; ds = L dxi; area rho ds dtheta
+            let wq = 2.0 * b.weight[qn] * l * pt.rho;
+            let n0 = terms.prestress.map(|n0| n0[qn]);
+            let c = density(&t.laminates[qn], pt, n0, terms.pressure_v2);
+            (wq, c, pt.phi.sin_cos())
+        })
+        .collect();
+    let dofs = if scope == Scope::All { nd } else { 2 * n };
+    // dof-major, nodes inner: each column of G and C G is written in order
+    // (node-major strode across all columns of the 1.5 MB buffers, a cache
+    // and TLB miss per write)
+    for j in 0..dofs {
+        for (qn, (wq, c, sc)) in nodes.iter().enumerate() {
+            let (wq, sc, pt) = (*wq, *sc, &t.points[qn]);
             let f = dof_fields(b, qn, j, l);
             let g0 = generalized_with(0.0, pt, sc, &f);
             let parts = if scope == Scope::All {
@@ -303,7 +312,7 @@ fn assemble_in(
             for (a, ga) in parts.iter().enumerate().take(powers) {
                 let (col, ccol) = (&mut g[a][j * rows..], &mut cg[a][j * rows..]);
                 let mut acc = [0.0; NQ];
-                for &(i, m, cim) in &c {
+                for &(i, m, cim) in c {
                     acc[i] += wq * cim * ga[m];
                 }
                 for (i, (&v, &cv)) in ga.iter().zip(&acc).enumerate() {
