@@ -169,14 +169,12 @@ pub fn generalized_with(k: f64, g: &MidlinePoint, sc: (f64, f64), f: &Fields) ->
     out
 }
 
+/// Nonzero entries `(i, j, C_ij)` of an energy density matrix.
+type Density = Vec<(usize, usize, f64)>;
+
 /// The energy density matrix C at a node (density = 1/2 g^T C g), as its
 /// nonzero entries (i, j, C_ij), both triangles.
-fn density(
-    lam: &Laminate,
-    g: &MidlinePoint,
-    n0: Option<[f64; 2]>,
-    p: f64,
-) -> Vec<(usize, usize, f64)> {
+fn density(lam: &Laminate, g: &MidlinePoint, n0: Option<[f64; 2]>, p: f64) -> Density {
     let mut c: Vec<(usize, usize, f64)> = Vec::with_capacity(32);
     let mut sym = |i: usize, j: usize, v: f64| {
         c.push((i, j, v));
@@ -280,7 +278,7 @@ fn assemble_in(
     let mut g: Vec<&mut [f64]> = g_all.chunks_mut(rows * nd).take(powers).collect();
     let mut cg: Vec<&mut [f64]> = cg_all.chunks_mut(rows * nd).take(powers).collect();
     // per node: weight, energy density and sin/cos(phi)
-    let nodes: Vec<(f64, Vec<(usize, usize, f64)>, (f64, f64))> = (0..nq)
+    let nodes: Vec<(f64, Density, (f64, f64))> = (0..nq)
         .map(|qn| {
             let pt = &t.points[qn];
             // both halves of the meridian: factor 2; ds = L dxi; area rho ds dtheta
