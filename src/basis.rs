@@ -195,4 +195,31 @@ mod tests {
         assert_eq!(t.u.len(), 40 * n);
         assert!((t.weight.iter().sum::<f64>() - 1.0).abs() < 1e-14);
     }
+
+    #[test]
+    fn basis_tables_by_recurrence_match_direct_evaluation() {
+        let n = 60;
+        let xi: Vec<f64> = (0..=40).map(|i| i as f64 / 40.0).collect();
+        let t = BasisTables::at(n, xi.clone(), vec![1.0; xi.len()]);
+        for (q, &x) in xi.iter().enumerate() {
+            for j in 1..=n {
+                let (a, sg) = (j as f64 * PI, if j % 2 == 0 { 1.0 } else { -1.0 });
+                let b = (2 * j - 1) as f64 * PI / 2.0;
+                let i = q * n + j - 1;
+                let close = |got: f64, want: f64, scale: f64| {
+                    assert!(
+                        (got - want).abs() < 1e-12 * scale,
+                        "xi {x} j {j}: {got} vs {want}"
+                    )
+                };
+                close(t.u[i], (a * x).sin(), 1.0);
+                close(t.u_x[i], a * (a * x).cos(), a);
+                close(t.v[i], (b * x).cos(), 1.0);
+                close(t.v_x[i], -b * (b * x).sin(), b);
+                close(t.w[i], 1.0 - sg * (a * x).cos(), 1.0);
+                close(t.w_x[i], sg * a * (a * x).sin(), a);
+                close(t.w_xx[i], sg * a * a * (a * x).cos(), a * a);
+            }
+        }
+    }
 }

@@ -325,3 +325,55 @@ fn deflection_errors_name_no_flag_and_tiny_deflections_are_refused() {
         );
     });
 }
+
+/// The contact systems a load solver keeps per grid (compliance over the
+/// cells, factors of settled active sets) change no answer: a second load
+/// solve on the same solver, which reuses them, and a solve on a fresh
+/// solver agree bit for bit, and so does a deflection solve after them.
+#[test]
+fn kept_contact_systems_change_no_answer() {
+    let t = cooper();
+    let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+    let d = Design::new(&t, &basis).unwrap();
+    let reused = LoadSolver::new(&d, &basis).unwrap();
+    let first = reused.at_load(4000.0).unwrap();
+    let again = reused.at_load(4000.0).unwrap();
+    let after = reused.at_deflection(first.height).unwrap();
+    let fresh = LoadSolver::new(&d, &basis).unwrap();
+    let cold = fresh.at_load(4000.0).unwrap();
+    for c in [&again, &cold] {
+        assert_eq!(c.height.to_bits(), first.height.to_bits());
+        assert_eq!(c.load.to_bits(), first.load.to_bits());
+        assert_eq!(c.stiffness.to_bits(), first.stiffness.to_bits());
+        assert_eq!(c.iterations, first.iterations);
+        assert_eq!(c.forces, first.forces);
+    }
+    let cold_h = LoadSolver::new(&d, &basis)
+        .unwrap()
+        .at_deflection(first.height)
+        .unwrap();
+    assert_eq!(after.forces, cold_h.forces);
+    assert_eq!(after.delta.len(), cold_h.delta.len());
+    for (a, b) in after.delta.iter().zip(&cold_h.delta) {
+        assert_eq!(a.to_bits(), b.to_bits());
+    }
+}
+
+/// A sweep row's report (figures only) has the figures of the full report.
+#[test]
+fn report_figures_are_those_of_the_full_report() {
+    with_solver(&cooper(), |s| {
+        let c = s.at_deflection(1.0 * IN).unwrap();
+        let (full, row) = (s.report(&c).unwrap(), s.report_figures(&c).unwrap());
+        assert_eq!(
+            serde_json::to_string(&full.figures).unwrap(),
+            serde_json::to_string(&row.figures).unwrap()
+        );
+        assert_eq!(
+            serde_json::to_string(&full.inflation).unwrap(),
+            serde_json::to_string(&row.inflation).unwrap()
+        );
+        assert!(!full.footprint.is_empty() && row.footprint.is_empty());
+        assert_eq!(full.midline.s_m.len(), 81);
+    });
+}
