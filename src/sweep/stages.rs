@@ -253,10 +253,10 @@ fn prepare_one(spec: &SweepSpec, cache: &Cache, values: &[toml::Value]) -> Outco
 /// entries (what a backend must return; anything else is retried).
 fn well_formed(m: &HarmonicMatrices, b: &BasisTables) -> bool {
     let nd = 3 * b.terms;
+    // column slices: an indexed (i, j) scan with bounds checks cost 1.5 %
+    // of a CPU sweep
     let ok = |x: &faer::Mat<f64>| {
-        x.nrows() == nd
-            && x.ncols() == nd
-            && (0..nd).all(|j| (0..nd).all(|i| x[(i, j)].is_finite()))
+        x.nrows() == nd && x.ncols() == nd && x.col_iter().all(|c| c.iter().all(|v| v.is_finite()))
     };
     m.terms == b.terms && ok(&m.p0_cos) && m.p.iter().all(ok)
 }
