@@ -114,11 +114,20 @@ impl BasisTables {
             w_xx: table(),
         };
         for &x in &xi {
+            // sin/cos of j pi x and (j - 1/2) pi x by the Chebyshev recurrence
+            // (two sincos per point instead of 2N: these tables are built per
+            // design at the report and tread stations)
+            let (s1, c1) = (PI * x).sin_cos();
+            let (sh, ch) = (0.5 * PI * x).sin_cos();
+            let (mut sa0, mut ca0, mut sa, mut ca) = (0.0, 1.0, s1, c1);
+            let (mut sb0, mut cb0, mut sb, mut cb) = (-sh, ch, sh, ch);
             for j in 1..=terms {
+                if j > 1 {
+                    (sa0, ca0, sa, ca) = (sa, ca, 2.0 * c1 * sa - sa0, 2.0 * c1 * ca - ca0);
+                    (sb0, cb0, sb, cb) = (sb, cb, 2.0 * c1 * sb - sb0, 2.0 * c1 * cb - cb0);
+                }
                 let (a, sg) = (j as f64 * PI, if j % 2 == 0 { 1.0 } else { -1.0 });
                 let b = (2 * j - 1) as f64 * PI / 2.0;
-                let (sa, ca) = (a * x).sin_cos();
-                let (sb, cb) = (b * x).sin_cos();
                 t.u.push(sa);
                 t.u_x.push(a * ca);
                 t.v.push(cb);
@@ -185,5 +194,32 @@ mod tests {
         let t = BasisTables::new(n, 40);
         assert_eq!(t.u.len(), 40 * n);
         assert!((t.weight.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn basis_tables_by_recurrence_match_direct_evaluation() {
+        let n = 60;
+        let xi: Vec<f64> = (0..=40).map(|i| i as f64 / 40.0).collect();
+        let t = BasisTables::at(n, xi.clone(), vec![1.0; xi.len()]);
+        for (q, &x) in xi.iter().enumerate() {
+            for j in 1..=n {
+                let (a, sg) = (j as f64 * PI, if j % 2 == 0 { 1.0 } else { -1.0 });
+                let b = (2 * j - 1) as f64 * PI / 2.0;
+                let i = q * n + j - 1;
+                let close = |got: f64, want: f64, scale: f64| {
+                    assert!(
+                        (got - want).abs() < 1e-12 * scale,
+                        "xi {x} j {j}: {got} vs {want}"
+                    )
+                };
+                close(t.u[i], (a * x).sin(), 1.0);
+                close(t.u_x[i], a * (a * x).cos(), a);
+                close(t.v[i], (b * x).cos(), 1.0);
+                close(t.v_x[i], -b * (b * x).sin(), b);
+                close(t.w[i], 1.0 - sg * (a * x).cos(), 1.0);
+                close(t.w_x[i], sg * a * (a * x).sin(), a);
+                close(t.w_xx[i], sg * a * a * (a * x).cos(), a * a);
+            }
+        }
     }
 }

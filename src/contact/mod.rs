@@ -11,6 +11,7 @@ pub mod tread;
 
 use crate::design::ModelError;
 use compliance::{Compliance, theta_factors};
+use faer::linalg::solvers::Llt;
 use faer::prelude::*;
 use faer::{Mat, Side};
 pub use tread::{TreadStation, TreadSurface};
@@ -104,31 +105,116 @@ struct Reduced {
     df_dh: Vec<f64>,
 }
 
+/// The forces on one active set, and the factor of its matrix when it was
+/// newly factored (None: a factor kept by the grid's [`System`] served).
 fn solve_set(
-    c: &Mat<f64>,
-    springs: &[f64],
+    sys: &System,
     hx: &[f64],
     active: &[usize],
-) -> Result<Reduced, ModelError> {
+) -> Result<(Reduced, Option<Llt<f64>>), ModelError> {
+    let (c, springs) = (&sys.c, &sys.springs);
     let na = active.len();
-    let m = Mat::from_fn(na, na, |a, b| {
-        let v = c[(active[a], active[b])];
-        if a == b {
-            v + 1.0 / springs[active[a]]
-        } else {
-            v
+    let rhs = Mat::from_fn(na, 2, |a, col| if col == 0 { hx[active[a]] } else { 1.0 });
+    // the settled set of an earlier solve on this grid (the deflection
+    // search of a load comes back to it): the same matrix, so its factor
+    let known = sys.factors.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, llt)) = known.iter().find(|(set, _)| set.as_slice() == active) {
+        let x = llt.solve(&rhs);
+        crate::simd::settle();
+        return Ok((
+            Reduced {
+                f: (0..na).map(|a| x[(a, 0)]).collect(),
+                df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
+            },
+            None,
+        ));
+    }
+    drop(known);
+    // gathered column by column from C's contiguous columns (a closure per
+    // entry cost more than the factorisation's setup)
+    let mut m = Mat::<f64>::zeros(na, na);
+    for (b, &pb) in active.iter().enumerate() {
+        let src = c
+            .col(pb)
+            .try_as_col_major()
+            .expect("owned column")
+            .as_slice();
+        let dst = m
+            .col_mut(b)
+            .try_as_col_major_mut()
+            .expect("owned column")
+            .as_slice_mut();
+        for (d, &pa) in dst.iter_mut().zip(active) {
+            *d = src[pa];
         }
-    });
+        dst[b] += 1.0 / springs[pb];
+    }
     let llt = m
         .llt(Side::Lower)
         .map_err(|_| ModelError::NotPositiveDefinite { stage: "contact" })?;
-    let rhs = Mat::from_fn(na, 2, |a, col| if col == 0 { hx[active[a]] } else { 1.0 });
     let x = llt.solve(&rhs);
     crate::simd::settle();
-    Ok(Reduced {
-        f: (0..na).map(|a| x[(a, 0)]).collect(),
-        df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
-    })
+    Ok((
+        Reduced {
+            f: (0..na).map(|a| x[(a, 0)]).collect(),
+            df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
+        },
+        Some(llt),
+    ))
+}
+
+/// Factors of settled active sets kept per grid ([`System`]): only the
+/// settled ones, so that a solve's memory does not grow with its iterations.
+const FACTORS_KEPT: usize = 2;
+
+/// What every solve on one grid shares, whatever the deflection: the
+/// compliance over its cells, the spring stiffnesses, and the factors of
+/// the active sets met so far (a load-controlled solve passes the same grid
+/// and often the same sets several times).
+pub struct System {
+    pub grid: Grid,
+    /// theta factors of the cell angles, `Compliance::theta_matrix`.
+    t: Mat<f64>,
+    /// C over the cells (i-major).
+    c: Mat<f64>,
+    springs: Vec<f64>,
+    cells: Vec<(usize, usize)>,
+    factors: std::sync::Mutex<Vec<(Vec<usize>, Llt<f64>)>>,
+}
+
+impl System {
+    pub fn new(comp: &Compliance, surf: &TreadSurface, grid: Grid) -> System {
+        let (ns, nt) = (grid.ns(), grid.nt());
+        let cells: Vec<(usize, usize)> = (1..=ns)
+            .flat_map(|i| (1..=nt).map(move |j| (i, j)))
+            .collect();
+        let np = cells.len();
+        // C over the cells (i-major), block by block of s-station pairs
+        let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
+        let mut c = Mat::<f64>::zeros(np, np);
+        for i in 1..=ns {
+            for i2 in i..=ns {
+                let b = comp.block(i, i2, &t, &t);
+                let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
+                c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
+                if i2 != i {
+                    c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
+                }
+            }
+        }
+        let springs: Vec<f64> = cells
+            .iter()
+            .map(|&(i, j)| grid.spring(surf, i, j))
+            .collect();
+        System {
+            grid,
+            t,
+            c,
+            springs,
+            cells,
+            factors: std::sync::Mutex::new(vec![]),
+        }
+    }
 }
 
 /// C f, one faer product.
@@ -157,28 +243,21 @@ pub fn solve(
     h: f64,
     mode: Mode,
 ) -> Result<Contact, ModelError> {
+    solve_system(comp, surf, &System::new(comp, surf, grid), h, mode)
+}
+
+/// [`solve`] on a grid whose [`System`] is already built.
+pub fn solve_system(
+    comp: &Compliance,
+    surf: &TreadSurface,
+    sys: &System,
+    h: f64,
+    mode: Mode,
+) -> Result<Contact, ModelError> {
+    let grid = &sys.grid;
     let (ns, nt) = (grid.ns(), grid.nt());
-    let cells: Vec<(usize, usize)> = (1..=ns)
-        .flat_map(|i| (1..=nt).map(move |j| (i, j)))
-        .collect();
+    let (cells, c, springs, t) = (&sys.cells, &sys.c, &sys.springs, &sys.t);
     let np = cells.len();
-    // C over the cells (i-major), block by block of s-station pairs
-    let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
-    let mut c = Mat::<f64>::zeros(np, np);
-    for i in 1..=ns {
-        for i2 in i..=ns {
-            let b = comp.block(i, i2, &t, &t);
-            let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
-            c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
-            if i2 != i {
-                c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
-            }
-        }
-    }
-    let springs: Vec<f64> = cells
-        .iter()
-        .map(|&(i, j)| grid.spring(surf, i, j))
-        .collect();
     let hx: Vec<f64> = cells
         .iter()
         .map(|&(i, j)| grid.intrusion(surf, h, i, j))
@@ -193,18 +272,29 @@ pub fn solve(
         if active.is_empty() {
             break (vec![0.0; np], None);
         }
-        let red = solve_set(&c, &springs, &hx, &active)?;
+        let (red, factor) = solve_set(sys, &hx, &active)?;
         let mut f = vec![0.0; np];
         for (a, &p) in active.iter().enumerate() {
             f[p] = red.f[a];
         }
-        if mode == Mode::Rectangle {
-            break (f, Some((red, active.clone())));
-        }
         // compression everywhere; the consistent set is {delta > 0}
-        let cf = mat_vec(&c, &f);
-        let next: Vec<usize> = (0..np).filter(|&p| hx[p] - cf[p] > 0.0).collect();
-        if next == active {
+        let settled = mode == Mode::Rectangle || {
+            let cf = mat_vec(c, &f);
+            let next: Vec<usize> = (0..np).filter(|&p| hx[p] - cf[p] > 0.0).collect();
+            let same = next == active;
+            if !same {
+                active = next;
+            }
+            same
+        };
+        if settled {
+            if let Some(llt) = factor {
+                let mut known = sys.factors.lock().unwrap_or_else(|e| e.into_inner());
+                if known.len() >= FACTORS_KEPT {
+                    known.remove(0);
+                }
+                known.push((active.clone(), llt));
+            }
             break (f, Some((red, active.clone())));
         }
         if iterations >= MAX_ITERATIONS {
@@ -213,10 +303,9 @@ pub fn solve(
                  (deflection {h:.5} m); try contact = \"seed\" or a finer tread grid"
             )));
         }
-        active = next;
     };
     let load: f64 = f.iter().sum();
-    let cf = mat_vec(&c, &f);
+    let cf = mat_vec(c, &f);
     let energy = 0.5 * (0..np).map(|p| f[p] * cf[p]).sum::<f64>()
         + (0..np).map(|p| 0.5 * f[p] * f[p] / springs[p]).sum::<f64>();
     let stiffness = reduced.map_or(0.0, |(r, _)| r.df_dh.iter().sum());
@@ -233,32 +322,44 @@ pub fn solve(
         delta[i * mt + j] = hx[p] - cf[p];
     }
     let all_theta = comp.theta_matrix(&grid.tf.iter().collect::<Vec<_>>());
-    let ends = comp.theta_matrix(&[&grid.tf[0], &grid.tf[nt + 1]]);
+    // theta amplitudes of each cell row's forces, y_i2 = T f_i2; the
+    // displacement at station i is then left^T sum_i2 D_ii2 y_i2
+    let nk2 = t.nrows();
+    let y: Vec<Option<Vec<f64>>> = (1..=ns)
+        .map(|i2| {
+            let fi = &f[(i2 - 1) * nt..i2 * nt];
+            if fi.iter().all(|&v| v == 0.0) {
+                return None;
+            }
+            Some(
+                (0..nk2)
+                    .map(|r| (0..nt).map(|j| t[(r, j)] * fi[j]).sum::<f64>())
+                    .collect(),
+            )
+        })
+        .collect();
+    let mut z = vec![0.0; nk2];
     for i in 0..ns + 2 {
         // all angles on the crown and shoulder lines, the two ends elsewhere
         let full = i == 0 || i == ns + 1;
-        let (left, js): (&Mat<f64>, Vec<usize>) = if full {
-            (&all_theta, (0..mt).collect())
+        let js: Vec<usize> = if full {
+            (0..mt).collect()
         } else {
-            (&ends, vec![0, nt + 1])
+            vec![0, nt + 1]
         };
-        let mut disp = vec![0.0; js.len()];
-        for i2 in 1..=ns {
-            let fi: Vec<f64> = (1..=nt).map(|j| f[(i2 - 1) * nt + (j - 1)]).collect();
-            if fi.iter().all(|&v| v == 0.0) {
-                continue;
-            }
-            let b = comp.block(i, i2, left, &t);
-            for (r, d) in disp.iter_mut().enumerate() {
-                *d += (0..nt).map(|j| b[(r, j)] * fi[j]).sum::<f64>();
+        z.iter_mut().for_each(|v| *v = 0.0);
+        for (i2, yi) in y.iter().enumerate() {
+            if let Some(yi) = yi {
+                comp.apply(i, i2 + 1, yi, &mut z);
             }
         }
-        for (r, &j) in js.iter().enumerate() {
-            delta[i * mt + j] = grid.intrusion(surf, h, i, j) - disp[r];
+        for &j in &js {
+            let disp = (0..nk2).map(|r| all_theta[(r, j)] * z[r]).sum::<f64>();
+            delta[i * mt + j] = grid.intrusion(surf, h, i, j) - disp;
         }
     }
     Ok(Contact {
-        grid,
+        grid: grid.clone(),
         forces,
         height: h,
         delta,

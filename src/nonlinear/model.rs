@@ -63,6 +63,23 @@ impl<'a> ShellModel<'a> {
         }
     }
 
+    /// What a sweep row holds: [`Self::report_at_deflection`] without the
+    /// footprint and midline tables in the linear mode (the nonlinear
+    /// report is cheap beside its solve).
+    pub fn figures_at_deflection(&self, h: f64) -> Result<LoadReport, ModelError> {
+        match self {
+            ShellModel::Linear(s) => s.report_figures(&s.at_deflection(h)?),
+            ShellModel::Nonlinear(_) => self.report_at_deflection(h),
+        }
+    }
+
+    pub fn figures_at_load(&self, f: f64) -> Result<LoadReport, ModelError> {
+        match self {
+            ShellModel::Linear(s) => s.report_figures(&s.at_load(f)?),
+            ShellModel::Nonlinear(_) => self.report_at_load(f),
+        }
+    }
+
     /// The load at deflection h.
     pub fn load_at(&self, h: f64) -> Result<f64, ModelError> {
         match self {

@@ -222,8 +222,8 @@ pub fn design_outputs(
     s: &crate::nonlinear::ShellModel,
 ) -> std::result::Result<Vec<f64>, String> {
     let r = match spec.load {
-        LoadCase::Deflection(h) => s.report_at_deflection(h),
-        LoadCase::Load(f) => s.report_at_load(f),
+        LoadCase::Deflection(h) => s.figures_at_deflection(h),
+        LoadCase::Load(f) => s.figures_at_load(f),
     }
     .map_err(|e| e.to_string())?;
     let mut out = values(&r.figures);
