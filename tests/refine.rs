@@ -189,6 +189,9 @@ fn refine_errors_name_the_flag_and_touch_nothing() {
         &["refine", d.path().to_str().unwrap()],
         "not a sweep output directory",
     );
+    // an unfinished sweep (no summary.json yet) is not refined
+    std::fs::remove_file(out.join("summary.json")).unwrap();
+    run_fails(&["refine", o], "the sweep has not finished");
 }
 
 #[test]

@@ -213,6 +213,13 @@ fn nonlinear_spec(dir: &Path) -> Result<(SweepSpec, SweepSpec)> {
             spec.tire_name
         );
     }
+    // a sweep writes summary.json last: without it the front may change
+    if !dir.join("summary.json").is_file() {
+        bail_input!(
+            "{}: no summary.json, the sweep has not finished: resume it (sweep --resume) or merge its shards first",
+            dir.display()
+        );
+    }
     if spec.axes.iter().any(|a| a.path == "model.kinematics") {
         bail_input!(
             "{}: the sweep varies model.kinematics already: its results.csv holds both modes",
