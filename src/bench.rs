@@ -14,6 +14,31 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// One run's phase durations (ms), from the instants between them.
+fn record(times: &mut [Vec<f64>], marks: &[Instant]) {
+    for (v, w) in times.iter_mut().zip(marks.windows(2)) {
+        v.push((w[1] - w[0]).as_secs_f64() * 1e3);
+    }
+}
+
+/// A line per phase (its median), then the sum of phases `solve` as the
+/// single load solve.
+fn phase_lines(
+    out: &mut String,
+    names: &[&str],
+    times: &[Vec<f64>],
+    solve: std::ops::Range<usize>,
+    solve_name: &str,
+) {
+    let med: Vec<f64> = times.iter().map(|v| median(v.clone())).collect();
+    let w = names.iter().map(|n| n.len()).max().unwrap_or(0).max(45);
+    for (n, t) in names.iter().zip(&med) {
+        let _ = writeln!(out, "  {n:<w$} {t:>9.3} ms");
+    }
+    let total: f64 = med[solve].iter().sum();
+    let _ = writeln!(out, "  {solve_name:<w$} {total:>9.3} ms");
+}
+
 /// Median wall time of each phase over `repeat` runs.
 pub fn load_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
     if t.model.kinematics == crate::tire::Kinematics::Nonlinear {
@@ -34,12 +59,7 @@ pub fn load_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
         let t4 = Instant::now();
         let r = s.report(&c)?;
         let t5 = Instant::now();
-        for (v, (a, b)) in times
-            .iter_mut()
-            .zip([(t0, t1), (t1, t2), (t2, t3), (t3, t4), (t4, t5)])
-        {
-            v.push((b - a).as_secs_f64() * 1e3);
-        }
+        record(&mut times, &[t0, t1, t2, t3, t4, t5]);
         last = Some((
             r.figures.load_N,
             c.forces.iter().filter(|f| f.2 > 0.0).count(),
@@ -54,7 +74,6 @@ pub fn load_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
         "contact solve",
         "report (cord loads, interply shear)",
     ];
-    let med: Vec<f64> = times.iter().map(|v| median(v.clone())).collect();
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -70,14 +89,12 @@ pub fn load_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
         active,
         iterations
     );
-    for (n, t) in names.iter().zip(&med) {
-        let _ = writeln!(out, "  {n:<45} {t:>9.3} ms");
-    }
-    let _ = writeln!(
-        out,
-        "  {:<45} {:>9.3} ms",
+    phase_lines(
+        &mut out,
+        &names,
+        &times,
+        1..4,
         "single load solve (geometry .. contact)",
-        med[1] + med[2] + med[3]
     );
     Ok(out)
 }
@@ -104,13 +121,7 @@ fn nonlinear_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
         let t5 = Instant::now();
         let r = s.report(&c)?;
         let t6 = Instant::now();
-        for (v, (a, b)) in
-            times
-                .iter_mut()
-                .zip([(t0, t1), (t1, t2), (t2, t3), (t3, t4), (t4, t5), (t5, t6)])
-        {
-            v.push((b - a).as_secs_f64() * 1e3);
-        }
+        record(&mut times, &[t0, t1, t2, t3, t4, t5, t6]);
         last = Some((r.figures.load_N, c.convergence.clone()));
     }
     let (load, conv) = last.expect("repeat >= 1");
@@ -122,7 +133,6 @@ fn nonlinear_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
         "stage 2: Newton-Krylov with contact",
         "report (cord loads, interply shear)",
     ];
-    let med: Vec<f64> = times.iter().map(|v| median(v.clone())).collect();
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -141,14 +151,12 @@ fn nonlinear_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
         conv.newton_iterations,
         conv.krylov_iterations
     );
-    for (n, t) in names.iter().zip(&med) {
-        let _ = writeln!(out, "  {n:<50} {t:>9.3} ms");
-    }
-    let _ = writeln!(
-        out,
-        "  {:<50} {:>9.3} ms",
+    phase_lines(
+        &mut out,
+        &names,
+        &times,
+        1..5,
         "single load solve (geometry .. stage 2)",
-        med[1] + med[2] + med[3] + med[4]
     );
     Ok(out)
 }

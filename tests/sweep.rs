@@ -500,6 +500,21 @@ fn a_failing_design_gets_its_status_and_the_sweep_goes_on() {
 }
 
 /// Every file under `dir`, path and bytes (to assert "left as it was").
+/// The sweep file `sweep` with one pressure changed: another sweep, beside it.
+fn other_sweep(sweep: &Path) -> PathBuf {
+    let other = sweep.with_file_name("other.toml");
+    let text = std::fs::read_to_string(sweep).unwrap();
+    std::fs::write(&other, text.replace("\"28 psi\"", "\"30 psi\"")).unwrap();
+    other
+}
+
+/// `args` fail with `needle` (exit 2) and leave every file under `dir` as it was.
+fn refused_untouched(dir: &Path, args: &[&str], needle: &str) {
+    let before = snapshot(dir);
+    run_fails(args, needle);
+    assert_eq!(snapshot(dir), before, "{args:?} changed {}", dir.display());
+}
+
 fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     let mut out = vec![];
     let mut stack = vec![dir.to_path_buf()];
@@ -543,8 +558,8 @@ fn resume_and_merge_refuse_an_edited_tire() {
         .find(|l| l.trim_start().starts_with("shear_modulus"))
         .unwrap();
     std::fs::write(&tire, text.replacen(line, "shear_modulus = \"1.1 MPa\"", 1)).unwrap();
-    let before = snapshot(&sh);
-    run_fails(
+    refused_untouched(
+        &sh,
         &[
             "sweep",
             s,
@@ -567,7 +582,6 @@ fn resume_and_merge_refuse_an_edited_tire() {
         ],
         "computed with another tire",
     );
-    assert_eq!(snapshot(&sh), before);
     assert!(!merged.exists());
     // restored, both go through
     std::fs::write(&tire, &text).unwrap();
@@ -624,23 +638,15 @@ fn refused_sweeps_leave_the_output_as_it_was() {
         "design_id,x,status\n0,1,ok\n1,2",
     )
     .unwrap();
-    let before = snapshot(&foreign);
-    run_fails(
+    refused_untouched(
+        &foreign,
         &["sweep", s, "--out", foreign.to_str().unwrap(), "--resume"],
         "its columns differ from this sweep's",
     );
-    assert_eq!(snapshot(&foreign), before);
     // a full output of another sweep is refused without --force, untouched
-    let other = d.path().join("other.toml");
-    std::fs::write(
-        &other,
-        std::fs::read_to_string(&sweep)
-            .unwrap()
-            .replace("\"28 psi\"", "\"30 psi\""),
-    )
-    .unwrap();
-    let before = snapshot(&full);
-    run_fails(
+    let other = other_sweep(&sweep);
+    refused_untouched(
+        &full,
         &[
             "sweep",
             other.to_str().unwrap(),
@@ -649,7 +655,6 @@ fn refused_sweeps_leave_the_output_as_it_was() {
         ],
         "was made by a different sweep file (its sweep.toml differs): choose another --out, or pass --force",
     );
-    assert_eq!(snapshot(&full), before);
 }
 
 #[test]
@@ -1172,35 +1177,26 @@ fn rerunning_a_sweep_explains_itself() {
     let text = std::fs::read_to_string(out.join("results.csv")).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     std::fs::write(cut.join("results.csv"), lines[..8].join("\n") + "\n").unwrap();
-    let before = snapshot(&cut);
-    run_fails(
+    refused_untouched(
+        &cut,
         &["sweep", s, "--out", cut.to_str().unwrap()],
         "holds 7 of the 12 designs of this sweep: pass --resume to finish it, or --force to start again",
     );
-    assert_eq!(snapshot(&cut), before);
     // all rows but no summary (stopped before the front was written)
     std::fs::write(cut.join("results.csv"), &text).unwrap();
-    let before = snapshot(&cut);
-    run_fails(
+    refused_untouched(
+        &cut,
         &["sweep", s, "--out", cut.to_str().unwrap()],
         "holds all 12 designs of this sweep but no summary.json",
     );
-    assert_eq!(snapshot(&cut), before);
     // --force replaces another sweep's results: the new sweep's files alone
-    let other = d.path().join("other.toml");
-    std::fs::write(
-        &other,
-        std::fs::read_to_string(&sweep)
-            .unwrap()
-            .replace("\"28 psi\"", "\"30 psi\""),
-    )
-    .unwrap();
+    let other = other_sweep(&sweep);
     let fresh = d.path().join("fresh");
     common::sweep_ok(&other, &fresh);
     std::fs::write(out.join("sensitivity.csv"), "stale").unwrap();
     // a --force run refused on a flag replaces nothing
-    let before = snapshot(&out);
-    run_fails(
+    refused_untouched(
+        &out,
         &[
             "sweep",
             other.to_str().unwrap(),
@@ -1212,7 +1208,6 @@ fn rerunning_a_sweep_explains_itself() {
         ],
         "--threads: 0 is outside the plausible range",
     );
-    assert_eq!(snapshot(&out), before);
     run_ok(
         &["sweep", other.to_str().unwrap(), "--out", o, "--force"],
         &[],

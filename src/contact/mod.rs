@@ -182,26 +182,34 @@ pub struct System {
     factors: std::sync::Mutex<Vec<(Vec<usize>, Llt<f64>)>>,
 }
 
+/// C over the interior cells of `grid` (i-major), block by block of
+/// s-station pairs; `t`: the theta factors of the cell angles
+/// ([`Compliance::theta_matrix`]).
+pub fn cell_compliance(comp: &Compliance, grid: &Grid, t: &Mat<f64>) -> Mat<f64> {
+    let (ns, nt) = (grid.ns(), grid.nt());
+    let np = ns * nt;
+    let mut c = Mat::<f64>::zeros(np, np);
+    for i in 1..=ns {
+        for i2 in i..=ns {
+            let b = comp.block(i, i2, t, t);
+            let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
+            c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
+            if i2 != i {
+                c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
+            }
+        }
+    }
+    c
+}
+
 impl System {
     pub fn new(comp: &Compliance, surf: &TreadSurface, grid: Grid) -> System {
         let (ns, nt) = (grid.ns(), grid.nt());
         let cells: Vec<(usize, usize)> = (1..=ns)
             .flat_map(|i| (1..=nt).map(move |j| (i, j)))
             .collect();
-        let np = cells.len();
-        // C over the cells (i-major), block by block of s-station pairs
         let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
-        let mut c = Mat::<f64>::zeros(np, np);
-        for i in 1..=ns {
-            for i2 in i..=ns {
-                let b = comp.block(i, i2, &t, &t);
-                let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
-                c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
-                if i2 != i {
-                    c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
-                }
-            }
-        }
+        let c = cell_compliance(comp, &grid, &t);
         let springs: Vec<f64> = cells
             .iter()
             .map(|&(i, j)| grid.spring(surf, i, j))

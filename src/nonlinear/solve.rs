@@ -347,23 +347,10 @@ pub struct Preconditioner<'a> {
     small: Option<Llt<f64>>,
 }
 
-/// C over the interior cells of a grid (as [`crate::contact::solve`] forms it).
+/// C over the interior cells of a grid, as the linear contact solver forms it.
 pub fn cell_compliance(comp: &Compliance, grid: &Grid) -> Mat<f64> {
-    let (ns, nt) = (grid.ns(), grid.nt());
-    let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
-    let np = ns * nt;
-    let mut c = Mat::<f64>::zeros(np, np);
-    for i in 1..=ns {
-        for i2 in i..=ns {
-            let b = comp.block(i, i2, &t, &t);
-            let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
-            c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
-            if i2 != i {
-                c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
-            }
-        }
-    }
-    c
+    let t = comp.theta_matrix(&grid.tf[1..=grid.nt()].iter().collect::<Vec<_>>());
+    crate::contact::cell_compliance(comp, grid, &t)
 }
 
 impl<'a> Preconditioner<'a> {

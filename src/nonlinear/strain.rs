@@ -32,16 +32,22 @@ pub const COS: usize = 7;
 /// The quantities at a point.
 pub type P = [f64; NP];
 
-/// Green-Lagrange membrane strains (E_s, E_th, G_sth) of A10.
-pub fn green(q: &P) -> [f64; 3] {
-    let (es, et, ps, pt, cs, ct) = (
+/// The quantities the Green strains are made of: eps_s, eps_th, psi_s,
+/// psi_th, chi_s, chi_th.
+fn membrane(q: &P) -> [f64; 6] {
+    [
         q[p::EPS_S],
         q[p::EPS_TH],
         q[p::PSI_S],
         q[p::PSI_TH],
         q[p::CHI_S],
         q[p::CHI_TH],
-    );
+    ]
+}
+
+/// Green-Lagrange membrane strains (E_s, E_th, G_sth) of A10.
+pub fn green(q: &P) -> [f64; 3] {
+    let [es, et, ps, pt, cs, ct] = membrane(q);
     [
         es + 0.5 * (es * es + ps * ps + cs * cs),
         et + 0.5 * (et * et + pt * pt + ct * ct),
@@ -51,14 +57,7 @@ pub fn green(q: &P) -> [f64; 3] {
 
 /// Directional derivative of the Green strains along dq at q.
 fn green_dir(q: &P, d: &P) -> [f64; 3] {
-    let (es, et, ps, pt, cs, ct) = (
-        q[p::EPS_S],
-        q[p::EPS_TH],
-        q[p::PSI_S],
-        q[p::PSI_TH],
-        q[p::CHI_S],
-        q[p::CHI_TH],
-    );
+    let [es, et, ps, pt, cs, ct] = membrane(q);
     [
         (1.0 + es) * d[p::EPS_S] + ps * d[p::PSI_S] + cs * d[p::CHI_S],
         (1.0 + et) * d[p::EPS_TH] + pt * d[p::PSI_TH] + ct * d[p::CHI_TH],
@@ -73,14 +72,7 @@ fn green_dir(q: &P, d: &P) -> [f64; 3] {
 
 /// `sum_a s_a grad E_a` at q.
 fn green_adjoint(q: &P, s: [f64; 3], out: &mut P) {
-    let (es, et, ps, pt, cs, ct) = (
-        q[p::EPS_S],
-        q[p::EPS_TH],
-        q[p::PSI_S],
-        q[p::PSI_TH],
-        q[p::CHI_S],
-        q[p::CHI_TH],
-    );
+    let [es, et, ps, pt, cs, ct] = membrane(q);
     out[p::EPS_S] += s[0] * (1.0 + es) + s[2] * ct;
     out[p::PSI_S] += s[0] * ps + s[2] * pt;
     out[p::CHI_S] += s[0] * cs + s[2] * (1.0 + et);
