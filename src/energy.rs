@@ -170,10 +170,14 @@ pub fn generalized_with(k: f64, g: &MidlinePoint, sc: (f64, f64), f: &Fields) ->
 }
 
 /// Nonzero entries `(i, j, C_ij)` of an energy density matrix.
+#[cfg(test)]
 type Density = Vec<(usize, usize, f64)>;
 
 /// The energy density matrix C at a node (density = 1/2 g^T C g), as its
-/// nonzero entries (i, j, C_ij), both triangles.
+/// nonzero entries (i, j, C_ij), both triangles: the term-by-term form of
+/// A5.1-A5.3, against which the test checks the assembly's closed form
+/// ([`NodeDensity`]).
+#[cfg(test)]
 fn density(lam: &Laminate, g: &MidlinePoint, n0: Option<[f64; 2]>, p: f64) -> Density {
     let mut c: Vec<(usize, usize, f64)> = Vec::with_capacity(32);
     let mut sym = |i: usize, j: usize, v: f64| {
@@ -212,6 +216,78 @@ fn density(lam: &Laminate, g: &MidlinePoint, n0: Option<[f64; 2]>, p: f64) -> De
     c
 }
 
+/// The same density matrix as [`density`] in closed form, weight folded in:
+/// C couples only small groups of quantities (membrane normal, shear and
+/// rotation, curvatures, the pressure-work pairs), so `w C g` is a few
+/// products in registers; a loop over the entry list paid a store-to-load
+/// chain on the accumulator per entry, the largest cost of an assembly.
+#[derive(Clone, Copy, Debug)]
+struct NodeDensity {
+    ss: f64,
+    st: f64,
+    tt: f64,
+    gg: f64,
+    go: f64,
+    oo: f64,
+    kss: f64,
+    kst: f64,
+    ktt: f64,
+    kx: f64,
+    psi_s: f64,
+    psi_th: f64,
+    uu: f64,
+    ww: f64,
+    vv: f64,
+    pw: f64,
+}
+
+impl NodeDensity {
+    /// `w C` at a node ([`density`]: U_e, U_sigma with prestress `n0`, -p V2).
+    fn new(w: f64, lam: &Laminate, g: &MidlinePoint, n0: Option<[f64; 2]>, p: f64) -> Self {
+        let [ns, nt] = n0.unwrap_or([0.0, 0.0]);
+        let (a, d) = (&lam.a, &lam.d);
+        NodeDensity {
+            ss: w * (a.ss + ns),
+            st: w * a.st,
+            tt: w * (a.tt + nt),
+            gg: w * (a.shear + 0.25 * (ns + nt)),
+            go: w * 0.5 * (ns - nt),
+            oo: w * (ns + nt),
+            kss: w * d.ss,
+            kst: w * d.st,
+            ktt: w * d.tt,
+            kx: w * d.shear,
+            psi_s: w * ns,
+            psi_th: w * nt,
+            uu: -w * p * g.k1,
+            ww: -w * p * (g.k1 + g.k2()),
+            vv: -w * p * g.k2(),
+            pw: w * p,
+        }
+    }
+
+    /// `w C g`.
+    #[inline]
+    fn apply(&self, g: &[f64; NQ]) -> [f64; NQ] {
+        let mut o = [0.0; NQ];
+        o[q::EPS_S] = self.ss * g[q::EPS_S] + self.st * g[q::EPS_TH];
+        o[q::EPS_TH] = self.st * g[q::EPS_S] + self.tt * g[q::EPS_TH];
+        o[q::KAP_S] = self.kss * g[q::KAP_S] + self.kst * g[q::KAP_TH];
+        o[q::KAP_TH] = self.kst * g[q::KAP_S] + self.ktt * g[q::KAP_TH];
+        o[q::PSI_S] = self.psi_s * g[q::PSI_S];
+        o[q::U] = self.uu * g[q::U] + self.pw * g[q::W_S];
+        o[q::W] = self.ww * g[q::W];
+        o[q::W_S] = self.pw * g[q::U];
+        o[q::GAM] = self.gg * g[q::GAM] + self.go * g[q::OMEGA];
+        o[q::KAP_STH2] = self.kx * g[q::KAP_STH2];
+        o[q::PSI_TH] = self.psi_th * g[q::PSI_TH];
+        o[q::OMEGA] = self.go * g[q::GAM] + self.oo * g[q::OMEGA];
+        o[q::V] = self.vv * g[q::V] + self.pw * g[q::W_TH];
+        o[q::W_TH] = self.pw * g[q::V];
+        o
+    }
+}
+
 /// Which harmonics the matrices are needed for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scope {
@@ -228,36 +304,119 @@ pub fn assemble(
     terms: &EnergyTerms,
     scope: Scope,
 ) -> HarmonicMatrices {
-    let powers = if scope == Scope::All { 3 } else { 1 };
-    let len = powers * NQ * b.points() * 3 * b.terms;
-    SCRATCH.with_borrow_mut(|(g, cg)| {
-        // every entry that the products read is written below, so the
-        // buffers are only grown, never cleared
-        for buf in [&mut *g, &mut *cg] {
+    let len = 3 * NQ * b.points() * 3 * b.terms;
+    SCRATCH.with_borrow_mut(|s| {
+        // every entry that the products read is written, so the buffers are
+        // only grown, never cleared
+        for buf in [&mut s.g, &mut s.cg] {
             if buf.len() < len {
                 buf.resize(len, 0.0);
             }
         }
-        assemble_in(b, t, terms, scope, g, cg)
+        let key = GKey::of(b, t);
+        if s.key.as_ref() != Some(&key) {
+            fill_g(b, t, &mut s.g);
+            s.key = Some(key);
+        }
+        assemble_in(b, t, terms, scope, &s.g, &mut s.cg)
     })
 }
 
-thread_local! {
-    /// The G and C G columns of [`assemble`] (about 1.5 MB at the
-    /// defaults), kept per thread for the next design: allocating them per
-    /// design cost a fresh mapping, page faults and a memset each time.
-    static SCRATCH: std::cell::RefCell<(Vec<f64>, Vec<f64>)> =
-        const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+/// What G depends on: the basis and the midline at the nodes, never the
+/// laminate, the prestress or the pressure. Designs of a sweep that differ
+/// only in those (ply count, cords, rubber, inflation on one crown angle)
+/// share it.
+#[derive(PartialEq)]
+struct GKey {
+    terms: usize,
+    xi: Vec<u64>,
+    half_length: u64,
+    points: Vec<[u64; 6]>,
 }
 
-/// [`assemble`] with scratch space for G and C G (`powers * rows * nd`
-/// each; power a's columns start at `a * rows * nd`).
+impl GKey {
+    fn of(b: &BasisTables, t: &NodeTable) -> GKey {
+        GKey {
+            terms: b.terms,
+            xi: b.xi.iter().map(|x| x.to_bits()).collect(),
+            half_length: t.half_length.to_bits(),
+            points: t
+                .points
+                .iter()
+                .map(|p| [p.s, p.rho, p.z, p.phi, p.k1, p.dk1].map(f64::to_bits))
+                .collect(),
+        }
+    }
+}
+
+/// Per-thread assembly buffers (about 1.5 MB at the defaults) kept for the
+/// next design: allocating them per design cost a fresh mapping, page faults
+/// and a memset each time. G is kept with its key and rebuilt only when the
+/// midline or the basis changes (the strain evaluations that fill it were the
+/// largest part of an assembly).
+struct Scratch {
+    g: Vec<f64>,
+    cg: Vec<f64>,
+    key: Option<GKey>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = const {
+        std::cell::RefCell::new(Scratch {
+            g: Vec::new(),
+            cg: Vec::new(),
+            key: None,
+        })
+    };
+}
+
+/// Row of generalized quantity i at node qn in G: all cos rows (COS per
+/// node), then all sin rows.
+fn g_row(nq: usize, qn: usize, i: usize) -> usize {
+    if i < COS {
+        qn * COS + i
+    } else {
+        COS * nq + qn * (NQ - COS) + (i - COS)
+    }
+}
+
+/// G, the generalized quantities of every dof at every node, for the three
+/// powers of k: column-major (rows x 3N) per power, power a's columns from
+/// `a * rows * 3N`. `g(k) = g0 + k g1 + k^2 g2` is recovered exactly from
+/// k = 0 and +-1 (A4: degree <= 2 in k).
+fn fill_g(b: &BasisTables, t: &NodeTable, g_all: &mut [f64]) {
+    let (n, nq, l) = (b.terms, b.points(), t.half_length);
+    let (nd, rows) = (3 * n, NQ * nq);
+    let sc: Vec<(f64, f64)> = t.points.iter().map(|p| p.phi.sin_cos()).collect();
+    let (g0s, rest) = g_all.split_at_mut(rows * nd);
+    let (g1s, g2s) = rest.split_at_mut(rows * nd);
+    // dof-major, nodes inner: each column is written in order (node-major
+    // strode across all columns of the buffers, a cache and TLB miss per write)
+    for j in 0..nd {
+        for qn in 0..nq {
+            let pt = &t.points[qn];
+            let f = dof_fields(b, qn, j, l);
+            let g0 = generalized_with(0.0, pt, sc[qn], &f);
+            let gp = generalized_with(1.0, pt, sc[qn], &f);
+            let gm = generalized_with(-1.0, pt, sc[qn], &f);
+            for i in 0..NQ {
+                let r = j * rows + g_row(nq, qn, i);
+                g0s[r] = g0[i];
+                g1s[r] = 0.5 * (gp[i] - gm[i]);
+                g2s[r] = 0.5 * (gp[i] + gm[i]) - g0[i];
+            }
+        }
+    }
+}
+
+/// [`assemble`] from G ([`fill_g`]) with scratch space for C G (the same
+/// layout).
 fn assemble_in(
     b: &BasisTables,
     t: &NodeTable,
     terms: &EnergyTerms,
     scope: Scope,
-    g_all: &mut [f64],
+    g_all: &[f64],
     cg_all: &mut [f64],
 ) -> HarmonicMatrices {
     let powers = if scope == Scope::All { 3 } else { 1 };
@@ -265,57 +424,28 @@ fn assemble_in(
     let nd = 3 * n;
     let nq = b.points();
     let l = t.half_length;
-    // Rows stacked by class: all cos rows (COS per node), then all sin rows.
     let rows = NQ * nq;
-    let row = |qn: usize, i: usize| {
-        if i < COS {
-            qn * COS + i
-        } else {
-            COS * nq + qn * (NQ - COS) + (i - COS)
-        }
-    };
-    // column-major (rows x nd) storage per power of k, written through plain slices
-    let mut g: Vec<&mut [f64]> = g_all.chunks_mut(rows * nd).take(powers).collect();
+    let g: Vec<&[f64]> = g_all.chunks(rows * nd).take(powers).collect();
     let mut cg: Vec<&mut [f64]> = cg_all.chunks_mut(rows * nd).take(powers).collect();
-    // per node: weight, energy density and sin/cos(phi)
-    let nodes: Vec<(f64, Density, (f64, f64))> = (0..nq)
+    // per node: the energy density times the quadrature weight
+    let nodes: Vec<NodeDensity> = (0..nq)
         .map(|qn| {
             let pt = &t.points[qn];
             // both halves of the meridian: factor 2; ds = L dxi; area rho ds dtheta
             let wq = 2.0 * b.weight[qn] * l * pt.rho;
             let n0 = terms.prestress.map(|n0| n0[qn]);
-            let c = density(&t.laminates[qn], pt, n0, terms.pressure_v2);
-            (wq, c, pt.phi.sin_cos())
+            NodeDensity::new(wq, &t.laminates[qn], pt, n0, terms.pressure_v2)
         })
         .collect();
     let dofs = if scope == Scope::All { nd } else { 2 * n };
-    // dof-major, nodes inner: each column of G and C G is written in order
-    // (node-major strode across all columns of the 1.5 MB buffers, a cache
-    // and TLB miss per write)
-    for j in 0..dofs {
-        for (qn, (wq, c, sc)) in nodes.iter().enumerate() {
-            let (wq, sc, pt) = (*wq, *sc, &t.points[qn]);
-            let f = dof_fields(b, qn, j, l);
-            let g0 = generalized_with(0.0, pt, sc, &f);
-            let parts = if scope == Scope::All {
-                let gp = generalized_with(1.0, pt, sc, &f);
-                let gm = generalized_with(-1.0, pt, sc, &f);
-                // g(k) = g0 + k g1 + k^2 g2, recovered exactly from k = 0, +-1
-                let g1: [f64; NQ] = std::array::from_fn(|i| 0.5 * (gp[i] - gm[i]));
-                let g2: [f64; NQ] = std::array::from_fn(|i| 0.5 * (gp[i] + gm[i]) - g0[i]);
-                [g0, g1, g2]
-            } else {
-                [g0, [0.0; NQ], [0.0; NQ]]
-            };
-            for (a, ga) in parts.iter().enumerate().take(powers) {
-                let (col, ccol) = (&mut g[a][j * rows..], &mut cg[a][j * rows..]);
-                let mut acc = [0.0; NQ];
-                for &(i, m, cim) in c {
-                    acc[i] += wq * cim * ga[m];
-                }
-                for (i, (&v, &cv)) in ga.iter().zip(&acc).enumerate() {
-                    col[row(qn, i)] = v;
-                    ccol[row(qn, i)] = cv;
+    for a in 0..powers {
+        for j in 0..dofs {
+            let (col, ccol) = (&g[a][j * rows..], &mut cg[a][j * rows..]);
+            for (qn, c) in nodes.iter().enumerate() {
+                let ga: [f64; NQ] = std::array::from_fn(|i| col[g_row(nq, qn, i)]);
+                let acc = c.apply(&ga);
+                for (i, &cv) in acc.iter().enumerate() {
+                    ccol[g_row(nq, qn, i)] = cv;
                 }
             }
         }
@@ -350,7 +480,7 @@ fn assemble_in(
                     continue;
                 };
                 let mut x = Mat::<f64>::zeros(ca.len(), cb.len());
-                let ga = MatRef::from_column_major_slice(&*g[a], rows, nd);
+                let ga = MatRef::from_column_major_slice(g[a], rows, nd);
                 let cgb = MatRef::from_column_major_slice(&*cg[bb], rows, nd);
                 matmul(
                     &mut x,
