@@ -28,6 +28,7 @@ pub mod plot;
 pub mod roots;
 pub mod sensitivity;
 pub mod simd;
+pub mod solve;
 pub mod sweep;
 pub mod tire;
 pub mod units;

@@ -13,10 +13,9 @@ use crate::design::ModelError;
 use crate::energy::{self, HarmonicMatrices};
 use crate::geometry::MidlinePoint;
 use faer::linalg::matmul::matmul;
-use faer::linalg::solvers::Llt;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use faer::prelude::*;
-use faer::{Accum, Mat, Par, Side};
+use crate::solve::Cholesky;
+use faer::{Accum, Mat, Par};
 
 /// Per-harmonic factors and s-blocks for a fixed set of s-stations.
 pub struct Compliance {
@@ -27,7 +26,7 @@ pub struct Compliance {
     /// `[alpha beta]` load vectors, 3N x 2ms (k = 0 uses the u, w rows).
     pub load: Mat<f64>,
     /// Cholesky factors of the harmonic blocks (k = 0: 2N x 2N).
-    pub factors: Vec<Llt<f64>>,
+    pub factors: Vec<Cholesky>,
     /// S blocks, `[(i * ms + i2) * nk + k]`: alpha-alpha, alpha-beta, beta-alpha, beta-beta.
     s_aa: Vec<f64>,
     s_ab: Vec<f64>,
@@ -81,11 +80,9 @@ impl Compliance {
             } else {
                 (m.block(k), 3 * n, 2 * ms, "loading (a harmonic block)")
             };
-            let f: Llt<f64> = kk
-                .llt(Side::Lower)
-                .map_err(|_| ModelError::NotPositiveDefinite { stage })?;
+            let f = Cholesky::factor(kk).map_err(|_| ModelError::NotPositiveDefinite { stage })?;
             let mut z = load.submatrix(0, 0, rows, cols).to_owned();
-            solve_lower_triangular_in_place(f.L(), z.as_mut(), Par::Seq);
+            solve_lower_triangular_in_place(f.l(), z.as_mut(), Par::Seq);
             let mut sk = Mat::<f64>::zeros(cols, cols);
             matmul(&mut sk, Accum::Replace, z.transpose(), &z, 1.0, Par::Seq);
             crate::simd::settle();
@@ -219,8 +216,8 @@ impl Compliance {
                 *gr += l * wc;
             }
         }
-        let x = self.factors[k].solve(&g);
-        crate::simd::settle();
+        self.factors[k].solve_in_place(g.as_mut());
+        let x = g;
         let mut out = vec![0.0; 3 * n];
         for r in 0..rows {
             out[r] = -x[(r, 0)];

@@ -11,9 +11,8 @@ pub mod tread;
 
 use crate::design::ModelError;
 use compliance::{Compliance, theta_factors};
-use faer::linalg::solvers::Llt;
-use faer::prelude::*;
-use faer::{Mat, Side};
+use crate::solve::Cholesky;
+use faer::Mat;
 pub use tread::{TreadStation, TreadSurface};
 
 /// Most contact iterations before giving up.
@@ -99,68 +98,95 @@ pub struct Contact {
     pub iterations: usize,
 }
 
-/// Solve the tread forces on the active set `active` (indices into `cells`).
-struct Reduced {
-    f: Vec<f64>,
-    df_dh: Vec<f64>,
+/// The factor of `K_t^-1 + C` over an active set, its rows in the order
+/// `order` (cells by decreasing rigid intrusion). The iterations of a solve
+/// only drop cells, nearly all of them the shallowest of the set, i.e. the
+/// last rows: the next set's factor keeps this one's leading block up to the
+/// first dropped cell and computes only the rows after it ([`Cholesky::extend`]),
+/// where a fresh factorisation per iteration cost 3x more.
+#[derive(Clone)]
+struct SetFactor {
+    order: Vec<usize>,
+    factor: Cholesky,
 }
 
-/// The forces on one active set, and the factor of its matrix when it was
-/// newly factored (None: a factor kept by the grid's [`System`] served).
-fn solve_set(
-    sys: &System,
-    hx: &[f64],
-    active: &[usize],
-) -> Result<(Reduced, Option<Llt<f64>>), ModelError> {
-    let (c, springs) = (&sys.c, &sys.springs);
-    let na = active.len();
-    let rhs = Mat::from_fn(na, 2, |a, col| if col == 0 { hx[active[a]] } else { 1.0 });
-    // the settled set of an earlier solve on this grid (the deflection
-    // search of a load comes back to it): the same matrix, so its factor
-    let known = sys.factors.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((_, llt)) = known.iter().find(|(set, _)| set.as_slice() == active) {
-        let x = llt.solve(&rhs);
-        crate::simd::settle();
-        return Ok((
-            Reduced {
-                f: (0..na).map(|a| x[(a, 0)]).collect(),
-                df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
-            },
-            None,
-        ));
-    }
-    drop(known);
-    // gathered column by column from C's contiguous columns (a closure per
-    // entry cost more than the factorisation's setup)
-    let mut m = Mat::<f64>::zeros(na, na);
-    for (b, &pb) in active.iter().enumerate() {
-        let src = c
-            .col(pb)
-            .try_as_col_major()
-            .expect("owned column")
-            .as_slice();
-        let dst = m
-            .col_mut(b)
-            .try_as_col_major_mut()
-            .expect("owned column")
-            .as_slice_mut();
-        for (d, &pa) in dst.iter_mut().zip(active) {
-            *d = src[pa];
+impl SetFactor {
+    /// The factor over `set` (sorted cell indices), from `prev`'s where it
+    /// can: the rows of `prev.order` up to its first cell not in `set` are
+    /// kept, the rest of `set` follows in decreasing intrusion `hx`.
+    fn over(
+        sys: &System,
+        hx: &[f64],
+        set: &[usize],
+        prev: Option<&SetFactor>,
+    ) -> Result<SetFactor, ModelError> {
+        let mut member = vec![false; sys.cells.len()];
+        set.iter().for_each(|&p| member[p] = true);
+        let keep = prev.map_or(0, |f| {
+            f.order.iter().position(|&p| !member[p]).unwrap_or(f.order.len())
+        });
+        let mut order: Vec<usize> = prev.map_or(vec![], |f| f.order[..keep].to_vec());
+        order.iter().for_each(|&p| member[p] = false);
+        let mut rest: Vec<usize> = set.iter().copied().filter(|&p| member[p]).collect();
+        rest.sort_by(|&a, &b| hx[b].total_cmp(&hx[a]).then(a.cmp(&b)));
+        order.extend(&rest);
+        let (c, springs) = (&sys.c, &sys.springs);
+        let m = rest.len();
+        // the new rows against the kept ones, and among themselves, gathered
+        // from C's contiguous columns
+        let mut a21 = Mat::<f64>::zeros(m, keep);
+        let mut a22 = Mat::<f64>::zeros(m, m);
+        for (b, &pb) in order.iter().enumerate() {
+            let src = c
+                .col(pb)
+                .try_as_col_major()
+                .expect("owned column")
+                .as_slice();
+            let (dst, row0) = if b < keep {
+                (a21.col_mut(b), 0)
+            } else {
+                (a22.col_mut(b - keep), b - keep)
+            };
+            let dst = dst
+                .try_as_col_major_mut()
+                .expect("owned column")
+                .as_slice_mut();
+            // lower triangle only: the factor reads no more
+            for (r, &pa) in rest.iter().enumerate().skip(row0) {
+                dst[r] = src[pa];
+            }
+            if b >= keep {
+                dst[b - keep] += 1.0 / springs[pb];
+            }
         }
-        dst[b] += 1.0 / springs[pb];
+        let not_pd = |_| ModelError::NotPositiveDefinite { stage: "contact" };
+        let factor = match prev {
+            Some(f) if keep > 0 => f.factor.extend(keep, a21.as_ref(), a22),
+            _ => Cholesky::factor(a22),
+        }
+        .map_err(not_pd)?;
+        Ok(SetFactor { order, factor })
     }
-    let llt = m
-        .llt(Side::Lower)
-        .map_err(|_| ModelError::NotPositiveDefinite { stage: "contact" })?;
-    let x = llt.solve(&rhs);
-    crate::simd::settle();
-    Ok((
-        Reduced {
-            f: (0..na).map(|a| x[(a, 0)]).collect(),
-            df_dh: (0..na).map(|a| x[(a, 1)]).collect(),
-        },
-        Some(llt),
-    ))
+
+    /// The forces `F` (every cell, zero off the set) and `sum dF/dH`.
+    fn solve(&self, hx: &[f64], np: usize) -> (Vec<f64>, f64) {
+        let mut x = Mat::from_fn(self.order.len(), 2, |a, col| {
+            if col == 0 { hx[self.order[a]] } else { 1.0 }
+        });
+        self.factor.solve_in_place(x.as_mut());
+        let mut f = vec![0.0; np];
+        for (a, &p) in self.order.iter().enumerate() {
+            f[p] = x[(a, 0)];
+        }
+        (f, (0..self.order.len()).map(|a| x[(a, 1)]).sum())
+    }
+
+    /// Its cells, sorted.
+    fn set(&self) -> Vec<usize> {
+        let mut s = self.order.clone();
+        s.sort_unstable();
+        s
+    }
 }
 
 /// Factors of settled active sets kept per grid ([`System`]): only the
@@ -179,7 +205,7 @@ pub struct System {
     c: Mat<f64>,
     springs: Vec<f64>,
     cells: Vec<(usize, usize)>,
-    factors: std::sync::Mutex<Vec<(Vec<usize>, Llt<f64>)>>,
+    factors: std::sync::Mutex<Vec<(Vec<usize>, SetFactor)>>,
 }
 
 /// C over the interior cells of `grid` (i-major), block by block of
@@ -275,16 +301,28 @@ pub fn solve_system(
         Mode::Unilateral => (0..np).filter(|&p| hx[p] > 0.0).collect(),
     };
     let mut iterations = 0;
-    let (f, reduced) = loop {
+    // the factor of the set being solved, carried from one iteration to the next
+    let mut factor: Option<SetFactor> = None;
+    let (f, stiffness) = loop {
         iterations += 1;
         if active.is_empty() {
-            break (vec![0.0; np], None);
+            break (vec![0.0; np], 0.0);
         }
-        let (red, factor) = solve_set(sys, &hx, &active)?;
-        let mut f = vec![0.0; np];
-        for (a, &p) in active.iter().enumerate() {
-            f[p] = red.f[a];
-        }
+        // the settled set of an earlier solve on this grid (the deflection
+        // search of a load comes back to it): the same matrix, so its factor
+        let known = {
+            let known = sys.factors.lock().unwrap_or_else(|e| e.into_inner());
+            known
+                .iter()
+                .find(|(set, _)| *set == active)
+                .map(|(_, f)| f.clone())
+        };
+        let fresh = known.is_none();
+        let sf = match known {
+            Some(f) => f,
+            None => SetFactor::over(sys, &hx, &active, factor.as_ref())?,
+        };
+        let (f, df) = sf.solve(&hx, np);
         // compression everywhere; the consistent set is {delta > 0}
         let settled = mode == Mode::Rectangle || {
             let cf = mat_vec(c, &f);
@@ -296,15 +334,16 @@ pub fn solve_system(
             same
         };
         if settled {
-            if let Some(llt) = factor {
+            if fresh {
                 let mut known = sys.factors.lock().unwrap_or_else(|e| e.into_inner());
                 if known.len() >= FACTORS_KEPT {
                     known.remove(0);
                 }
-                known.push((active.clone(), llt));
+                known.push((sf.set(), sf));
             }
-            break (f, Some((red, active.clone())));
+            break (f, df);
         }
+        factor = Some(sf);
         if iterations >= MAX_ITERATIONS {
             return Err(ModelError::Contact(format!(
                 "the unilateral contact set did not settle in {MAX_ITERATIONS} iterations \
@@ -316,7 +355,6 @@ pub fn solve_system(
     let cf = mat_vec(c, &f);
     let energy = 0.5 * (0..np).map(|p| f[p] * cf[p]).sum::<f64>()
         + (0..np).map(|p| 0.5 * f[p] * f[p] / springs[p]).sum::<f64>();
-    let stiffness = reduced.map_or(0.0, |(r, _)| r.df_dh.iter().sum());
     let forces: Vec<(usize, usize, f64)> = cells
         .iter()
         .zip(&f)

@@ -1,0 +1,141 @@
+//! The small dense symmetric positive definite systems every stage solves:
+//! the harmonic blocks (3N x 3N, 48 x 48 at the defaults) and the contact
+//! sets (about 110 x 110). faer's Cholesky, computed in place on a matrix
+//! the caller built and hands over: `Llt::new` first copied each matrix into a
+//! fresh zeroed one, which at these sizes cost a third as much as the
+//! factorisation itself (README "Performance").
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par};
+
+/// A Cholesky factor `A = L L^T`; only L's lower triangle is meaningful.
+#[derive(Clone, Debug)]
+pub struct Cholesky {
+    l: Mat<f64>,
+}
+
+/// The matrix handed to [`Cholesky::factor`] is not positive definite.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NotPositiveDefinite;
+
+impl Cholesky {
+    /// Factor the symmetric matrix `a` (its lower triangle is read and
+    /// overwritten by L).
+    pub fn factor(mut a: Mat<f64>) -> Result<Cholesky, NotPositiveDefinite> {
+        let n = a.nrows();
+        let mut buf = MemBuffer::new(cholesky_in_place_scratch::<f64>(
+            n,
+            Par::Seq,
+            Default::default(),
+        ));
+        let done = cholesky_in_place(
+            a.as_mut(),
+            Default::default(),
+            Par::Seq,
+            MemStack::new(&mut buf),
+            Default::default(),
+        );
+        crate::simd::settle();
+        match done {
+            Ok(_) => Ok(Cholesky { l: a }),
+            Err(_) => Err(NotPositiveDefinite),
+        }
+    }
+
+    /// The factor of `[A11 A21^T; A21 A22]` where this is the factor of a
+    /// matrix whose leading `keep` x `keep` block is A11: that block of L is
+    /// kept, `L21 = A21 L11^-T` and `L22 L22^T = A22 - L21 L21^T` are
+    /// computed (the lower triangle of `a22` is read). Costs O(m keep^2 +
+    /// m^2 keep + m^3) for m new rows, against O((keep + m)^3) afresh.
+    pub fn extend(
+        &self,
+        keep: usize,
+        a21: MatRef<'_, f64>,
+        mut a22: Mat<f64>,
+    ) -> Result<Cholesky, NotPositiveDefinite> {
+        let m = a22.nrows();
+        let l11 = self.l.submatrix(0, 0, keep, keep);
+        // X = L11^-1 A21^T = L21^T
+        let mut x = a21.transpose().to_owned();
+        solve_lower_triangular_in_place(l11, x.as_mut(), Par::Seq);
+        matmul(
+            a22.as_mut(),
+            Accum::Add,
+            x.transpose(),
+            x.as_ref(),
+            -1.0,
+            Par::Seq,
+        );
+        let l22 = Cholesky::factor(a22)?;
+        let mut l = Mat::<f64>::zeros(keep + m, keep + m);
+        l.submatrix_mut(0, 0, keep, keep).copy_from(l11);
+        l.submatrix_mut(keep, 0, m, keep).copy_from(x.transpose());
+        l.submatrix_mut(keep, keep, m, m).copy_from(&l22.l);
+        crate::simd::settle();
+        Ok(Cholesky { l })
+    }
+
+    /// L (lower triangle).
+    pub fn l(&self) -> MatRef<'_, f64> {
+        self.l.as_ref()
+    }
+
+    pub fn dim(&self) -> usize {
+        self.l.nrows()
+    }
+
+    /// `rhs <- A^-1 rhs`.
+    pub fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) {
+        solve_lower_triangular_in_place(self.l.as_ref(), rhs.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(self.l.transpose(), rhs, Par::Seq);
+        crate::simd::settle();
+    }
+
+    /// `A^-1 rhs`.
+    pub fn solve(&self, rhs: &Mat<f64>) -> Mat<f64> {
+        let mut x = rhs.clone();
+        self.solve_in_place(x.as_mut());
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A x = b is solved to round-off, also by a factor extended from a\n    /// leading block, and an indefinite matrix is refused.
+    #[test]
+    fn solves_spd_and_refuses_indefinite() {
+        let n = 7;
+        let a = Mat::from_fn(n, n, |i, j| {
+            1.0 / (1.0 + i as f64 + j as f64) + if i == j { 2.0 } else { 0.0 }
+        });
+        let b = Mat::from_fn(n, 2, |i, j| (i + 3 * j) as f64 - 2.5);
+        let x = Cholesky::factor(a.clone()).unwrap().solve(&b);
+        let r = &a * &x - &b;
+        let worst = (0..n)
+            .flat_map(|i| (0..2).map(move |j| (i, j)))
+            .map(|(i, j)| r[(i, j)].abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-13, "residual {worst}");
+        // the leading 4 x 4 block of a 5 x 5 factor, extended to the whole
+        let lead = Cholesky::factor(a.submatrix(0, 0, 5, 5).to_owned()).unwrap();
+        let ext = lead
+            .extend(4, a.submatrix(4, 0, 3, 4), a.submatrix(4, 4, 3, 3).to_owned())
+            .unwrap();
+        let y = ext.solve(&b);
+        for i in 0..n {
+            for j in 0..2 {
+                assert!((y[(i, j)] - x[(i, j)]).abs() < 1e-13 * (1.0 + x[(i, j)].abs()));
+            }
+        }
+        let mut bad = a;
+        bad[(3, 3)] = -1.0;
+        assert_eq!(Cholesky::factor(bad).err(), Some(NotPositiveDefinite));
+    }
+}
