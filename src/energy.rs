@@ -75,25 +75,30 @@ impl HarmonicMatrices {
     /// Stiffness block of harmonic k >= 1 (3N x 3N): `pi sum_j k^j P_j`,
     /// one pass down each column.
     pub fn block(&self, k: usize) -> Mat<f64> {
+        self.combine(k, false)
+    }
+
+    /// [`Self::block`]'s lower triangle (the upper left zero): all that a
+    /// Cholesky factorisation reads.
+    pub fn block_lower(&self, k: usize) -> Mat<f64> {
+        self.combine(k, true)
+    }
+
+    fn combine(&self, k: usize, lower: bool) -> Mat<f64> {
         assert!(k >= 1, "use block0 for k = 0");
         let kf = k as f64;
         let pi = std::f64::consts::PI;
         let f = [pi, pi * kf, pi * kf * kf, pi * kf.powi(3), pi * kf.powi(4)];
         let nd = self.p[0].nrows();
-        fn col(m: &Mat<f64>, j: usize) -> &[f64] {
-            m.col(j)
-                .try_as_col_major()
-                .expect("owned column")
-                .as_slice()
-        }
         let mut out = Mat::<f64>::zeros(nd, nd);
         for j in 0..nd {
-            let c: [&[f64]; 5] = std::array::from_fn(|a| col(&self.p[a], j));
-            let o = out
+            let i0 = if lower { j } else { 0 };
+            let c: [&[f64]; 5] = std::array::from_fn(|a| &col(&self.p[a], j)[i0..]);
+            let o = &mut out
                 .col_mut(j)
                 .try_as_col_major_mut()
                 .expect("owned column")
-                .as_slice_mut();
+                .as_slice_mut()[i0..];
             for (i, v) in o.iter_mut().enumerate() {
                 *v = f[0] * c[0][i]
                     + f[1] * c[1][i]
@@ -110,6 +115,14 @@ impl HarmonicMatrices {
         let n = self.terms;
         self.p0_cos.submatrix(0, 0, 2 * n, 2 * n) * faer::Scale(2.0 * std::f64::consts::PI)
     }
+}
+
+/// Column j of an owned matrix as a slice.
+fn col(m: &Mat<f64>, j: usize) -> &[f64] {
+    m.col(j)
+        .try_as_col_major()
+        .expect("owned column")
+        .as_slice()
 }
 
 /// Dof groups in order: u, w, v (each N terms).

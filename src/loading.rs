@@ -859,7 +859,7 @@ impl LoadSolver<'_> {
             .collect::<Result<Vec<Laminate>, _>>()?;
         let mut best = (f64::NEG_INFINITY, 0, 0.0, 0.0);
         let mut zones = [f64::NEG_INFINITY; 3];
-        let mut shear: f64 = 0.0;
+        let mut shear2: f64 = 0.0;
         let stress = |q: usize, e: &[[f64; 3]; 4], k: usize, deriv: bool| {
             let (z, sign) = Laminate::ply_position(k, plies);
             let (a, b) = if deriv { (2, 3) } else { (0, 1) };
@@ -907,7 +907,8 @@ impl LoadSolver<'_> {
                     let t = plies.gauge;
                     tau_s += t * ((sp[0] - sm[0]) / (2.0 * hs) + dth[2] / rho);
                     tau_t += t * ((sp[2] - sm[2]) / (2.0 * hs) + dth[1] / rho);
-                    shear = shear.max(tau_s.hypot(tau_t));
+                    // squared: one square root at the end, not a hypot per point
+                    shear2 = shear2.max(tau_s * tau_s + tau_t * tau_t);
                 }
             }
         }
@@ -915,7 +916,7 @@ impl LoadSolver<'_> {
         Ok((
             best,
             zones.map(|z| if z.is_finite() { z } else { 0.0 }),
-            shear,
+            shear2.sqrt(),
         ))
     }
 }

@@ -78,7 +78,7 @@ impl Compliance {
                 // (u, w) dofs only; beta has no k = 0 part (sin 0 = 0)
                 (m.block0(), 2 * n, ms, "loading, k = 0")
             } else {
-                (m.block(k), 3 * n, 2 * ms, "loading (a harmonic block)")
+                (m.block_lower(k), 3 * n, 2 * ms, "loading (a harmonic block)")
             };
             let f = Cholesky::factor(kk).map_err(|_| ModelError::NotPositiveDefinite { stage })?;
             let mut z = load.submatrix(0, 0, rows, cols).to_owned();

@@ -289,6 +289,8 @@ fn try_backend(
             v.len(),
             jobs.len()
         )),
+        // the CPU backend is what a retry would run: its matrices are not checked
+        Ok(Ok(v)) if asm.backend() == "cpu" => Ok(v),
         Ok(Ok(v)) => match v.iter().position(|m| !well_formed(m, basis)) {
             Some(i) => Err(format!(
                 "{} backend: the matrices of design {i} of the batch have the wrong shape or are not finite",
