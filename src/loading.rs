@@ -294,7 +294,9 @@ impl<'a> LoadSolver<'a> {
                 None => self.at_deflection(h),
                 Some(hg) => self.solve_on(h, hg),
             };
-            if phase == 1 {
+            // phase 1's grid: phase 0's answer was solved on it when h is on
+            // the same rung (then it is that solve, not solved again)
+            if phase == 1 && hg != Some(self.grid_deflection(h)) {
                 c = solve(h)?;
             }
             let (mut lo, mut hi) = (0.0, h_max);

@@ -122,44 +122,66 @@ impl Compliance {
         })
     }
 
-    /// The compliance block between the angles of `left` at s-station i and
-    /// the angles of `right` at station i2: `left^T D_ii2 right`, one matrix
-    /// product (theta matrices from [`Compliance::theta_matrix`]).
-    pub fn block(&self, i: usize, i2: usize, left: &Mat<f64>, right: &Mat<f64>) -> Mat<f64> {
+    /// C over the cells of `ns` s-stations (1..=ns) and `nt` uniform angles
+    /// `theta_j = (j + 1/2) dtheta`, i-major. An entry is
+    /// `sum_k t_m^T D_ii2,k t_n` with the theta factors `t` of
+    /// [`theta_factors`]; on a uniform grid the products `cos(k theta_m)
+    /// cos(k theta_n)` etc. are half sums of `cos(k d dtheta)` and
+    /// `sin(k d dtheta)` at `d = m - n` and `m + n + 1`, so each station
+    /// pair needs the four harmonic sums at 2 nt values of d (one matrix
+    /// product for all pairs), not a product over all angle pairs: 5x fewer
+    /// operations than `t^T D t` per pair.
+    pub fn cells(&self, ns: usize, nt: usize, dtheta: f64) -> Mat<f64> {
         let nk = self.harmonics + 1;
-        let at = (i * self.ms + i2) * nk;
-        let (aa, ab) = (&self.s_aa[at..at + nk], &self.s_ab[at..at + nk]);
-        let (ba, bb) = (&self.s_ba[at..at + nk], &self.s_bb[at..at + nk]);
-        let mut e = Mat::<f64>::zeros(2 * nk, right.ncols());
-        for j in 0..right.ncols() {
-            let t = right
-                .col(j)
-                .try_as_col_major()
-                .expect("owned column")
-                .as_slice();
-            let (tc, ts) = t.split_at(nk);
-            let out = e
-                .col_mut(j)
-                .try_as_col_major_mut()
-                .expect("owned column")
-                .as_slice_mut();
-            let (oc, os) = out.split_at_mut(nk);
-            for k in 0..nk {
-                oc[k] = aa[k] * tc[k] + ab[k] * ts[k];
-                os[k] = ba[k] * tc[k] + bb[k] * ts[k];
+        let nd = 2 * nt;
+        let trig: Vec<(Vec<f64>, Vec<f64>)> = (0..nd)
+            .map(|d| crate::basis::harmonic_trig(d as f64 * dtheta, nk))
+            .collect();
+        let tcos = Mat::from_fn(nd, nk, |d, k| trig[d].0[k]);
+        let tsin = Mat::from_fn(nd, nk, |d, k| trig[d].1[k]);
+        // the station pairs i <= i2, with their s-blocks as columns:
+        // (aa, bb) against cos, (ab, ba) against sin
+        let pairs: Vec<(usize, usize)> = (1..=ns)
+            .flat_map(|i| (i..=ns).map(move |i2| (i, i2)))
+            .collect();
+        let at = |i: usize, i2: usize| (i * self.ms + i2) * nk;
+        let coef = |a: &[f64], b: &[f64]| {
+            Mat::from_fn(nk, 2 * pairs.len(), |k, c| {
+                let (i, i2) = pairs[c / 2];
+                [a, b][c % 2][at(i, i2) + k]
+            })
+        };
+        let mut rc = Mat::<f64>::zeros(nd, 2 * pairs.len());
+        let mut rs = Mat::<f64>::zeros(nd, 2 * pairs.len());
+        matmul(&mut rc, Accum::Replace, &tcos, coef(&self.s_aa, &self.s_bb), 0.5, Par::Seq);
+        matmul(&mut rs, Accum::Replace, &tsin, coef(&self.s_ab, &self.s_ba), 0.5, Par::Seq);
+        crate::simd::settle();
+        let (c1, s1): (Vec<f64>, Vec<f64>) = (0..nt)
+            .map(|j| {
+                let (s, c) = ((j as f64 + 0.5) * dtheta).sin_cos();
+                (c, s)
+            })
+            .unzip();
+        let mut c = Mat::<f64>::zeros(ns * nt, ns * nt);
+        for (p, &(i, i2)) in pairs.iter().enumerate() {
+            let (aa, bb) = (rc.col(2 * p), rc.col(2 * p + 1));
+            let (ab, ba) = (rs.col(2 * p), rs.col(2 * p + 1));
+            let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
+            for n in 0..nt {
+                for m in 0..nt {
+                    let (dm, sp) = (m.abs_diff(n), m + n + 1);
+                    // sin(k (n - m) dtheta) = sign(n - m) sin(k |n - m| dtheta)
+                    let sg = if n >= m { 1.0 } else { -1.0 };
+                    let v = c1[m] * c1[n] * (aa[dm] + aa[sp])
+                        + s1[m] * s1[n] * (bb[dm] - bb[sp])
+                        + c1[m] * s1[n] * (ab[sp] + sg * ab[dm])
+                        + s1[m] * c1[n] * (ba[sp] - sg * ba[dm]);
+                    c[(r0 + m, c0 + n)] = v;
+                    c[(c0 + n, r0 + m)] = v;
+                }
             }
         }
-        let mut out = Mat::<f64>::zeros(left.ncols(), right.ncols());
-        faer::linalg::matmul::matmul(
-            &mut out,
-            faer::Accum::Replace,
-            left.transpose(),
-            &e,
-            1.0,
-            faer::Par::Seq,
-        );
-        crate::simd::settle();
-        out
+        c
     }
 
     /// Accumulate `D_ii2 y` into `out`: the s-block between stations i and

@@ -206,26 +206,16 @@ pub struct System {
     springs: Vec<f64>,
     cells: Vec<(usize, usize)>,
     factors: std::sync::Mutex<Vec<(Vec<usize>, SetFactor)>>,
+    /// The factor of the first set of the latest solve on this grid. The
+    /// intrusions at any deflection differ by a constant (A5.4), so every
+    /// solve orders the cells alike and the next solve's first set, the
+    /// cells with `hx > 0`, is a prefix of this one's order or extends it.
+    start: std::sync::Mutex<Option<SetFactor>>,
 }
 
-/// C over the interior cells of `grid` (i-major), block by block of
-/// s-station pairs; `t`: the theta factors of the cell angles
-/// ([`Compliance::theta_matrix`]).
-pub fn cell_compliance(comp: &Compliance, grid: &Grid, t: &Mat<f64>) -> Mat<f64> {
-    let (ns, nt) = (grid.ns(), grid.nt());
-    let np = ns * nt;
-    let mut c = Mat::<f64>::zeros(np, np);
-    for i in 1..=ns {
-        for i2 in i..=ns {
-            let b = comp.block(i, i2, t, t);
-            let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
-            c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
-            if i2 != i {
-                c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
-            }
-        }
-    }
-    c
+/// C over the interior cells of `grid` (i-major, [`Compliance::cells`]).
+pub fn cell_compliance(comp: &Compliance, grid: &Grid) -> Mat<f64> {
+    comp.cells(grid.ns(), grid.nt(), grid.dtheta)
 }
 
 impl System {
@@ -235,7 +225,7 @@ impl System {
             .flat_map(|i| (1..=nt).map(move |j| (i, j)))
             .collect();
         let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
-        let c = cell_compliance(comp, &grid, &t);
+        let c = cell_compliance(comp, &grid);
         let springs: Vec<f64> = cells
             .iter()
             .map(|&(i, j)| grid.spring(surf, i, j))
@@ -247,6 +237,7 @@ impl System {
             springs,
             cells,
             factors: std::sync::Mutex::new(vec![]),
+            start: std::sync::Mutex::new(None),
         }
     }
 }
@@ -301,8 +292,9 @@ pub fn solve_system(
         Mode::Unilateral => (0..np).filter(|&p| hx[p] > 0.0).collect(),
     };
     let mut iterations = 0;
-    // the factor of the set being solved, carried from one iteration to the next
-    let mut factor: Option<SetFactor> = None;
+    // the factor of the set being solved, carried from one iteration to the
+    // next, and from the latest solve on this grid to the first iteration
+    let mut factor: Option<SetFactor> = sys.start.lock().unwrap_or_else(|e| e.into_inner()).clone();
     let (f, stiffness) = loop {
         iterations += 1;
         if active.is_empty() {
@@ -322,6 +314,9 @@ pub fn solve_system(
             Some(f) => f,
             None => SetFactor::over(sys, &hx, &active, factor.as_ref())?,
         };
+        if iterations == 1 && fresh {
+            *sys.start.lock().unwrap_or_else(|e| e.into_inner()) = Some(sf.clone());
+        }
         let (f, df) = sf.solve(&hx, np);
         // compression everywhere; the consistent set is {delta > 0}
         let settled = mode == Mode::Rectangle || {

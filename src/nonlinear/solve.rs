@@ -347,14 +347,8 @@ pub struct Preconditioner<'a> {
     small: Option<Llt<f64>>,
 }
 
-/// C over the interior cells of a grid, as the linear contact solver forms it.
-pub fn cell_compliance(comp: &Compliance, grid: &Grid) -> Mat<f64> {
-    let t = comp.theta_matrix(&grid.tf[1..=grid.nt()].iter().collect::<Vec<_>>());
-    crate::contact::cell_compliance(comp, grid, &t)
-}
-
 impl<'a> Preconditioner<'a> {
-    /// `c`: the compliance over all cells ([`cell_compliance`]).
+    /// `c`: the compliance over all cells ([`crate::contact::cell_compliance`]).
     pub fn new(
         comp: &'a Compliance,
         grid: &'a Grid,
@@ -816,7 +810,7 @@ impl<'a> NonlinearSolver<'a> {
     ) -> Result<Solved, ModelError> {
         let d = self.linear.design;
         let tread = Tread::new(d, grid, &self.linear.surface, &self.x0);
-        let c = cell_compliance(&self.linear.compliance, grid);
+        let c = crate::contact::cell_compliance(&self.linear.compliance, grid);
         let (mut x, h_from) = match start {
             Some((x, hf)) => (x.to_vec(), hf),
             None => (self.x0.clone(), 0.0),
