@@ -11,6 +11,7 @@
 //! outputs.
 
 use crate::basis::BasisTables;
+use crate::solve::col;
 use crate::geometry::MidlinePoint;
 use crate::kinematics::{self, Fields};
 use crate::laminate::Laminate;
@@ -115,14 +116,6 @@ impl HarmonicMatrices {
         let n = self.terms;
         self.p0_cos.submatrix(0, 0, 2 * n, 2 * n) * faer::Scale(2.0 * std::f64::consts::PI)
     }
-}
-
-/// Column j of an owned matrix as a slice.
-fn col(m: &Mat<f64>, j: usize) -> &[f64] {
-    m.col(j)
-        .try_as_col_major()
-        .expect("owned column")
-        .as_slice()
 }
 
 /// Dof groups in order: u, w, v (each N terms).

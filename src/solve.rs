@@ -13,6 +13,14 @@ use faer::linalg::triangular_solve::{
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 
+/// Column j of an owned matrix as a slice.
+pub fn col(m: &Mat<f64>, j: usize) -> &[f64] {
+    m.col(j)
+        .try_as_col_major()
+        .expect("owned column")
+        .as_slice()
+}
+
 /// A Cholesky factor `A = L L^T`; only L's lower triangle is meaningful.
 #[derive(Clone, Debug)]
 pub struct Cholesky {

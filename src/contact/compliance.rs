@@ -14,7 +14,7 @@ use crate::energy::{self, HarmonicMatrices};
 use crate::geometry::MidlinePoint;
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use crate::solve::Cholesky;
+use crate::solve::{Cholesky, col};
 use faer::{Accum, Mat, Par};
 
 /// Per-harmonic factors and s-blocks for a fixed set of s-stations.
@@ -163,22 +163,30 @@ impl Compliance {
             })
             .unzip();
         let mut c = Mat::<f64>::zeros(ns * nt, ns * nt);
+        let mut b = Mat::<f64>::zeros(nt, nt);
         for (p, &(i, i2)) in pairs.iter().enumerate() {
-            let (aa, bb) = (rc.col(2 * p), rc.col(2 * p + 1));
-            let (ab, ba) = (rs.col(2 * p), rs.col(2 * p + 1));
-            let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
+            let (aa, bb) = (col(&rc, 2 * p), col(&rc, 2 * p + 1));
+            let (ab, ba) = (col(&rs, 2 * p), col(&rs, 2 * p + 1));
             for n in 0..nt {
-                for m in 0..nt {
+                let out = b
+                    .col_mut(n)
+                    .try_as_col_major_mut()
+                    .expect("owned column")
+                    .as_slice_mut();
+                for (m, v) in out.iter_mut().enumerate() {
                     let (dm, sp) = (m.abs_diff(n), m + n + 1);
                     // sin(k (n - m) dtheta) = sign(n - m) sin(k |n - m| dtheta)
                     let sg = if n >= m { 1.0 } else { -1.0 };
-                    let v = c1[m] * c1[n] * (aa[dm] + aa[sp])
+                    *v = c1[m] * c1[n] * (aa[dm] + aa[sp])
                         + s1[m] * s1[n] * (bb[dm] - bb[sp])
                         + c1[m] * s1[n] * (ab[sp] + sg * ab[dm])
                         + s1[m] * c1[n] * (ba[sp] - sg * ba[dm]);
-                    c[(r0 + m, c0 + n)] = v;
-                    c[(c0 + n, r0 + m)] = v;
                 }
+            }
+            let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
+            c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
+            if i2 != i {
+                c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
             }
         }
         c
