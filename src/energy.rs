@@ -272,25 +272,34 @@ impl NodeDensity {
         }
     }
 
-    /// `w C g`.
+    /// `w C g` on the cos-class quantities (`g`, `out`: the COS of them in
+    /// order, EPS_S .. W_S).
     #[inline]
-    fn apply(&self, g: &[f64; NQ]) -> [f64; NQ] {
-        let mut o = [0.0; NQ];
-        o[q::EPS_S] = self.ss * g[q::EPS_S] + self.st * g[q::EPS_TH];
-        o[q::EPS_TH] = self.st * g[q::EPS_S] + self.tt * g[q::EPS_TH];
-        o[q::KAP_S] = self.kss * g[q::KAP_S] + self.kst * g[q::KAP_TH];
-        o[q::KAP_TH] = self.kst * g[q::KAP_S] + self.ktt * g[q::KAP_TH];
-        o[q::PSI_S] = self.psi_s * g[q::PSI_S];
-        o[q::U] = self.uu * g[q::U] + self.pw * g[q::W_S];
-        o[q::W] = self.ww * g[q::W];
-        o[q::W_S] = self.pw * g[q::U];
-        o[q::GAM] = self.gg * g[q::GAM] + self.go * g[q::OMEGA];
-        o[q::KAP_STH2] = self.kx * g[q::KAP_STH2];
-        o[q::PSI_TH] = self.psi_th * g[q::PSI_TH];
-        o[q::OMEGA] = self.go * g[q::GAM] + self.oo * g[q::OMEGA];
-        o[q::V] = self.vv * g[q::V] + self.pw * g[q::W_TH];
-        o[q::W_TH] = self.pw * g[q::V];
-        o
+    fn apply_cos(&self, g: &[f64], o: &mut [f64]) {
+        let (eps_s, eps_th, kap_s, kap_th, psi_s) = (g[q::EPS_S], g[q::EPS_TH], g[q::KAP_S], g[q::KAP_TH], g[q::PSI_S]);
+        let (u, w, w_s) = (g[q::U], g[q::W], g[q::W_S]);
+        o[q::EPS_S] = self.ss * eps_s + self.st * eps_th;
+        o[q::EPS_TH] = self.st * eps_s + self.tt * eps_th;
+        o[q::KAP_S] = self.kss * kap_s + self.kst * kap_th;
+        o[q::KAP_TH] = self.kst * kap_s + self.ktt * kap_th;
+        o[q::PSI_S] = self.psi_s * psi_s;
+        o[q::U] = self.uu * u + self.pw * w_s;
+        o[q::W] = self.ww * w;
+        o[q::W_S] = self.pw * u;
+    }
+
+    /// `w C g` on the sin-class quantities (the NQ - COS of them, GAM .. W_TH).
+    #[inline]
+    fn apply_sin(&self, g: &[f64], o: &mut [f64]) {
+        let at = |i: usize| i - COS;
+        let (gam, kx, psi_th, omega) = (g[at(q::GAM)], g[at(q::KAP_STH2)], g[at(q::PSI_TH)], g[at(q::OMEGA)]);
+        let (v, w_th) = (g[at(q::V)], g[at(q::W_TH)]);
+        o[at(q::GAM)] = self.gg * gam + self.go * omega;
+        o[at(q::KAP_STH2)] = self.kx * kx;
+        o[at(q::PSI_TH)] = self.psi_th * psi_th;
+        o[at(q::OMEGA)] = self.go * gam + self.oo * omega;
+        o[at(q::V)] = self.vv * v + self.pw * w_th;
+        o[at(q::W_TH)] = self.pw * v;
     }
 }
 
@@ -443,23 +452,10 @@ fn assemble_in(
             NodeDensity::new(wq, &t.laminates[qn], pt, n0, terms.pressure_v2)
         })
         .collect();
-    let dofs = if scope == Scope::All { nd } else { 2 * n };
-    for a in 0..powers {
-        for j in 0..dofs {
-            let (col, ccol) = (&g[a][j * rows..], &mut cg[a][j * rows..]);
-            for (qn, c) in nodes.iter().enumerate() {
-                let ga: [f64; NQ] = std::array::from_fn(|i| col[g_row(nq, qn, i)]);
-                let acc = c.apply(&ga);
-                for (i, &cv) in acc.iter().enumerate() {
-                    ccol[g_row(nq, qn, i)] = cv;
-                }
-            }
-        }
-    }
     // Each class and power of k touches only some dof groups (A3 with the
     // parities of A4): cos rows: k^0 (u, w), k^1 v, k^2 w; sin rows: k^0 v,
     // k^1 (u, w). Multiplying only those column blocks costs ~6x less than
-    // dense products.
+    // dense products, and C G is needed on those blocks only.
     let (uw, w, v) = (0..2 * n, n..2 * n, 2 * n..3 * n);
     let cos_rows = 0..COS * nq;
     let sin_rows = COS * nq..rows;
@@ -471,13 +467,35 @@ fn assemble_in(
             _ => None,
         }
     };
-    let mut p: [Mat<f64>; 5] = std::array::from_fn(|_| Mat::zeros(nd, nd));
-    let mut p0_cos = Mat::<f64>::zeros(nd, nd);
     let classes = if scope == Scope::All {
         vec![(true, cos_rows), (false, sin_rows)]
     } else {
         vec![(true, cos_rows)]
     };
+    // C G on those blocks: C does not couple the classes, and each class's
+    // quantities at a node are contiguous rows of G (COS, then NQ - COS)
+    for a in 0..powers {
+        for (class_cos, r) in &classes {
+            let Some(js) = cols(*class_cos, a) else {
+                continue;
+            };
+            let width = if *class_cos { COS } else { NQ - COS };
+            for j in js {
+                let (col, ccol) = (&g[a][j * rows + r.start..], &mut cg[a][j * rows + r.start..]);
+                for (qn, c) in nodes.iter().enumerate() {
+                    let at = qn * width;
+                    let (src, dst) = (&col[at..at + width], &mut ccol[at..at + width]);
+                    if *class_cos {
+                        c.apply_cos(src, dst);
+                    } else {
+                        c.apply_sin(src, dst);
+                    }
+                }
+            }
+        }
+    }
+    let mut p: [Mat<f64>; 5] = std::array::from_fn(|_| Mat::zeros(nd, nd));
+    let mut p0_cos = Mat::<f64>::zeros(nd, nd);
     for (class_cos, r) in classes {
         #[allow(clippy::needless_range_loop)] // a, bb are powers of k, not just indices
         for a in 0..powers {
