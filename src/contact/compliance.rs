@@ -82,7 +82,16 @@ impl Compliance {
             };
             let f = Cholesky::factor(kk).map_err(|_| ModelError::NotPositiveDefinite { stage })?;
             let mut z = load.submatrix(0, 0, rows, cols).to_owned();
-            solve_lower_triangular_in_place(f.l(), z.as_mut(), Par::Seq);
+            if k == 0 {
+                solve_lower_triangular_in_place(f.l(), z.as_mut(), Par::Seq);
+            } else {
+                // beta loads only the v dofs, the last N: its forward
+                // substitution starts there (the rows above stay zero)
+                let (za, zb) = z.as_mut().split_at_col_mut(ms);
+                solve_lower_triangular_in_place(f.l(), za, Par::Seq);
+                let lv = f.l().submatrix(2 * n, 2 * n, n, n);
+                solve_lower_triangular_in_place(lv, zb.submatrix_mut(2 * n, 0, n, ms), Par::Seq);
+            }
             let mut sk = Mat::<f64>::zeros(cols, cols);
             matmul(&mut sk, Accum::Replace, z.transpose(), &z, 1.0, Par::Seq);
             crate::simd::settle();
