@@ -12,6 +12,7 @@ use faer::linalg::triangular_solve::{
 };
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
+use std::sync::Arc;
 
 /// Column j of an owned matrix as a slice.
 pub fn col(m: &Mat<f64>, j: usize) -> &[f64] {
@@ -24,7 +25,11 @@ pub fn col(m: &Mat<f64>, j: usize) -> &[f64] {
 /// A Cholesky factor `A = L L^T`; only L's lower triangle is meaningful.
 #[derive(Clone, Debug)]
 pub struct Cholesky {
-    l: Mat<f64>,
+    /// L is the leading `n` x `n` block: a factor extended in place after
+    /// dropping rows keeps its larger buffer. Shared (a kept factor and the
+    /// solve that starts from it), copied only when a shared one is extended.
+    l: Arc<Mat<f64>>,
+    n: usize,
 }
 
 /// The matrix handed to [`Cholesky::factor`] is not positive definite.
@@ -50,7 +55,10 @@ impl Cholesky {
         );
         crate::simd::settle();
         match done {
-            Ok(_) => Ok(Cholesky { l: a }),
+            Ok(_) => Ok(Cholesky {
+                l: Arc::new(a),
+                n,
+            }),
             Err(_) => Err(NotPositiveDefinite),
         }
     }
@@ -59,18 +67,23 @@ impl Cholesky {
     /// matrix whose leading `keep` x `keep` block is A11: that block of L is
     /// kept, `L21 = A21 L11^-T` and `L22 L22^T = A22 - L21 L21^T` are
     /// computed (the lower triangle of `a22` is read). Costs O(m keep^2 +
-    /// m^2 keep + m^3) for m new rows, against O((keep + m)^3) afresh.
+    /// m^2 keep + m^3) for m new rows, against O((keep + m)^3) afresh; the
+    /// new rows are written into this factor's buffer when they fit.
     pub fn extend(
-        &self,
+        mut self,
         keep: usize,
         a21: MatRef<'_, f64>,
         mut a22: Mat<f64>,
     ) -> Result<Cholesky, NotPositiveDefinite> {
         let m = a22.nrows();
-        let l11 = self.l.submatrix(0, 0, keep, keep);
+        let n = keep + m;
+        if m == 0 {
+            self.n = keep;
+            return Ok(self);
+        }
         // X = L11^-1 A21^T = L21^T
         let mut x = a21.transpose().to_owned();
-        solve_lower_triangular_in_place(l11, x.as_mut(), Par::Seq);
+        solve_lower_triangular_in_place(self.l.submatrix(0, 0, keep, keep), x.as_mut(), Par::Seq);
         matmul(
             a22.as_mut(),
             Accum::Add,
@@ -80,27 +93,33 @@ impl Cholesky {
             Par::Seq,
         );
         let l22 = Cholesky::factor(a22)?;
-        let mut l = Mat::<f64>::zeros(keep + m, keep + m);
-        l.submatrix_mut(0, 0, keep, keep).copy_from(l11);
+        if n > self.l.nrows() {
+            let mut l = Mat::<f64>::zeros(n, n);
+            l.submatrix_mut(0, 0, keep, keep)
+                .copy_from(self.l.submatrix(0, 0, keep, keep));
+            self.l = Arc::new(l);
+        }
+        let l = Arc::make_mut(&mut self.l);
         l.submatrix_mut(keep, 0, m, keep).copy_from(x.transpose());
-        l.submatrix_mut(keep, keep, m, m).copy_from(&l22.l);
+        l.submatrix_mut(keep, keep, m, m).copy_from(l22.l());
         crate::simd::settle();
-        Ok(Cholesky { l })
+        self.n = n;
+        Ok(self)
     }
 
     /// L (lower triangle).
     pub fn l(&self) -> MatRef<'_, f64> {
-        self.l.as_ref()
+        self.l.submatrix(0, 0, self.n, self.n)
     }
 
     pub fn dim(&self) -> usize {
-        self.l.nrows()
+        self.n
     }
 
     /// `rhs <- A^-1 rhs`.
     pub fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) {
-        solve_lower_triangular_in_place(self.l.as_ref(), rhs.as_mut(), Par::Seq);
-        solve_upper_triangular_in_place(self.l.transpose(), rhs, Par::Seq);
+        solve_lower_triangular_in_place(self.l(), rhs.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(self.l().transpose(), rhs, Par::Seq);
         crate::simd::settle();
     }
 
@@ -134,8 +153,14 @@ mod tests {
         // the leading 4 x 4 block of a 5 x 5 factor, extended to the whole
         let lead = Cholesky::factor(a.submatrix(0, 0, 5, 5).to_owned()).unwrap();
         let ext = lead
+            .clone()
             .extend(4, a.submatrix(4, 0, 3, 4), a.submatrix(4, 4, 3, 3).to_owned())
             .unwrap();
+        // dropping the last row of the 5 x 5 factor leaves the 4 x 4 one
+        let short = lead.extend(4, a.submatrix(4, 0, 0, 4), Mat::zeros(0, 0)).unwrap();
+        let want = Cholesky::factor(a.submatrix(0, 0, 4, 4).to_owned()).unwrap();
+        assert_eq!(short.dim(), 4);
+        assert!((short.l() - want.l()).norm_max() < 1e-14);
         let y = ext.solve(&b);
         for i in 0..n {
             for j in 0..2 {

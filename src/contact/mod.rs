@@ -118,14 +118,14 @@ impl SetFactor {
         sys: &System,
         hx: &[f64],
         set: &[usize],
-        prev: Option<&SetFactor>,
+        prev: Option<SetFactor>,
     ) -> Result<SetFactor, ModelError> {
         let mut member = vec![false; sys.cells.len()];
         set.iter().for_each(|&p| member[p] = true);
-        let keep = prev.map_or(0, |f| {
+        let keep = prev.as_ref().map_or(0, |f| {
             f.order.iter().position(|&p| !member[p]).unwrap_or(f.order.len())
         });
-        let mut order: Vec<usize> = prev.map_or(vec![], |f| f.order[..keep].to_vec());
+        let mut order: Vec<usize> = prev.as_ref().map_or(vec![], |f| f.order[..keep].to_vec());
         order.iter().for_each(|&p| member[p] = false);
         let mut rest: Vec<usize> = set.iter().copied().filter(|&p| member[p]).collect();
         rest.sort_by(|&a, &b| hx[b].total_cmp(&hx[a]).then(a.cmp(&b)));
@@ -312,7 +312,7 @@ pub fn solve_system(
         let fresh = known.is_none();
         let sf = match known {
             Some(f) => f,
-            None => SetFactor::over(sys, &hx, &active, factor.as_ref())?,
+            None => SetFactor::over(sys, &hx, &active, factor.take())?,
         };
         if iterations == 1 && fresh {
             *sys.start.lock().unwrap_or_else(|e| e.into_inner()) = Some(sf.clone());
