@@ -11,10 +11,10 @@
 //! outputs.
 
 use crate::basis::BasisTables;
-use crate::solve::col;
 use crate::geometry::MidlinePoint;
 use crate::kinematics::{self, Fields};
 use crate::laminate::Laminate;
+use crate::solve::col;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
@@ -276,7 +276,13 @@ impl NodeDensity {
     /// order, EPS_S .. W_S).
     #[inline]
     fn apply_cos(&self, g: &[f64], o: &mut [f64]) {
-        let (eps_s, eps_th, kap_s, kap_th, psi_s) = (g[q::EPS_S], g[q::EPS_TH], g[q::KAP_S], g[q::KAP_TH], g[q::PSI_S]);
+        let (eps_s, eps_th, kap_s, kap_th, psi_s) = (
+            g[q::EPS_S],
+            g[q::EPS_TH],
+            g[q::KAP_S],
+            g[q::KAP_TH],
+            g[q::PSI_S],
+        );
         let (u, w, w_s) = (g[q::U], g[q::W], g[q::W_S]);
         o[q::EPS_S] = self.ss * eps_s + self.st * eps_th;
         o[q::EPS_TH] = self.st * eps_s + self.tt * eps_th;
@@ -292,7 +298,12 @@ impl NodeDensity {
     #[inline]
     fn apply_sin(&self, g: &[f64], o: &mut [f64]) {
         let at = |i: usize| i - COS;
-        let (gam, kx, psi_th, omega) = (g[at(q::GAM)], g[at(q::KAP_STH2)], g[at(q::PSI_TH)], g[at(q::OMEGA)]);
+        let (gam, kx, psi_th, omega) = (
+            g[at(q::GAM)],
+            g[at(q::KAP_STH2)],
+            g[at(q::PSI_TH)],
+            g[at(q::OMEGA)],
+        );
         let (v, w_th) = (g[at(q::V)], g[at(q::W_TH)]);
         o[at(q::GAM)] = self.gg * gam + self.go * omega;
         o[at(q::KAP_STH2)] = self.kx * kx;
@@ -481,7 +492,10 @@ fn assemble_in(
             };
             let width = if *class_cos { COS } else { NQ - COS };
             for j in js {
-                let (col, ccol) = (&g[a][j * rows + r.start..], &mut cg[a][j * rows + r.start..]);
+                let (col, ccol) = (
+                    &g[a][j * rows + r.start..],
+                    &mut cg[a][j * rows + r.start..],
+                );
                 for (qn, c) in nodes.iter().enumerate() {
                     let at = qn * width;
                     let (src, dst) = (&col[at..at + width], &mut ccol[at..at + width]);

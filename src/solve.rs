@@ -7,10 +7,10 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
+use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
-use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use std::sync::Arc;
 
@@ -55,10 +55,7 @@ impl Cholesky {
         );
         crate::simd::settle();
         match done {
-            Ok(_) => Ok(Cholesky {
-                l: Arc::new(a),
-                n,
-            }),
+            Ok(_) => Ok(Cholesky { l: Arc::new(a), n }),
             Err(_) => Err(NotPositiveDefinite),
         }
     }
@@ -123,6 +120,18 @@ impl Cholesky {
         crate::simd::settle();
     }
 
+    /// `y <- L^-T y` for one column: dot products down L's (contiguous)
+    /// columns. At these sizes faer's general triangular kernel costs more
+    /// in setup than this loop in arithmetic.
+    pub fn back_substitute(&self, y: &mut [f64]) {
+        let l = self.l();
+        for i in (0..self.n).rev() {
+            let c = &col(&self.l, i)[..self.n];
+            let s: f64 = c[i + 1..].iter().zip(&y[i + 1..]).map(|(a, b)| a * b).sum();
+            y[i] = (y[i] - s) / l[(i, i)];
+        }
+    }
+
     /// `A^-1 rhs`.
     pub fn solve(&self, rhs: &Mat<f64>) -> Mat<f64> {
         let mut x = rhs.clone();
@@ -154,14 +163,28 @@ mod tests {
         let lead = Cholesky::factor(a.submatrix(0, 0, 5, 5).to_owned()).unwrap();
         let ext = lead
             .clone()
-            .extend(4, a.submatrix(4, 0, 3, 4), a.submatrix(4, 4, 3, 3).to_owned())
+            .extend(
+                4,
+                a.submatrix(4, 0, 3, 4),
+                a.submatrix(4, 4, 3, 3).to_owned(),
+            )
             .unwrap();
         // dropping the last row of the 5 x 5 factor leaves the 4 x 4 one
-        let short = lead.extend(4, a.submatrix(4, 0, 0, 4), Mat::zeros(0, 0)).unwrap();
+        let short = lead
+            .extend(4, a.submatrix(4, 0, 0, 4), Mat::zeros(0, 0))
+            .unwrap();
         let want = Cholesky::factor(a.submatrix(0, 0, 4, 4).to_owned()).unwrap();
         assert_eq!(short.dim(), 4);
         assert!((short.l() - want.l()).norm_max() < 1e-14);
         let y = ext.solve(&b);
+        // L L^T x = b as L^T x = L^-1 b by the column back substitution
+        let mut z = b.col(1).to_owned();
+        solve_lower_triangular_in_place(ext.l(), z.as_mat_mut(), Par::Seq);
+        let mut zs: Vec<f64> = z.iter().copied().collect();
+        ext.back_substitute(&mut zs);
+        for i in 0..n {
+            assert!((zs[i] - x[(i, 1)]).abs() < 1e-13 * (1.0 + x[(i, 1)].abs()));
+        }
         for i in 0..n {
             for j in 0..2 {
                 assert!((y[(i, j)] - x[(i, j)]).abs() < 1e-13 * (1.0 + x[(i, j)].abs()));

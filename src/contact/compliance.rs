@@ -12,9 +12,9 @@ use crate::basis::BasisTables;
 use crate::design::ModelError;
 use crate::energy::{self, HarmonicMatrices};
 use crate::geometry::MidlinePoint;
+use crate::solve::{Cholesky, col};
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use crate::solve::{Cholesky, col};
 use faer::{Accum, Mat, Par};
 
 /// Per-harmonic factors and s-blocks for a fixed set of s-stations.
@@ -27,6 +27,10 @@ pub struct Compliance {
     pub load: Mat<f64>,
     /// Cholesky factors of the harmonic blocks (k = 0: 2N x 2N).
     pub factors: Vec<Cholesky>,
+    /// `L_k^-1 [alpha beta]` per harmonic (k = 0: alpha only): the
+    /// carcass response to tread forces is `L_k^-T` of these times the
+    /// forces' theta sums ([`Compliance::coefficients`]).
+    z: Vec<Mat<f64>>,
     /// S blocks, `[(i * ms + i2) * nk + k]`: alpha-alpha, alpha-beta, beta-alpha, beta-beta.
     s_aa: Vec<f64>,
     s_ab: Vec<f64>,
@@ -71,6 +75,7 @@ impl Compliance {
         }
         let nk = harmonics + 1;
         let mut factors = Vec::with_capacity(nk);
+        let mut zs = Vec::with_capacity(nk);
         let mut s_blocks = vec![vec![0.0; ms * ms * nk]; 4];
         for k in 0..nk {
             // S_k = G^T K^-1 G = (L^-1 G)^T (L^-1 G): one triangular solve
@@ -78,7 +83,12 @@ impl Compliance {
                 // (u, w) dofs only; beta has no k = 0 part (sin 0 = 0)
                 (m.block0(), 2 * n, ms, "loading, k = 0")
             } else {
-                (m.block_lower(k), 3 * n, 2 * ms, "loading (a harmonic block)")
+                (
+                    m.block_lower(k),
+                    3 * n,
+                    2 * ms,
+                    "loading (a harmonic block)",
+                )
             };
             let f = Cholesky::factor(kk).map_err(|_| ModelError::NotPositiveDefinite { stage })?;
             let mut z = load.submatrix(0, 0, rows, cols).to_owned();
@@ -107,6 +117,7 @@ impl Compliance {
                 }
             }
             factors.push(f);
+            zs.push(z);
         }
         let [s_aa, s_ab, s_ba, s_bb]: [Vec<f64>; 4] = s_blocks.try_into().expect("four blocks");
         Ok(Compliance {
@@ -115,6 +126,7 @@ impl Compliance {
             ms,
             load,
             factors,
+            z: zs,
             s_aa,
             s_ab,
             s_ba,
@@ -162,8 +174,22 @@ impl Compliance {
         };
         let mut rc = Mat::<f64>::zeros(nd, 2 * pairs.len());
         let mut rs = Mat::<f64>::zeros(nd, 2 * pairs.len());
-        matmul(&mut rc, Accum::Replace, &tcos, coef(&self.s_aa, &self.s_bb), 0.5, Par::Seq);
-        matmul(&mut rs, Accum::Replace, &tsin, coef(&self.s_ab, &self.s_ba), 0.5, Par::Seq);
+        matmul(
+            &mut rc,
+            Accum::Replace,
+            &tcos,
+            coef(&self.s_aa, &self.s_bb),
+            0.5,
+            Par::Seq,
+        );
+        matmul(
+            &mut rs,
+            Accum::Replace,
+            &tsin,
+            coef(&self.s_ab, &self.s_ba),
+            0.5,
+            Par::Seq,
+        );
         crate::simd::settle();
         let (c1, s1): (Vec<f64>, Vec<f64>) = (0..nt)
             .map(|j| {
@@ -236,30 +262,19 @@ impl Compliance {
             w[i] += f * tf[j].0[k];
             w[ms + i] += f * tf[j].1[k];
         }
-        let rows = if k == 0 { 2 * n } else { 3 * n };
-        // g = load w, column by column (the load matrix is column-major)
-        let mut g = Mat::<f64>::zeros(rows, 1);
-        let gs = g
-            .col_mut(0)
-            .try_as_col_major_mut()
-            .expect("owned column")
-            .as_slice_mut();
-        for (c, &wc) in w.iter().enumerate() {
-            let col = self
-                .load
-                .col(c)
-                .try_as_col_major()
-                .expect("owned column")
-                .as_slice();
-            for (gr, &l) in gs.iter_mut().zip(&col[..rows]) {
-                *gr += l * wc;
+        // L^-1 G w from the stored L^-1 G, then one back substitution:
+        // no solve of the load afresh
+        let z = &self.z[k];
+        let mut y = vec![0.0; z.nrows()];
+        for (c, &wc) in w.iter().enumerate().take(z.ncols()) {
+            for (yr, &zr) in y.iter_mut().zip(col(z, c)) {
+                *yr += zr * wc;
             }
         }
-        self.factors[k].solve_in_place(g.as_mut());
-        let x = g;
+        self.factors[k].back_substitute(&mut y);
         let mut out = vec![0.0; 3 * n];
-        for r in 0..rows {
-            out[r] = -x[(r, 0)];
+        for (o, v) in out.iter_mut().zip(&y) {
+            *o = -v;
         }
         out
     }

@@ -10,8 +10,8 @@ pub mod compliance;
 pub mod tread;
 
 use crate::design::ModelError;
-use compliance::{Compliance, theta_factors};
 use crate::solve::Cholesky;
+use compliance::{Compliance, theta_factors};
 use faer::Mat;
 pub use tread::{TreadStation, TreadSurface};
 
@@ -123,7 +123,10 @@ impl SetFactor {
         let mut member = vec![false; sys.cells.len()];
         set.iter().for_each(|&p| member[p] = true);
         let keep = prev.as_ref().map_or(0, |f| {
-            f.order.iter().position(|&p| !member[p]).unwrap_or(f.order.len())
+            f.order
+                .iter()
+                .position(|&p| !member[p])
+                .unwrap_or(f.order.len())
         });
         let mut order: Vec<usize> = prev.as_ref().map_or(vec![], |f| f.order[..keep].to_vec());
         order.iter().for_each(|&p| member[p] = false);
