@@ -141,6 +141,27 @@ fn unilateral_contact_is_consistent() {
         );
         let (c12, c21) = (b27[(0, 1)], b72[(1, 0)]);
         assert!((c12 / c21 - 1.0).abs() < 1e-9 && c12 > 0.0);
+        // C over the cells from harmonic sums at angle differences equals
+        // the direct sums over every angle pair
+        let (ns, nt) = (c.grid.ns(), c.grid.nt());
+        let cells = s.compliance.cells(ns, nt, c.grid.dtheta);
+        let tc = s
+            .compliance
+            .theta_matrix(&c.grid.tf[1..=nt].iter().collect::<Vec<_>>());
+        let scale = cells[(0, 0)];
+        for (i, i2) in [(1, 1), (2, 7), (7, 2), (ns, 1)] {
+            let b = s.compliance.block(i, i2, &tc, &tc);
+            for m in 0..nt {
+                for n in 0..nt {
+                    let fast = cells[((i - 1) * nt + m, (i2 - 1) * nt + n)];
+                    assert!(
+                        (fast - b[(m, n)]).abs() < 1e-12 * scale,
+                        "({i}, {m}) - ({i2}, {n}): {fast} against {}",
+                        b[(m, n)]
+                    );
+                }
+            }
+        }
         // load control
         let target = 1000.0 * 4.4482216152605;
         let by_load = s.at_load(target).unwrap();

@@ -227,6 +227,48 @@ impl Compliance {
         c
     }
 
+    /// The compliance block between the angles of `left` at s-station i and
+    /// the angles of `right` at station i2: `left^T D_ii2 right`, one matrix
+    /// product (theta matrices from [`Compliance::theta_matrix`]), at any
+    /// angles: the direct form of what [`Compliance::cells`] computes on a
+    /// uniform grid (and the tests' reference for it).
+    pub fn block(&self, i: usize, i2: usize, left: &Mat<f64>, right: &Mat<f64>) -> Mat<f64> {
+        let nk = self.harmonics + 1;
+        let at = (i * self.ms + i2) * nk;
+        let (aa, ab) = (&self.s_aa[at..at + nk], &self.s_ab[at..at + nk]);
+        let (ba, bb) = (&self.s_ba[at..at + nk], &self.s_bb[at..at + nk]);
+        let mut e = Mat::<f64>::zeros(2 * nk, right.ncols());
+        for j in 0..right.ncols() {
+            let t = right
+                .col(j)
+                .try_as_col_major()
+                .expect("owned column")
+                .as_slice();
+            let (tc, ts) = t.split_at(nk);
+            let out = e
+                .col_mut(j)
+                .try_as_col_major_mut()
+                .expect("owned column")
+                .as_slice_mut();
+            let (oc, os) = out.split_at_mut(nk);
+            for k in 0..nk {
+                oc[k] = aa[k] * tc[k] + ab[k] * ts[k];
+                os[k] = ba[k] * tc[k] + bb[k] * ts[k];
+            }
+        }
+        let mut out = Mat::<f64>::zeros(left.ncols(), right.ncols());
+        faer::linalg::matmul::matmul(
+            &mut out,
+            faer::Accum::Replace,
+            left.transpose(),
+            &e,
+            1.0,
+            faer::Par::Seq,
+        );
+        crate::simd::settle();
+        out
+    }
+
     /// Accumulate `D_ii2 y` into `out`: the s-block between stations i and
     /// i2 applied to a vector of theta amplitudes `y` (2 (K+1): the cos rows
     /// then the sin rows, as a column of [`Compliance::theta_matrix`] times
