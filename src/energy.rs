@@ -419,12 +419,11 @@ fn fill_g(b: &BasisTables, t: &NodeTable, g_all: &mut [f64]) {
     // dof-major, nodes inner: each column is written in order (node-major
     // strode across all columns of the buffers, a cache and TLB miss per write)
     for j in 0..nd {
-        for qn in 0..nq {
-            let pt = &t.points[qn];
+        for (qn, (pt, &sc)) in t.points.iter().zip(&sc).enumerate() {
             let f = dof_fields(b, qn, j, l);
-            let g0 = generalized_with(0.0, pt, sc[qn], &f);
-            let gp = generalized_with(1.0, pt, sc[qn], &f);
-            let gm = generalized_with(-1.0, pt, sc[qn], &f);
+            let g0 = generalized_with(0.0, pt, sc, &f);
+            let gp = generalized_with(1.0, pt, sc, &f);
+            let gm = generalized_with(-1.0, pt, sc, &f);
             for i in 0..NQ {
                 let r = j * rows + g_row(nq, qn, i);
                 g0s[r] = g0[i];
