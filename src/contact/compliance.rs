@@ -202,20 +202,39 @@ impl Compliance {
         for (p, &(i, i2)) in pairs.iter().enumerate() {
             let (aa, bb) = (col(&rc, 2 * p), col(&rc, 2 * p + 1));
             let (ab, ba) = (col(&rs, 2 * p), col(&rs, 2 * p + 1));
+            // the d = m - n parts over -(nt - 1)..nt, index d + nt - 1: cos
+            // sums even in d, sin sums odd (sin(k (n - m) dtheta) = -sin(k d dtheta))
+            let ext = |x: &[f64], odd: bool| -> Vec<f64> {
+                (0..2 * nt - 1)
+                    .map(|e| {
+                        let d = e as isize - (nt as isize - 1);
+                        let v = x[d.unsigned_abs()];
+                        if odd && d < 0 { -v } else { v }
+                    })
+                    .collect()
+            };
+            let (aa_d, bb_d, ab_d, ba_d) =
+                (ext(aa, false), ext(bb, false), ext(ab, true), ext(ba, true));
             for n in 0..nt {
                 let out = b
                     .col_mut(n)
                     .try_as_col_major_mut()
                     .expect("owned column")
                     .as_slice_mut();
-                for (m, v) in out.iter_mut().enumerate() {
-                    let (dm, sp) = (m.abs_diff(n), m + n + 1);
-                    // sin(k (n - m) dtheta) = sign(n - m) sin(k |n - m| dtheta)
-                    let sg = if n >= m { 1.0 } else { -1.0 };
-                    *v = c1[m] * c1[n] * (aa[dm] + aa[sp])
-                        + s1[m] * s1[n] * (bb[dm] - bb[sp])
-                        + c1[m] * s1[n] * (ab[sp] + sg * ab[dm])
-                        + s1[m] * c1[n] * (ba[sp] - sg * ba[dm]);
+                // for m = 0..nt: d = m - n from index nt - 1 - n, m + n + 1 from n + 1
+                let (o, h) = (nt - 1 - n, n + 1);
+                let (cn, sn) = (c1[n], s1[n]);
+                let parts = aa_d[o..o + nt]
+                    .iter()
+                    .zip(&bb_d[o..o + nt])
+                    .zip(ab_d[o..o + nt].iter().zip(&ba_d[o..o + nt]))
+                    .zip(aa[h..h + nt].iter().zip(&bb[h..h + nt]))
+                    .zip(ab[h..h + nt].iter().zip(&ba[h..h + nt]));
+                for ((v, (&cm, &sm)), ((((ad, bd), (abd, bad)), (ah, bh)), (abh, bah))) in
+                    out.iter_mut().zip(c1.iter().zip(&s1)).zip(parts)
+                {
+                    *v = cm * (cn * (ad + ah) + sn * (abh - abd))
+                        + sm * (sn * (bd - bh) + cn * (bah + bad));
                 }
             }
             let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
