@@ -22,6 +22,25 @@ pub fn col(m: &Mat<f64>, j: usize) -> &[f64] {
         .as_slice()
 }
 
+/// `a . b` in four running sums (a single one is a chain of dependent adds
+/// that the compiler may not reorder, so it cannot use vector registers).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 /// A Cholesky factor `A = L L^T`; only L's lower triangle is meaningful.
 #[derive(Clone, Debug)]
 pub struct Cholesky {
@@ -127,7 +146,7 @@ impl Cholesky {
         let l = self.l();
         for i in (0..self.n).rev() {
             let c = &col(&self.l, i)[..self.n];
-            let s: f64 = c[i + 1..].iter().zip(&y[i + 1..]).map(|(a, b)| a * b).sum();
+            let s = dot(&c[i + 1..], &y[i + 1..]);
             y[i] = (y[i] - s) / l[(i, i)];
         }
     }
