@@ -862,6 +862,24 @@ impl LoadSolver<'_> {
         let mut best = (f64::NEG_INFINITY, 0, 0.0, 0.0);
         let mut zones = [f64::NEG_INFINITY; 3];
         let mut shear2: f64 = 0.0;
+        // ply stress and cord force are linear in the ply strain: their
+        // matrices per station and cord-angle sign, from the laminate's own
+        // functions at the unit strains, instead of two rotations per ply and
+        // point of the search
+        let unit = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        type Linear = ([[f64; 3]; 3], [f64; 3]);
+        let lin: Vec<[Linear; 2]> = lams
+            .iter()
+            .map(|lam| {
+                [1.0, -1.0].map(|sign| {
+                    (
+                        unit.map(|e| lam.ply_stress(e, sign)),
+                        unit.map(|e| lam.cord_force(e, sign, plies.gauge)),
+                    )
+                })
+            })
+            .collect();
+        let side = |sign: f64| usize::from(sign < 0.0);
         let stress = |q: usize, e: &[[f64; 3]; 4], k: usize, deriv: bool| {
             let (z, sign) = Laminate::ply_position(k, plies);
             let (a, b) = if deriv { (2, 3) } else { (0, 1) };
@@ -870,7 +888,11 @@ impl LoadSolver<'_> {
                 e[a][1] + z * e[b][1],
                 e[a][2] + z * e[b][2],
             ];
-            (lams[q].ply_stress(strain, sign), strain, sign)
+            let m = &lin[q][side(sign)].0;
+            let sigma: [f64; 3] = std::array::from_fn(|r| {
+                m[0][r] * strain[0] + m[1][r] * strain[1] + m[2][r] * strain[2]
+            });
+            (sigma, strain, sign)
         };
         let nk = x.len();
         let thetas: Vec<f64> = (0..mth)
@@ -895,7 +917,8 @@ impl LoadSolver<'_> {
                     // the ply strain alone (its stress is not needed here)
                     let (z, sign) = Laminate::ply_position(k, plies);
                     let strain: [f64; 3] = std::array::from_fn(|c| e0[0][c] + z * e0[1][c]);
-                    let f = lams[q].cord_force(strain, sign, plies.gauge);
+                    let cf = &lin[q][side(sign)].1;
+                    let f = cf[0] * strain[0] + cf[1] * strain[1] + cf[2] * strain[2];
                     if f > best.0 {
                         best = (f, k + 1, field.points[q].s, th);
                     }

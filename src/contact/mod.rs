@@ -245,7 +245,9 @@ impl System {
     }
 }
 
-/// C f, one faer product.
+/// C f, one faer product over all columns. (A sum over the active columns
+/// alone, in scalar code, ran 1.5x more instructions than faer's vector
+/// kernel over all of them.)
 fn mat_vec(c: &Mat<f64>, f: &[f64]) -> Vec<f64> {
     let fv = faer::ColRef::from_slice(f);
     let mut out = faer::Col::<f64>::zeros(c.nrows());
@@ -253,7 +255,6 @@ fn mat_vec(c: &Mat<f64>, f: &[f64]) -> Vec<f64> {
     crate::simd::settle();
     out.iter().copied().collect()
 }
-
 /// Contact mode of the solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mode {
