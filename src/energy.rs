@@ -90,22 +90,36 @@ impl HarmonicMatrices {
         let kf = k as f64;
         let pi = std::f64::consts::PI;
         let f = [pi, pi * kf, pi * kf * kf, pi * kf.powi(3), pi * kf.powi(4)];
-        let nd = self.p[0].nrows();
+        let (n, nd) = (self.terms, self.p[0].nrows());
+        // the powers of k present in the block of dof groups (row, column)
+        // (U, W, V = 0, 1, 2): the products of `assemble_in` fill no others
+        // (A3 with the parities of A4), so the rest are exact zeros
+        let powers = |gr: usize, gc: usize| -> &'static [usize] {
+            match (gr.max(gc), gr.min(gc)) {
+                (1, 1) => &[0, 2, 4],
+                (2, 0) => &[1],
+                (2, 1) => &[1, 3],
+                _ => &[0, 2],
+            }
+        };
         let mut out = Mat::<f64>::zeros(nd, nd);
         for j in 0..nd {
             let i0 = if lower { j } else { 0 };
-            let c: [&[f64]; 5] = std::array::from_fn(|a| &col(&self.p[a], j)[i0..]);
-            let o = &mut out
+            let o = out
                 .col_mut(j)
                 .try_as_col_major_mut()
                 .expect("owned column")
-                .as_slice_mut()[i0..];
-            for (i, v) in o.iter_mut().enumerate() {
-                *v = f[0] * c[0][i]
-                    + f[1] * c[1][i]
-                    + f[2] * c[2][i]
-                    + f[3] * c[3][i]
-                    + f[4] * c[4][i];
+                .as_slice_mut();
+            for gr in i0 / n..3 {
+                let rows = (gr * n).max(i0)..(gr + 1) * n;
+                let ps = powers(gr, j / n);
+                let dst = &mut o[rows.clone()];
+                for &a in ps {
+                    let src = &col(&self.p[a], j)[rows.clone()];
+                    for (v, &x) in dst.iter_mut().zip(src) {
+                        *v += f[a] * x;
+                    }
+                }
             }
         }
         out
