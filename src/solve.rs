@@ -128,10 +128,6 @@ impl Cholesky {
         self.l.submatrix(0, 0, self.n, self.n)
     }
 
-    pub fn dim(&self) -> usize {
-        self.n
-    }
-
     /// `rhs <- A^-1 rhs`.
     pub fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) {
         solve_lower_triangular_in_place(self.l(), rhs.as_mut(), Par::Seq);
@@ -193,7 +189,7 @@ mod tests {
             .extend(4, a.submatrix(4, 0, 0, 4), Mat::zeros(0, 0))
             .unwrap();
         let want = Cholesky::factor(a.submatrix(0, 0, 4, 4).to_owned()).unwrap();
-        assert_eq!(short.dim(), 4);
+        assert_eq!(short.l().nrows(), 4);
         assert!((short.l() - want.l()).norm_max() < 1e-14);
         let y = ext.solve(&b);
         // L L^T x = b as L^T x = L^-1 b by the column back substitution

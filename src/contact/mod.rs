@@ -218,6 +218,8 @@ pub struct System {
 
 /// C over the interior cells of `grid` (i-major, [`Compliance::cells`]).
 pub fn cell_compliance(comp: &Compliance, grid: &Grid) -> Mat<f64> {
+    // Compliance::cells needs the uniform cells of Grid::with_theta
+    debug_assert!((grid.theta[1] - 0.5 * grid.dtheta).abs() <= 1e-12 * grid.dtheta);
     comp.cells(grid.ns(), grid.nt(), grid.dtheta)
 }
 

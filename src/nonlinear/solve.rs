@@ -685,6 +685,16 @@ pub struct Solved {
     pub convergence: Convergence,
 }
 
+/// The stage-2 tangent (shell plus tread on the contact set of `cols`) at
+/// the grid state `sg`, applied to v.
+fn tangent_vec(shell: &Shell, sg: &QGrid, tread: &Tread, cols: &Columns, v: &[f64]) -> Vec<f64> {
+    let mut hv = shell.hessian_vec(sg, v);
+    hv.iter_mut()
+        .zip(tread.hessian_vec(cols, v))
+        .for_each(|(a, b)| *a += b);
+    hv
+}
+
 impl<'a> NonlinearSolver<'a> {
     pub fn new(design: &'a Design, basis: &BasisTables) -> Result<NonlinearSolver<'a>, ModelError> {
         Self::inflated(design, basis, inflate(design, basis)?)
@@ -760,13 +770,7 @@ impl<'a> NonlinearSolver<'a> {
             conv.newton_iterations += 1;
             let b: Vec<f64> = r.iter().map(|v| -v).collect();
             let (dx, kit) = pcg(
-                |v| {
-                    let mut hv = self.shell.hessian_vec(&sg, v);
-                    hv.iter_mut()
-                        .zip(tread.hessian_vec(&cols, v))
-                        .for_each(|(a, b)| *a += b);
-                    hv
-                },
+                |v| tangent_vec(&self.shell, &sg, tread, &cols, v),
                 |v| pre.apply(v),
                 &b,
                 // forcing term ~ the residual's size (superlinear Newton,
@@ -870,13 +874,7 @@ impl<'a> NonlinearSolver<'a> {
             let b = tread.height_derivative(&cols);
             let pre = Preconditioner::new(&self.linear.compliance, grid, &c, &tread, &cols)?;
             let (y, kit) = pcg(
-                |v| {
-                    let mut hv = self.shell.hessian_vec(&sg, v);
-                    hv.iter_mut()
-                        .zip(tread.hessian_vec(&cols, v))
-                        .for_each(|(a, b)| *a += b);
-                    hv
-                },
+                |v| tangent_vec(&self.shell, &sg, &tread, &cols, v),
                 |v| pre.apply(v),
                 &b,
                 1e-6,

@@ -350,13 +350,7 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
     if file.metadata()?.len() == 0 {
         writeln!(file, "{}", table::header_line(&columns))?;
     }
-    let threads = opts
-        .threads
-        .unwrap_or_else(rayon::current_num_threads)
-        .max(1);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
+    let (threads, pool) = super::run::pool(opts.threads)?;
     let bar = super::run::progress_bar(opts.progress, todo.len());
     let tick = || bar.inc(1);
     let space = Space::new(&nl);

@@ -482,6 +482,15 @@ impl Held {
     }
 }
 
+/// The worker pool of `--threads` (all cores when not given), and its size.
+pub fn pool(threads: Option<usize>) -> Result<(usize, rayon::ThreadPool)> {
+    let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    Ok((threads, pool))
+}
+
 /// The progress bar of `len` designs on standard error (hidden unless `show`).
 pub fn progress_bar(show: bool, len: usize) -> ProgressBar {
     if !show {
@@ -533,13 +542,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         }
         check_units(&dir, stored_units(&dir)?, spec.units, "resume it")?;
     }
-    let threads = opts
-        .threads
-        .unwrap_or_else(rayon::current_num_threads)
-        .max(1);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
+    let (threads, pool) = pool(opts.threads)?;
     let mut files = output::Outputs::new();
     files.create_dir(&dir)?;
     let total = spec.total();

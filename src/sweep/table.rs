@@ -136,14 +136,19 @@ pub fn reader(path: &Path) -> Result<csv::Reader<File>> {
         .from_reader(f))
 }
 
-/// The header of a results table, which must have `design_id` and `status`.
-pub fn header(rd: &mut csv::Reader<File>, path: &Path) -> Result<Vec<String>> {
-    let columns: Vec<String> = rd
+/// The column names of a table's header.
+fn column_names<R: std::io::Read>(rd: &mut csv::Reader<R>, path: &Path) -> Result<Vec<String>> {
+    Ok(rd
         .headers()
         .with_context(|| format!("{}: no header", path.display()))?
         .iter()
         .map(String::from)
-        .collect();
+        .collect())
+}
+
+/// The header of a results table, which must have `design_id` and `status`.
+pub fn header(rd: &mut csv::Reader<File>, path: &Path) -> Result<Vec<String>> {
+    let columns = column_names(rd, path)?;
     if !columns.iter().any(|c| c == "design_id") || !columns.iter().any(|c| c == "status") {
         bail_input!(
             "{}: not a results table (needs design_id and status columns)",
@@ -227,13 +232,7 @@ pub fn repair_and_ids(path: &Path, columns: &[String], total: usize) -> Result<I
         let mut rd = csv::ReaderBuilder::new()
             .buffer_capacity(1 << 20)
             .from_reader((&file).take(keep));
-        let head: Vec<String> = rd
-            .headers()
-            .with_context(|| format!("{}: no header", path.display()))?
-            .iter()
-            .map(String::from)
-            .collect();
-        if head != columns {
+        if column_names(&mut rd, path)? != columns {
             return Err(differ());
         }
         let id = col(columns, "design_id")?;
@@ -272,13 +271,7 @@ pub fn done_ids(path: &Path, columns: &[String], total: usize) -> Result<IdSet> 
     let mut rd = csv::ReaderBuilder::new()
         .buffer_capacity(1 << 20)
         .from_reader(file.take(keep));
-    let head: Vec<String> = rd
-        .headers()
-        .with_context(|| format!("{}: no header", path.display()))?
-        .iter()
-        .map(String::from)
-        .collect();
-    if head != columns {
+    if column_names(&mut rd, path)? != columns {
         bail_input!("{}: its columns differ from this sweep's", path.display());
     }
     let id = col(columns, "design_id")?;
