@@ -267,10 +267,10 @@ impl<'a> LoadSolver<'a> {
 
     /// Solve for a given load: the deflection with `int p dA = F`. The load is
     /// monotone in the deflection and its derivative is known exactly (the
-    /// contact stiffness), so a Newton iteration kept inside a bracket
-    /// converges in a few solves: first on the rung-sized grids of
-    /// [`Self::at_deflection`] to 0.1 %, then on one fixed grid (where the load
-    /// is a continuous function of h) to 1e-9.
+    /// contact stiffness), so steps kept inside a bracket converge in a few
+    /// solves: first on the rung-sized grids of [`Self::at_deflection`] to
+    /// 0.1 % (power-law steps), then on one fixed grid (where the load is a
+    /// continuous function of h) to 1e-9 (Newton steps).
     pub fn at_load(&self, load: f64) -> Result<Contact, ModelError> {
         if load.is_nan() || load <= 0.0 {
             return Err(ModelError::Contact(format!(
@@ -278,9 +278,10 @@ impl<'a> LoadSolver<'a> {
             )));
         }
         let h_max = self.max_deflection();
-        // first guess 2 % of the tread radius (a typical working point),
-        // kept inside the bracket for low-section tires
-        let mut h = (0.02 * self.surface.r0).min(0.5 * h_max);
+        // first guess a quarter of the largest deflection: tires work at
+        // 10-35 % of it, and from there one power-law step (below) usually
+        // lands within the 0.1 % of phase 0
+        let mut h = 0.25 * h_max;
         let mut c = self.at_deflection(h)?;
         for phase in 0..2 {
             // phase 0: rung grids to 0.1 %; phase 1: one grid, sized from
@@ -314,13 +315,23 @@ impl<'a> LoadSolver<'a> {
                 if hi - lo < 1e-12 * h_max {
                     break;
                 }
-                let newton = if c.stiffness > 0.0 {
+                // phase 0 steps as if F grew as a power of h with the local
+                // log-slope alpha = h F' / F: the load grows faster than h
+                // as the patch spreads, so a tangent step from below
+                // overshoots (by 80 % from a third of the answer) where this
+                // one lands within a few per cent. Phase 1 steps by the
+                // tangent, exact once the contact set has settled (F is
+                // affine in h then).
+                let alpha = h * c.stiffness / c.load;
+                let step = if phase == 0 && c.load > 0.0 && alpha > 0.0 {
+                    h * (load / c.load).powf(1.0 / alpha)
+                } else if c.stiffness > 0.0 {
                     h + (load - c.load) / c.stiffness
                 } else {
                     f64::NAN
                 };
-                h = if newton > lo && newton < hi {
-                    newton
+                h = if step > lo && step < hi {
+                    step
                 } else {
                     0.5 * (lo + hi)
                 };

@@ -18,6 +18,12 @@ const STEPS: usize = 600;
 /// Trace step while shooting, per unit of (rho_c - rho_b) (about 230 steps
 /// per meridian; shape error ~1e-8, far below the shooting tolerance).
 const TRACE_STEPS: f64 = 150.0;
+/// The coarse trace that scans for the bracket (error below 1e-7 of rho_c, see
+/// [`shoot_max_width`]).
+const SCAN_STEPS: f64 = 40.0;
+/// A coarse z farther than this from the bead half-width (as a fraction of
+/// rho_c) has the sign of the fine one.
+const SCAN_MARGIN: f64 = 1e-3;
 
 #[derive(Clone, Debug)]
 pub(super) struct Netting {
@@ -92,13 +98,13 @@ impl Law {
     /// Trace from the crown until rho = rho_b. Returns the arc length to the
     /// bead and z there, or None when the net turns back (cos(phi) = -1)
     /// before reaching the bead, or cannot exist (cos(phi) would exceed 1).
-    fn trace(&self, rho_b: f64) -> Option<(f64, f64)> {
+    fn trace(&self, rho_b: f64, steps: f64) -> Option<(f64, f64)> {
         // step size from a generous bound on the length (half a circle of
         // the crown-to-bead radius difference, times a safety factor)
-        let h = (self.rho_c - rho_b) / TRACE_STEPS;
+        let h = (self.rho_c - rho_b) / steps;
         let mut y = [self.rho_c, 0.0, 0.0];
         let mut s = 0.0;
-        for _ in 0..(20.0 * TRACE_STEPS) as usize {
+        for _ in 0..(20.0 * steps) as usize {
             let next = self.rk4(y, h);
             // phi stays in (0, pi): at phi = 0 again the shape equation has
             // cos(phi) = f(rho) > 1 ahead (no net there) and the integrated
@@ -122,8 +128,19 @@ impl Law {
     }
 }
 
+/// One shape of the shooting: rho_m and its trace (arc length to the bead,
+/// z there; None: no shape), traced finely or only coarsely.
+#[derive(Clone, Copy)]
+struct Sample {
+    rm: f64,
+    trace: Option<(f64, f64)>,
+    fine: bool,
+}
+
 /// Shoot for the radius of maximum width rho_m in (rho_b, rho_c) whose
-/// shape `z_at(rho_m)` (None: no shape) ends at the bead half-width `z_b`.
+/// shape ends at the bead half-width `z_b`; `trace(rho_m, steps)` traces a
+/// shape at `steps` per unit of (rho_c - rho_b). Returns rho_m and the arc
+/// length of its shape.
 ///
 /// The shapes exist on an interval of rho_m only, and z falls steeply at
 /// its narrow end (where the net turns back exactly at the bead), so a
@@ -133,90 +150,143 @@ impl Law {
 /// a shape and no shape down to the last shape and look again. Without a
 /// bracket, the error is the reachable range [min z, max z] of the shapes
 /// found (None: no shape).
+///
+/// The grid is scanned with coarse traces (a quarter of the cost): a coarse
+/// z farther than [`SCAN_MARGIN`] from z_b (ten thousand times its error) has
+/// the fine one's sign, and every other sample, every bracket and the
+/// fallback are traced finely, so the root is the one a fine scan finds, to
+/// the bit.
 fn shoot_max_width(
-    z_at: impl Fn(f64) -> Option<f64>,
+    trace: impl Fn(f64, f64) -> Option<(f64, f64)>,
     rho_b: f64,
     rho_c: f64,
     z_b: f64,
-) -> Result<f64, Option<(f64, f64)>> {
+) -> Result<(f64, f64), Option<(f64, f64)>> {
     const GRID: usize = 32;
     let eps = 1e-9 * rho_c;
     let tol = 1e-10 * rho_c;
+    let margin = SCAN_MARGIN * rho_c;
     let (a, b) = (rho_b + eps, rho_c - eps);
-    let f = |rm: f64| z_at(rm).map(|z| z - z_b).ok_or(());
-    // the root in one window of neighbouring samples, if z - z_b changes sign there
-    let window = |w: &[(f64, Option<f64>)]| {
-        let (Some(za), Some(zb)) = (w[0].1, w[1].1) else {
+    let fine = |rm: f64| trace(rm, TRACE_STEPS);
+    let refine = |p: &mut Sample| {
+        if !p.fine {
+            *p = Sample {
+                trace: fine(p.rm),
+                fine: true,
+                ..*p
+            };
+        }
+    };
+    // the root (and its length) in one window of neighbouring fine samples,
+    // if z - z_b changes sign there
+    let window = |w: &[Sample]| {
+        let (Some(ta), Some(tb)) = (w[0].trace, w[1].trace) else {
             return None;
         };
-        let (fa, fb) = (za - z_b, zb - z_b);
+        let (fa, fb) = (ta.1 - z_b, tb.1 - z_b);
         if fa.abs() <= tol {
-            return Some(w[0].0);
+            return Some((w[0].rm, ta.0));
         }
         if fa * fb < 0.0 {
             // illinois wants f(a) > 0 > f(b)
             let sign = fa.signum();
             let root = crate::roots::illinois(
-                |rm| f(rm).map(|v| (sign * v, ())),
-                (w[0].0, sign * fa),
-                (w[1].0, sign * fb),
+                |rm| fine(rm).map(|t| (sign * (t.1 - z_b), t.0)).ok_or(()),
+                (w[0].rm, sign * fa),
+                (w[1].rm, sign * fb),
                 tol,
                 eps,
                 100,
             );
-            if let Ok(Some((rm, _, _))) = root {
-                return Some(rm);
+            if let Ok(Some((rm, length, _))) = root {
+                return Some((rm, length));
             }
         }
         None
     };
     // the first sign change of z - z_b between neighbouring shapes
-    let solve = |samples: &[(f64, Option<f64>)]| samples.windows(2).find_map(window);
+    let solve = |samples: &[Sample]| samples.windows(2).find_map(window);
     // The grid is shot in order and each window tried as soon as it is
     // complete: the first window with a root is the one a scan of the whole
     // grid would pick, so the root is the same, and the shapes beyond it
     // (about half the grid for common tires) are never traced.
-    let mut samples: Vec<(f64, Option<f64>)> = Vec::with_capacity(GRID + 1);
+    let mut samples: Vec<Sample> = Vec::with_capacity(GRID + 1);
     for k in 0..=GRID {
         let rm = a + (b - a) * k as f64 / GRID as f64;
-        samples.push((rm, z_at(rm)));
-        if let Some(rm) = samples[k.saturating_sub(1)..].windows(2).find_map(window) {
-            return Ok(rm);
+        let coarse = trace(rm, SCAN_STEPS).filter(|t| (t.1 - z_b).abs() > margin);
+        samples.push(match coarse {
+            Some(t) => Sample {
+                rm,
+                trace: Some(t),
+                fine: false,
+            },
+            None => Sample {
+                rm,
+                trace: fine(rm),
+                fine: true,
+            },
+        });
+        if k == 0 {
+            continue;
+        }
+        let w = &mut samples[k - 1..=k];
+        // a window that may hold a root is decided on fine traces
+        if let (Some(ta), Some(tb)) = (w[0].trace, w[1].trace) {
+            let (fa, fb) = (ta.1 - z_b, tb.1 - z_b);
+            if fa * fb < 0.0 || fa.abs() <= tol {
+                w.iter_mut().for_each(refine);
+            }
+        }
+        if let Some(root) = window(w) {
+            return Ok(root);
         }
     }
+    samples.iter_mut().for_each(refine);
     let mut edges = vec![];
     for w in samples.windows(2) {
-        let (ok, bad) = match (w[0].1, w[1].1) {
-            (Some(_), None) => (w[0].0, w[1].0),
-            (None, Some(_)) => (w[1].0, w[0].0),
+        let (ok, bad) = match (w[0].trace, w[1].trace) {
+            (Some(_), None) => (w[0].rm, w[1].rm),
+            (None, Some(_)) => (w[1].rm, w[0].rm),
             _ => continue,
         };
-        let (mut ok, mut bad, mut z_ok) = (ok, bad, z_at(ok));
+        let (mut ok, mut bad, mut t_ok) = (ok, bad, fine(ok));
         for _ in 0..60 {
             let mid = 0.5 * (ok + bad);
-            match z_at(mid) {
-                Some(z) => (ok, z_ok) = (mid, Some(z)),
+            match fine(mid) {
+                Some(t) => (ok, t_ok) = (mid, Some(t)),
                 None => bad = mid,
             }
             if (ok - bad).abs() < eps {
                 break;
             }
         }
-        edges.push((ok, z_ok));
-        edges.push((bad, None));
+        let sample = |rm, trace| Sample {
+            rm,
+            trace,
+            fine: true,
+        };
+        edges.push(sample(ok, t_ok));
+        edges.push(sample(bad, None));
     }
     samples.extend(edges);
-    samples.sort_by(|p, q| p.0.total_cmp(&q.0));
-    if let Some(rm) = solve(&samples) {
-        return Ok(rm);
+    samples.sort_by(|p, q| p.rm.total_cmp(&q.rm));
+    if let Some(root) = solve(&samples) {
+        return Ok(root);
     }
-    if let Some(&(rm, _)) = samples
+    if let Some(&Sample {
+        rm,
+        trace: Some((length, _)),
+        ..
+    }) = samples
         .last()
-        .filter(|s| s.1.is_some_and(|z| (z - z_b).abs() <= tol))
+        .filter(|p| p.trace.is_some_and(|t| (t.1 - z_b).abs() <= tol))
     {
-        return Ok(rm);
+        return Ok((rm, length));
     }
-    let zs: Vec<f64> = samples.iter().filter_map(|s| s.1).collect();
+    let zs: Vec<f64> = samples
+        .iter()
+        .filter_map(|p| p.trace.map(|t| t.1))
+        .collect();
     if zs.is_empty() {
         return Err(None);
     }
@@ -234,10 +304,10 @@ pub fn netting_profile(
     law: AngleLaw,
 ) -> Result<Midline, GeometryError> {
     let make = |rho_m: f64| Law::new(rho_c, rho_m, beta_c, law == AngleLaw::Pantograph);
-    let law = match closure {
+    let (law, length) = match closure {
         NettingClosure::MaxWidthRadius(rho_m) => {
             let l = make(rho_m);
-            if l.trace(rho_b).is_none() {
+            let Some((length, _)) = l.trace(rho_b, TRACE_STEPS) else {
                 return Err(GeometryError::NoNettingShape(format!(
                     "with carcass.max_width_radius = {:.4} m the net turns back (cos(phi) = -1) \
                      above carcass.bead_radius = {rho_b:.4} m, or has no shape at all \
@@ -246,33 +316,35 @@ pub fn netting_profile(
                     rho_m,
                     beta_c.to_degrees()
                 )));
-            }
-            l
+            };
+            (l, length)
         }
-        NettingClosure::BeadHalfWidth(z_b) => make(shoot_max_width(
-            |rm| make(rm).trace(rho_b).map(|t| t.1),
-            rho_b,
-            rho_c,
-            z_b,
-        )
-        .map_err(|range| {
-            GeometryError::NoNettingShape(match range {
-                Some((lo, hi)) => format!(
-                    "carcass.bead_half_width = {z_b:.4} m is not reachable from crown radius \
-                     {rho_c:.4} m at crown angle {:.2} deg to bead radius {rho_b:.4} m; \
-                     reachable bead half-widths lie between {lo:.4} m and {hi:.4} m",
-                    beta_c.to_degrees()
-                ),
-                None => format!(
-                    "no net of cords at crown angle {:.2} deg closes from crown radius \
-                     {rho_c:.4} m to bead radius {rho_b:.4} m (carcass.bead_half_width = \
-                     {z_b:.4} m); raise plies.crown_angle or carcass.bead_radius",
-                    beta_c.to_degrees()
-                ),
-            })
-        })?),
+        NettingClosure::BeadHalfWidth(z_b) => {
+            let (rho_m, length) = shoot_max_width(
+                |rm, steps| make(rm).trace(rho_b, steps),
+                rho_b,
+                rho_c,
+                z_b,
+            )
+            .map_err(|range| {
+                GeometryError::NoNettingShape(match range {
+                    Some((lo, hi)) => format!(
+                        "carcass.bead_half_width = {z_b:.4} m is not reachable from crown radius \
+                         {rho_c:.4} m at crown angle {:.2} deg to bead radius {rho_b:.4} m; \
+                         reachable bead half-widths lie between {lo:.4} m and {hi:.4} m",
+                        beta_c.to_degrees()
+                    ),
+                    None => format!(
+                        "no net of cords at crown angle {:.2} deg closes from crown radius \
+                         {rho_c:.4} m to bead radius {rho_b:.4} m (carcass.bead_half_width = \
+                         {z_b:.4} m); raise plies.crown_angle or carcass.bead_radius",
+                        beta_c.to_degrees()
+                    ),
+                })
+            })?;
+            (make(rho_m), length)
+        }
     };
-    let (length, _) = law.trace(rho_b).expect("checked above");
     let h = length / STEPS as f64;
     let mut states = Vec::with_capacity(STEPS + 1);
     let mut y = [rho_c, 0.0, 0.0];
@@ -302,5 +374,39 @@ impl Netting {
             // d f'(rho)/ds = f''(rho) rho' = -f'' sin(phi)
             dk1: -f2 * y[2].sin(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The coarse scan's premise: wherever both traces find a shape, the
+    /// coarse z is within a thousandth of [`SCAN_MARGIN`] of the fine one,
+    /// over the grid of rho_m that the shooting samples, for crown angles
+    /// from 25 to 60 deg and both angle laws (the MODEL.md A1 bead, and a
+    /// narrower one).
+    #[test]
+    fn coarse_scan_error_is_far_below_its_margin() {
+        const IN: f64 = 0.0254;
+        let (rho_c, rho_b) = (13.6 * IN, 7.6 * IN);
+        let mut worst: f64 = 0.0;
+        let mut shapes = 0;
+        for deg in (25..=60).step_by(5) {
+            for pantograph in [true, false] {
+                for k in 0..=64 {
+                    let rm = rho_b + (rho_c - rho_b) * (k as f64 + 0.5) / 65.0;
+                    let law = Law::new(rho_c, rm, (deg as f64).to_radians(), pantograph);
+                    if let (Some(c), Some(f)) =
+                        (law.trace(rho_b, SCAN_STEPS), law.trace(rho_b, TRACE_STEPS))
+                    {
+                        worst = worst.max((c.1 - f.1).abs() / rho_c);
+                        shapes += 1;
+                    }
+                }
+            }
+        }
+        assert!(shapes > 200, "{shapes}");
+        assert!(worst < 1e-3 * SCAN_MARGIN, "{worst:e}");
     }
 }
