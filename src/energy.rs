@@ -125,6 +125,21 @@ impl HarmonicMatrices {
         out
     }
 
+    /// `self + t (other - self)`, entry by entry: the matrices of a design
+    /// between two that differ only in pressure (they are affine in it).
+    pub fn between(&self, other: &HarmonicMatrices, t: f64) -> HarmonicMatrices {
+        let mix = |a: &Mat<f64>, b: &Mat<f64>| {
+            Mat::from_fn(a.nrows(), a.ncols(), |i, j| {
+                a[(i, j)] + t * (b[(i, j)] - a[(i, j)])
+            })
+        };
+        HarmonicMatrices {
+            terms: self.terms,
+            p0_cos: mix(&self.p0_cos, &other.p0_cos),
+            p: std::array::from_fn(|j| mix(&self.p[j], &other.p[j])),
+        }
+    }
+
     /// The k = 0 block over (u, w) dofs (2N x 2N).
     pub fn block0(&self) -> Mat<f64> {
         let n = self.terms;
