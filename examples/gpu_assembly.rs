@@ -81,7 +81,11 @@ fn main() {
                     nodes: &d.nodes,
                     terms: EnergyTerms {
                         prestress: Some(&inf.n0),
-                        pressure_v2: d.tire.pressure,
+                        // nudged per job, out of proportion with the
+                        // prestress: the CPU backend assembles repeated
+                        // designs and pressure variants once per group,
+                        // and this times one assembly per design
+                        pressure_v2: d.tire.pressure * (1.0 + 1e-9 * i as f64),
                     },
                     scope: Scope::All,
                 }
