@@ -425,16 +425,6 @@ thread_local! {
     };
 }
 
-/// Row of generalized quantity i at node qn in G: all cos rows (COS per
-/// node), then all sin rows.
-fn g_row(nq: usize, qn: usize, i: usize) -> usize {
-    if i < COS {
-        qn * COS + i
-    } else {
-        COS * nq + qn * (NQ - COS) + (i - COS)
-    }
-}
-
 /// G, the generalized quantities of every dof at every node, for the three
 /// powers of k: column-major (rows x 3N) per power, power a's columns from
 /// `a * rows * 3N`. `g(k) = g0 + k g1 + k^2 g2` is recovered exactly from
@@ -442,22 +432,67 @@ fn g_row(nq: usize, qn: usize, i: usize) -> usize {
 fn fill_g(b: &BasisTables, t: &NodeTable, g_all: &mut [f64]) {
     let (n, nq, l) = (b.terms, b.points(), t.half_length);
     let (nd, rows) = (3 * n, NQ * nq);
-    let sc: Vec<(f64, f64)> = t.points.iter().map(|p| p.phi.sin_cos()).collect();
+    // The generalized quantities are linear in the fields and quadratic in
+    // k: at each node, those of the seven unit fields (u, u_s, w, w_s, w_ss,
+    // v, v_s) as coefficients of k^0, k^1, k^2 (from k = 0, 1, -1); a dof's
+    // column is then two or three of them scaled by its basis values, instead
+    // of three strain evaluations per dof and node.
+    let unit = |c: usize| {
+        let mut f = Fields::default();
+        *[
+            &mut f.u,
+            &mut f.u_s,
+            &mut f.w,
+            &mut f.w_s,
+            &mut f.w_ss,
+            &mut f.v,
+            &mut f.v_s,
+        ][c] = 1.0;
+        f
+    };
+    let ops: Vec<[[[f64; NQ]; 3]; 7]> = t
+        .points
+        .iter()
+        .map(|pt| {
+            let sc = pt.phi.sin_cos();
+            std::array::from_fn(|c| {
+                let f = unit(c);
+                let g0 = generalized_with(0.0, pt, sc, &f);
+                let gp = generalized_with(1.0, pt, sc, &f);
+                let gm = generalized_with(-1.0, pt, sc, &f);
+                [
+                    g0,
+                    std::array::from_fn(|i| 0.5 * (gp[i] - gm[i])),
+                    std::array::from_fn(|i| 0.5 * (gp[i] + gm[i]) - g0[i]),
+                ]
+            })
+        })
+        .collect();
     let (g0s, rest) = g_all.split_at_mut(rows * nd);
     let (g1s, g2s) = rest.split_at_mut(rows * nd);
+    let mut gs = [g0s, g1s, g2s];
     // dof-major, nodes inner: each column is written in order (node-major
     // strode across all columns of the buffers, a cache and TLB miss per write)
     for j in 0..nd {
-        for (qn, (pt, &sc)) in t.points.iter().zip(&sc).enumerate() {
+        for (qn, op) in ops.iter().enumerate() {
             let f = dof_fields(b, qn, j, l);
-            let g0 = generalized_with(0.0, pt, sc, &f);
-            let gp = generalized_with(1.0, pt, sc, &f);
-            let gm = generalized_with(-1.0, pt, sc, &f);
-            for i in 0..NQ {
-                let r = j * rows + g_row(nq, qn, i);
-                g0s[r] = g0[i];
-                g1s[r] = 0.5 * (gp[i] - gm[i]);
-                g2s[r] = 0.5 * (gp[i] + gm[i]) - g0[i];
+            // the unit fields of the dof's group and its basis values (a
+            // third zero for the two-field groups)
+            let (c, v) = match j / n {
+                U => ([0, 1, 1], [f.u, f.u_s, 0.0]),
+                W => ([2, 3, 4], [f.w, f.w_s, f.w_ss]),
+                _ => ([5, 6, 6], [f.v, f.v_s, 0.0]),
+            };
+            // the node's rows in column j: all cos rows (COS per node),
+            // then all sin rows
+            let cos0 = j * rows + qn * COS;
+            let sin0 = j * rows + COS * nq + qn * (NQ - COS);
+            for (p, g) in gs.iter_mut().enumerate() {
+                let (a, b2, c2) = (&op[c[0]][p], &op[c[1]][p], &op[c[2]][p]);
+                let q: [f64; NQ] =
+                    std::array::from_fn(|i| v[0] * a[i] + v[1] * b2[i] + v[2] * c2[i]);
+                g[cos0..cos0 + COS].copy_from_slice(&q[..COS]);
+                g[sin0..sin0 + NQ - COS].copy_from_slice(&q[COS..]);
             }
         }
     }
