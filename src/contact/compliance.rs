@@ -102,17 +102,30 @@ impl Compliance {
                 let lv = f.l().submatrix(2 * n, 2 * n, n, n);
                 solve_lower_triangular_in_place(lv, zb.submatrix_mut(2 * n, 0, n, ms), Par::Seq);
             }
-            let mut sk = Mat::<f64>::zeros(cols, cols);
-            matmul(&mut sk, Accum::Replace, z.transpose(), &z, 1.0, Par::Seq);
+            // S_k's blocks: the beta columns are zero above the v rows, so
+            // the products with them run over those N rows only
+            let product = |a: faer::MatRef<'_, f64>, b: faer::MatRef<'_, f64>| {
+                let mut out = Mat::<f64>::zeros(a.ncols(), b.ncols());
+                matmul(&mut out, Accum::Replace, a.transpose(), b, 1.0, Par::Seq);
+                out
+            };
+            let za = z.submatrix(0, 0, rows, ms);
+            let saa = product(za, za);
+            let (sab, sbb) = if k > 0 {
+                let (av, bv) = (z.submatrix(2 * n, 0, n, ms), z.submatrix(2 * n, ms, n, ms));
+                (product(av, bv), product(bv, bv))
+            } else {
+                (Mat::zeros(0, 0), Mat::zeros(0, 0))
+            };
             crate::simd::settle();
             let at = |i: usize, i2: usize| (i * ms + i2) * nk + k;
             for i in 0..ms {
                 for i2 in 0..ms {
-                    s_blocks[0][at(i, i2)] = sk[(i, i2)];
+                    s_blocks[0][at(i, i2)] = saa[(i, i2)];
                     if k > 0 {
-                        s_blocks[1][at(i, i2)] = sk[(i, ms + i2)];
-                        s_blocks[2][at(i, i2)] = sk[(ms + i, i2)];
-                        s_blocks[3][at(i, i2)] = sk[(ms + i, ms + i2)];
+                        s_blocks[1][at(i, i2)] = sab[(i, i2)];
+                        s_blocks[2][at(i, i2)] = sab[(i2, i)];
+                        s_blocks[3][at(i, i2)] = sbb[(i, i2)];
                     }
                 }
             }

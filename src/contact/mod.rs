@@ -171,17 +171,22 @@ impl SetFactor {
         Ok(SetFactor { order, factor })
     }
 
-    /// The forces `F` (every cell, zero off the set) and `sum dF/dH`.
-    fn solve(&self, hx: &[f64], np: usize) -> (Vec<f64>, f64) {
-        let mut x = Mat::from_fn(self.order.len(), 2, |a, col| {
-            if col == 0 { hx[self.order[a]] } else { 1.0 }
-        });
+    /// The forces `F` (every cell, zero off the set).
+    fn solve(&self, hx: &[f64], np: usize) -> Vec<f64> {
+        let mut x = Mat::from_fn(self.order.len(), 1, |a, _| hx[self.order[a]]);
         self.factor.solve_in_place(x.as_mut());
         let mut f = vec![0.0; np];
         for (a, &p) in self.order.iter().enumerate() {
             f[p] = x[(a, 0)];
         }
-        (f, (0..self.order.len()).map(|a| x[(a, 1)]).sum())
+        f
+    }
+
+    /// `sum dF/dH` at this set: every intrusion grows with H alike.
+    fn stiffness(&self) -> f64 {
+        let mut x = Mat::from_fn(self.order.len(), 1, |_, _| 1.0);
+        self.factor.solve_in_place(x.as_mut());
+        x.col(0).iter().sum()
     }
 
     /// Its cells, sorted.
@@ -301,10 +306,11 @@ pub fn solve_system(
     // the factor of the set being solved, carried from one iteration to the
     // next, and from the latest solve on this grid to the first iteration
     let mut factor: Option<SetFactor> = sys.start.lock().unwrap_or_else(|e| e.into_inner()).clone();
-    let (f, stiffness) = loop {
+    // the forces, dF/dH and, once computed, C f
+    let (f, stiffness, cf) = loop {
         iterations += 1;
         if active.is_empty() {
-            break (vec![0.0; np], 0.0);
+            break (vec![0.0; np], 0.0, None);
         }
         // the settled set of an earlier solve on this grid (the deflection
         // search of a load comes back to it): the same matrix, so its factor
@@ -323,18 +329,21 @@ pub fn solve_system(
         if iterations == 1 && fresh {
             *sys.start.lock().unwrap_or_else(|e| e.into_inner()) = Some(sf.clone());
         }
-        let (f, df) = sf.solve(&hx, np);
+        let f = sf.solve(&hx, np);
         // compression everywhere; the consistent set is {delta > 0}
-        let settled = mode == Mode::Rectangle || {
-            let cf = mat_vec(c, &f);
+        let cf = (mode == Mode::Unilateral).then(|| mat_vec(c, &f));
+        let settled = cf.as_ref().is_none_or(|cf| {
             let next: Vec<usize> = (0..np).filter(|&p| hx[p] - cf[p] > 0.0).collect();
             let same = next == active;
             if !same {
                 active = next;
             }
             same
-        };
+        });
         if settled {
+            // dF/dH only at the set that settled (its own solve: the
+            // iterations before need F alone)
+            let df = sf.stiffness();
             if fresh {
                 let mut known = sys.factors.lock().unwrap_or_else(|e| e.into_inner());
                 if known.len() >= FACTORS_KEPT {
@@ -342,7 +351,7 @@ pub fn solve_system(
                 }
                 known.push((sf.set(), sf));
             }
-            break (f, df);
+            break (f, df, cf);
         }
         factor = Some(sf);
         if iterations >= MAX_ITERATIONS {
@@ -353,7 +362,7 @@ pub fn solve_system(
         }
     };
     let load: f64 = f.iter().sum();
-    let cf = mat_vec(c, &f);
+    let cf = cf.unwrap_or_else(|| mat_vec(c, &f));
     let energy = 0.5 * (0..np).map(|p| f[p] * cf[p]).sum::<f64>()
         + (0..np).map(|p| 0.5 * f[p] * f[p] / springs[p]).sum::<f64>();
     let forces: Vec<(usize, usize, f64)> = cells
