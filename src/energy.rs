@@ -112,13 +112,26 @@ impl HarmonicMatrices {
                 .as_slice_mut();
             for gr in i0 / n..3 {
                 let rows = (gr * n).max(i0)..(gr + 1) * n;
-                let ps = powers(gr, j / n);
+                let src = |a: usize| &col(&self.p[a], j)[rows.clone()];
                 let dst = &mut o[rows.clone()];
-                for &a in ps {
-                    let src = &col(&self.p[a], j)[rows.clone()];
-                    for (v, &x) in dst.iter_mut().zip(src) {
-                        *v += f[a] * x;
+                // one pass per block, its two or three powers together
+                match *powers(gr, j / n) {
+                    [a] => dst.iter_mut().zip(src(a)).for_each(|(v, &x)| *v = f[a] * x),
+                    [a, b] => {
+                        let (fa, fb) = (f[a], f[b]);
+                        for ((v, &x), &y) in dst.iter_mut().zip(src(a)).zip(src(b)) {
+                            *v = fa * x + fb * y;
+                        }
                     }
+                    [a, b, c] => {
+                        let (fa, fb, fc) = (f[a], f[b], f[c]);
+                        for (((v, &x), &y), &z) in
+                            dst.iter_mut().zip(src(a)).zip(src(b)).zip(src(c))
+                        {
+                            *v = fa * x + fb * y + fc * z;
+                        }
+                    }
+                    _ => unreachable!("one to three powers per block"),
                 }
             }
         }
