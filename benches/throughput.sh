@@ -1,11 +1,12 @@
 #!/bin/sh
 # README "Performance": sweep throughput and single-solve phases of a build,
-# optionally against a reference binary, runs alternated (this machine is
+# optionally against reference binaries, runs alternated (this machine is
 # shared: compare medians of alternated runs, never single runs).
-# Usage: sh benches/throughput.sh [RUNS] [REF_BINARY]
+# Usage: sh benches/throughput.sh [RUNS] [REF_BINARY ...]
 set -e
 RUNS=${1:-5}
-REF=$2
+[ $# -gt 0 ] && shift
+REFS="$*" # paths without spaces
 B=target/release/tiresweep
 cargo build --release
 D=$(mktemp -d)
@@ -16,14 +17,16 @@ rate() { # binary sweep threads -> designs/s of one run
 median() { tr ' ' '\n' | grep . | sort -n | awk '{a[NR]=$1} END {print a[int((NR+1)/2)] " (" a[1] "-" a[NR] ")"}'; }
 for case in "cord-angle-plies 2" "cord-angle-plies 1" "lhs-cord-rubber 2"; do
   set -- $case
-  new="" ; ref=""
+  : > "$D/runs"
   for i in $(seq "$RUNS"); do
-    new="$new $(rate $B "$1" "$2")"
-    [ -n "$REF" ] && ref="$ref $(rate "$REF" "$1" "$2")"
+    for bin in "$B" $REFS; do
+      echo "$bin $(rate "$bin" "$1" "$2")" >> "$D/runs"
+    done
   done
-  echo "$1, $2 threads: $(echo $new | median) designs/s${REF:+, reference $(echo $ref | median)}"
+  for bin in "$B" $REFS; do
+    echo "$1, $2 threads, $bin: $(grep "^$bin " "$D/runs" | cut -d' ' -f2 | tr '\n' ' ' | median) designs/s"
+  done
 done
 echo "single load solve (tiresweep bench --repeat 100):"
-$B bench --repeat 100
-[ -n "$REF" ] && "$REF" bench --repeat 100
+for bin in "$B" $REFS; do echo "$bin:"; "$bin" bench --repeat 100; done
 rm -rf "$D"

@@ -89,30 +89,9 @@ impl Assembler for Cpu {
 /// pressure, `K(p) = K_e + p K_1` (A5.2, A5.3), so two assemblies give all
 /// of them.
 fn same_design(a: &AssemblyJob<'_>, b: &AssemblyJob<'_>) -> bool {
-    let (na, nb) = (a.nodes, b.nodes);
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    let point = |p: &crate::geometry::MidlinePoint| bits(&[p.s, p.rho, p.z, p.phi, p.k1, p.dk1]);
-    let lam = |l: &crate::laminate::Laminate| {
-        bits(&[
-            l.a.ss, l.a.st, l.a.tt, l.a.shear, l.d.ss, l.d.st, l.d.tt, l.d.shear,
-        ])
-    };
     a.scope == b.scope
         && a.terms.prestress.is_some() == b.terms.prestress.is_some()
-        && (std::ptr::eq(na, nb)
-            || (na.half_length.to_bits() == nb.half_length.to_bits()
-                && na.points.len() == nb.points.len()
-                && na
-                    .points
-                    .iter()
-                    .zip(&nb.points)
-                    .all(|(p, q)| point(p) == point(q))
-                && na.laminates.len() == nb.laminates.len()
-                && na
-                    .laminates
-                    .iter()
-                    .zip(&nb.laminates)
-                    .all(|(p, q)| lam(p) == lam(q))))
+        && a.nodes.same_as(b.nodes)
 }
 
 /// Whether `b`'s energy terms are `a`'s scaled by the ratio of their

@@ -408,12 +408,40 @@ impl GKey {
             terms: b.terms,
             xi: b.xi.iter().map(|x| x.to_bits()).collect(),
             half_length: t.half_length.to_bits(),
-            points: t
-                .points
-                .iter()
-                .map(|p| [p.s, p.rho, p.z, p.phi, p.k1, p.dk1].map(f64::to_bits))
-                .collect(),
+            points: t.points.iter().map(point_bits).collect(),
         }
+    }
+}
+
+/// The bits of a node's midline point (everything the assembly reads of it).
+fn point_bits(p: &MidlinePoint) -> [u64; 6] {
+    [p.s, p.rho, p.z, p.phi, p.k1, p.dk1].map(f64::to_bits)
+}
+
+impl NodeTable {
+    /// Whether `other` assembles exactly like this table: the same half
+    /// length, midline points and laminate stiffnesses, bit for bit.
+    pub fn same_as(&self, other: &NodeTable) -> bool {
+        let stiffness = |l: &Laminate| {
+            [
+                l.a.ss, l.a.st, l.a.tt, l.a.shear, l.d.ss, l.d.st, l.d.tt, l.d.shear,
+            ]
+            .map(f64::to_bits)
+        };
+        std::ptr::eq(self, other)
+            || (self.half_length.to_bits() == other.half_length.to_bits()
+                && self.points.len() == other.points.len()
+                && self.laminates.len() == other.laminates.len()
+                && self
+                    .points
+                    .iter()
+                    .zip(&other.points)
+                    .all(|(p, q)| point_bits(p) == point_bits(q))
+                && self
+                    .laminates
+                    .iter()
+                    .zip(&other.laminates)
+                    .all(|(p, q)| stiffness(p) == stiffness(q)))
     }
 }
 
@@ -501,9 +529,9 @@ fn fill_g(b: &BasisTables, t: &NodeTable, g_all: &mut [f64]) {
             let cos0 = j * rows + qn * COS;
             let sin0 = j * rows + COS * nq + qn * (NQ - COS);
             for (p, g) in gs.iter_mut().enumerate() {
-                let (a, b2, c2) = (&op[c[0]][p], &op[c[1]][p], &op[c[2]][p]);
+                let (x0, x1, x2) = (&op[c[0]][p], &op[c[1]][p], &op[c[2]][p]);
                 let q: [f64; NQ] =
-                    std::array::from_fn(|i| v[0] * a[i] + v[1] * b2[i] + v[2] * c2[i]);
+                    std::array::from_fn(|i| v[0] * x0[i] + v[1] * x1[i] + v[2] * x2[i]);
                 g[cos0..cos0 + COS].copy_from_slice(&q[..COS]);
                 g[sin0..sin0 + NQ - COS].copy_from_slice(&q[COS..]);
             }

@@ -271,12 +271,7 @@ impl Compliance {
         let (ba, bb) = (&self.s_ba[at..at + nk], &self.s_bb[at..at + nk]);
         let mut e = Mat::<f64>::zeros(2 * nk, right.ncols());
         for j in 0..right.ncols() {
-            let t = right
-                .col(j)
-                .try_as_col_major()
-                .expect("owned column")
-                .as_slice();
-            let (tc, ts) = t.split_at(nk);
+            let (tc, ts) = col(right, j).split_at(nk);
             let out = e
                 .col_mut(j)
                 .try_as_col_major_mut()

@@ -262,6 +262,7 @@ fn mat_vec(c: &Mat<f64>, f: &[f64]) -> Vec<f64> {
     crate::simd::settle();
     out.iter().copied().collect()
 }
+
 /// Contact mode of the solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mode {

@@ -214,17 +214,10 @@ fn shoot_max_width(
     for k in 0..=GRID {
         let rm = a + (b - a) * k as f64 / GRID as f64;
         let coarse = trace(rm, SCAN_STEPS).filter(|t| (t.1 - z_b).abs() > margin);
-        samples.push(match coarse {
-            Some(t) => Sample {
-                rm,
-                trace: Some(t),
-                fine: false,
-            },
-            None => Sample {
-                rm,
-                trace: fine(rm),
-                fine: true,
-            },
+        samples.push(Sample {
+            rm,
+            fine: coarse.is_none(),
+            trace: coarse.or_else(|| fine(rm)),
         });
         if k == 0 {
             continue;
@@ -273,13 +266,11 @@ fn shoot_max_width(
     if let Some(root) = solve(&samples) {
         return Ok(root);
     }
-    if let Some(&Sample {
-        rm,
-        trace: Some((length, _)),
-        ..
-    }) = samples
+    // the last shape itself ends at the bead
+    if let Some((rm, (length, _))) = samples
         .last()
-        .filter(|p| p.trace.is_some_and(|t| (t.1 - z_b).abs() <= tol))
+        .and_then(|p| p.trace.map(|t| (p.rm, t)))
+        .filter(|(_, t)| (t.1 - z_b).abs() <= tol)
     {
         return Ok((rm, length));
     }
@@ -408,5 +399,45 @@ mod tests {
         }
         assert!(shapes > 200, "{shapes}");
         assert!(worst < 1e-3 * SCAN_MARGIN, "{worst:e}");
+    }
+
+    /// The shooting with the coarse scan returns what it returns when every
+    /// trace is fine, bit for bit: the root and its length, or the same
+    /// reachable range when there is none. Bead half-widths 0.5-6.5 in on
+    /// the MODEL.md A1 crown and bead radii, crown angles 25-60 deg, both
+    /// angle laws.
+    #[test]
+    fn coarse_scan_finds_the_fine_scans_root_to_the_bit() {
+        const IN: f64 = 0.0254;
+        let (rho_c, rho_b) = (13.6 * IN, 7.6 * IN);
+        let bits = |r: Result<(f64, f64), Option<(f64, f64)>>| match r {
+            Ok((a, b)) => Ok([a, b].map(f64::to_bits)),
+            Err(range) => Err(range.map(|(a, b)| [a, b].map(f64::to_bits))),
+        };
+        let (mut roots, mut none) = (0, 0);
+        for deg in (25..=60).step_by(5) {
+            for pantograph in [true, false] {
+                let make = |rm| Law::new(rho_c, rm, (deg as f64).to_radians(), pantograph);
+                for i in 0..=12 {
+                    let z_b = (0.5 + 0.5 * i as f64) * IN;
+                    let shoot = |steps: Option<f64>| {
+                        shoot_max_width(
+                            |rm, s| make(rm).trace(rho_b, steps.unwrap_or(s)),
+                            rho_b,
+                            rho_c,
+                            z_b,
+                        )
+                    };
+                    let (scanned, fine) = (shoot(None), shoot(Some(TRACE_STEPS)));
+                    if scanned.is_ok() {
+                        roots += 1;
+                    } else {
+                        none += 1;
+                    }
+                    assert_eq!(bits(scanned), bits(fine), "{deg} deg, z_b {z_b}");
+                }
+            }
+        }
+        assert!(roots > 50 && none > 10, "{roots} roots, {none} without");
     }
 }
