@@ -381,10 +381,16 @@ pub fn assemble(
                 buf.resize(len, 0.0);
             }
         }
+        // the axisymmetric scope reads only the k^0 part of G: an inflation
+        // fills that alone (a third of the work), and the loading of the same
+        // design completes it (a batch runs every design's inflation before
+        // any loading, so the thread's G is another design's by then)
+        let powers = if scope == Scope::All { 3 } else { 1 };
         let key = GKey::of(b, t);
-        if s.key.as_ref() != Some(&key) {
-            fill_g(b, t, &mut s.g);
+        if s.key.as_ref() != Some(&key) || s.powers < powers {
+            fill_g(b, t, &mut s.g, powers);
             s.key = Some(key);
+            s.powers = powers;
         }
         assemble_in(b, t, terms, scope, &s.g, &mut s.cg)
     })
@@ -454,6 +460,8 @@ struct Scratch {
     g: Vec<f64>,
     cg: Vec<f64>,
     key: Option<GKey>,
+    /// The powers of k of G filled for `key` (1: k^0 only, or 3).
+    powers: usize,
 }
 
 thread_local! {
@@ -462,15 +470,16 @@ thread_local! {
             g: Vec::new(),
             cg: Vec::new(),
             key: None,
+            powers: 0,
         })
     };
 }
 
-/// G, the generalized quantities of every dof at every node, for the three
-/// powers of k: column-major (rows x 3N) per power, power a's columns from
+/// G, the generalized quantities of every dof at every node, for the first
+/// `powers` (1 or 3) of the three powers of k: column-major (rows x 3N) per power, power a's columns from
 /// `a * rows * 3N`. `g(k) = g0 + k g1 + k^2 g2` is recovered exactly from
 /// k = 0 and +-1 (A4: degree <= 2 in k).
-fn fill_g(b: &BasisTables, t: &NodeTable, g_all: &mut [f64]) {
+fn fill_g(b: &BasisTables, t: &NodeTable, g_all: &mut [f64], powers: usize) {
     let (n, nq, l) = (b.terms, b.points(), t.half_length);
     let (nd, rows) = (3 * n, NQ * nq);
     // The generalized quantities are linear in the fields and quadratic in
@@ -514,7 +523,10 @@ fn fill_g(b: &BasisTables, t: &NodeTable, g_all: &mut [f64]) {
     let mut gs = [g0s, g1s, g2s];
     // dof-major, nodes inner: each column is written in order (node-major
     // strode across all columns of the buffers, a cache and TLB miss per write)
-    for j in 0..nd {
+    // k^0 alone is read at the (u, w) columns only (the v ones pair with
+    // the sin class or with k^1: see `assemble_in`)
+    let cols = if powers == 1 { 2 * n } else { nd };
+    for j in 0..cols {
         for (qn, op) in ops.iter().enumerate() {
             let f = dof_fields(b, qn, j, l);
             // the unit fields of the dof's group and its basis values (a
@@ -528,7 +540,7 @@ fn fill_g(b: &BasisTables, t: &NodeTable, g_all: &mut [f64]) {
             // then all sin rows
             let cos0 = j * rows + qn * COS;
             let sin0 = j * rows + COS * nq + qn * (NQ - COS);
-            for (p, g) in gs.iter_mut().enumerate() {
+            for (p, g) in gs.iter_mut().enumerate().take(powers) {
                 let (x0, x1, x2) = (&op[c[0]][p], &op[c[1]][p], &op[c[2]][p]);
                 let q: [f64; NQ] =
                     std::array::from_fn(|i| v[0] * x0[i] + v[1] * x1[i] + v[2] * x2[i]);
@@ -662,6 +674,49 @@ mod tests {
     use super::*;
     use crate::design::Design;
     use crate::tire::Tire;
+
+    /// The thread's G, filled for k^0 only by an inflation, is completed by
+    /// the loading of the same nodes: its matrices are those of a loading
+    /// assembled on a fresh thread, to the bit, and so is an inflation
+    /// after a loading (which reuses the full G).
+    #[test]
+    fn a_partly_filled_g_is_completed_for_the_loading() {
+        let t = Tire::load("cooper-8.00-14").unwrap();
+        let b = BasisTables::new(6, 16);
+        let d = Design::new(&t, &b).unwrap();
+        let n0: Vec<[f64; 2]> = (0..16).map(|q| [2e4 + q as f64, 1e4]).collect();
+        let loading = EnergyTerms {
+            prestress: Some(&n0),
+            pressure_v2: t.pressure,
+        };
+        let fresh = |steps: Vec<Scope>| {
+            std::thread::scope(|sc| {
+                sc.spawn(|| {
+                    let terms = |s: Scope| match s {
+                        Scope::All => loading,
+                        Scope::Axisymmetric => crate::inflation::STAGE1_TERMS,
+                    };
+                    steps
+                        .into_iter()
+                        .map(|s| assemble(&b, &d.nodes, &terms(s), s))
+                        .collect::<Vec<_>>()
+                })
+                .join()
+                .unwrap()
+            })
+        };
+        let [direct_all] = <[_; 1]>::try_from(fresh(vec![Scope::All])).unwrap();
+        let [direct_axi] = <[_; 1]>::try_from(fresh(vec![Scope::Axisymmetric])).unwrap();
+        let [axi, all] = <[_; 2]>::try_from(fresh(vec![Scope::Axisymmetric, Scope::All])).unwrap();
+        let [_, axi_after] =
+            <[_; 2]>::try_from(fresh(vec![Scope::All, Scope::Axisymmetric])).unwrap();
+        assert!(all.p.iter().zip(&direct_all.p).all(|(x, y)| x == y));
+        assert_eq!(all.p0_cos, direct_all.p0_cos);
+        assert_eq!(axi.p0_cos, direct_axi.p0_cos);
+        assert_eq!(axi_after.p0_cos, direct_axi.p0_cos);
+        // the loading's k^2 and k^4 parts are not zero (G's higher powers are used)
+        assert!(all.p[2].norm_max() > 0.0 && all.p[4].norm_max() > 0.0);
+    }
 
     /// The k-polynomial, block-sparse assembly equals a direct dense
     /// integration of `B(k)^T C B(k)` at each harmonic.

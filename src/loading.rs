@@ -354,9 +354,7 @@ impl<'a> LoadSolver<'a> {
 
     /// Ritz coefficients of the loading increment, one vector (3N) per harmonic.
     pub fn coefficients(&self, c: &Contact) -> Vec<Vec<f64>> {
-        (0..=self.compliance.harmonics)
-            .map(|k| self.compliance.coefficients(k, &c.forces, &c.grid.tf))
-            .collect()
+        self.compliance.coefficients(&c.forces, &c.grid.tf)
     }
 }
 

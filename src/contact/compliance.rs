@@ -315,36 +315,44 @@ impl Compliance {
         }
     }
 
-    /// Carcass coefficients of harmonic k under upward forces `(i, j, F)` at
-    /// s-station i and theta-station j (factors `tf`):
-    /// `x_k = -K_k^-1 G_k F` (3N; for k = 0 the v part is zero).
+    /// Carcass coefficients of every harmonic k under upward forces
+    /// `(i, j, F)` at s-station i and theta-station j (factors `tf`):
+    /// `x_k = -K_k^-1 G_k F` (3N each; for k = 0 the v part is zero).
     pub fn coefficients(
         &self,
-        k: usize,
         forces: &[(usize, usize, f64)],
         tf: &[(Vec<f64>, Vec<f64>)],
-    ) -> Vec<f64> {
-        let ms = self.ms;
-        let n = self.terms;
-        let mut w = vec![0.0; 2 * ms];
-        for &(i, j, f) in forces {
-            w[i] += f * tf[j].0[k];
-            w[ms + i] += f * tf[j].1[k];
+    ) -> Vec<Vec<f64>> {
+        let (ms, nk) = (self.ms, self.harmonics + 1);
+        // the forces' theta sums at each station, w_k = G_k F / alpha-beta
+        // rows, all harmonics in one pass over the forces (a cell off the
+        // contact adds exact zeros: skipped)
+        let mut w = vec![0.0; nk * 2 * ms];
+        for &(i, j, f) in forces.iter().filter(|c| c.2 != 0.0) {
+            let (tc, ts) = &tf[j];
+            for (k, wk) in w.chunks_exact_mut(2 * ms).enumerate() {
+                wk[i] += f * tc[k];
+                wk[ms + i] += f * ts[k];
+            }
         }
         // L^-1 G w from the stored L^-1 G, then one back substitution:
         // no solve of the load afresh
-        let z = &self.z[k];
-        let mut y = vec![0.0; z.nrows()];
-        for (c, &wc) in w.iter().enumerate().take(z.ncols()) {
-            for (yr, &zr) in y.iter_mut().zip(col(z, c)) {
-                *yr += zr * wc;
-            }
-        }
-        self.factors[k].back_substitute(&mut y);
-        let mut out = vec![0.0; 3 * n];
-        for (o, v) in out.iter_mut().zip(&y) {
-            *o = -v;
-        }
-        out
+        (0..nk)
+            .map(|k| {
+                let z = &self.z[k];
+                let wk = &w[k * 2 * ms..(k + 1) * 2 * ms];
+                let mut y = vec![0.0; z.nrows()];
+                for (c, &wc) in wk.iter().enumerate().take(z.ncols()) {
+                    for (yr, &zr) in y.iter_mut().zip(col(z, c)) {
+                        *yr += zr * wc;
+                    }
+                }
+                self.factors[k].back_substitute(&mut y);
+                // -K^-1 G F, padded to 3N (k = 0 has no v rows)
+                y.iter_mut().for_each(|v| *v = -*v);
+                y.resize(3 * self.terms, 0.0);
+                y
+            })
+            .collect()
     }
 }

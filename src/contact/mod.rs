@@ -26,8 +26,9 @@ pub struct Grid {
     pub ds: f64,
     pub theta: Vec<f64>,
     pub dtheta: f64,
-    /// theta factors of every theta-station.
-    pub tf: Vec<(Vec<f64>, Vec<f64>)>,
+    /// theta factors of every theta-station (shared: every solve's
+    /// [`Contact`] keeps its grid, and a load search solves several times).
+    pub tf: std::sync::Arc<[(Vec<f64>, Vec<f64>)]>,
 }
 
 impl Grid {
@@ -50,7 +51,11 @@ impl Grid {
         let mut theta = vec![0.0];
         theta.extend((0..nt).map(|j| (j as f64 + 0.5) * dtheta));
         theta.push(theta_max);
-        let tf = theta.iter().map(|&t| theta_factors(t, harmonics)).collect();
+        let tf = theta
+            .iter()
+            .map(|&t| theta_factors(t, harmonics))
+            .collect::<Vec<_>>()
+            .into();
         Grid {
             stations,
             ds,

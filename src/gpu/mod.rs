@@ -204,6 +204,36 @@ pub fn adapters() -> Vec<AdapterSummary> {
         .collect()
 }
 
+/// Device nodes (in `/dev`) one of which every hardware GPU driver on
+/// Linux opens: DRM (Mesa's Intel, AMD, virtio and Arm drivers), NVIDIA's,
+/// WSL's, Qualcomm's, Arm Mali's and Vivante's.
+const GPU_NODES: &[&str] = &["dri", "nvidia", "dxg", "kgsl", "mali", "galcore"];
+
+/// Whether `dev` (a `/dev` folder) holds a GPU device node ([`GPU_NODES`];
+/// an empty `dri` folder holds none).
+fn has_gpu_node(dev: &std::path::Path) -> bool {
+    let Ok(entries) = std::fs::read_dir(dev) else {
+        return false;
+    };
+    entries.flatten().any(|e| {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        GPU_NODES.iter().any(|p| name.starts_with(p))
+            && (name != "dri" || std::fs::read_dir(e.path()).is_ok_and(|mut d| d.next().is_some()))
+    })
+}
+
+/// Whether `--backend auto` should look for a hardware adapter at all.
+/// Probing loads every installed Vulkan driver (Mesa's lavapipe brings
+/// LLVM): about 50 ms per process on a machine without a GPU, a fifth of
+/// the README sweep. On Linux a hardware adapter needs a device node, so
+/// without one `auto` is the CPU at once; elsewhere, or when
+/// `WGPU_ADAPTER_NAME` names an adapter (a software one may be meant), it
+/// probes. `--backend gpu` always probes (and says why it found none).
+pub fn auto_should_probe() -> bool {
+    wanted_name().is_some() || !cfg!(target_os = "linux") || has_gpu_node("/dev".as_ref())
+}
+
 /// The adapter `--backend gpu` (and `auto`) would use, or why none.
 pub fn selected_adapter(allow_software: bool) -> Result<AdapterSummary, GpuError> {
     let all = adapters();
@@ -264,6 +294,7 @@ pub fn adapters_report() -> String {
     };
     let _ = writeln!(out, "--backend gpu would use: {used}");
     let auto = match choose(&all, wanted_name().as_deref(), false) {
+        _ if !auto_should_probe() => "cpu (no GPU device node in /dev: not probed)".to_string(),
         Ok(i) => format!("gpu on adapter {i}"),
         Err(_) => "cpu".to_string(),
     };
@@ -274,6 +305,29 @@ pub fn adapters_report() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_gpu_device_node_is_what_makes_auto_probe() {
+        let dev = std::env::temp_dir().join(format!("tiresweep-dev-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dev);
+        std::fs::create_dir_all(dev.join("dri")).unwrap();
+        for f in ["null", "tty0", "nvme0n1", "fuse"] {
+            std::fs::write(dev.join(f), "").unwrap();
+        }
+        // a machine without a GPU: ordinary nodes and an empty dri folder
+        assert!(!has_gpu_node(&dev));
+        assert!(!has_gpu_node(&dev.join("missing")));
+        std::fs::write(dev.join("dri/renderD128"), "").unwrap();
+        assert!(has_gpu_node(&dev));
+        std::fs::remove_dir_all(dev.join("dri")).unwrap();
+        assert!(!has_gpu_node(&dev));
+        for node in ["nvidiactl", "dxg", "kgsl-3d0", "mali0"] {
+            std::fs::write(dev.join(node), "").unwrap();
+            assert!(has_gpu_node(&dev), "{node}");
+            std::fs::remove_file(dev.join(node)).unwrap();
+        }
+        std::fs::remove_dir_all(&dev).unwrap();
+    }
 
     /// Every shader parses and validates with f64, on any machine (no
     /// device involved): a broken shader fails `cargo test` everywhere.

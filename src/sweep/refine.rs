@@ -368,7 +368,7 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
     // a nonlinear design takes about as long as a batch of linear ones
     let batch = threads.max(1) * 2;
     pipeline.run(todo.chunks(batch), |solved: Solved| {
-        for r in super::stages::rows(&nl, &solved, columns.len()) {
+        for r in pipeline.rows(&solved, columns.len()) {
             writeln!(file, "{r}")?;
         }
         file.flush()?;

@@ -5,7 +5,7 @@
 
 use super::space::Space;
 use super::spec::{LoadCase, Sense, SweepSpec};
-use super::stages::{self, Pipeline};
+use super::stages::Pipeline;
 use super::table::{self, Tally};
 use crate::assembly::Assembler;
 use crate::basis::BasisTables;
@@ -608,7 +608,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     let mut retry_reasons = vec![];
     let mut retried = 0;
     pipeline.run(todo.chunks(batch), |solved| {
-        for r in stages::rows(spec, &solved, columns.len()) {
+        for r in pipeline.rows(&solved, columns.len()) {
             writeln!(file, "{r}")?;
         }
         file.flush()?;

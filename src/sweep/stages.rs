@@ -56,7 +56,9 @@ pub fn assembler_for(backend: Backend) -> Result<Box<dyn Assembler>> {
     match backend {
         Backend::Cpu => Ok(Box::new(assembly::Cpu)),
         // a hardware adapter with f64 when there is one (a software device
-        // is for tests, not speed: only when WGPU_ADAPTER_NAME names it)
+        // is for tests, not speed: only when WGPU_ADAPTER_NAME names it);
+        // on Linux without a GPU device node, no probe (gpu::auto_should_probe)
+        Backend::Auto if !crate::gpu::auto_should_probe() => Ok(Box::new(assembly::Cpu)),
         Backend::Auto => Ok(match GpuAssembler::new(false) {
             Ok(g) => Box::new(g),
             Err(_) => Box::new(assembly::Cpu),
@@ -451,10 +453,11 @@ pub fn solve_stage2(spec: &SweepSpec, s: Assembled2, tick: &(dyn Fn() + Sync)) -
     out
 }
 
-/// The results.csv lines of a solved batch, in id order.
+/// The results.csv lines of a solved batch, in id order (formatted in
+/// parallel: on the main thread the pool would wait, 1.5 % of a sweep).
 pub fn rows(spec: &SweepSpec, s: &Solved, ncols: usize) -> Vec<String> {
     s.ids
-        .iter()
+        .par_iter()
         .zip(&s.values)
         .zip(&s.items)
         .map(|((&id, v), r)| table::row_line(spec, id, v, r, ncols))
@@ -490,6 +493,11 @@ impl Pipeline<'_> {
         let a1 = assemble_stage1(self.assembler, self.pool, p);
         let inf = self.pool.install(|| solve_stage1(a1));
         assemble_stage2(self.assembler, self.pool, inf)
+    }
+
+    /// The results.csv lines of a solved batch ([`rows`], in the pool).
+    pub fn rows(&self, s: &Solved, ncols: usize) -> Vec<String> {
+        self.pool.install(|| rows(self.spec, s, ncols))
     }
 
     /// Stage 2 of one batch.
