@@ -10,6 +10,7 @@ use crate::energy::{self, EnergyTerms};
 use crate::inflation::{Inflation, InflationFigures, fields_at, inflate};
 use crate::kinematics::{self, Fields, Strains};
 use crate::laminate::Laminate;
+use crate::solve::col;
 use crate::tire::ContactMode;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
@@ -358,6 +359,23 @@ impl<'a> LoadSolver<'a> {
     }
 }
 
+/// A `rows x cols` matrix filled one column slice at a time (`fill(j,
+/// column)`): a closure per entry (`Mat::from_fn`) cost more than the
+/// products that read these tables.
+fn by_columns(rows: usize, cols: usize, mut fill: impl FnMut(usize, &mut [f64])) -> Mat<f64> {
+    let mut m = Mat::<f64>::zeros(rows, cols);
+    for j in 0..cols {
+        fill(
+            j,
+            m.col_mut(j)
+                .try_as_col_major_mut()
+                .expect("owned column")
+                .as_slice_mut(),
+        );
+    }
+    m
+}
+
 /// Strain amplitudes of every harmonic (inflation added to k = 0) at a set of
 /// arc lengths 0 <= s <= L.
 struct StrainField {
@@ -438,28 +456,31 @@ impl StrainField {
         let nk = self.amp.first().map_or(0, Vec::len);
         // cos-class amplitudes (eps_s, eps_th, kap_s, kap_th) and sin-class
         // ones (gam, kap_sth2), one row per station and quantity
-        let x1 = Mat::from_fn(4 * np, nk, |r, k| {
-            let a = &self.amp[r / 4][k];
-            [a.eps_s, a.eps_th, a.kap_s, a.kap_th][r % 4]
+        let x1 = by_columns(4 * np, nk, |k, c| {
+            for (q, r) in c.chunks_exact_mut(4).enumerate() {
+                let a = &self.amp[q][k];
+                r.copy_from_slice(&[a.eps_s, a.eps_th, a.kap_s, a.kap_th]);
+            }
         });
-        let x2 = Mat::from_fn(2 * np, nk, |r, k| {
-            let a = &self.amp[r / 2][k];
-            [a.gam, a.kap_sth2][r % 2]
+        let x2 = by_columns(2 * np, nk, |k, c| {
+            for (q, r) in c.chunks_exact_mut(2).enumerate() {
+                let a = &self.amp[q][k];
+                r.copy_from_slice(&[a.gam, a.kap_sth2]);
+            }
         });
         // [cos(k theta) | k sin(k theta)] and [sin(k theta) | k cos(k theta)]
-        let t1 = Mat::from_fn(nk, 2 * mt, |k, j| {
-            if j < mt {
-                trig[j].0[k]
-            } else {
-                k as f64 * trig[j - mt].1[k]
+        let scaled = |c: &mut [f64], t: &[f64]| {
+            for (k, (v, &x)) in c.iter_mut().zip(t).enumerate() {
+                *v = k as f64 * x;
             }
+        };
+        let t1 = by_columns(nk, 2 * mt, |j, c| match trig.get(j) {
+            Some(t) => c.copy_from_slice(&t.0[..nk]),
+            None => scaled(c, &trig[j - mt].1),
         });
-        let t2 = Mat::from_fn(nk, 2 * mt, |k, j| {
-            if j < mt {
-                trig[j].1[k]
-            } else {
-                k as f64 * trig[j - mt].0[k]
-            }
+        let t2 = by_columns(nk, 2 * mt, |j, c| match trig.get(j) {
+            Some(t) => c.copy_from_slice(&t.1[..nk]),
+            None => scaled(c, &trig[j - mt].0),
         });
         let mut r1 = Mat::<f64>::zeros(4 * np, 2 * mt);
         let mut r2 = Mat::<f64>::zeros(2 * np, 2 * mt);
@@ -469,17 +490,20 @@ impl StrainField {
         let mut out = Vec::with_capacity(np * mt);
         for q in 0..np {
             for j in 0..mt {
-                let (c1, c2) = (4 * q, 2 * q);
+                let (a, b) = (
+                    &col(&r1, j)[4 * q..4 * q + 4],
+                    &col(&r2, j)[2 * q..2 * q + 2],
+                );
+                // d/dtheta
+                let (da, db) = (
+                    &col(&r1, mt + j)[4 * q..4 * q + 4],
+                    &col(&r2, mt + j)[2 * q..2 * q + 2],
+                );
                 out.push([
-                    [r1[(c1, j)], r1[(c1 + 1, j)], r2[(c2, j)]],
-                    [r1[(c1 + 2, j)], r1[(c1 + 3, j)], r2[(c2 + 1, j)]],
-                    // d/dtheta
-                    [-r1[(c1, mt + j)], -r1[(c1 + 1, mt + j)], r2[(c2, mt + j)]],
-                    [
-                        -r1[(c1 + 2, mt + j)],
-                        -r1[(c1 + 3, mt + j)],
-                        r2[(c2 + 1, mt + j)],
-                    ],
+                    [a[0], a[1], b[0]],
+                    [a[2], a[3], b[1]],
+                    [-da[0], -da[1], db[0]],
+                    [-da[2], -da[3], db[1]],
                 ]);
             }
         }

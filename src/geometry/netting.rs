@@ -4,7 +4,12 @@
 //! `cos(phi) = f(rho) = (rho^2 - rho_m^2) sin(beta(rho)) / ((rho_c^2 - rho_m^2) sin(beta_c))`
 //! is traced in arc length, where it is smooth even at rho_m:
 //! `rho' = -sin(phi)`, `z' = cos(phi)`, `phi' = f'(rho)` (differentiate the
-//! shape equation along s). The right-hand side is smooth, so a classical
+//! shape equation along s). The angle is carried as the unit tangent
+//! `(c, s) = (cos(phi), sin(phi))`, turning at the rate phi':
+//! `c' = -s f'(rho)`, `s' = c f'(rho)`, so that a step needs no sine or
+//! cosine (the four pairs per RK4 step were two thirds of its cost, and the
+//! shooting takes thousands of steps per design). The right-hand side is
+//! smooth, so a classical
 //! fixed-step RK4 on a fine grid is accurate to ~1e-12 of the radius; an
 //! adaptive crate (ode_solvers) would add nalgebra for no gain in accuracy
 //! here, and stepping in fixed steps gives exact, cheap evaluation at any s
@@ -29,8 +34,8 @@ const SCAN_MARGIN: f64 = 1e-3;
 pub(super) struct Netting {
     law: Law,
     h: f64,
-    /// State (rho, z, phi) at s = i h.
-    states: Vec<[f64; 3]>,
+    /// State (rho, z, cos(phi), sin(phi)) at s = i h.
+    states: Vec<[f64; 4]>,
 }
 
 /// The shape function f(rho) and its derivatives.
@@ -77,19 +82,20 @@ impl Law {
         ]
     }
 
-    fn rhs(&self, y: [f64; 3]) -> [f64; 3] {
-        [-y[2].sin(), y[2].cos(), self.f(y[0])[1]]
+    /// d/ds of the state (rho, z, cos(phi), sin(phi)).
+    fn rhs(&self, y: [f64; 4]) -> [f64; 4] {
+        let turn = self.f(y[0])[1];
+        [-y[3], y[2], -y[3] * turn, y[2] * turn]
     }
 
-    fn rk4(&self, y: [f64; 3], h: f64) -> [f64; 3] {
-        let add =
-            |a: [f64; 3], b: [f64; 3], t: f64| [a[0] + t * b[0], a[1] + t * b[1], a[2] + t * b[2]];
+    fn rk4(&self, y: [f64; 4], h: f64) -> [f64; 4] {
+        let add = |a: [f64; 4], b: [f64; 4], t: f64| std::array::from_fn(|i| a[i] + t * b[i]);
         let k1 = self.rhs(y);
         let k2 = self.rhs(add(y, k1, h / 2.0));
         let k3 = self.rhs(add(y, k2, h / 2.0));
         let k4 = self.rhs(add(y, k3, h));
         let mut out = y;
-        for i in 0..3 {
+        for i in 0..4 {
             out[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         out
@@ -102,22 +108,23 @@ impl Law {
         // step size from a generous bound on the length (half a circle of
         // the crown-to-bead radius difference, times a safety factor)
         let h = (self.rho_c - rho_b) / steps;
-        let mut y = [self.rho_c, 0.0, 0.0];
+        let mut y = [self.rho_c, 0.0, 1.0, 0.0];
         let mut s = 0.0;
         for _ in 0..(20.0 * steps) as usize {
             let next = self.rk4(y, h);
-            // phi stays in (0, pi): at phi = 0 again the shape equation has
-            // cos(phi) = f(rho) > 1 ahead (no net there) and the integrated
-            // curve would leave the shape, turning back to the crown
-            if !(next[2] > 0.0 && next[2] < std::f64::consts::PI) {
+            // phi stays in (0, pi), i.e. sin(phi) > 0: at phi = 0 again the
+            // shape equation has cos(phi) = f(rho) > 1 ahead (no net there)
+            // and the integrated curve would leave the shape, turning back
+            // to the crown; at pi the net turns back above the bead
+            if !(next[3] > 0.0) {
                 return None;
             }
             if next[0] <= rho_b {
                 // land exactly on the bead radius: Newton on the partial step
-                let mut dh = (y[0] - rho_b) / y[2].sin().max(1e-12);
+                let mut dh = (y[0] - rho_b) / y[3].max(1e-12);
                 for _ in 0..8 {
                     let p = self.rk4(y, dh);
-                    dh -= (p[0] - rho_b) / (-p[2].sin()).min(-1e-12);
+                    dh -= (p[0] - rho_b) / (-p[3]).min(-1e-12);
                 }
                 return Some((s + dh, self.rk4(y, dh)[1]));
             }
@@ -338,7 +345,7 @@ pub fn netting_profile(
     };
     let h = length / STEPS as f64;
     let mut states = Vec::with_capacity(STEPS + 1);
-    let mut y = [rho_c, 0.0, 0.0];
+    let mut y = [rho_c, 0.0, 1.0, 0.0];
     states.push(y);
     for _ in 0..STEPS {
         y = law.rk4(y, h);
@@ -356,14 +363,16 @@ impl Netting {
         let i = ((s / self.h).floor() as usize).min(self.states.len() - 2);
         let y = self.law.rk4(self.states[i], s - i as f64 * self.h);
         let [_, f1, f2] = self.law.f(y[0]);
+        // the tangent's length stays 1 to the RK4 error
+        let phi = y[3].atan2(y[2]);
         MidlinePoint {
             s,
             rho: y[0],
             z: y[1],
-            phi: y[2],
+            phi,
             k1: f1,
             // d f'(rho)/ds = f''(rho) rho' = -f'' sin(phi)
-            dk1: -f2 * y[2].sin(),
+            dk1: -f2 * phi.sin(),
         }
     }
 }
@@ -371,6 +380,37 @@ impl Netting {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The trace keeps the netting law's first integral: along the stored
+    /// table cos(phi) = f(rho) and the carried tangent stays a unit vector,
+    /// to 1e-11 (9.9e-12 measured; bound 3e-11), for crown angles 30-55 deg
+    /// and both angle laws (the state carries cos and sin of phi, not phi).
+    #[test]
+    fn the_trace_keeps_cos_phi_equal_to_the_shape_function() {
+        const IN: f64 = 0.0254;
+        let (rho_c, rho_b) = (13.6 * IN, 7.6 * IN);
+        let mut worst: f64 = 0.0;
+        for deg in (30..=55).step_by(5) {
+            for law in [AngleLaw::Pantograph, AngleLaw::Constant] {
+                let closure = NettingClosure::BeadHalfWidth(2.5 * IN);
+                let m =
+                    netting_profile(rho_c, rho_b, closure, (deg as f64).to_radians(), law).unwrap();
+                let Shape::Netting(n) = &m.shape else {
+                    panic!("a netting shape")
+                };
+                for y in &n.states {
+                    let f = n.law.f(y[0])[0];
+                    worst = worst
+                        .max((y[2] - f).abs())
+                        .max((y[2].hypot(y[3]) - 1.0).abs());
+                }
+                // and the points report phi consistently with the tangent
+                let p = m.point(0.5 * m.half_length);
+                assert!((p.phi.cos() - n.law.f(p.rho)[0]).abs() < 1e-11);
+            }
+        }
+        assert!(worst < 3e-11, "{worst:e}");
+    }
 
     /// The coarse scan's premise: wherever both traces find a shape, the
     /// coarse z is within a thousandth of [`SCAN_MARGIN`] of the fine one,
