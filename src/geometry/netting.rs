@@ -116,7 +116,7 @@ impl Law {
             // shape equation has cos(phi) = f(rho) > 1 ahead (no net there)
             // and the integrated curve would leave the shape, turning back
             // to the crown; at pi the net turns back above the bead
-            if !(next[3] > 0.0) {
+            if next[3].is_nan() || next[3] <= 0.0 {
                 return None;
             }
             if next[0] <= rho_b {
