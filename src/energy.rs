@@ -14,7 +14,7 @@ use crate::basis::BasisTables;
 use crate::geometry::MidlinePoint;
 use crate::kinematics::{self, Fields};
 use crate::laminate::Laminate;
-use crate::solve::col;
+use crate::solve::{by_columns, col};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
@@ -141,9 +141,12 @@ impl HarmonicMatrices {
     /// `self + t (other - self)`, entry by entry: the matrices of a design
     /// between two that differ only in pressure (they are affine in it).
     pub fn between(&self, other: &HarmonicMatrices, t: f64) -> HarmonicMatrices {
+        // column slices, not a closure per entry (a third of the cost)
         let mix = |a: &Mat<f64>, b: &Mat<f64>| {
-            Mat::from_fn(a.nrows(), a.ncols(), |i, j| {
-                a[(i, j)] + t * (b[(i, j)] - a[(i, j)])
+            by_columns(a.nrows(), a.ncols(), |j, out| {
+                for ((v, &x), &y) in out.iter_mut().zip(col(a, j)).zip(col(b, j)) {
+                    *v = x + t * (y - x);
+                }
             })
         };
         HarmonicMatrices {

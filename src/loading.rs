@@ -10,7 +10,7 @@ use crate::energy::{self, EnergyTerms};
 use crate::inflation::{Inflation, InflationFigures, fields_at, inflate};
 use crate::kinematics::{self, Fields, Strains};
 use crate::laminate::Laminate;
-use crate::solve::col;
+use crate::solve::{by_columns, col};
 use crate::tire::ContactMode;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
@@ -357,23 +357,6 @@ impl<'a> LoadSolver<'a> {
     pub fn coefficients(&self, c: &Contact) -> Vec<Vec<f64>> {
         self.compliance.coefficients(&c.forces, &c.grid.tf)
     }
-}
-
-/// A `rows x cols` matrix filled one column slice at a time (`fill(j,
-/// column)`): a closure per entry (`Mat::from_fn`) cost more than the
-/// products that read these tables.
-fn by_columns(rows: usize, cols: usize, mut fill: impl FnMut(usize, &mut [f64])) -> Mat<f64> {
-    let mut m = Mat::<f64>::zeros(rows, cols);
-    for j in 0..cols {
-        fill(
-            j,
-            m.col_mut(j)
-                .try_as_col_major_mut()
-                .expect("owned column")
-                .as_slice_mut(),
-        );
-    }
-    m
 }
 
 /// Strain amplitudes of every harmonic (inflation added to k = 0) at a set of

@@ -22,6 +22,23 @@ pub fn col(m: &Mat<f64>, j: usize) -> &[f64] {
         .as_slice()
 }
 
+/// A `rows x cols` matrix filled one column slice at a time (`fill(j,
+/// column)`): a closure per entry (`Mat::from_fn`) cost more than the
+/// products that read the report's tables.
+pub fn by_columns(rows: usize, cols: usize, mut fill: impl FnMut(usize, &mut [f64])) -> Mat<f64> {
+    let mut m = Mat::<f64>::zeros(rows, cols);
+    for j in 0..cols {
+        fill(
+            j,
+            m.col_mut(j)
+                .try_as_col_major_mut()
+                .expect("owned column")
+                .as_slice_mut(),
+        );
+    }
+    m
+}
+
 /// `a . b` in four running sums (a single one is a chain of dependent adds
 /// that the compiler may not reorder, so it cannot use vector registers).
 fn dot(a: &[f64], b: &[f64]) -> f64 {

@@ -12,7 +12,7 @@ use crate::basis::BasisTables;
 use crate::design::ModelError;
 use crate::energy::{self, HarmonicMatrices};
 use crate::geometry::MidlinePoint;
-use crate::solve::{Cholesky, col};
+use crate::solve::{Cholesky, by_columns, col};
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Accum, Mat, Par};
@@ -171,8 +171,12 @@ impl Compliance {
         let trig: Vec<(Vec<f64>, Vec<f64>)> = (0..nd)
             .map(|d| crate::basis::harmonic_trig(d as f64 * dtheta, nk))
             .collect();
-        let tcos = Mat::from_fn(nd, nk, |d, k| trig[d].0[k]);
-        let tsin = Mat::from_fn(nd, nk, |d, k| trig[d].1[k]);
+        let tcos = by_columns(nd, nk, |k, c| {
+            c.iter_mut().zip(&trig).for_each(|(v, t)| *v = t.0[k])
+        });
+        let tsin = by_columns(nd, nk, |k, c| {
+            c.iter_mut().zip(&trig).for_each(|(v, t)| *v = t.1[k])
+        });
         // the station pairs i <= i2, with their s-blocks as columns:
         // (aa, bb) against cos, (ab, ba) against sin
         let pairs: Vec<(usize, usize)> = (1..=ns)
@@ -180,9 +184,9 @@ impl Compliance {
             .collect();
         let at = |i: usize, i2: usize| (i * self.ms + i2) * nk;
         let coef = |a: &[f64], b: &[f64]| {
-            Mat::from_fn(nk, 2 * pairs.len(), |k, c| {
+            by_columns(nk, 2 * pairs.len(), |c, out| {
                 let (i, i2) = pairs[c / 2];
-                [a, b][c % 2][at(i, i2) + k]
+                out.copy_from_slice(&[a, b][c % 2][at(i, i2)..at(i, i2) + nk]);
             })
         };
         let mut rc = Mat::<f64>::zeros(nd, 2 * pairs.len());
@@ -212,22 +216,26 @@ impl Compliance {
             .unzip();
         let mut c = Mat::<f64>::zeros(ns * nt, ns * nt);
         let mut b = Mat::<f64>::zeros(nt, nt);
+        // the d = m - n parts of one pair, buffers kept across the pairs
+        let mut ext_bufs: [Vec<f64>; 4] = Default::default();
         for (p, &(i, i2)) in pairs.iter().enumerate() {
             let (aa, bb) = (col(&rc, 2 * p), col(&rc, 2 * p + 1));
             let (ab, ba) = (col(&rs, 2 * p), col(&rs, 2 * p + 1));
             // the d = m - n parts over -(nt - 1)..nt, index d + nt - 1: cos
             // sums even in d, sin sums odd (sin(k (n - m) dtheta) = -sin(k d dtheta))
-            let ext = |x: &[f64], odd: bool| -> Vec<f64> {
-                (0..2 * nt - 1)
-                    .map(|e| {
-                        let d = e as isize - (nt as isize - 1);
-                        let v = x[d.unsigned_abs()];
-                        if odd && d < 0 { -v } else { v }
-                    })
-                    .collect()
+            let ext = |out: &mut Vec<f64>, x: &[f64], odd: bool| {
+                out.clear();
+                out.extend((0..2 * nt - 1).map(|e| {
+                    let d = e as isize - (nt as isize - 1);
+                    let v = x[d.unsigned_abs()];
+                    if odd && d < 0 { -v } else { v }
+                }));
             };
-            let (aa_d, bb_d, ab_d, ba_d) =
-                (ext(aa, false), ext(bb, false), ext(ab, true), ext(ba, true));
+            let [aa_d, bb_d, ab_d, ba_d] = &mut ext_bufs;
+            ext(aa_d, aa, false);
+            ext(bb_d, bb, false);
+            ext(ab_d, ab, true);
+            ext(ba_d, ba, true);
             for n in 0..nt {
                 let out = b
                     .col_mut(n)
