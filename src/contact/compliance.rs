@@ -332,15 +332,17 @@ impl Compliance {
         tf: &[(Vec<f64>, Vec<f64>)],
     ) -> Vec<Vec<f64>> {
         let (ms, nk) = (self.ms, self.harmonics + 1);
-        // the forces' theta sums at each station, w_k = G_k F / alpha-beta
-        // rows, all harmonics in one pass over the forces (a cell off the
-        // contact adds exact zeros: skipped)
-        let mut w = vec![0.0; nk * 2 * ms];
+        // the forces' theta sums at each station (row c of [alpha beta]),
+        // every harmonic in one pass over the forces: `w[c * nk + k]`, each
+        // force adding to two contiguous runs over k (a cell off the contact
+        // adds exact zeros: skipped)
+        let mut w = vec![0.0; 2 * ms * nk];
         for &(i, j, f) in forces.iter().filter(|c| c.2 != 0.0) {
             let (tc, ts) = &tf[j];
-            for (k, wk) in w.chunks_exact_mut(2 * ms).enumerate() {
-                wk[i] += f * tc[k];
-                wk[ms + i] += f * ts[k];
+            for (c, t) in [(i, tc), (ms + i, ts)] {
+                for (v, &x) in w[c * nk..(c + 1) * nk].iter_mut().zip(t) {
+                    *v += f * x;
+                }
             }
         }
         // L^-1 G w from the stored L^-1 G, then one back substitution:
@@ -348,9 +350,9 @@ impl Compliance {
         (0..nk)
             .map(|k| {
                 let z = &self.z[k];
-                let wk = &w[k * 2 * ms..(k + 1) * 2 * ms];
                 let mut y = vec![0.0; z.nrows()];
-                for (c, &wc) in wk.iter().enumerate().take(z.ncols()) {
+                for c in 0..z.ncols() {
+                    let wc = w[c * nk + k];
                     for (yr, &zr) in y.iter_mut().zip(col(z, c)) {
                         *yr += zr * wc;
                     }
