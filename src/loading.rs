@@ -431,64 +431,79 @@ impl StrainField {
 
     /// Membrane strain (eps_s, eps_th, gam) and curvature change at every
     /// station q and every angle of `trig` (cos and sin of k theta), and
-    /// their theta-derivatives: `[q * trig.len() + j]`. The harmonic sums of
-    /// all stations and angles are two matrix products (amplitudes times
-    /// trig tables) rather than one sum per station and angle.
-    fn table(&self, trig: &[(Vec<f64>, Vec<f64>)]) -> Vec<[[f64; 3]; 4]> {
+    /// their theta-derivatives at the stations where `deriv(q)` (zero at the
+    /// others: the report reads them at the centre of each station's
+    /// s-stencil only): `[q * trig.len() + j]`. The harmonic sums of all
+    /// stations and angles are matrix products (amplitudes times trig
+    /// tables) rather than one sum per station and angle.
+    fn table(
+        &self,
+        trig: &[(Vec<f64>, Vec<f64>)],
+        deriv: impl Fn(usize) -> bool,
+    ) -> Vec<[[f64; 3]; 4]> {
         let (np, mt) = (self.amp.len(), trig.len());
         let nk = self.amp.first().map_or(0, Vec::len);
+        let with_d: Vec<usize> = (0..np).filter(|&q| deriv(q)).collect();
         // cos-class amplitudes (eps_s, eps_th, kap_s, kap_th) and sin-class
         // ones (gam, kap_sth2), one row per station and quantity
-        let x1 = by_columns(4 * np, nk, |k, c| {
-            for (q, r) in c.chunks_exact_mut(4).enumerate() {
-                let a = &self.amp[q][k];
-                r.copy_from_slice(&[a.eps_s, a.eps_th, a.kap_s, a.kap_th]);
-            }
-        });
-        let x2 = by_columns(2 * np, nk, |k, c| {
-            for (q, r) in c.chunks_exact_mut(2).enumerate() {
-                let a = &self.amp[q][k];
-                r.copy_from_slice(&[a.gam, a.kap_sth2]);
-            }
-        });
-        // [cos(k theta) | k sin(k theta)] and [sin(k theta) | k cos(k theta)]
+        let amplitudes = |qs: &[usize]| {
+            let x1 = by_columns(4 * qs.len(), nk, |k, c| {
+                for (&q, r) in qs.iter().zip(c.chunks_exact_mut(4)) {
+                    let a = &self.amp[q][k];
+                    r.copy_from_slice(&[a.eps_s, a.eps_th, a.kap_s, a.kap_th]);
+                }
+            });
+            let x2 = by_columns(2 * qs.len(), nk, |k, c| {
+                for (&q, r) in qs.iter().zip(c.chunks_exact_mut(2)) {
+                    let a = &self.amp[q][k];
+                    r.copy_from_slice(&[a.gam, a.kap_sth2]);
+                }
+            });
+            (x1, x2)
+        };
+        let all: Vec<usize> = (0..np).collect();
+        let (x1, x2) = amplitudes(&all);
+        let (x1d, x2d) = amplitudes(&with_d);
+        // cos(k theta) and sin(k theta); for the derivatives k sin(k theta)
+        // and k cos(k theta)
         let scaled = |c: &mut [f64], t: &[f64]| {
             for (k, (v, &x)) in c.iter_mut().zip(t).enumerate() {
                 *v = k as f64 * x;
             }
         };
-        let t1 = by_columns(nk, 2 * mt, |j, c| match trig.get(j) {
-            Some(t) => c.copy_from_slice(&t.0[..nk]),
-            None => scaled(c, &trig[j - mt].1),
-        });
-        let t2 = by_columns(nk, 2 * mt, |j, c| match trig.get(j) {
-            Some(t) => c.copy_from_slice(&t.1[..nk]),
-            None => scaled(c, &trig[j - mt].0),
-        });
-        let mut r1 = Mat::<f64>::zeros(4 * np, 2 * mt);
-        let mut r2 = Mat::<f64>::zeros(2 * np, 2 * mt);
-        matmul(&mut r1, Accum::Replace, &x1, &t1, 1.0, Par::Seq);
-        matmul(&mut r2, Accum::Replace, &x2, &t2, 1.0, Par::Seq);
+        let t1 = by_columns(nk, mt, |j, c| c.copy_from_slice(&trig[j].0[..nk]));
+        let t2 = by_columns(nk, mt, |j, c| c.copy_from_slice(&trig[j].1[..nk]));
+        let t1d = by_columns(nk, mt, |j, c| scaled(c, &trig[j].1));
+        let t2d = by_columns(nk, mt, |j, c| scaled(c, &trig[j].0));
+        let product = |x: &Mat<f64>, t: &Mat<f64>| {
+            let mut r = Mat::<f64>::zeros(x.nrows(), t.ncols());
+            matmul(&mut r, Accum::Replace, x, t, 1.0, Par::Seq);
+            r
+        };
+        let (r1, r2) = (product(&x1, &t1), product(&x2, &t2));
+        let (r1d, r2d) = (product(&x1d, &t1d), product(&x2d, &t2d));
         crate::simd::settle();
         let mut out = Vec::with_capacity(np * mt);
+        let mut d = 0;
         for q in 0..np {
+            let has_d = with_d.get(d) == Some(&q);
             for j in 0..mt {
                 let (a, b) = (
                     &col(&r1, j)[4 * q..4 * q + 4],
                     &col(&r2, j)[2 * q..2 * q + 2],
                 );
-                // d/dtheta
-                let (da, db) = (
-                    &col(&r1, mt + j)[4 * q..4 * q + 4],
-                    &col(&r2, mt + j)[2 * q..2 * q + 2],
-                );
-                out.push([
-                    [a[0], a[1], b[0]],
-                    [a[2], a[3], b[1]],
-                    [-da[0], -da[1], db[0]],
-                    [-da[2], -da[3], db[1]],
-                ]);
+                let mut e = [[a[0], a[1], b[0]], [a[2], a[3], b[1]], [0.0; 3], [0.0; 3]];
+                if has_d {
+                    let (da, db) = (
+                        &col(&r1d, j)[4 * d..4 * d + 4],
+                        &col(&r2d, j)[2 * d..2 * d + 2],
+                    );
+                    e[2] = [-da[0], -da[1], db[0]];
+                    e[3] = [-da[2], -da[3], db[1]];
+                }
+                out.push(e);
             }
+            d += usize::from(has_d);
         }
         if self.green {
             for q in 0..np {
@@ -918,7 +933,8 @@ impl LoadSolver<'_> {
             .iter()
             .map(|&t| crate::basis::harmonic_trig(t, nk))
             .collect();
-        let table = field.table(&trig);
+        // theta-derivatives at the centre of each station's stencil only
+        let table = field.table(&trig, |q| q % 3 == 1);
         let at = |q: usize, jt: usize| &table[q * mth + jt];
         for (i, &s) in s_st.iter().enumerate().take(ms) {
             let q = 3 * i + 1;
