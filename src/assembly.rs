@@ -89,9 +89,7 @@ impl Assembler for Cpu {
 /// pressure, `K(p) = K_e + p K_1` (A5.2, A5.3), so two assemblies give all
 /// of them.
 fn same_design(a: &AssemblyJob<'_>, b: &AssemblyJob<'_>) -> bool {
-    a.scope == b.scope
-        && a.terms.prestress.is_some() == b.terms.prestress.is_some()
-        && a.nodes.same_as(b.nodes)
+    a.scope == b.scope && a.nodes.same_as(b.nodes)
 }
 
 /// Whether `b`'s energy terms are `a`'s scaled by the ratio of their

@@ -14,7 +14,7 @@ use crate::basis::BasisTables;
 use crate::geometry::MidlinePoint;
 use crate::kinematics::{self, Fields};
 use crate::laminate::Laminate;
-use crate::solve::{by_columns, col};
+use crate::solve::{by_columns, col, col_mut};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
@@ -105,11 +105,7 @@ impl HarmonicMatrices {
         let mut out = Mat::<f64>::zeros(nd, nd);
         for j in 0..nd {
             let i0 = if lower { j } else { 0 };
-            let o = out
-                .col_mut(j)
-                .try_as_col_major_mut()
-                .expect("owned column")
-                .as_slice_mut();
+            let o = col_mut(&mut out, j);
             for gr in i0 / n..3 {
                 let rows = (gr * n).max(i0)..(gr + 1) * n;
                 let src = |a: usize| &col(&self.p[a], j)[rows.clone()];
@@ -385,7 +381,7 @@ pub fn assemble(
             }
         }
         // the axisymmetric scope reads only the k^0 part of G: an inflation
-        // fills that alone (a third of the work), and the loading of the same
+        // fills that alone (a fifth of the work), and the loading of the same
         // design completes it (a batch runs every design's inflation before
         // any loading, so the thread's G is another design's by then)
         let powers = if scope == Scope::All { 3 } else { 1 };
@@ -479,8 +475,8 @@ thread_local! {
 }
 
 /// G, the generalized quantities of every dof at every node, for the first
-/// `powers` (1 or 3) of the three powers of k: column-major (rows x 3N) per power, power a's columns from
-/// `a * rows * 3N`. `g(k) = g0 + k g1 + k^2 g2` is recovered exactly from
+/// `powers` (1 or 3) of the three powers of k: column-major (rows x 3N) per
+/// power, power a's columns from `a * rows * 3N`. `g(k) = g0 + k g1 + k^2 g2` is recovered exactly from
 /// k = 0 and +-1 (A4: degree <= 2 in k).
 fn fill_g(b: &BasisTables, t: &NodeTable, g_all: &mut [f64], powers: usize) {
     let (n, nq, l) = (b.terms, b.points(), t.half_length);

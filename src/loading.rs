@@ -10,10 +10,9 @@ use crate::energy::{self, EnergyTerms};
 use crate::inflation::{Inflation, InflationFigures, fields_at, inflate};
 use crate::kinematics::{self, Fields, Strains};
 use crate::laminate::Laminate;
-use crate::solve::{by_columns, col};
+use crate::solve::{by_columns, col, product};
 use crate::tire::ContactMode;
-use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, Par};
+use faer::Mat;
 use serde::Serialize;
 
 /// A design inflated and ready to be loaded: harmonic factors and tread
@@ -394,10 +393,7 @@ impl StrainField {
         let group = |off: usize| Mat::from_fn(n, nk, |j, k| coeffs[k][off + j]);
         let (cu, cw, cv) = (group(0), group(n), group(2 * n));
         let field = |table: &[f64], c: &Mat<f64>| {
-            let mut out = Mat::<f64>::zeros(np, nk);
-            let t = faer::MatRef::from_row_major_slice(table, np, n);
-            matmul(&mut out, Accum::Replace, t, c, 1.0, Par::Seq);
-            out
+            product(faer::MatRef::from_row_major_slice(table, np, n), c.as_ref())
         };
         let (u, u_x) = (field(&b.u, &cu), field(&b.u_x, &cu));
         let (v, v_x) = (field(&b.v, &cv), field(&b.v_x, &cv));
@@ -475,13 +471,14 @@ impl StrainField {
         let t2 = by_columns(nk, mt, |j, c| c.copy_from_slice(&trig[j].1[..nk]));
         let t1d = by_columns(nk, mt, |j, c| scaled(c, &trig[j].1));
         let t2d = by_columns(nk, mt, |j, c| scaled(c, &trig[j].0));
-        let product = |x: &Mat<f64>, t: &Mat<f64>| {
-            let mut r = Mat::<f64>::zeros(x.nrows(), t.ncols());
-            matmul(&mut r, Accum::Replace, x, t, 1.0, Par::Seq);
-            r
-        };
-        let (r1, r2) = (product(&x1, &t1), product(&x2, &t2));
-        let (r1d, r2d) = (product(&x1d, &t1d), product(&x2d, &t2d));
+        let (r1, r2) = (
+            product(x1.as_ref(), t1.as_ref()),
+            product(x2.as_ref(), t2.as_ref()),
+        );
+        let (r1d, r2d) = (
+            product(x1d.as_ref(), t1d.as_ref()),
+            product(x2d.as_ref(), t2d.as_ref()),
+        );
         crate::simd::settle();
         let mut out = Vec::with_capacity(np * mt);
         let mut d = 0;

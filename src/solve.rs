@@ -22,21 +22,31 @@ pub fn col(m: &Mat<f64>, j: usize) -> &[f64] {
         .as_slice()
 }
 
+/// Column j of an owned matrix as a mutable slice.
+pub fn col_mut(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
+    m.col_mut(j)
+        .try_as_col_major_mut()
+        .expect("owned column")
+        .as_slice_mut()
+}
+
 /// A `rows x cols` matrix filled one column slice at a time (`fill(j,
 /// column)`): a closure per entry (`Mat::from_fn`) cost more than the
 /// products that read the report's tables.
 pub fn by_columns(rows: usize, cols: usize, mut fill: impl FnMut(usize, &mut [f64])) -> Mat<f64> {
     let mut m = Mat::<f64>::zeros(rows, cols);
     for j in 0..cols {
-        fill(
-            j,
-            m.col_mut(j)
-                .try_as_col_major_mut()
-                .expect("owned column")
-                .as_slice_mut(),
-        );
+        fill(j, col_mut(&mut m, j));
     }
     m
+}
+
+/// `a b` as a new matrix (faer's kernel, sequential; the caller settles
+/// the vector registers, [`crate::simd::settle`]).
+pub fn product(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let mut out = Mat::<f64>::zeros(a.nrows(), b.ncols());
+    matmul(&mut out, Accum::Replace, a, b, 1.0, Par::Seq);
+    out
 }
 
 /// `a . b` in four running sums (a single one is a chain of dependent adds

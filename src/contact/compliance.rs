@@ -12,7 +12,7 @@ use crate::basis::BasisTables;
 use crate::design::ModelError;
 use crate::energy::{self, HarmonicMatrices};
 use crate::geometry::MidlinePoint;
-use crate::solve::{Cholesky, by_columns, col};
+use crate::solve::{Cholesky, by_columns, col, col_mut, product};
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Accum, Mat, Par};
@@ -104,16 +104,11 @@ impl Compliance {
             }
             // S_k's blocks: the beta columns are zero above the v rows, so
             // the products with them run over those N rows only
-            let product = |a: faer::MatRef<'_, f64>, b: faer::MatRef<'_, f64>| {
-                let mut out = Mat::<f64>::zeros(a.ncols(), b.ncols());
-                matmul(&mut out, Accum::Replace, a.transpose(), b, 1.0, Par::Seq);
-                out
-            };
             let za = z.submatrix(0, 0, rows, ms);
-            let saa = product(za, za);
+            let saa = product(za.transpose(), za);
             let (sab, sbb) = if k > 0 {
                 let (av, bv) = (z.submatrix(2 * n, 0, n, ms), z.submatrix(2 * n, ms, n, ms));
-                (product(av, bv), product(bv, bv))
+                (product(av.transpose(), bv), product(bv.transpose(), bv))
             } else {
                 (Mat::zeros(0, 0), Mat::zeros(0, 0))
             };
@@ -237,11 +232,7 @@ impl Compliance {
             ext(ab_d, ab, true);
             ext(ba_d, ba, true);
             for n in 0..nt {
-                let out = b
-                    .col_mut(n)
-                    .try_as_col_major_mut()
-                    .expect("owned column")
-                    .as_slice_mut();
+                let out = col_mut(&mut b, n);
                 // for m = 0..nt: d = m - n from index nt - 1 - n, m + n + 1 from n + 1
                 let (o, h) = (nt - 1 - n, n + 1);
                 let (cn, sn) = (c1[n], s1[n]);
@@ -280,26 +271,14 @@ impl Compliance {
         let mut e = Mat::<f64>::zeros(2 * nk, right.ncols());
         for j in 0..right.ncols() {
             let (tc, ts) = col(right, j).split_at(nk);
-            let out = e
-                .col_mut(j)
-                .try_as_col_major_mut()
-                .expect("owned column")
-                .as_slice_mut();
+            let out = col_mut(&mut e, j);
             let (oc, os) = out.split_at_mut(nk);
             for k in 0..nk {
                 oc[k] = aa[k] * tc[k] + ab[k] * ts[k];
                 os[k] = ba[k] * tc[k] + bb[k] * ts[k];
             }
         }
-        let mut out = Mat::<f64>::zeros(left.ncols(), right.ncols());
-        faer::linalg::matmul::matmul(
-            &mut out,
-            faer::Accum::Replace,
-            left.transpose(),
-            &e,
-            1.0,
-            faer::Par::Seq,
-        );
+        let out = product(left.transpose(), e.as_ref());
         crate::simd::settle();
         out
     }

@@ -10,7 +10,7 @@ pub mod compliance;
 pub mod tread;
 
 use crate::design::ModelError;
-use crate::solve::Cholesky;
+use crate::solve::{Cholesky, col, col_mut};
 use compliance::{Compliance, theta_factors};
 use faer::Mat;
 pub use tread::{TreadStation, TreadSurface};
@@ -145,20 +145,12 @@ impl SetFactor {
         let mut a21 = Mat::<f64>::zeros(m, keep);
         let mut a22 = Mat::<f64>::zeros(m, m);
         for (b, &pb) in order.iter().enumerate() {
-            let src = c
-                .col(pb)
-                .try_as_col_major()
-                .expect("owned column")
-                .as_slice();
+            let src = col(c, pb);
             let (dst, row0) = if b < keep {
-                (a21.col_mut(b), 0)
+                (col_mut(&mut a21, b), 0)
             } else {
-                (a22.col_mut(b - keep), b - keep)
+                (col_mut(&mut a22, b - keep), b - keep)
             };
-            let dst = dst
-                .try_as_col_major_mut()
-                .expect("owned column")
-                .as_slice_mut();
             // lower triangle only: the factor reads no more
             for (r, &pa) in rest.iter().enumerate().skip(row0) {
                 dst[r] = src[pa];

@@ -9,9 +9,8 @@
 //! `c' = -s f'(rho)`, `s' = c f'(rho)`, so that a step needs no sine or
 //! cosine (the four pairs per RK4 step were two thirds of its cost, and the
 //! shooting takes thousands of steps per design). The right-hand side is
-//! smooth, so a classical
-//! fixed-step RK4 on a fine grid is accurate to ~1e-12 of the radius; an
-//! adaptive crate (ode_solvers) would add nalgebra for no gain in accuracy
+//! smooth, so a classical fixed-step RK4 on a fine grid is accurate to
+//! ~1e-11 of the radius; an adaptive crate (ode_solvers) would add nalgebra for no gain in accuracy
 //! here, and stepping in fixed steps gives exact, cheap evaluation at any s
 //! (one partial step from the stored grid).
 
