@@ -12,6 +12,7 @@
 use crate::basis::BasisTables;
 use crate::energy::{self, EnergyTerms, HarmonicMatrices, NodeTable, Scope};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// One design's assembly: its node tables, energy terms and scope.
 #[derive(Clone, Copy, Debug)]
@@ -37,12 +38,13 @@ pub trait Assembler: Send + Sync {
     fn backend(&self) -> &'static str;
     /// The device used (adapter name for a GPU, `"cpu"` otherwise).
     fn device(&self) -> String;
-    /// The matrices of each job, in job order.
+    /// The matrices of each job, in job order (jobs with identical inputs
+    /// may share one set: a design's matrices are read, never changed).
     fn assemble_batch(
         &self,
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
-    ) -> Result<Vec<HarmonicMatrices>, AssemblyError>;
+    ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError>;
 }
 
 /// The CPU reference backend: [`energy::assemble`] for each job, rayon over
@@ -66,10 +68,10 @@ impl Assembler for Cpu {
         &self,
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
-    ) -> Result<Vec<HarmonicMatrices>, AssemblyError> {
+    ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError> {
         let groups = pressure_groups(jobs);
-        let mut out: Vec<Option<HarmonicMatrices>> = jobs.iter().map(|_| None).collect();
-        let done: Vec<Vec<(usize, HarmonicMatrices)>> = groups
+        let mut out: Vec<Option<Arc<HarmonicMatrices>>> = jobs.iter().map(|_| None).collect();
+        let done: Vec<Vec<(usize, Arc<HarmonicMatrices>)>> = groups
             .par_iter()
             .map(|g| assemble_group(basis, jobs, g))
             .collect();
@@ -127,15 +129,23 @@ fn pressure_groups(jobs: &[AssemblyJob<'_>]) -> Vec<Vec<usize>> {
 }
 
 /// The matrices of one [`pressure_groups`] group: identical terms are
-/// assembled once; otherwise the lowest and the highest pressure are
-/// assembled and the others interpolated between them (round-off of the
-/// order of the assembly's own).
+/// assembled once and shared (a stage-1 batch: every pressure of a design);
+/// otherwise the lowest and the highest pressure are assembled and the
+/// others interpolated between them (round-off of the order of the
+/// assembly's own).
 fn assemble_group(
     basis: &BasisTables,
     jobs: &[AssemblyJob<'_>],
     g: &[usize],
-) -> Vec<(usize, HarmonicMatrices)> {
-    let run = |i: usize| energy::assemble(basis, jobs[i].nodes, &jobs[i].terms, jobs[i].scope);
+) -> Vec<(usize, Arc<HarmonicMatrices>)> {
+    let run = |i: usize| {
+        Arc::new(energy::assemble(
+            basis,
+            jobs[i].nodes,
+            &jobs[i].terms,
+            jobs[i].scope,
+        ))
+    };
     let p = |i: usize| jobs[i].terms.pressure_v2;
     if g.len() < 3 && g.iter().any(|&i| p(i) != p(g[0])) {
         return g.iter().map(|&i| (i, run(i))).collect();
@@ -155,7 +165,7 @@ fn assemble_group(
                 None => ka.clone(),
                 Some(kb) if i == hi => kb.clone(),
                 Some(_) if i == lo => ka.clone(),
-                Some(kb) => ka.between(kb, (p(i) - p(lo)) / (p(hi) - p(lo))),
+                Some(kb) => Arc::new(ka.between(kb, (p(i) - p(lo)) / (p(hi) - p(lo)))),
             };
             (i, m)
         })

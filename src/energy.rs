@@ -14,6 +14,7 @@ use crate::basis::BasisTables;
 use crate::geometry::MidlinePoint;
 use crate::kinematics::{self, Fields};
 use crate::laminate::Laminate;
+use crate::solve::lanes::{self, LANES, Lane};
 use crate::solve::{by_columns, col, col_mut};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
@@ -91,17 +92,7 @@ impl HarmonicMatrices {
         let pi = std::f64::consts::PI;
         let f = [pi, pi * kf, pi * kf * kf, pi * kf.powi(3), pi * kf.powi(4)];
         let (n, nd) = (self.terms, self.p[0].nrows());
-        // the powers of k present in the block of dof groups (row, column)
-        // (U, W, V = 0, 1, 2): the products of `assemble_in` fill no others
-        // (A3 with the parities of A4), so the rest are exact zeros
-        let powers = |gr: usize, gc: usize| -> &'static [usize] {
-            match (gr.max(gc), gr.min(gc)) {
-                (1, 1) => &[0, 2, 4],
-                (2, 0) => &[1],
-                (2, 1) => &[1, 3],
-                _ => &[0, 2],
-            }
-        };
+        let powers = block_powers;
         let mut out = Mat::<f64>::zeros(nd, nd);
         for j in 0..nd {
             let i0 = if lower { j } else { 0 };
@@ -134,6 +125,54 @@ impl HarmonicMatrices {
         out
     }
 
+    /// The lower triangles of the blocks of harmonics `ks` (k >= 1, at
+    /// most [`lanes::LANES`]), packed for [`lanes::cholesky`] (lane l holds
+    /// k = ks[l]; lanes past the end hold the identity). Each entry is
+    /// [`Self::block`]'s, to the bit.
+    pub fn block_lanes(&self, ks: &[usize]) -> Vec<Lane> {
+        assert!(ks.len() <= LANES && ks.iter().all(|&k| k >= 1));
+        let pi = std::f64::consts::PI;
+        // the powers pi k^a of each lane, a = 0..=4
+        let f: [Lane; 5] = std::array::from_fn(|a| {
+            std::array::from_fn(|l| match ks.get(l) {
+                Some(&k) => {
+                    let kf = k as f64;
+                    [pi, pi * kf, pi * kf * kf, pi * kf.powi(3), pi * kf.powi(4)][a]
+                }
+                None => 0.0,
+            })
+        });
+        let (n, nd) = (self.terms, self.p[0].nrows());
+        let mut out = vec![[0.0; LANES]; lanes::tri(nd)];
+        for j in 0..nd {
+            let p: [&[f64]; 5] = std::array::from_fn(|a| col(&self.p[a], j));
+            // the lower triangle's rows of column j, one dof group at a time
+            for gr in j / n..3 {
+                let rows = (gr * n).max(j)..(gr + 1) * n;
+                let at = |i: usize| lanes::tri(i) + j;
+                match *block_powers(gr, j / n) {
+                    [a] => rows.for_each(|i| {
+                        let v = &mut out[at(i)];
+                        (0..LANES).for_each(|l| v[l] = f[a][l] * p[a][i])
+                    }),
+                    [a, b] => rows.for_each(|i| {
+                        let v = &mut out[at(i)];
+                        (0..LANES).for_each(|l| v[l] = f[a][l] * p[a][i] + f[b][l] * p[b][i])
+                    }),
+                    [a, b, c] => rows.for_each(|i| {
+                        let v = &mut out[at(i)];
+                        (0..LANES).for_each(|l| {
+                            v[l] = f[a][l] * p[a][i] + f[b][l] * p[b][i] + f[c][l] * p[c][i]
+                        })
+                    }),
+                    _ => unreachable!("one to three powers per block"),
+                }
+            }
+            out[lanes::tri(j) + j][ks.len()..].fill(1.0);
+        }
+        out
+    }
+
     /// `self + t (other - self)`, entry by entry: the matrices of a design
     /// between two that differ only in pressure (they are affine in it).
     pub fn between(&self, other: &HarmonicMatrices, t: f64) -> HarmonicMatrices {
@@ -156,6 +195,18 @@ impl HarmonicMatrices {
     pub fn block0(&self) -> Mat<f64> {
         let n = self.terms;
         self.p0_cos.submatrix(0, 0, 2 * n, 2 * n) * faer::Scale(2.0 * std::f64::consts::PI)
+    }
+}
+
+/// The powers of k present in the block of dof groups (row, column) (U, W,
+/// V = 0, 1, 2) of a harmonic block: the products of `assemble_in` fill no
+/// others (A3 with the parities of A4), so the rest are exact zeros.
+fn block_powers(gr: usize, gc: usize) -> &'static [usize] {
+    match (gr.max(gc), gr.min(gc)) {
+        (1, 1) => &[0, 2, 4],
+        (2, 0) => &[1],
+        (2, 1) => &[1, 3],
+        _ => &[0, 2],
     }
 }
 

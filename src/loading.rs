@@ -432,13 +432,11 @@ impl StrainField {
     /// s-stencil only): `[q * trig.len() + j]`. The harmonic sums of all
     /// stations and angles are matrix products (amplitudes times trig
     /// tables) rather than one sum per station and angle.
-    fn table(
-        &self,
-        trig: &[(Vec<f64>, Vec<f64>)],
-        deriv: impl Fn(usize) -> bool,
-    ) -> Vec<[[f64; 3]; 4]> {
+    fn table(&self, angles: &ReportAngles, deriv: impl Fn(usize) -> bool) -> Vec<[[f64; 3]; 4]> {
+        let trig = &angles.trig;
         let (np, mt) = (self.amp.len(), trig.len());
         let nk = self.amp.first().map_or(0, Vec::len);
+        debug_assert_eq!(angles.t1.nrows(), nk);
         let with_d: Vec<usize> = (0..np).filter(|&q| deriv(q)).collect();
         // cos-class amplitudes (eps_s, eps_th, kap_s, kap_th) and sin-class
         // ones (gam, kap_sth2), one row per station and quantity
@@ -460,24 +458,14 @@ impl StrainField {
         let all: Vec<usize> = (0..np).collect();
         let (x1, x2) = amplitudes(&all);
         let (x1d, x2d) = amplitudes(&with_d);
-        // cos(k theta) and sin(k theta); for the derivatives k sin(k theta)
-        // and k cos(k theta)
-        let scaled = |c: &mut [f64], t: &[f64]| {
-            for (k, (v, &x)) in c.iter_mut().zip(t).enumerate() {
-                *v = k as f64 * x;
-            }
-        };
-        let t1 = by_columns(nk, mt, |j, c| c.copy_from_slice(&trig[j].0[..nk]));
-        let t2 = by_columns(nk, mt, |j, c| c.copy_from_slice(&trig[j].1[..nk]));
-        let t1d = by_columns(nk, mt, |j, c| scaled(c, &trig[j].1));
-        let t2d = by_columns(nk, mt, |j, c| scaled(c, &trig[j].0));
+        let a = angles;
         let (r1, r2) = (
-            product(x1.as_ref(), t1.as_ref()),
-            product(x2.as_ref(), t2.as_ref()),
+            product(x1.as_ref(), a.t1.as_ref()),
+            product(x2.as_ref(), a.t2.as_ref()),
         );
         let (r1d, r2d) = (
-            product(x1d.as_ref(), t1d.as_ref()),
-            product(x2d.as_ref(), t2d.as_ref()),
+            product(x1d.as_ref(), a.t1d.as_ref()),
+            product(x2d.as_ref(), a.t2d.as_ref()),
         );
         crate::simd::settle();
         let mut out = Vec::with_capacity(np * mt);
@@ -539,6 +527,62 @@ impl StrainField {
         out[2][1] += et * det + pt[0] * pt[1] + ct[0] * ct[1];
         out[2][2] +=
             des * ct[0] + es * ct[1] + det * cs[0] + et * cs[1] + ps[1] * pt[0] + ps[0] * pt[1];
+    }
+}
+
+/// The report's angles round the tire, `theta = pi j / (REPORT_ANGLES - 1)`
+/// (5 deg steps), with their harmonic trig tables: the same for every design
+/// with the same number of harmonics, so built once per thread and count
+/// ([`ReportAngles::shared`]) instead of once per report.
+struct ReportAngles {
+    theta: Vec<f64>,
+    /// cos(k theta) and sin(k theta) of each angle.
+    trig: Vec<(Vec<f64>, Vec<f64>)>,
+    /// nk x angles: cos(k theta), sin(k theta), and for the
+    /// theta-derivatives k sin(k theta), k cos(k theta).
+    t1: Mat<f64>,
+    t2: Mat<f64>,
+    t1d: Mat<f64>,
+    t2d: Mat<f64>,
+}
+
+const REPORT_ANGLES: usize = 37;
+
+impl ReportAngles {
+    fn new(nk: usize) -> ReportAngles {
+        let mt = REPORT_ANGLES;
+        let theta: Vec<f64> = (0..mt)
+            .map(|jt| std::f64::consts::PI * jt as f64 / (mt - 1) as f64)
+            .collect();
+        let trig: Vec<_> = theta
+            .iter()
+            .map(|&t| crate::basis::harmonic_trig(t, nk))
+            .collect();
+        let scaled = |c: &mut [f64], t: &[f64]| {
+            for (k, (v, &x)) in c.iter_mut().zip(t).enumerate() {
+                *v = k as f64 * x;
+            }
+        };
+        ReportAngles {
+            t1: by_columns(nk, mt, |j, c| c.copy_from_slice(&trig[j].0[..nk])),
+            t2: by_columns(nk, mt, |j, c| c.copy_from_slice(&trig[j].1[..nk])),
+            t1d: by_columns(nk, mt, |j, c| scaled(c, &trig[j].1)),
+            t2d: by_columns(nk, mt, |j, c| scaled(c, &trig[j].0)),
+            theta,
+            trig,
+        }
+    }
+
+    /// The tables for `nk` harmonics (k = 0..nk), this thread's copy.
+    fn shared(nk: usize) -> std::rc::Rc<ReportAngles> {
+        thread_local! {
+            static LAST: std::cell::RefCell<Option<std::rc::Rc<ReportAngles>>> =
+                const { std::cell::RefCell::new(None) };
+        }
+        LAST.with_borrow_mut(|last| match last {
+            Some(a) if a.t1.nrows() == nk => a.clone(),
+            _ => last.insert(std::rc::Rc::new(ReportAngles::new(nk))).clone(),
+        })
     }
 }
 
@@ -868,7 +912,7 @@ impl LoadSolver<'_> {
         let l = d.midline.half_length;
         // 16 intervals crown to bead plus the two zone boundaries, 5 deg
         // steps round the tire
-        let mth = 37;
+        let mth = REPORT_ANGLES;
         let hs = 1e-4 * l;
         let mut s_st: Vec<f64> = (0..17)
             .map(|i| (l - 2.0 * hs) * i as f64 / 16.0 + hs)
@@ -922,16 +966,10 @@ impl LoadSolver<'_> {
             });
             (sigma, strain, sign)
         };
-        let nk = x.len();
-        let thetas: Vec<f64> = (0..mth)
-            .map(|jt| std::f64::consts::PI * jt as f64 / (mth - 1) as f64)
-            .collect();
-        let trig: Vec<_> = thetas
-            .iter()
-            .map(|&t| crate::basis::harmonic_trig(t, nk))
-            .collect();
+        let angles = ReportAngles::shared(x.len());
+        let thetas = &angles.theta;
         // theta-derivatives at the centre of each station's stencil only
-        let table = field.table(&trig, |q| q % 3 == 1);
+        let table = field.table(&angles, |q| q % 3 == 1);
         let at = |q: usize, jt: usize| &table[q * mth + jt];
         for (i, &s) in s_st.iter().enumerate().take(ms) {
             let q = 3 * i + 1;

@@ -4,6 +4,7 @@
 //! CPU and counted.
 
 use std::path::Path;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use tiresweep::assembly::{self, Assembler, AssemblyError, AssemblyJob};
 use tiresweep::basis::BasisTables;
@@ -184,7 +185,7 @@ impl Assembler for Flaky {
         &self,
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
-    ) -> Result<Vec<HarmonicMatrices>, AssemblyError> {
+    ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError> {
         let n = self.calls.fetch_add(1, Ordering::SeqCst);
         let mut m = assembly::Cpu.assemble_batch(basis, jobs)?;
         match self.modes.get(n).copied().unwrap_or("ok") {
@@ -198,7 +199,7 @@ impl Assembler for Flaky {
                 Ok(m)
             }
             "nan" => {
-                m[0].p[2][(1, 1)] = f64::NAN;
+                Arc::make_mut(&mut m[0]).p[2][(1, 1)] = f64::NAN;
                 Ok(m)
             }
             _ => Ok(m),

@@ -12,6 +12,7 @@ use crate::basis::BasisTables;
 use crate::design::ModelError;
 use crate::energy::{self, HarmonicMatrices};
 use crate::geometry::MidlinePoint;
+use crate::solve::lanes::{self, LANES, Lane};
 use crate::solve::{Cholesky, by_columns, col, col_mut, product};
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
@@ -25,17 +26,27 @@ pub struct Compliance {
     pub ms: usize,
     /// `[alpha beta]` load vectors, 3N x 2ms (k = 0 uses the u, w rows).
     pub load: Mat<f64>,
-    /// Cholesky factors of the harmonic blocks (k = 0: 2N x 2N).
-    pub factors: Vec<Cholesky>,
-    /// `L_k^-1 [alpha beta]` per harmonic (k = 0: alpha only): the
-    /// carcass response to tread forces is `L_k^-T` of these times the
-    /// forces' theta sums ([`Compliance::coefficients`]).
-    z: Vec<Mat<f64>>,
+    /// The Cholesky factor of the k = 0 block (2N x 2N) and `L_0^-1 alpha`.
+    factor0: Cholesky,
+    z0: Mat<f64>,
+    /// Harmonics 1..=K, [`LANES`] at a time ([`lanes`]).
+    batches: Vec<Batch>,
     /// S blocks, `[(i * ms + i2) * nk + k]`: alpha-alpha, alpha-beta, beta-alpha, beta-beta.
     s_aa: Vec<f64>,
     s_ab: Vec<f64>,
     s_ba: Vec<f64>,
     s_bb: Vec<f64>,
+}
+
+/// The harmonics `first..first + count` of a [`Compliance`], one per lane:
+/// the factors `L_k` of their blocks and `L_k^-1 [alpha beta]` (3N x 2ms,
+/// column-major): the carcass response to tread forces is `L_k^-T` of these
+/// times the forces' theta sums ([`Compliance::coefficients`]).
+struct Batch {
+    first: usize,
+    count: usize,
+    l: Vec<Lane>,
+    z: Vec<Lane>,
 }
 
 /// cos(theta) cos(k theta) and sin(theta) sin(k theta) for k = 0..=K.
@@ -74,58 +85,79 @@ impl Compliance {
             }
         }
         let nk = harmonics + 1;
-        let mut factors = Vec::with_capacity(nk);
-        let mut zs = Vec::with_capacity(nk);
+        let mut batches = Vec::with_capacity(harmonics.div_ceil(LANES));
         let mut s_blocks = vec![vec![0.0; ms * ms * nk]; 4];
-        for k in 0..nk {
-            // S_k = G^T K^-1 G = (L^-1 G)^T (L^-1 G): one triangular solve
-            let (kk, rows, cols, stage) = if k == 0 {
-                // (u, w) dofs only; beta has no k = 0 part (sin 0 = 0)
-                (m.block0(), 2 * n, ms, "loading, k = 0")
-            } else {
-                (
-                    m.block_lower(k),
-                    3 * n,
-                    2 * ms,
-                    "loading (a harmonic block)",
-                )
-            };
-            let f = Cholesky::factor(kk).map_err(|_| ModelError::NotPositiveDefinite { stage })?;
-            let mut z = load.submatrix(0, 0, rows, cols).to_owned();
-            if k == 0 {
-                solve_lower_triangular_in_place(f.l(), z.as_mut(), Par::Seq);
-            } else {
-                // beta loads only the v dofs, the last N: its forward
-                // substitution starts there (the rows above stay zero)
-                let (za, zb) = z.as_mut().split_at_col_mut(ms);
-                solve_lower_triangular_in_place(f.l(), za, Par::Seq);
-                let lv = f.l().submatrix(2 * n, 2 * n, n, n);
-                solve_lower_triangular_in_place(lv, zb.submatrix_mut(2 * n, 0, n, ms), Par::Seq);
+        let at = |i: usize, i2: usize, k: usize| (i * ms + i2) * nk + k;
+        // k = 0: the (u, w) dofs only, and alpha alone (beta has no k = 0
+        // part, sin 0 = 0): S_0 = (L^-1 alpha)^T (L^-1 alpha)
+        let factor0 =
+            Cholesky::factor(m.block0()).map_err(|_| ModelError::NotPositiveDefinite {
+                stage: "loading, k = 0",
+            })?;
+        let mut z0 = load.submatrix(0, 0, 2 * n, ms).to_owned();
+        solve_lower_triangular_in_place(factor0.l(), z0.as_mut(), Par::Seq);
+        let s0 = product(z0.transpose(), z0.as_ref());
+        crate::simd::settle();
+        for i in 0..ms {
+            for i2 in 0..ms {
+                s_blocks[0][at(i, i2, 0)] = s0[(i, i2)];
             }
-            // S_k's blocks: the beta columns are zero above the v rows, so
-            // the products with them run over those N rows only
-            let za = z.submatrix(0, 0, rows, ms);
-            let saa = product(za.transpose(), za);
-            let (sab, sbb) = if k > 0 {
-                let (av, bv) = (z.submatrix(2 * n, 0, n, ms), z.submatrix(2 * n, ms, n, ms));
-                (product(av.transpose(), bv), product(bv.transpose(), bv))
-            } else {
-                (Mat::zeros(0, 0), Mat::zeros(0, 0))
-            };
-            crate::simd::settle();
-            let at = |i: usize, i2: usize| (i * ms + i2) * nk + k;
-            for i in 0..ms {
-                for i2 in 0..ms {
-                    s_blocks[0][at(i, i2)] = saa[(i, i2)];
-                    if k > 0 {
-                        s_blocks[1][at(i, i2)] = sab[(i, i2)];
-                        s_blocks[2][at(i, i2)] = sab[(i2, i)];
-                        s_blocks[3][at(i, i2)] = sbb[(i, i2)];
+        }
+        // k >= 1: LANES harmonics at a time, one per vector lane
+        let nd = 3 * n;
+        let ks: Vec<usize> = (1..nk).collect();
+        for batch in ks.chunks(LANES) {
+            let mut a = m.block_lanes(batch);
+            let bad = lanes::cholesky(&mut a, nd);
+            if bad[..batch.len()].iter().any(|&b| b) {
+                return Err(ModelError::NotPositiveDefinite {
+                    stage: "loading (a harmonic block)",
+                });
+            }
+            // z = L^-1 [alpha beta]; beta loads only the v dofs, the last
+            // N rows: its substitution starts there (the rows above stay 0)
+            let mut z: Vec<Lane> = Vec::with_capacity(nd * 2 * ms);
+            for c in 0..2 * ms {
+                z.extend(col(&load, c).iter().map(|&v| [v; LANES]));
+            }
+            let (za, zb) = z.split_at_mut(nd * ms);
+            lanes::forward(&a, nd, za, ms, 0);
+            lanes::forward(&a, nd, zb, ms, 2 * n);
+            // S = z^T z by blocks, beta's zeros above the v rows skipped:
+            // alpha-alpha and beta-beta (i <= i2), alpha-beta (all)
+            let pairs: Vec<(usize, usize, usize)> = (0..ms)
+                .flat_map(|i| {
+                    let sym = (i..ms).flat_map(move |i2| [(i, i2, 0), (ms + i, ms + i2, 2 * n)]);
+                    sym.chain((0..ms).map(move |i2| (i, ms + i2, 2 * n)))
+                })
+                .collect();
+            let dots = lanes::dots(&z, nd, &pairs);
+            for (&(c1, c2, _), d) in pairs.iter().zip(&dots) {
+                for (l, &k) in batch.iter().enumerate() {
+                    let (i, i2) = (c1 % ms, c2 % ms);
+                    match (c1 < ms, c2 < ms) {
+                        (true, true) => {
+                            s_blocks[0][at(i, i2, k)] = d[l];
+                            s_blocks[0][at(i2, i, k)] = d[l];
+                        }
+                        (false, false) => {
+                            s_blocks[3][at(i, i2, k)] = d[l];
+                            s_blocks[3][at(i2, i, k)] = d[l];
+                        }
+                        // alpha-beta, and beta-alpha its transpose
+                        _ => {
+                            s_blocks[1][at(i, i2, k)] = d[l];
+                            s_blocks[2][at(i2, i, k)] = d[l];
+                        }
                     }
                 }
             }
-            factors.push(f);
-            zs.push(z);
+            batches.push(Batch {
+                first: batch[0],
+                count: batch.len(),
+                l: a,
+                z,
+            });
         }
         let [s_aa, s_ab, s_ba, s_bb]: [Vec<f64>; 4] = s_blocks.try_into().expect("four blocks");
         Ok(Compliance {
@@ -133,8 +165,9 @@ impl Compliance {
             harmonics,
             ms,
             load,
-            factors,
-            z: zs,
+            factor0,
+            z0,
+            batches,
             s_aa,
             s_ab,
             s_ba,
@@ -302,6 +335,38 @@ impl Compliance {
         }
     }
 
+    /// `K_k^-1 r_k` for every harmonic k, `r` holding 3N entries per
+    /// harmonic (k = 0 reads and writes its first 2N, the rest stay 0).
+    pub fn solve_blocks(&self, r: &[f64]) -> Vec<f64> {
+        let (n, nd) = (self.terms, 3 * self.terms);
+        let mut out = vec![0.0; r.len()];
+        let mut x0 = Mat::from_fn(2 * n, 1, |i, _| r[i]);
+        self.factor0.solve_in_place(x0.as_mut());
+        out[..2 * n].copy_from_slice(col(&x0, 0));
+        for b in &self.batches {
+            let mut y: Vec<Lane> = (0..nd)
+                .map(|i| {
+                    std::array::from_fn(|l| {
+                        if l < b.count {
+                            r[nd * (b.first + l) + i]
+                        } else {
+                            0.0
+                        }
+                    })
+                })
+                .collect();
+            lanes::forward(&b.l, nd, &mut y, 1, 0);
+            lanes::back(&b.l, nd, &mut y);
+            for l in 0..b.count {
+                let k = b.first + l;
+                for (o, v) in out[nd * k..nd * (k + 1)].iter_mut().zip(&y) {
+                    *o = v[l];
+                }
+            }
+        }
+        out
+    }
+
     /// Carcass coefficients of every harmonic k under upward forces
     /// `(i, j, F)` at s-station i and theta-station j (factors `tf`):
     /// `x_k = -K_k^-1 G_k F` (3N each; for k = 0 the v part is zero).
@@ -325,23 +390,39 @@ impl Compliance {
             }
         }
         // L^-1 G w from the stored L^-1 G, then one back substitution:
-        // no solve of the load afresh
-        (0..nk)
-            .map(|k| {
-                let z = &self.z[k];
-                let mut y = vec![0.0; z.nrows()];
-                for c in 0..z.ncols() {
-                    let wc = w[c * nk + k];
-                    for (yr, &zr) in y.iter_mut().zip(col(z, c)) {
-                        *yr += zr * wc;
+        // no solve of the load afresh; -K^-1 G F, padded to 3N (k = 0 has
+        // no v rows)
+        let nd = 3 * self.terms;
+        let mut y0 = vec![0.0; self.z0.nrows()];
+        for c in 0..self.z0.ncols() {
+            let wc = w[c * nk];
+            for (yr, &zr) in y0.iter_mut().zip(col(&self.z0, c)) {
+                *yr += zr * wc;
+            }
+        }
+        self.factor0.back_substitute(&mut y0);
+        y0.iter_mut().for_each(|v| *v = -*v);
+        y0.resize(nd, 0.0);
+        let mut out = vec![y0];
+        for b in &self.batches {
+            let mut y = vec![[0.0; LANES]; nd];
+            for c in 0..2 * ms {
+                let wc: Lane = std::array::from_fn(|l| {
+                    if l < b.count {
+                        w[c * nk + b.first + l]
+                    } else {
+                        0.0
+                    }
+                });
+                for (yr, zr) in y.iter_mut().zip(&b.z[c * nd..(c + 1) * nd]) {
+                    for l in 0..LANES {
+                        yr[l] += zr[l] * wc[l];
                     }
                 }
-                self.factors[k].back_substitute(&mut y);
-                // -K^-1 G F, padded to 3N (k = 0 has no v rows)
-                y.iter_mut().for_each(|v| *v = -*v);
-                y.resize(3 * self.terms, 0.0);
-                y
-            })
-            .collect()
+            }
+            lanes::back(&b.l, nd, &mut y);
+            out.extend((0..b.count).map(|l| y.iter().map(|v| -v[l]).collect()));
+        }
+        out
     }
 }

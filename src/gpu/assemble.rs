@@ -578,7 +578,7 @@ impl Assembler for GpuAssembler {
         &self,
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
-    ) -> Result<Vec<HarmonicMatrices>, AssemblyError> {
+    ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError> {
         let fail = |what: String, message: String| AssemblyError {
             backend: "gpu".into(),
             message: format!(
@@ -596,7 +596,7 @@ impl Assembler for GpuAssembler {
             // nothing for a device to do: the matrices are empty or zero
             return Ok(jobs
                 .iter()
-                .map(|j| energy::assemble(basis, j.nodes, &j.terms, j.scope))
+                .map(|j| Arc::new(energy::assemble(basis, j.nodes, &j.terms, j.scope)))
                 .collect());
         }
         if let Some(f) = self.failure() {
@@ -639,7 +639,7 @@ impl Assembler for GpuAssembler {
                 *slot = None;
                 fail(what.clone(), e)
             })?;
-            out.extend(m);
+            out.extend(m.into_iter().map(Arc::new));
         }
         Ok(out)
     }

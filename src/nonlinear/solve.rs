@@ -395,18 +395,7 @@ impl<'a> Preconditioner<'a> {
 
     /// K0^-1 r, harmonic by harmonic.
     fn carcass(&self, r: &[f64]) -> Vec<f64> {
-        let n = self.n;
-        let mut out = vec![0.0; r.len()];
-        for (k, f) in self.comp.factors.iter().enumerate() {
-            let rows = if k == 0 { 2 * n } else { 3 * n };
-            let b = Mat::from_fn(rows, 1, |i, _| r[3 * n * k + i]);
-            let x = f.solve(&b);
-            for i in 0..rows {
-                out[3 * n * k + i] = x[(i, 0)];
-            }
-        }
-        crate::simd::settle();
-        out
+        self.comp.solve_blocks(r)
     }
 
     /// Downward displacement (linear) of the active cells for coefficients

@@ -103,10 +103,11 @@ pub struct PreparedDesign {
     pub basis: Arc<BasisTables>,
 }
 
-/// A design with its stage-1 matrices ([`inflation::STAGE1_TERMS`]).
+/// A design with its stage-1 matrices ([`inflation::STAGE1_TERMS`]; the
+/// designs that differ only in pressure share them).
 pub struct Stage1Ready {
     pub prepared: PreparedDesign,
-    pub matrices: HarmonicMatrices,
+    pub matrices: Arc<HarmonicMatrices>,
 }
 
 /// A design inflated (its prestress known).
@@ -118,7 +119,7 @@ pub struct InflatedDesign {
 /// An inflated design with its stage-2 matrices ([`loading::stage2_terms`]).
 pub struct Stage2Ready {
     pub inflated: InflatedDesign,
-    pub matrices: HarmonicMatrices,
+    pub matrices: Arc<HarmonicMatrices>,
 }
 
 pub type Prepared = Stage<PreparedDesign>;
@@ -271,7 +272,7 @@ fn try_backend(
     pool: &rayon::ThreadPool,
     basis: &BasisTables,
     jobs: &[AssemblyJob<'_>],
-) -> std::result::Result<Vec<HarmonicMatrices>, String> {
+) -> std::result::Result<Vec<Arc<HarmonicMatrices>>, String> {
     let call = || catch_unwind(AssertUnwindSafe(|| asm.assemble_batch(basis, jobs)));
     let r = if asm.backend() == "cpu" {
         pool.install(call)
@@ -312,10 +313,10 @@ fn assemble<T: Send, U: Send>(
     mut s: Stage<T>,
     stage: &str,
     job: impl Fn(&T) -> (&Arc<BasisTables>, AssemblyJob<'_>) + Sync,
-    join: impl Fn(T, HarmonicMatrices) -> U + Sync,
+    join: impl Fn(T, Arc<HarmonicMatrices>) -> U + Sync,
 ) -> Stage<U> {
     let t0 = Instant::now();
-    let mut matrices: Vec<Option<Outcome<HarmonicMatrices>>> =
+    let mut matrices: Vec<Option<Outcome<Arc<HarmonicMatrices>>>> =
         s.items.iter().map(|_| None).collect();
     // groups of designs sharing one basis table (one group in most sweeps)
     let mut groups: Vec<(Arc<BasisTables>, Vec<usize>)> = vec![];

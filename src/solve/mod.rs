@@ -5,6 +5,8 @@
 //! fresh zeroed one, which at these sizes cost a third as much as the
 //! factorisation itself (README "Performance").
 
+pub mod lanes;
+
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::matmul::matmul;
@@ -104,6 +106,13 @@ impl Cholesky {
             Ok(_) => Ok(Cholesky { l: Arc::new(a), n }),
             Err(_) => Err(NotPositiveDefinite),
         }
+    }
+
+    /// A factor computed elsewhere ([`lanes::cholesky`]): `l` is L (its
+    /// strictly upper triangle zero).
+    pub fn from_lower(l: Mat<f64>) -> Cholesky {
+        let n = l.nrows();
+        Cholesky { l: Arc::new(l), n }
     }
 
     /// The factor of `[A11 A21^T; A21 A22]` where this is the factor of a

@@ -1,0 +1,423 @@
+//! Many small SPD systems at once, one per SIMD lane: the harmonic blocks
+//! of the compliance (MODEL.md A6), 32 matrices of 48 x 48 per design at the
+//! defaults, factored and solved `LANES` harmonics at a time.
+//!
+//! A matrix per lane means every operation of the textbook (unblocked)
+//! Cholesky and substitution is a vector operation across the lanes, with
+//! no shuffles, no remainder loops and no dispatch per call: at these sizes
+//! faer's blocked kernels for one matrix spent most of their time in setup
+//! (README "Performance"). The loops are plain Rust over `[f64; LANES]`;
+//! [`cholesky`] and [`forward`] compile them for AVX-512 or AVX2 when the CPU
+//! has them. There is no fused multiply-add (Rust never contracts `a * b + c`
+//! on its own), so every CPU gives the same bits.
+//!
+//! Storage: a matrix is packed by rows, lower triangle only, entry (i, j) at
+//! `tri(i) + j` (j <= i); a block of right-hand sides is column-major.
+
+/// Matrices per batch.
+pub const LANES: usize = 8;
+
+/// One entry of every lane's matrix.
+pub type Lane = [f64; LANES];
+
+/// Start of row i of a packed lower triangle.
+#[inline(always)]
+pub fn tri(i: usize) -> usize {
+    i * (i + 1) / 2
+}
+
+/// The lanes' `x - a b`.
+#[inline(always)]
+fn sub_mul(x: &mut Lane, a: &Lane, b: &Lane) {
+    for l in 0..LANES {
+        x[l] -= a[l] * b[l];
+    }
+}
+
+/// `L L^T = A` for every lane, in place on the packed lower triangle of
+/// order n. Returns the lanes whose matrix is not positive definite (a
+/// pivot not > 0); their L is meaningless, the other lanes are unaffected.
+pub fn cholesky(a: &mut [Lane], n: usize) -> [bool; LANES] {
+    assert!(a.len() >= tri(n), "packed triangle too short");
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked above)
+            return unsafe { cholesky_avx512(a, n) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked above)
+            return unsafe { cholesky_avx2(a, n) };
+        }
+    }
+    cholesky_in(a, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn cholesky_avx512(a: &mut [Lane], n: usize) -> [bool; LANES] {
+    cholesky_in(a, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn cholesky_avx2(a: &mut [Lane], n: usize) -> [bool; LANES] {
+    cholesky_in(a, n)
+}
+
+/// Column by column (Cholesky-Crout): `L_jj = sqrt(A_jj - sum_p L_jp^2)`,
+/// `L_ij = (A_ij - sum_p L_ip L_jp) / L_jj`, each sum over p < j running
+/// along two contiguous packed rows. Four rows i at a time share the loads
+/// of row j and give four independent chains of additions.
+#[inline(always)]
+fn cholesky_in(a: &mut [Lane], n: usize) -> [bool; LANES] {
+    let mut bad = [false; LANES];
+    for j in 0..n {
+        let rj = tri(j);
+        // the diagonal, in four partial sums (one chain would wait on
+        // each addition)
+        let mut acc = [[0.0; LANES]; 4];
+        for (p, x) in a[rj..rj + j].iter().enumerate() {
+            let s = &mut acc[p % 4];
+            for l in 0..LANES {
+                s[l] += x[l] * x[l];
+            }
+        }
+        let mut d = a[rj + j];
+        let mut inv = [0.0; LANES];
+        for l in 0..LANES {
+            d[l] -= (acc[0][l] + acc[1][l]) + (acc[2][l] + acc[3][l]);
+            // not > 0, NaN included; a failed lane goes on with a harmless
+            // pivot
+            let ok = d[l] > 0.0;
+            bad[l] |= !ok;
+            let v = if ok { d[l] } else { 1.0 };
+            d[l] = v.sqrt();
+            inv[l] = 1.0 / d[l];
+        }
+        a[rj + j] = d;
+        let mut i = j + 1;
+        while i + 4 <= n {
+            // row j, and rows i..i + 4 (consecutive in the packing)
+            let (head, tail) = a.split_at_mut(tri(i));
+            let yj = &head[rj..rj + j];
+            let (r0, rest) = tail.split_at_mut(i + 1);
+            let (r1, rest) = rest.split_at_mut(i + 2);
+            let (r2, r3) = rest.split_at_mut(i + 3);
+            let mut s = [r0[j], r1[j], r2[j], r3[j]];
+            let rows = r0[..j]
+                .iter()
+                .zip(&r1[..j])
+                .zip(r2[..j].iter().zip(&r3[..j]));
+            for (y, ((x0, x1), (x2, x3))) in yj.iter().zip(rows) {
+                sub_mul(&mut s[0], x0, y);
+                sub_mul(&mut s[1], x1, y);
+                sub_mul(&mut s[2], x2, y);
+                sub_mul(&mut s[3], x3, y);
+            }
+            for (q, row) in [r0, r1, r2, r3].into_iter().enumerate() {
+                for l in 0..LANES {
+                    s[q][l] *= inv[l];
+                }
+                row[j] = s[q];
+            }
+            i += 4;
+        }
+        for i in i..n {
+            let ri = tri(i);
+            let mut s = a[ri + j];
+            for p in 0..j {
+                let (x, y) = (a[ri + p], a[rj + p]);
+                sub_mul(&mut s, &x, &y);
+            }
+            for l in 0..LANES {
+                s[l] *= inv[l];
+            }
+            a[ri + j] = s;
+        }
+    }
+    bad
+}
+
+/// `z <- L^-1 z` for every lane and each of the `cols` columns of z
+/// (column-major, n rows), L from [`cholesky`]. Each column's rows above
+/// `first` must be zero (they stay zero): the substitution starts there.
+pub fn forward(l: &[Lane], n: usize, z: &mut [Lane], cols: usize, first: usize) {
+    assert!(l.len() >= tri(n) && z.len() >= n * cols && first <= n);
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked above)
+            return unsafe { forward_avx512(l, n, z, cols, first) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked above)
+            return unsafe { forward_avx2(l, n, z, cols, first) };
+        }
+    }
+    forward_in(l, n, z, cols, first)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn forward_avx512(l: &[Lane], n: usize, z: &mut [Lane], cols: usize, first: usize) {
+    forward_in(l, n, z, cols, first)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn forward_avx2(l: &[Lane], n: usize, z: &mut [Lane], cols: usize, first: usize) {
+    forward_in(l, n, z, cols, first)
+}
+
+/// Row by row: `z_i = (z_i - sum_p L_ip z_p) / L_ii`, p from `first`,
+/// three columns at a time (one load of `L_ip` serves the three, and each
+/// sum runs as two independent chains of additions).
+#[inline(always)]
+fn forward_in(l: &[Lane], n: usize, z: &mut [Lane], cols: usize, first: usize) {
+    let mut c0 = 0;
+    while c0 + 3 <= cols {
+        forward_cols::<3>(l, n, &mut z[c0 * n..(c0 + 3) * n], first);
+        c0 += 3;
+    }
+    for c in c0..cols {
+        forward_cols::<1>(l, n, &mut z[c * n..(c + 1) * n], first);
+    }
+}
+
+#[inline(always)]
+fn forward_cols<const C: usize>(l: &[Lane], n: usize, z: &mut [Lane], first: usize) {
+    for i in first..n {
+        let ri = tri(i);
+        let mut s = [[[0.0; LANES]; 2]; C];
+        let mut p = first;
+        while p + 2 <= i {
+            let (x0, x1) = (l[ri + p], l[ri + p + 1]);
+            for (c, sc) in s.iter_mut().enumerate() {
+                sub_mul(&mut sc[0], &x0, &z[c * n + p]);
+                sub_mul(&mut sc[1], &x1, &z[c * n + p + 1]);
+            }
+            p += 2;
+        }
+        if p < i {
+            let x = l[ri + p];
+            for (c, sc) in s.iter_mut().enumerate() {
+                sub_mul(&mut sc[0], &x, &z[c * n + p]);
+            }
+        }
+        let d = l[ri + i];
+        for (c, sc) in s.iter().enumerate() {
+            let v = &mut z[c * n + i];
+            for q in 0..LANES {
+                v[q] = (v[q] + (sc[0][q] + sc[1][q])) / d[q];
+            }
+        }
+    }
+}
+
+/// `y <- L^-T y` for every lane (one column each), L from [`cholesky`].
+pub fn back(l: &[Lane], n: usize, y: &mut [Lane]) {
+    assert!(l.len() >= tri(n) && y.len() >= n);
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked above)
+            return unsafe { back_avx512(l, n, y) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked above)
+            return unsafe { back_avx2(l, n, y) };
+        }
+    }
+    back_in(l, n, y)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn back_avx512(l: &[Lane], n: usize, y: &mut [Lane]) {
+    back_in(l, n, y)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn back_avx2(l: &[Lane], n: usize, y: &mut [Lane]) {
+    back_in(l, n, y)
+}
+
+/// From the last row up: `y_i = y_i / L_ii`, then `y_p -= L_ip y_i` for
+/// p < i (row i of the packed L is contiguous; the updates are independent).
+#[inline(always)]
+fn back_in(l: &[Lane], n: usize, y: &mut [Lane]) {
+    for i in (0..n).rev() {
+        let ri = tri(i);
+        let d = l[ri + i];
+        let mut v = y[i];
+        for q in 0..LANES {
+            v[q] /= d[q];
+        }
+        y[i] = v;
+        for (yp, x) in y[..i].iter_mut().zip(&l[ri..ri + i]) {
+            sub_mul(yp, x, &v);
+        }
+    }
+}
+
+/// The dot products of column pairs `(c1, c2, first)` of z (column-major,
+/// n rows) over rows `first..n`, every lane.
+pub fn dots(z: &[Lane], n: usize, pairs: &[(usize, usize, usize)]) -> Vec<Lane> {
+    assert!(
+        pairs
+            .iter()
+            .all(|&(a, b, f)| a.max(b) * n + n <= z.len() && f <= n)
+    );
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked above)
+            return unsafe { dots_avx512(z, n, pairs) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked above)
+            return unsafe { dots_avx2(z, n, pairs) };
+        }
+    }
+    dots_in(z, n, pairs)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn dots_avx512(z: &[Lane], n: usize, pairs: &[(usize, usize, usize)]) -> Vec<Lane> {
+    dots_in(z, n, pairs)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn dots_avx2(z: &[Lane], n: usize, pairs: &[(usize, usize, usize)]) -> Vec<Lane> {
+    dots_in(z, n, pairs)
+}
+
+/// Each sum in two chains (alternate rows).
+#[inline(always)]
+fn dots_in(z: &[Lane], n: usize, pairs: &[(usize, usize, usize)]) -> Vec<Lane> {
+    pairs
+        .iter()
+        .map(|&(c1, c2, first)| {
+            let (x, y) = (
+                &z[c1 * n + first..c1 * n + n],
+                &z[c2 * n + first..c2 * n + n],
+            );
+            let (mut s0, mut s1) = ([0.0; LANES], [0.0; LANES]);
+            let (x2, y2) = (x.chunks_exact(2), y.chunks_exact(2));
+            if let (Some(a), Some(b)) = (x2.remainder().first(), y2.remainder().first()) {
+                (0..LANES).for_each(|l| s0[l] = a[l] * b[l]);
+            }
+            for (a, b) in x2.zip(y2) {
+                for l in 0..LANES {
+                    s0[l] += a[0][l] * b[0][l];
+                    s1[l] += a[1][l] * b[1][l];
+                }
+            }
+            std::array::from_fn(|l| s0[l] + s1[l])
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    /// Eight different SPD matrices (and one that is not) factored and
+    /// solved together agree with faer's Cholesky and triangular solves of
+    /// each alone, to round-off, on whatever vector width this CPU runs
+    /// (seven right-hand sides: the three-column blocks and the remainder).
+    #[test]
+    fn lanes_factor_and_solve_like_faer_one_by_one() {
+        let n = 13;
+        let spd = |lane: usize| {
+            let b = Mat::from_fn(n, n, |i, j| {
+                (((i * 7 + j * 13 + lane * 5) % 17) as f64 / 17.0 - 0.4) * (1.0 + lane as f64)
+            });
+            let mut a = &b * b.transpose();
+            for i in 0..n {
+                a[(i, i)] += 0.5 + lane as f64;
+            }
+            a
+        };
+        let mats: Vec<Mat<f64>> = (0..LANES).map(spd).collect();
+        let mut packed = vec![[0.0; LANES]; tri(n)];
+        for (l, m) in mats.iter().enumerate() {
+            for i in 0..n {
+                for j in 0..=i {
+                    packed[tri(i) + j][l] = m[(i, j)];
+                }
+            }
+        }
+        let mut bad_one = packed.clone();
+        bad_one[tri(5) + 5][3] = -1.0;
+        assert_eq!(
+            cholesky(&mut bad_one, n),
+            std::array::from_fn(|l| l == 3),
+            "only lane 3 fails"
+        );
+        assert_eq!(cholesky(&mut packed, n), [false; LANES]);
+        // seven right-hand sides, zero above row `first`
+        let (cols, first) = (7, 4);
+        let rhs = |l: usize| {
+            Mat::from_fn(n, cols, |i, c| {
+                if i < first {
+                    0.0
+                } else {
+                    (i + 2 * c + l) as f64 - 6.5
+                }
+            })
+        };
+        let rs: Vec<Mat<f64>> = (0..LANES).map(rhs).collect();
+        let mut z: Vec<Lane> = (0..n * cols)
+            .map(|e| std::array::from_fn(|l| rs[l][(e % n, e / n)]))
+            .collect();
+        forward(&packed, n, &mut z, cols, first);
+        let mut yb = z[..n].to_vec();
+        back(&packed, n, &mut yb);
+        for (l, m) in mats.iter().enumerate() {
+            let llt = m.llt(faer::Side::Lower).unwrap();
+            let lf = llt.L();
+            let mut zf = rhs(l);
+            faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+                lf,
+                zf.as_mut(),
+                faer::Par::Seq,
+            );
+            // L^-T of the first column, against faer's
+            let mut yf = zf.col(0).to_owned();
+            faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+                lf.transpose(),
+                yf.as_mat_mut(),
+                faer::Par::Seq,
+            );
+            for i in 0..n {
+                let want = yf[i];
+                assert!(
+                    (yb[i][l] - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                    "back lane {l}"
+                );
+            }
+            for i in 0..n {
+                for j in 0..=i {
+                    let (got, want) = (packed[tri(i) + j][l], lf[(i, j)]);
+                    assert!(
+                        (got - want).abs() <= 1e-13 * lf[(i, i)],
+                        "L lane {l} ({i}, {j})"
+                    );
+                }
+                for c in 0..cols {
+                    let (got, want) = (z[c * n + i][l], zf[(i, c)]);
+                    assert!(
+                        (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                        "z lane {l}"
+                    );
+                }
+            }
+        }
+    }
+}
