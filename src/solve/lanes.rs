@@ -6,10 +6,12 @@
 //! Cholesky and substitution is a vector operation across the lanes, with
 //! no shuffles, no remainder loops and no dispatch per call: at these sizes
 //! faer's blocked kernels for one matrix spent most of their time in setup
-//! (README "Performance"). The loops are plain Rust over `[f64; LANES]`;
-//! [`cholesky`] and [`forward`] compile them for AVX-512 or AVX2 when the CPU
-//! has them. There is no fused multiply-add (Rust never contracts `a * b + c`
-//! on its own), so every CPU gives the same bits.
+//! (README "Performance"). The loops are plain Rust over `[f64; LANES]`,
+//! which the compiler turns into vector instructions; each public kernel
+//! ([`cholesky`], [`forward`], [`back`], [`dots`]) is also compiled for
+//! AVX-512 and AVX2 and runs the best the CPU has (`dispatched!`). There is
+//! no fused multiply-add (Rust never contracts `a * b + c` on its own), so
+//! the AVX-512, AVX2 and baseline builds of a kernel round alike.
 //!
 //! Storage: a matrix is packed by rows, lower triangle only, entry (i, j) at
 //! `tri(i) + j` (j <= i); a block of right-hand sides is column-major.
@@ -26,6 +28,38 @@ pub fn tri(i: usize) -> usize {
     i * (i + 1) / 2
 }
 
+/// `pub fn $name(args) -> ret`: the lanes' kernel `$body` (an
+/// `#[inline(always)]` fn), compiled for AVX-512 and for AVX2 besides the
+/// baseline, the best one the CPU has chosen at each call.
+macro_rules! dispatched {
+    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty = $body:ident, check $check:expr) => {
+        $(#[$doc])*
+        pub fn $name($($arg: $ty),*) -> $ret {
+            assert!($check, concat!(stringify!($name), ": slices too short"));
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f")]
+                unsafe fn avx512($($arg: $ty),*) -> $ret {
+                    $body($($arg),*)
+                }
+                #[target_feature(enable = "avx2")]
+                unsafe fn avx2($($arg: $ty),*) -> $ret {
+                    $body($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU has AVX-512F (checked on this line)
+                    return unsafe { avx512($($arg),*) };
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU has AVX2 (checked on this line)
+                    return unsafe { avx2($($arg),*) };
+                }
+            }
+            $body($($arg),*)
+        }
+    };
+}
+
 /// The lanes' `x - a b`.
 #[inline(always)]
 fn sub_mul(x: &mut Lane, a: &Lane, b: &Lane) {
@@ -34,35 +68,12 @@ fn sub_mul(x: &mut Lane, a: &Lane, b: &Lane) {
     }
 }
 
-/// `L L^T = A` for every lane, in place on the packed lower triangle of
-/// order n. Returns the lanes whose matrix is not positive definite (a
-/// pivot not > 0); their L is meaningless, the other lanes are unaffected.
-pub fn cholesky(a: &mut [Lane], n: usize) -> [bool; LANES] {
-    assert!(a.len() >= tri(n), "packed triangle too short");
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (checked above)
-            return unsafe { cholesky_avx512(a, n) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked above)
-            return unsafe { cholesky_avx2(a, n) };
-        }
-    }
-    cholesky_in(a, n)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn cholesky_avx512(a: &mut [Lane], n: usize) -> [bool; LANES] {
-    cholesky_in(a, n)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn cholesky_avx2(a: &mut [Lane], n: usize) -> [bool; LANES] {
-    cholesky_in(a, n)
+dispatched! {
+    /// `L L^T = A` for every lane, in place on the packed lower triangle of
+    /// order n. Returns the lanes whose matrix is not positive definite (a
+    /// pivot not > 0); their L is meaningless, the other lanes are unaffected.
+    fn cholesky(a: &mut [Lane], n: usize) -> [bool; LANES] = cholesky_in,
+    check a.len() >= tri(n)
 }
 
 /// Column by column (Cholesky-Crout): `L_jj = sqrt(A_jj - sum_p L_jp^2)`,
@@ -139,35 +150,12 @@ fn cholesky_in(a: &mut [Lane], n: usize) -> [bool; LANES] {
     bad
 }
 
-/// `z <- L^-1 z` for every lane and each of the `cols` columns of z
-/// (column-major, n rows), L from [`cholesky`]. Each column's rows above
-/// `first` must be zero (they stay zero): the substitution starts there.
-pub fn forward(l: &[Lane], n: usize, z: &mut [Lane], cols: usize, first: usize) {
-    assert!(l.len() >= tri(n) && z.len() >= n * cols && first <= n);
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (checked above)
-            return unsafe { forward_avx512(l, n, z, cols, first) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked above)
-            return unsafe { forward_avx2(l, n, z, cols, first) };
-        }
-    }
-    forward_in(l, n, z, cols, first)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn forward_avx512(l: &[Lane], n: usize, z: &mut [Lane], cols: usize, first: usize) {
-    forward_in(l, n, z, cols, first)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn forward_avx2(l: &[Lane], n: usize, z: &mut [Lane], cols: usize, first: usize) {
-    forward_in(l, n, z, cols, first)
+dispatched! {
+    /// `z <- L^-1 z` for every lane and each of the `cols` columns of z
+    /// (column-major, n rows), L from [`cholesky`]. Each column's rows above
+    /// `first` must be zero (they stay zero): the substitution starts there.
+    fn forward(l: &[Lane], n: usize, z: &mut [Lane], cols: usize, first: usize) -> () = forward_in,
+    check l.len() >= tri(n) && z.len() >= n * cols && first <= n
 }
 
 /// Row by row: `z_i = (z_i - sum_p L_ip z_p) / L_ii`, p from `first`,
@@ -215,33 +203,10 @@ fn forward_cols<const C: usize>(l: &[Lane], n: usize, z: &mut [Lane], first: usi
     }
 }
 
-/// `y <- L^-T y` for every lane (one column each), L from [`cholesky`].
-pub fn back(l: &[Lane], n: usize, y: &mut [Lane]) {
-    assert!(l.len() >= tri(n) && y.len() >= n);
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (checked above)
-            return unsafe { back_avx512(l, n, y) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked above)
-            return unsafe { back_avx2(l, n, y) };
-        }
-    }
-    back_in(l, n, y)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn back_avx512(l: &[Lane], n: usize, y: &mut [Lane]) {
-    back_in(l, n, y)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn back_avx2(l: &[Lane], n: usize, y: &mut [Lane]) {
-    back_in(l, n, y)
+dispatched! {
+    /// `y <- L^-T y` for every lane (one column each), L from [`cholesky`].
+    fn back(l: &[Lane], n: usize, y: &mut [Lane]) -> () = back_in,
+    check l.len() >= tri(n) && y.len() >= n
 }
 
 /// From the last row up: `y_i = y_i / L_ii`, then `y_p -= L_ip y_i` for
@@ -262,38 +227,11 @@ fn back_in(l: &[Lane], n: usize, y: &mut [Lane]) {
     }
 }
 
-/// The dot products of column pairs `(c1, c2, first)` of z (column-major,
-/// n rows) over rows `first..n`, every lane.
-pub fn dots(z: &[Lane], n: usize, pairs: &[(usize, usize, usize)]) -> Vec<Lane> {
-    assert!(
-        pairs
-            .iter()
-            .all(|&(a, b, f)| a.max(b) * n + n <= z.len() && f <= n)
-    );
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (checked above)
-            return unsafe { dots_avx512(z, n, pairs) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked above)
-            return unsafe { dots_avx2(z, n, pairs) };
-        }
-    }
-    dots_in(z, n, pairs)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn dots_avx512(z: &[Lane], n: usize, pairs: &[(usize, usize, usize)]) -> Vec<Lane> {
-    dots_in(z, n, pairs)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn dots_avx2(z: &[Lane], n: usize, pairs: &[(usize, usize, usize)]) -> Vec<Lane> {
-    dots_in(z, n, pairs)
+dispatched! {
+    /// The dot products of column pairs `(c1, c2, first)` of z (column-major,
+    /// n rows) over rows `first..n`, every lane.
+    fn dots(z: &[Lane], n: usize, pairs: &[(usize, usize, usize)]) -> Vec<Lane> = dots_in,
+    check pairs.iter().all(|&(a, b, f)| a.max(b) * n + n <= z.len() && f <= n)
 }
 
 /// Each sum in two chains (alternate rows).
