@@ -149,24 +149,13 @@ impl HarmonicMatrices {
             // the lower triangle's rows of column j, one dof group at a time
             for gr in j / n..3 {
                 let rows = (gr * n).max(j)..(gr + 1) * n;
-                let at = |i: usize| lanes::tri(i) + j;
-                match *block_powers(gr, j / n) {
-                    [a] => rows.for_each(|i| {
-                        let v = &mut out[at(i)];
-                        (0..LANES).for_each(|l| v[l] = f[a][l] * p[a][i])
-                    }),
-                    [a, b] => rows.for_each(|i| {
-                        let v = &mut out[at(i)];
-                        (0..LANES).for_each(|l| v[l] = f[a][l] * p[a][i] + f[b][l] * p[b][i])
-                    }),
-                    [a, b, c] => rows.for_each(|i| {
-                        let v = &mut out[at(i)];
-                        (0..LANES).for_each(|l| {
-                            v[l] = f[a][l] * p[a][i] + f[b][l] * p[b][i] + f[c][l] * p[c][i]
-                        })
-                    }),
-                    _ => unreachable!("one to three powers per block"),
+                let powers = block_powers(gr, j / n);
+                let (mut fs, mut src) = ([[0.0; LANES]; 3], [&[][..]; 3]);
+                for (t, &a) in powers.iter().enumerate() {
+                    (fs[t], src[t]) = (f[a], p[a]);
                 }
+                let m = powers.len();
+                lanes::set_column(&mut out, j, rows, &fs[..m], &src[..m]);
             }
             out[lanes::tri(j) + j][ks.len()..].fill(1.0);
         }

@@ -60,6 +60,58 @@ macro_rules! dispatched {
     };
 }
 
+dispatched! {
+    /// Column j, rows `rows` (all >= j), of a packed lower triangle set to
+    /// `sum_t f[t] src[t][i]` in every lane (one to three terms, summed left
+    /// to right): the harmonic blocks from their powers of k
+    /// ([`crate::energy::HarmonicMatrices::block_lanes`]).
+    fn set_column(
+        out: &mut [Lane],
+        j: usize,
+        rows: std::ops::Range<usize>,
+        f: &[Lane],
+        src: &[&[f64]]
+    ) -> () = set_column_in,
+    check rows.start >= j && tri(rows.end) <= out.len() && src.iter().all(|x| x.len() >= rows.end)
+}
+
+#[inline(always)]
+fn set_column_in(
+    out: &mut [Lane],
+    j: usize,
+    rows: std::ops::Range<usize>,
+    f: &[Lane],
+    src: &[&[f64]],
+) {
+    match (f, src) {
+        ([fa], [x]) => {
+            for i in rows {
+                let v = &mut out[tri(i) + j];
+                for l in 0..LANES {
+                    v[l] = fa[l] * x[i];
+                }
+            }
+        }
+        ([fa, fb], [x, y]) => {
+            for i in rows {
+                let v = &mut out[tri(i) + j];
+                for l in 0..LANES {
+                    v[l] = fa[l] * x[i] + fb[l] * y[i];
+                }
+            }
+        }
+        ([fa, fb, fc], [x, y, z]) => {
+            for i in rows {
+                let v = &mut out[tri(i) + j];
+                for l in 0..LANES {
+                    v[l] = fa[l] * x[i] + fb[l] * y[i] + fc[l] * z[i];
+                }
+            }
+        }
+        _ => unreachable!("one to three terms, as many factors as sources"),
+    }
+}
+
 /// The lanes' `x - a b`.
 #[inline(always)]
 fn sub_mul(x: &mut Lane, a: &Lane, b: &Lane) {
@@ -209,20 +261,27 @@ dispatched! {
     check l.len() >= tri(n) && y.len() >= n
 }
 
-/// From the last row up: `y_i = y_i / L_ii`, then `y_p -= L_ip y_i` for
-/// p < i (row i of the packed L is contiguous; the updates are independent).
+/// From the last row up: `y_i = (y_i - sum_{p > i} L_pi y_p) / L_ii`, the
+/// sum in two chains. (As updates `y_p -= L_ip y_i` the loop over p has no
+/// carried value, and the compiler vectorized it across p with gathers
+/// instead of across the lanes: 3x slower.)
 #[inline(always)]
 fn back_in(l: &[Lane], n: usize, y: &mut [Lane]) {
     for i in (0..n).rev() {
-        let ri = tri(i);
-        let d = l[ri + i];
-        let mut v = y[i];
-        for q in 0..LANES {
-            v[q] /= d[q];
+        let (mut s0, mut s1) = ([0.0; LANES], [0.0; LANES]);
+        let mut p = i + 1;
+        while p + 2 <= n {
+            sub_mul(&mut s0, &l[tri(p) + i], &y[p]);
+            sub_mul(&mut s1, &l[tri(p + 1) + i], &y[p + 1]);
+            p += 2;
         }
-        y[i] = v;
-        for (yp, x) in y[..i].iter_mut().zip(&l[ri..ri + i]) {
-            sub_mul(yp, x, &v);
+        if p < n {
+            sub_mul(&mut s0, &l[tri(p) + i], &y[p]);
+        }
+        let d = l[tri(i) + i];
+        let v = &mut y[i];
+        for q in 0..LANES {
+            v[q] = (v[q] + (s0[q] + s1[q])) / d[q];
         }
     }
 }
@@ -234,30 +293,34 @@ dispatched! {
     check pairs.iter().all(|&(a, b, f)| a.max(b) * n + n <= z.len() && f <= n)
 }
 
-/// Each sum in two chains (alternate rows).
+/// Each sum in two chains (alternate rows); a plain loop, no closure (a
+/// closure was not inlined into the AVX builds).
 #[inline(always)]
 fn dots_in(z: &[Lane], n: usize, pairs: &[(usize, usize, usize)]) -> Vec<Lane> {
-    pairs
-        .iter()
-        .map(|&(c1, c2, first)| {
-            let (x, y) = (
-                &z[c1 * n + first..c1 * n + n],
-                &z[c2 * n + first..c2 * n + n],
-            );
-            let (mut s0, mut s1) = ([0.0; LANES], [0.0; LANES]);
-            let (x2, y2) = (x.chunks_exact(2), y.chunks_exact(2));
-            if let (Some(a), Some(b)) = (x2.remainder().first(), y2.remainder().first()) {
-                (0..LANES).for_each(|l| s0[l] = a[l] * b[l]);
+    let mut out = Vec::with_capacity(pairs.len());
+    for &(c1, c2, first) in pairs {
+        let (x, y) = (&z[c1 * n..c1 * n + n], &z[c2 * n..c2 * n + n]);
+        let (mut s0, mut s1) = ([0.0; LANES], [0.0; LANES]);
+        let mut r = first;
+        while r + 2 <= n {
+            for q in 0..LANES {
+                s0[q] += x[r][q] * y[r][q];
+                s1[q] += x[r + 1][q] * y[r + 1][q];
             }
-            for (a, b) in x2.zip(y2) {
-                for l in 0..LANES {
-                    s0[l] += a[0][l] * b[0][l];
-                    s1[l] += a[1][l] * b[1][l];
-                }
+            r += 2;
+        }
+        if r < n {
+            for q in 0..LANES {
+                s0[q] += x[r][q] * y[r][q];
             }
-            std::array::from_fn(|l| s0[l] + s1[l])
-        })
-        .collect()
+        }
+        let mut d = [0.0; LANES];
+        for q in 0..LANES {
+            d[q] = s0[q] + s1[q];
+        }
+        out.push(d);
+    }
+    out
 }
 
 #[cfg(test)]
