@@ -143,7 +143,8 @@ impl HarmonicMatrices {
             })
         });
         let (n, nd) = (self.terms, self.p[0].nrows());
-        let mut out = vec![[0.0; LANES]; lanes::tri(nd)];
+        // every entry of the lower triangle is written below
+        let mut out = lanes::take(lanes::tri(nd));
         for j in 0..nd {
             let p: [&[f64]; 5] = std::array::from_fn(|a| col(&self.p[a], j));
             // the lower triangle's rows of column j, one dof group at a time

@@ -49,6 +49,13 @@ struct Batch {
     z: Vec<Lane>,
 }
 
+impl Drop for Batch {
+    fn drop(&mut self) {
+        lanes::give(std::mem::take(&mut self.l));
+        lanes::give(std::mem::take(&mut self.z));
+    }
+}
+
 /// cos(theta) cos(k theta) and sin(theta) sin(k theta) for k = 0..=K.
 pub fn theta_factors(theta: f64, harmonics: usize) -> (Vec<f64>, Vec<f64>) {
     let (st, ct) = theta.sin_cos();
@@ -116,7 +123,7 @@ impl Compliance {
             }
             // z = L^-1 [alpha beta]; beta loads only the v dofs, the last
             // N rows: its substitution starts there (the rows above stay 0)
-            let mut z: Vec<Lane> = Vec::with_capacity(nd * 2 * ms);
+            let mut z = lanes::take(0);
             for c in 0..2 * ms {
                 z.extend(col(&load, c).iter().map(|&v| [v; LANES]));
             }
@@ -194,6 +201,19 @@ impl Compliance {
     /// product for all pairs), not a product over all angle pairs: 5x fewer
     /// operations than `t^T D t` per pair.
     pub fn cells(&self, ns: usize, nt: usize, dtheta: f64) -> Mat<f64> {
+        let mut c = Mat::<f64>::zeros(ns * nt, ns * nt);
+        self.cells_into(ns, nt, dtheta, &mut c);
+        c
+    }
+
+    /// [`Compliance::cells`] written into `c` (ns nt x ns nt), every entry
+    /// overwritten: a recycled buffer needs no clearing.
+    pub fn cells_into(&self, ns: usize, nt: usize, dtheta: f64, c: &mut Mat<f64>) {
+        assert_eq!(
+            (c.nrows(), c.ncols()),
+            (ns * nt, ns * nt),
+            "cell matrix shape"
+        );
         let nk = self.harmonics + 1;
         let nd = 2 * nt;
         let trig: Vec<(Vec<f64>, Vec<f64>)> = (0..nd)
@@ -242,7 +262,6 @@ impl Compliance {
                 (c, s)
             })
             .unzip();
-        let mut c = Mat::<f64>::zeros(ns * nt, ns * nt);
         let mut b = Mat::<f64>::zeros(nt, nt);
         // the d = m - n parts of one pair, buffers kept across the pairs
         let mut ext_bufs: [Vec<f64>; 4] = Default::default();
@@ -282,13 +301,13 @@ impl Compliance {
                         + sm * (sn * (bd - bh) + cn * (bah + bad));
                 }
             }
+            // the pairs i <= i2 and their mirror images cover every block
             let (r0, c0) = ((i - 1) * nt, (i2 - 1) * nt);
             c.submatrix_mut(r0, c0, nt, nt).copy_from(&b);
             if i2 != i {
                 c.submatrix_mut(c0, r0, nt, nt).copy_from(b.transpose());
             }
         }
-        c
     }
 
     /// The compliance block between the angles of `left` at s-station i and

@@ -222,7 +222,35 @@ pub struct System {
 pub fn cell_compliance(comp: &Compliance, grid: &Grid) -> Mat<f64> {
     // Compliance::cells needs the uniform cells of Grid::with_theta
     debug_assert!((grid.theta[1] - 0.5 * grid.dtheta).abs() <= 1e-12 * grid.dtheta);
-    comp.cells(grid.ns(), grid.nt(), grid.dtheta)
+    let np = grid.ns() * grid.nt();
+    let mut c = SPARE_C
+        .with_borrow_mut(|spare| {
+            let at = spare.iter().position(|m| m.nrows() == np)?;
+            Some(spare.swap_remove(at))
+        })
+        .unwrap_or_else(|| Mat::zeros(np, np));
+    comp.cells_into(grid.ns(), grid.nt(), grid.dtheta, &mut c);
+    c
+}
+
+thread_local! {
+    /// C matrices of dropped [`System`]s, for the next one on this thread
+    /// ([`cell_compliance`] overwrites every entry): a fresh 192 x 192 per
+    /// design was zeroed and brought into the cache anew, 2 % of a sweep.
+    static SPARE_C: std::cell::RefCell<Vec<Mat<f64>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+impl Drop for System {
+    fn drop(&mut self) {
+        let c = std::mem::replace(&mut self.c, Mat::new());
+        SPARE_C.with_borrow_mut(|spare| {
+            // a load search keeps a few systems alive at once; two spares
+            // serve the next design
+            if spare.len() < 2 {
+                spare.push(c);
+            }
+        });
+    }
 }
 
 impl System {

@@ -112,6 +112,34 @@ fn set_column_in(
     }
 }
 
+thread_local! {
+    /// Lane buffers of finished batches, for the next ones on this thread.
+    static SPARE: std::cell::RefCell<Vec<Vec<Lane>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// A buffer of `len` lanes whose contents are unspecified (an earlier
+/// batch's, or zeros): for a caller that overwrites every entry. A fresh
+/// buffer per batch was zeroed and brought into the cache anew (1.3 % of a
+/// sweep for the harmonic blocks alone).
+pub fn take(len: usize) -> Vec<Lane> {
+    let mut v = SPARE.with_borrow_mut(Vec::pop).unwrap_or_default();
+    if v.len() > len {
+        v.truncate(len);
+    } else {
+        v.resize(len, [0.0; LANES]);
+    }
+    v
+}
+
+/// Hand a buffer back for [`take`] (a few are kept per thread).
+pub fn give(v: Vec<Lane>) {
+    SPARE.with_borrow_mut(|spare| {
+        if spare.len() < 16 {
+            spare.push(v);
+        }
+    });
+}
+
 /// The lanes' `x - a b`.
 #[inline(always)]
 fn sub_mul(x: &mut Lane, a: &Lane, b: &Lane) {
