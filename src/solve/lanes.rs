@@ -358,8 +358,9 @@ mod tests {
 
     /// Eight different SPD matrices (and one that is not) factored and
     /// solved together agree with faer's Cholesky and triangular solves of
-    /// each alone, to round-off, on whatever vector width this CPU runs
-    /// (seven right-hand sides: the three-column blocks and the remainder).
+    /// each alone, to round-off (seven right-hand sides: the three-column
+    /// blocks and the remainder), and the build this CPU runs (AVX-512 or
+    /// AVX2) gives the baseline build's bits.
     #[test]
     fn lanes_factor_and_solve_like_faer_one_by_one() {
         let n = 13;
@@ -389,6 +390,9 @@ mod tests {
             std::array::from_fn(|l| l == 3),
             "only lane 3 fails"
         );
+        // the baseline build of each kernel, for the bit comparison below
+        let mut packed_base = packed.clone();
+        assert_eq!(cholesky_in(&mut packed_base, n), [false; LANES]);
         assert_eq!(cholesky(&mut packed, n), [false; LANES]);
         // seven right-hand sides, zero above row `first`
         let (cols, first) = (7, 4);
@@ -405,9 +409,30 @@ mod tests {
         let mut z: Vec<Lane> = (0..n * cols)
             .map(|e| std::array::from_fn(|l| rs[l][(e % n, e / n)]))
             .collect();
+        let mut z_base = z.clone();
+        forward_in(&packed, n, &mut z_base, cols, first);
         forward(&packed, n, &mut z, cols, first);
         let mut yb = z[..n].to_vec();
+        let mut yb_base = yb.clone();
+        back_in(&packed, n, &mut yb_base);
         back(&packed, n, &mut yb);
+        let pairs = [(0, 1, 0), (2, 2, first), (6, 3, 2)];
+        let (d, d_base) = (dots(&z, n, &pairs), dots_in(&z, n, &pairs));
+        // the vector builds this CPU runs round exactly as the baseline one
+        let bits = |v: &[Lane]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&packed), bits(&packed_base), "cholesky");
+        assert_eq!(bits(&z), bits(&z_base), "forward");
+        assert_eq!(bits(&yb), bits(&yb_base), "back");
+        assert_eq!(bits(&d), bits(&d_base), "dots");
+        for (&(c1, c2, f), dl) in pairs.iter().zip(&d) {
+            for l in 0..LANES {
+                let want: f64 = (f..n).map(|r| z[c1 * n + r][l] * z[c2 * n + r][l]).sum();
+                assert!(
+                    (dl[l] - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                    "dot lane {l}"
+                );
+            }
+        }
         for (l, m) in mats.iter().enumerate() {
             let llt = m.llt(faer::Side::Lower).unwrap();
             let lf = llt.L();
