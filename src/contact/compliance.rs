@@ -139,25 +139,19 @@ impl Compliance {
                 })
                 .collect();
             let dots = lanes::dots(&z, nd, &pairs);
+            // the lanes are consecutive harmonics: consecutive entries of
+            // an s-block's run over k
+            let (k0, m) = (batch[0], batch.len());
             for (&(c1, c2, _), d) in pairs.iter().zip(&dots) {
-                for (l, &k) in batch.iter().enumerate() {
-                    let (i, i2) = (c1 % ms, c2 % ms);
-                    match (c1 < ms, c2 < ms) {
-                        (true, true) => {
-                            s_blocks[0][at(i, i2, k)] = d[l];
-                            s_blocks[0][at(i2, i, k)] = d[l];
-                        }
-                        (false, false) => {
-                            s_blocks[3][at(i, i2, k)] = d[l];
-                            s_blocks[3][at(i2, i, k)] = d[l];
-                        }
-                        // alpha-beta, and beta-alpha its transpose
-                        _ => {
-                            s_blocks[1][at(i, i2, k)] = d[l];
-                            s_blocks[2][at(i2, i, k)] = d[l];
-                        }
-                    }
-                }
+                let (i, i2) = (c1 % ms, c2 % ms);
+                let (to, mirror) = match (c1 < ms, c2 < ms) {
+                    (true, true) => (0, 0),
+                    (false, false) => (3, 3),
+                    // alpha-beta, and beta-alpha its transpose
+                    _ => (1, 2),
+                };
+                s_blocks[to][at(i, i2, k0)..at(i, i2, k0) + m].copy_from_slice(&d[..m]);
+                s_blocks[mirror][at(i2, i, k0)..at(i2, i, k0) + m].copy_from_slice(&d[..m]);
             }
             batches.push(Batch {
                 first: batch[0],
