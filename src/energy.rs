@@ -77,28 +77,15 @@ impl HarmonicMatrices {
     /// Stiffness block of harmonic k >= 1 (3N x 3N): `pi sum_j k^j P_j`,
     /// one pass down each column.
     pub fn block(&self, k: usize) -> Mat<f64> {
-        self.combine(k, false)
-    }
-
-    /// [`Self::block`]'s lower triangle (the upper left zero): all that a
-    /// Cholesky factorisation reads.
-    pub fn block_lower(&self, k: usize) -> Mat<f64> {
-        self.combine(k, true)
-    }
-
-    fn combine(&self, k: usize, lower: bool) -> Mat<f64> {
         assert!(k >= 1, "use block0 for k = 0");
-        let kf = k as f64;
-        let pi = std::f64::consts::PI;
-        let f = [pi, pi * kf, pi * kf * kf, pi * kf.powi(3), pi * kf.powi(4)];
+        let f = k_powers(k);
         let (n, nd) = (self.terms, self.p[0].nrows());
         let powers = block_powers;
         let mut out = Mat::<f64>::zeros(nd, nd);
         for j in 0..nd {
-            let i0 = if lower { j } else { 0 };
             let o = col_mut(&mut out, j);
-            for gr in i0 / n..3 {
-                let rows = (gr * n).max(i0)..(gr + 1) * n;
+            for gr in 0..3 {
+                let rows = gr * n..(gr + 1) * n;
                 let src = |a: usize| &col(&self.p[a], j)[rows.clone()];
                 let dst = &mut o[rows.clone()];
                 // one pass per block, its two or three powers together
@@ -131,17 +118,10 @@ impl HarmonicMatrices {
     /// [`Self::block`]'s, to the bit.
     pub fn block_lanes(&self, ks: &[usize]) -> Vec<Lane> {
         assert!(ks.len() <= LANES && ks.iter().all(|&k| k >= 1));
-        let pi = std::f64::consts::PI;
         // the powers pi k^a of each lane, a = 0..=4
-        let f: [Lane; 5] = std::array::from_fn(|a| {
-            std::array::from_fn(|l| match ks.get(l) {
-                Some(&k) => {
-                    let kf = k as f64;
-                    [pi, pi * kf, pi * kf * kf, pi * kf.powi(3), pi * kf.powi(4)][a]
-                }
-                None => 0.0,
-            })
-        });
+        let per_lane: Vec<[f64; 5]> = ks.iter().map(|&k| k_powers(k)).collect();
+        let f: [Lane; 5] =
+            std::array::from_fn(|a| std::array::from_fn(|l| per_lane.get(l).map_or(0.0, |p| p[a])));
         let (n, nd) = (self.terms, self.p[0].nrows());
         // every entry of the lower triangle is written below
         let mut out = lanes::take(lanes::tri(nd));
@@ -186,6 +166,12 @@ impl HarmonicMatrices {
         let n = self.terms;
         self.p0_cos.submatrix(0, 0, 2 * n, 2 * n) * faer::Scale(2.0 * std::f64::consts::PI)
     }
+}
+
+/// `pi k^a`, a = 0..=4: the factors of `P_a` in the block of harmonic k.
+fn k_powers(k: usize) -> [f64; 5] {
+    let (pi, kf) = (std::f64::consts::PI, k as f64);
+    [pi, pi * kf, pi * kf * kf, pi * kf.powi(3), pi * kf.powi(4)]
 }
 
 /// The powers of k present in the block of dof groups (row, column) (U, W,

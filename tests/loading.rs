@@ -398,3 +398,69 @@ fn report_figures_are_those_of_the_full_report() {
         assert_eq!(full.midline.s_m.len(), 81);
     });
 }
+
+/// The carcass coefficients of a contact state solve the harmonic blocks
+/// directly: `K_k x_k = -G_k F` for every k, and `Compliance::solve_blocks`
+/// inverts every block, to round-off. With 11 harmonics the blocks k >= 1
+/// fill one batch of eight lanes and one of three (five lanes padded), so
+/// the lanes past a batch's end are covered too.
+#[test]
+fn coefficients_and_block_solves_satisfy_each_harmonic_block() {
+    use tiresweep::energy::{self, Scope};
+    let mut t = cooper();
+    t.model.harmonics = 11;
+    let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+    let d = Design::new(&t, &basis).unwrap();
+    let s = LoadSolver::new(&d, &basis).unwrap();
+    let m = energy::assemble(
+        &basis,
+        &d.nodes,
+        &tiresweep::loading::stage2_terms(&d, &s.inflation),
+        Scope::All,
+    );
+    let c = s.at_deflection(IN).unwrap();
+    assert!(c.forces.iter().filter(|f| f.2 > 0.0).count() > 10);
+    let x = s.coefficients(&c);
+    let (n, nk) = (t.model.meridional_terms, t.model.harmonics + 1);
+    assert_eq!(x.len(), nk);
+    let comp = &s.compliance;
+    let block = |k: usize| if k == 0 { m.block0() } else { m.block(k) };
+    let rows = |k: usize| if k == 0 { 2 * n } else { 3 * n };
+    let residual = |k: usize, xk: &[f64], rhs: &[f64]| {
+        let a = block(k);
+        let scale = rhs.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        (0..rows(k))
+            .map(|i| ((0..rows(k)).map(|j| a[(i, j)] * xk[j]).sum::<f64>() - rhs[i]).abs())
+            .fold(0.0f64, f64::max)
+            / scale
+    };
+    for k in 0..nk {
+        // -G_k F: the tread forces through the load vectors and theta factors
+        let mut rhs = vec![0.0; rows(k)];
+        for &(i, j, f) in &c.forces {
+            let (tc, ts) = &c.grid.tf[j];
+            for (r, v) in rhs.iter_mut().enumerate() {
+                *v -= f * (tc[k] * comp.load[(r, i)] + ts[k] * comp.load[(r, comp.ms + i)]);
+            }
+        }
+        let worst = residual(k, &x[k], &rhs);
+        assert!(worst < 1e-10, "coefficients, k = {k}: residual {worst:e}");
+        assert!(x[k][rows(k)..].iter().all(|&v| v == 0.0), "k = {k} padding");
+    }
+    // K_k^-1 of an arbitrary right-hand side, every harmonic at once
+    let r: Vec<f64> = (0..3 * n * nk)
+        .map(|e| {
+            if e % (3 * n) < rows(e / (3 * n)) {
+                ((e * 7) % 13) as f64 - 6.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let y = comp.solve_blocks(&r);
+    for k in 0..nk {
+        let span = 3 * n * k..3 * n * k + rows(k);
+        let worst = residual(k, &y[span.clone()], &r[span]);
+        assert!(worst < 1e-10, "solve_blocks, k = {k}: residual {worst:e}");
+    }
+}

@@ -49,6 +49,20 @@ struct Batch {
     z: Vec<Lane>,
 }
 
+impl Batch {
+    /// One value per harmonic of the batch, `of(k)`, as a lane (zero in
+    /// the lanes past its end).
+    fn lanes(&self, of: impl Fn(usize) -> f64) -> Lane {
+        std::array::from_fn(|l| {
+            if l < self.count {
+                of(self.first + l)
+            } else {
+                0.0
+            }
+        })
+    }
+}
+
 impl Drop for Batch {
     fn drop(&mut self) {
         lanes::give(std::mem::take(&mut self.l));
@@ -357,17 +371,7 @@ impl Compliance {
         self.factor0.solve_in_place(x0.as_mut());
         out[..2 * n].copy_from_slice(col(&x0, 0));
         for b in &self.batches {
-            let mut y: Vec<Lane> = (0..nd)
-                .map(|i| {
-                    std::array::from_fn(|l| {
-                        if l < b.count {
-                            r[nd * (b.first + l) + i]
-                        } else {
-                            0.0
-                        }
-                    })
-                })
-                .collect();
+            let mut y: Vec<Lane> = (0..nd).map(|i| b.lanes(|k| r[nd * k + i])).collect();
             lanes::forward(&b.l, nd, &mut y, 1, 0);
             lanes::back(&b.l, nd, &mut y);
             for l in 0..b.count {
@@ -420,13 +424,7 @@ impl Compliance {
         for b in &self.batches {
             let mut y = vec![[0.0; LANES]; nd];
             for c in 0..2 * ms {
-                let wc: Lane = std::array::from_fn(|l| {
-                    if l < b.count {
-                        w[c * nk + b.first + l]
-                    } else {
-                        0.0
-                    }
-                });
+                let wc = b.lanes(|k| w[c * nk + k]);
                 for (yr, zr) in y.iter_mut().zip(&b.z[c * nd..(c + 1) * nd]) {
                     for l in 0..LANES {
                         yr[l] += zr[l] * wc[l];
