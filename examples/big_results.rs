@@ -16,7 +16,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::io::Write;
 use std::path::Path;
-use tiresweep::sweep;
+use tiresweep::study::sweep;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -88,12 +88,12 @@ load_N = "max"
             let spec_path = dir.join("sweep.toml");
             std::fs::write(&spec_path, &text).unwrap();
             let spec = sweep::load_spec(&spec_path).unwrap();
-            let hash = sweep::run::tire_hash(&spec);
+            let hash = sweep::folder::tire_hash(&spec);
             for i in 0..n {
                 let d = dir.join(format!("shard-{i}-of-{n}"));
                 std::fs::create_dir_all(&d).unwrap();
                 std::fs::write(d.join("sweep.toml"), &text).unwrap();
-                std::fs::write(d.join(sweep::run::TIRE_HASH_FILE), format!("{hash}\n")).unwrap();
+                std::fs::write(d.join(sweep::folder::TIRE_HASH_FILE), format!("{hash}\n")).unwrap();
                 let mut w = writer(&d.join("results.csv"));
                 writeln!(
                     w,

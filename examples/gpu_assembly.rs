@@ -7,13 +7,13 @@
 //! figures measure correctness plumbing, not GPU speed.
 
 use std::time::Instant;
-use tiresweep::assembly::{Assembler, AssemblyJob, Cpu};
-use tiresweep::basis::BasisTables;
-use tiresweep::design::Design;
-use tiresweep::energy::{EnergyTerms, Scope};
-use tiresweep::gpu::GpuAssembler;
-use tiresweep::inflation::{self, Inflation};
-use tiresweep::tire::Tire;
+use tiresweep::backend::assembly::{Assembler, AssemblyJob, Cpu};
+use tiresweep::backend::gpu::GpuAssembler;
+use tiresweep::model::basis::BasisTables;
+use tiresweep::model::design::Design;
+use tiresweep::model::energy::{EnergyTerms, Scope};
+use tiresweep::model::tire::Tire;
+use tiresweep::solvers::inflation::{self, Inflation};
 
 /// Median seconds per design of `reps` runs of one batch (after a warm-up
 /// run that sizes the buffers).

@@ -9,9 +9,10 @@
 //! sweeps/cord-angle-plies.toml, on the CPU with 2 threads).
 
 use std::time::Instant;
-use tiresweep::sweep::run::Cache;
-use tiresweep::sweep::space::Space;
-use tiresweep::sweep::stages::{self, Backend, Pipeline, StageTimes};
+use tiresweep::backend::Backend;
+use tiresweep::study::sweep::evaluate::Cache;
+use tiresweep::study::sweep::space::Space;
+use tiresweep::study::sweep::stages::{Pipeline, StageTimes};
 
 fn main() {
     let mut sweep =
@@ -40,8 +41,8 @@ fn main() {
             _ => sweep = a,
         }
     }
-    let spec = tiresweep::sweep::load_spec(sweep.as_ref()).unwrap_or_else(|e| panic!("{e}"));
-    let assembler = stages::assembler_for(backend).unwrap_or_else(|e| panic!("{e}"));
+    let spec = tiresweep::study::sweep::load_spec(sweep.as_ref()).unwrap_or_else(|e| panic!("{e}"));
+    let assembler = tiresweep::backend::assembler_for(backend).unwrap_or_else(|e| panic!("{e}"));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -62,7 +63,7 @@ fn main() {
     pipeline.evaluate(&(0..total).collect::<Vec<_>>());
     println!(
         "{sweep}: {} backend on {}, {threads} threads; wall ms per design (each stage's wall time over the designs)",
-        assembler.backend(),
+        assembler.kind().name(),
         assembler.device()
     );
     println!("| batch | designs | prepare | assemble | solve | designs/s |");
@@ -93,7 +94,7 @@ fn main() {
     }
     // the whole pipeline as a sweep runs it (batches of 32 per thread), with
     // and without two batches in flight, alternated against machine noise
-    let batch = tiresweep::sweep::run::batch_size(assembler.as_ref(), threads);
+    let batch = tiresweep::study::sweep::run::batch_size(assembler.as_ref(), threads);
     let ids: Vec<usize> = (0..8 * batch).map(|i| i % total).collect();
     let mut rate = [vec![], vec![]];
     for _ in 0..3 {

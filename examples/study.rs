@@ -2,7 +2,7 @@
 //! patch length of the cooper tire at 1 in for given N K Q ns nt quintuples:
 //! `cargo run --release --example study -- 16 32 48 8 24  32 64 96 8 24`.
 
-use tiresweep::{basis, design, loading, tire};
+use tiresweep::{model::basis, model::design, model::tire, solvers::loading};
 
 fn run(n: usize, k: usize, q: usize, ns: usize, nt: usize) -> (f64, f64) {
     let mut t = tire::Tire::load("cooper-8.00-14").unwrap();

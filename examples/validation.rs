@@ -1,11 +1,11 @@
 //! Prints the README's validation figures (MODEL.md A8, A9):
 //! `cargo run --release --example validation`.
 
-use tiresweep::basis::BasisTables;
-use tiresweep::design::Design;
-use tiresweep::inflation::{InflationReport, inflate};
-use tiresweep::loading::{LoadFigures, LoadSolver};
-use tiresweep::tire::{ContactMode, Tire};
+use tiresweep::model::basis::BasisTables;
+use tiresweep::model::design::Design;
+use tiresweep::model::tire::{ContactMode, Tire};
+use tiresweep::solvers::inflation::{InflationReport, inflate};
+use tiresweep::solvers::loading::{LoadFigures, LoadSolver};
 
 const IN: f64 = 0.0254;
 const LBF: f64 = 4.4482216152605;
@@ -50,11 +50,11 @@ fn main() {
         100.0 * et
     );
     // the cooper midline as a 12-point table (0.0001 in), as in tests/inflation.rs
-    let m = tiresweep::geometry::Midline::of_tire(&cooper).unwrap();
+    let m = tiresweep::model::geometry::Midline::of_tire(&cooper).unwrap();
     let pts: Vec<_> = (0..12)
         .map(|i| m.point(m.half_length * i as f64 / 11.0))
         .collect();
-    let list = |f: &dyn Fn(&tiresweep::geometry::MidlinePoint) -> f64| {
+    let list = |f: &dyn Fn(&tiresweep::model::geometry::MidlinePoint) -> f64| {
         pts.iter()
             .map(|p| format!("\"{} in\"", (f(p) / IN * 1e4).round() / 1e4))
             .collect::<Vec<_>>()

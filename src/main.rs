@@ -23,13 +23,21 @@ fn main() -> ExitCode {
         libc::mallopt(libc::M_MMAP_THRESHOLD, 4 << 20);
         libc::mallopt(libc::M_TRIM_THRESHOLD, 8 << 20);
     }
+    // a panic inside one design of a sweep becomes that design's status
+    // (caught by the library); printed, it would garble the progress bar
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !tiresweep::study::sweep::stages::in_design() {
+            previous(info);
+        }
+    }));
     let cli = tiresweep::cli::Cli::parse();
     match tiresweep::cli::run(cli) {
         Ok(code) => code,
         // the reader of standard output stopped reading (`| head -1`): the
         // command's work is done (files are written before the printing), so
         // end quietly with the status it would have had
-        Err(e) if e.chain().any(tiresweep::output::is_broken_pipe) => ExitCode::SUCCESS,
+        Err(e) if e.chain().any(tiresweep::report::output::is_broken_pipe) => ExitCode::SUCCESS,
         Err(e) => {
             tiresweep::note!("error: {e:#}");
             ExitCode::from(2)

@@ -1,0 +1,138 @@
+//! Command-line interface: clap arguments resolved into validated inputs
+//! before any work starts, one module (and one `run` function) per command.
+
+mod args;
+mod bench;
+mod curve;
+mod design;
+mod inflate;
+mod info;
+mod load;
+pub mod obstacle;
+mod pareto;
+mod plot;
+mod refine;
+mod sensitivity;
+mod sweep;
+
+use crate::backend::Backend;
+use crate::report::output;
+use crate::study::sweep::folder::Shard;
+use anyhow::Result;
+use clap::{Parser, Subcommand, ValueEnum};
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "tiresweep",
+    version,
+    about = "Bias-ply tire analysis and design sweeps"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Format {
+    Table,
+    Json,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// List the embedded tires.
+    Tires,
+    /// List the GPU adapters found (name, backend, driver, type, f64, limits)
+    /// and which one `--backend gpu` and `--backend auto` would use.
+    GpuInfo,
+    /// Inflate a tire (model A, stage 1) and report the inflated state.
+    Inflate(inflate::Args),
+    /// Press the inflated tire against a flat frictionless plane (model A, stage 2).
+    Load(load::Args),
+    /// Evaluate a design space (sweep file) into results, Pareto table and plot.
+    Sweep(sweep::Args),
+    /// Re-solve a finished sweep's Pareto front (and the designs within
+    /// --margin of it) in the nonlinear mode: DIR/pareto-nonlinear.csv, .svg.
+    Refine(refine::Args),
+    /// Unite shard outputs into one results table and recompute the front.
+    Merge(sweep::MergeArgs),
+    /// Recompute a Pareto front from any results file.
+    Pareto(pareto::Args),
+    /// Scatter plot of any two numeric columns of a results table.
+    Plot(plot::Args),
+    /// Tow the tire over a rigid obstacle (model B, Lessem & Green 1968).
+    Obstacle(obstacle::Args),
+    /// Time a single load solve by phase (median of repeats, one thread).
+    Bench(bench::Args),
+    /// One design of a sweep: its inputs and outputs, and its tire file.
+    Design(design::Args),
+    /// Sobol indices of a saltelli sweep's outputs (DIR/sensitivity.csv and .svg).
+    Sensitivity(sensitivity::Args),
+    /// Load-deflection curve over a range of deflections (CSV and SVG).
+    Curve(curve::Args),
+}
+
+/// The flags of the commands that evaluate designs in batches (`sweep`,
+/// `refine`).
+#[derive(clap::Args, Debug)]
+pub struct Workers {
+    /// Worker threads (default: all cores).
+    #[arg(long, allow_hyphen_values = true)]
+    threads: Option<String>,
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Evaluate shard I of N (ids with id % N == I), into DIR/shard-I-of-N.
+    #[arg(long, allow_hyphen_values = true)]
+    shard: Option<String>,
+    /// Shard count for Kubernetes Indexed Jobs (with JOB_COMPLETION_INDEX).
+    #[arg(long, allow_hyphen_values = true)]
+    shard_count: Option<String>,
+}
+
+impl Workers {
+    /// The thread count and the shard (from the flags or the batch
+    /// system's variables), checked.
+    fn resolve(&self) -> Result<(Option<usize>, Shard)> {
+        let threads = self
+            .threads
+            .as_ref()
+            .map(|t| args::count("--threads", t))
+            .transpose()?;
+        let shard_count = self
+            .shard_count
+            .as_ref()
+            .map(|n| args::count("--shard-count", n))
+            .transpose()?;
+        let shard = match &self.shard {
+            Some(s) => Shard::parse(s)?,
+            None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
+        };
+        Ok((threads, shard))
+    }
+
+    fn assembler(&self) -> Result<Box<dyn crate::backend::assembly::Assembler>> {
+        Ok(crate::backend::assembler_for(self.backend)?)
+    }
+}
+
+/// Run the command (each in its own module, one function per command).
+pub fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::GpuInfo => output::print(&crate::backend::gpu::adapters_report())?,
+        Command::Tires => info::tires()?,
+        Command::Inflate(a) => inflate::run(a)?,
+        Command::Load(a) => load::run(a)?,
+        Command::Sweep(a) => sweep::run(a)?,
+        Command::Refine(a) => refine::run(a)?,
+        Command::Merge(a) => sweep::merge(a)?,
+        Command::Pareto(a) => pareto::run(a)?,
+        Command::Plot(a) => plot::run(a)?,
+        Command::Obstacle(a) => obstacle::run(a)?,
+        Command::Bench(a) => bench::run(a)?,
+        Command::Design(a) => design::run(a)?,
+        Command::Sensitivity(a) => sensitivity::run(a)?,
+        Command::Curve(a) => curve::run(a)?,
+    }
+    Ok(ExitCode::SUCCESS)
+}

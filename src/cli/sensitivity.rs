@@ -1,0 +1,52 @@
+//! `tiresweep sensitivity`.
+
+use super::args::*;
+use crate::study::sweep;
+use anyhow::Result;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The sweep's output directory (with sweep.toml and results.csv).
+    dir: PathBuf,
+    /// An output to analyse (repeatable; default: every output).
+    #[arg(long = "output")]
+    outputs: Vec<String>,
+    /// Bootstrap resamples for the 95 % intervals.
+    #[arg(long, default_value = "1000", allow_hyphen_values = true)]
+    resamples: String,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let Args {
+        dir,
+        outputs,
+        resamples,
+    } = a;
+    let resamples = count("--resamples", &resamples)?;
+    let study = sweep::sensitivity::Study::read(&dir, &outputs, resamples)?;
+    sweep::sensitivity::write(&dir, &study)?;
+    if study.failed_rows > 0 {
+        crate::note!(
+            "sensitivity: {} of {} base rows dropped (a design of the row failed or is missing)",
+            study.failed_rows,
+            study.base_rows
+        );
+    }
+    if !study.constant.is_empty() {
+        crate::note!(
+            "sensitivity: {} outputs do not vary, no indices: {}",
+            study.constant.len(),
+            study.constant.join(", ")
+        );
+    }
+    crate::note!(
+        "{} outputs x {} axes from {} base rows; wrote {} and {}",
+        study.outputs.len(),
+        study.axes.len(),
+        study.base_rows - study.failed_rows,
+        dir.join("sensitivity.csv").display(),
+        dir.join("sensitivity.svg").display()
+    );
+    Ok(())
+}

@@ -1,0 +1,628 @@
+//! The second stage of reading a tire file: the raw, serde-mirrored file
+//! (unknown keys refused) resolved into a validated [`Tire`] in SI units,
+//! every error naming its key path.
+
+use super::*;
+use crate::model::units::{self, Dim};
+use serde::Deserialize;
+
+/// A number (SI) or a string with a unit, as read from the file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub(super) enum Q {
+    Num(f64),
+    Str(String),
+}
+
+pub(super) mod raw {
+    use super::Q;
+    use serde::Deserialize;
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Tire {
+        pub name: String,
+        pub carcass: Carcass,
+        pub plies: Plies,
+        pub rubber: Rubber,
+        pub tread: Tread,
+        pub inflation: Inflation,
+        #[serde(default)]
+        pub model: Model,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Carcass {
+        pub profile: String,
+        pub crown_radius: Option<Q>,
+        pub bead_radius: Option<Q>,
+        pub bead_half_width: Option<Q>,
+        pub max_width_radius: Option<Q>,
+        pub rho: Option<Vec<Q>>,
+        pub z: Option<Vec<Q>>,
+        pub point_precision: Option<Q>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Plies {
+        pub count: i64,
+        pub crown_angle: Q,
+        pub cord_modulus: Q,
+        pub cord_diameter: Q,
+        pub end_count: Q,
+        pub gauge: Q,
+        pub angle_law: Option<String>,
+        pub cord_poisson: Option<Q>,
+        pub breaking_strength: Option<Q>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Rubber {
+        pub shear_modulus: Q,
+        pub poisson: Option<Q>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Tread {
+        pub crown_thickness: Q,
+        pub width: Q,
+        pub surface_radius: Q,
+        pub modulus: Q,
+        pub land_ratio: Q,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Inflation {
+        pub pressure: Q,
+    }
+
+    #[derive(Deserialize, Default)]
+    #[serde(deny_unknown_fields)]
+    pub struct Model {
+        pub meridional_terms: Option<i64>,
+        pub harmonics: Option<i64>,
+        pub quadrature_points: Option<i64>,
+        pub prestress: Option<bool>,
+        pub contact: Option<String>,
+        pub tread_cells_s: Option<i64>,
+        pub tread_cells_theta: Option<i64>,
+        pub kinematics: Option<String>,
+        pub theta_points: Option<i64>,
+        pub load_steps: Option<i64>,
+    }
+}
+
+/// Read one quantity of dimension `dim` at `key`.
+fn quantity(q: &Q, key: &str, dim: Dim) -> Result<f64, TireError> {
+    match q {
+        Q::Num(v) if v.is_finite() => Ok(*v),
+        Q::Num(v) => Err(key_err(key, format!("{v} is not a finite number"))),
+        Q::Str(s) => units::parse(s, dim).map_err(|e| key_err(key, e.to_string())),
+    }
+}
+
+fn positive(q: &Q, key: &str, dim: Dim) -> Result<f64, TireError> {
+    let v = quantity(q, key, dim)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(key_err(key, format!("must be positive, got {v}")))
+    }
+}
+
+/// The value as the user wrote it (for range messages in the user's unit).
+fn written(q: &Q) -> String {
+    match q {
+        Q::Num(v) => format!("{v}"),
+        Q::Str(s) => s.clone(),
+    }
+}
+
+/// Check an SI value against the plausible range `name` of
+/// [`crate::model::limits::TIRE_KEYS`], reported under `key`.
+fn in_range(name: &str, key: &str, v: f64, written: &str) -> Result<f64, TireError> {
+    crate::model::limits::check(name, key, v, written).map_err(|e| {
+        key_err(
+            key,
+            format!("{} is outside the plausible range {}", e.value, e.range),
+        )
+    })
+}
+
+/// A positive quantity within its plausible range (named by its key).
+fn ranged(q: &Q, key: &str, dim: Dim) -> Result<f64, TireError> {
+    let v = positive(q, key, dim)?;
+    in_range(key, key, v, &written(q))
+}
+
+fn required<'a>(q: &'a Option<Q>, key: &str, why: &str) -> Result<&'a Q, TireError> {
+    q.as_ref()
+        .ok_or_else(|| key_err(key, format!("missing: {why}")))
+}
+
+/// An integer key: at least `min` (which may depend on other keys), then
+/// within its plausible range.
+fn count(v: Option<i64>, key: &str, default: usize, min: i64) -> Result<usize, TireError> {
+    match v {
+        None => Ok(default),
+        Some(n) if n >= min => {
+            in_range(key, key, n as f64, &n.to_string())?;
+            Ok(n as usize)
+        }
+        Some(n) => Err(key_err(
+            key,
+            format!("must be an integer >= {min}, got {n}"),
+        )),
+    }
+}
+
+/// An integer key of the nonlinear mode in [min, max] (kept out of the
+/// limits table, whose tire-key array another part of the project owns).
+fn bounded_count(
+    v: Option<i64>,
+    key: &str,
+    default: usize,
+    min: i64,
+    max: i64,
+) -> Result<usize, TireError> {
+    match v {
+        None => Ok(default),
+        Some(n) if (min..=max).contains(&n) => Ok(n as usize),
+        Some(n) => Err(key_err(
+            key,
+            format!("must be an integer in [{min}, {max}], got {n}"),
+        )),
+    }
+}
+
+impl Tire {
+    pub(super) fn resolve(r: raw::Tire) -> Result<Tire, TireError> {
+        let profile = resolve_profile(&r.carcass)?;
+        let plies = resolve_plies(&r.plies)?;
+        let rubber = resolve_rubber(&r.rubber)?;
+        let tread = resolve_tread(&r.tread)?;
+        let pressure = ranged(&r.inflation.pressure, "inflation.pressure", Dim::Pressure)?;
+        let model = resolve_model(&r.model)?;
+        Ok(Tire {
+            name: r.name,
+            profile,
+            plies,
+            rubber,
+            tread,
+            pressure,
+            model,
+        })
+    }
+}
+
+/// `[plies]`: an even count of plies, the crown angle, the cords.
+fn resolve_plies(p: &raw::Plies) -> Result<Plies, TireError> {
+    in_range(
+        "plies.count",
+        "plies.count",
+        p.count as f64,
+        &p.count.to_string(),
+    )?;
+    if p.count < 2 || p.count % 2 != 0 {
+        return Err(key_err(
+            "plies.count",
+            format!(
+                "must be an even number >= 2 (bias plies come in +/- pairs), got {}",
+                p.count
+            ),
+        ));
+    }
+    let crown_angle = ranged(&p.crown_angle, "plies.crown_angle", Dim::Angle)?;
+    if crown_angle >= std::f64::consts::FRAC_PI_2 {
+        return Err(key_err(
+            "plies.crown_angle",
+            "must lie between 0 and 90 deg (measured from the circumferential direction)",
+        ));
+    }
+    let angle_law = match p.angle_law.as_deref() {
+        None | Some("pantograph") => AngleLaw::Pantograph,
+        Some("constant") => AngleLaw::Constant,
+        Some(other) => {
+            return Err(key_err(
+                "plies.angle_law",
+                format!("{other:?} is not one of \"pantograph\", \"constant\""),
+            ));
+        }
+    };
+    let cord_poisson = match &p.cord_poisson {
+        None => 0.3,
+        Some(q) => poisson(q, "plies.cord_poisson")?,
+    };
+    let plies = Plies {
+        count: p.count as usize,
+        crown_angle,
+        cord_modulus: ranged(&p.cord_modulus, "plies.cord_modulus", Dim::Pressure)?,
+        cord_diameter: ranged(&p.cord_diameter, "plies.cord_diameter", Dim::Length)?,
+        end_count: ranged(&p.end_count, "plies.end_count", Dim::PerLength)?,
+        gauge: ranged(&p.gauge, "plies.gauge", Dim::Length)?,
+        angle_law,
+        cord_poisson,
+        breaking_strength: p
+            .breaking_strength
+            .as_ref()
+            .map(|q| ranged(q, "plies.breaking_strength", Dim::Force))
+            .transpose()?,
+    };
+    Ok(plies)
+}
+
+/// `[rubber]`.
+fn resolve_rubber(r: &raw::Rubber) -> Result<Rubber, TireError> {
+    Ok(Rubber {
+        shear_modulus: ranged(&r.shear_modulus, "rubber.shear_modulus", Dim::Pressure)?,
+        poisson: match &r.poisson {
+            None => 0.5,
+            Some(q) => poisson(q, "rubber.poisson")?,
+        },
+    })
+}
+
+/// `[tread]`.
+fn resolve_tread(t: &raw::Tread) -> Result<Tread, TireError> {
+    let land_ratio = positive(&t.land_ratio, "tread.land_ratio", Dim::Dimensionless)?;
+    if land_ratio > 1.0 {
+        return Err(key_err(
+            "tread.land_ratio",
+            format!("is the land-to-total area ratio, at most 1, got {land_ratio}"),
+        ));
+    }
+    in_range(
+        "tread.land_ratio",
+        "tread.land_ratio",
+        land_ratio,
+        &written(&t.land_ratio),
+    )?;
+    Ok(Tread {
+        crown_thickness: ranged(&t.crown_thickness, "tread.crown_thickness", Dim::Length)?,
+        width: ranged(&t.width, "tread.width", Dim::Length)?,
+        surface_radius: ranged(&t.surface_radius, "tread.surface_radius", Dim::Length)?,
+        modulus: ranged(&t.modulus, "tread.modulus", Dim::Pressure)?,
+        land_ratio,
+    })
+}
+
+/// `[model]`: the discretisation and the switches, checked together (the
+/// nonlinear mode's exclusions, the tread cells' bound).
+fn resolve_model(m: &raw::Model) -> Result<ModelOptions, TireError> {
+    let n = count(
+        m.meridional_terms,
+        "model.meridional_terms",
+        ModelOptions::DEFAULT_N,
+        1,
+    )?;
+    let harmonics = count(m.harmonics, "model.harmonics", ModelOptions::DEFAULT_K, 0)?;
+    let kinematics = match m.kinematics.as_deref() {
+        None | Some("linear") => Kinematics::Linear,
+        Some("nonlinear") => Kinematics::Nonlinear,
+        Some(other) => {
+            return Err(key_err(
+                "model.kinematics",
+                format!("{other:?} is not one of \"linear\", \"nonlinear\""),
+            ));
+        }
+    };
+    let model = ModelOptions {
+        meridional_terms: n,
+        harmonics,
+        kinematics,
+        theta_points: bounded_count(
+            m.theta_points,
+            "model.theta_points",
+            ModelOptions::default_theta_points(harmonics),
+            2 * harmonics as i64 + 1,
+            4097,
+        )?,
+        load_steps: bounded_count(
+            m.load_steps,
+            "model.load_steps",
+            ModelOptions::DEFAULT_LOAD_STEPS,
+            1,
+            256,
+        )?,
+        quadrature_points: count(
+            m.quadrature_points,
+            "model.quadrature_points",
+            ModelOptions::default_quadrature(n),
+            2 * n as i64,
+        )?,
+        prestress: m.prestress.unwrap_or(true),
+        tread_cells_s: count(
+            m.tread_cells_s,
+            "model.tread_cells_s",
+            ModelOptions::DEFAULT_TREAD_S,
+            2,
+        )?,
+        tread_cells_theta: count(
+            m.tread_cells_theta,
+            "model.tread_cells_theta",
+            ModelOptions::DEFAULT_TREAD_THETA,
+            4,
+        )?,
+        contact: match m.contact.as_deref() {
+            None | Some("unilateral") => ContactMode::Unilateral,
+            Some("seed") => ContactMode::Seed,
+            Some(other) => {
+                return Err(key_err(
+                    "model.contact",
+                    format!("{other:?} is not one of \"unilateral\", \"seed\""),
+                ));
+            }
+        },
+    };
+    if model.kinematics == Kinematics::Nonlinear {
+        if model.contact == ContactMode::Seed {
+            return Err(key_err(
+                "model.contact",
+                "\"seed\" (the seed's contact rectangle) is linear-only; with \
+                 model.kinematics = \"nonlinear\" use \"unilateral\"",
+            ));
+        }
+        if !model.prestress {
+            return Err(key_err(
+                "model.prestress",
+                "false (the seed's purely linear model) is linear-only; the nonlinear \
+                 mode always carries the pressure",
+            ));
+        }
+    }
+    let cells = model.tread_cells_s * model.tread_cells_theta;
+    if cells > crate::model::limits::MAX_TREAD_CELLS {
+        return Err(key_err(
+            "model.tread_cells_theta",
+            format!(
+                "model.tread_cells_s x model.tread_cells_theta = {} x {} = {cells} tread \
+                 cells, more than the {} the dense contact solve is limited to",
+                model.tread_cells_s,
+                model.tread_cells_theta,
+                crate::model::limits::MAX_TREAD_CELLS
+            ),
+        ));
+    }
+    Ok(model)
+}
+
+/// A parse error; an unknown key gets its full path (`tread.colour`) and line
+/// in front of toml's own message.
+pub(super) fn syntax_error(text: &str, e: &toml::de::Error) -> TireError {
+    let msg = e.to_string();
+    let Some(span) = e.span() else {
+        return TireError::Syntax(msg);
+    };
+    let start = span.start.min(text.len());
+    let line = text[..start].matches('\n').count() + 1;
+    let line_text = text.lines().nth(line - 1).unwrap_or("").trim();
+    // the section of the span: the last header at or before its line
+    let section = text
+        .lines()
+        .take(line)
+        .map(str::trim)
+        .filter(|l| l.starts_with('[') && l.ends_with(']'))
+        .last()
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let path = |key: &str| match &section {
+        Some(sec) => format!("{sec}.{key}"),
+        None => key.to_string(),
+    };
+    let m = e.message();
+    let named = if m.starts_with("unknown field") {
+        let key = text[span.clone()].trim().trim_matches('"');
+        format!("{}: unknown key at line {line}", path(key))
+    } else if let Some(key) = m
+        .strip_prefix("missing field `")
+        .and_then(|r| r.split('`').next())
+    {
+        // the span is the section that lacks the key
+        format!("{}: missing (a required key) at line {line}", path(key))
+    } else if let Some((key, _)) = line_text.split_once('=') {
+        // a value of the wrong type: the span is the value
+        let key = key.trim().trim_matches('"');
+        format!("{}: {m} at line {line}", path(key))
+    } else {
+        return TireError::Syntax(msg);
+    };
+    TireError::Syntax(format!("{named}\n{msg}"))
+}
+
+fn poisson(q: &Q, key: &str) -> Result<f64, TireError> {
+    let v = quantity(q, key, Dim::Dimensionless)?;
+    in_range(key, key, v, &written(q))
+}
+
+/// The precision of table points when the file gives none: a drawing
+/// digitised to 0.01 in is within half of that.
+pub const DEFAULT_POINT_PRECISION: f64 = 0.005 * 0.0254;
+
+/// A table profile must be one side of a carcass midline, crown to bead:
+/// z = 0 at the crown, the radius falling point after point (so it cannot
+/// loop back; rounding may hold it level or raise it by twice the point
+/// precision near the crown), no repeated points and no zig-zag (a turn of
+/// more than 90 deg between neighbouring chords longer than the rounding is
+/// a mistyped point, not a carcass).
+fn table_shape(rho: &[f64], z: &[f64], precision: f64) -> Result<(), TireError> {
+    if z[0].abs() > 1e-9 * rho[0] {
+        return Err(key_err(
+            "carcass.z[0]",
+            "must be 0: the table starts at the crown, on the midplane",
+        ));
+    }
+    for i in 1..rho.len() {
+        let (dr, dz) = (rho[i] - rho[i - 1], z[i] - z[i - 1]);
+        if dr.hypot(dz) < 1e-9 * rho[0] {
+            return Err(key_err(
+                &format!("carcass.rho[{i}]"),
+                format!(
+                    "point {i} repeats point {} (drop one: points rounded to the same values \
+                     say nothing more)",
+                    i - 1
+                ),
+            ));
+        }
+        if dr > 2.0 * precision || (precision == 0.0 && dr >= 0.0) {
+            return Err(key_err(
+                &format!("carcass.rho[{i}]"),
+                format!(
+                    "{} m is above carcass.rho[{}] = {} m: the points run from the crown \
+                     (the largest radius) to the bead with the radius falling (unsorted, or a loop?)",
+                    rho[i],
+                    i - 1,
+                    rho[i - 1]
+                ),
+            ));
+        }
+    }
+    if z[1] <= 0.0 {
+        return Err(key_err(
+            "carcass.z[1]",
+            "must be above 0: the midline leaves the crown sideways",
+        ));
+    }
+    for i in 1..rho.len() - 1 {
+        let (dr, dz) = (rho[i] - rho[i - 1], z[i] - z[i - 1]);
+        let (dr2, dz2) = (rho[i + 1] - rho[i], z[i + 1] - z[i]);
+        let turn = (dr * dz2 - dz * dr2).atan2(dr * dr2 + dz * dz2).abs();
+        let long = dr.hypot(dz).min(dr2.hypot(dz2)) > 4.0 * precision;
+        if long && turn > std::f64::consts::FRAC_PI_2 {
+            return Err(key_err(
+                &format!("carcass.z[{i}]"),
+                format!(
+                    "the midline turns by {:.0} deg at point {i} (a zig-zag): the points \
+                     must follow the carcass from crown to bead",
+                    turn.to_degrees()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
+    let only = |allowed: &[&str]| -> Result<(), TireError> {
+        let present = [
+            ("crown_radius", c.crown_radius.is_some()),
+            ("bead_radius", c.bead_radius.is_some()),
+            ("bead_half_width", c.bead_half_width.is_some()),
+            ("max_width_radius", c.max_width_radius.is_some()),
+            ("rho", c.rho.is_some()),
+            ("z", c.z.is_some()),
+            ("point_precision", c.point_precision.is_some()),
+        ];
+        for (name, there) in present {
+            if there && !allowed.contains(&name) {
+                return Err(key_err(
+                    &format!("carcass.{name}"),
+                    format!("does not apply to profile = {:?}", c.profile),
+                ));
+            }
+        }
+        Ok(())
+    };
+    match c.profile.as_str() {
+        "netting" => {
+            only(&[
+                "crown_radius",
+                "bead_radius",
+                "bead_half_width",
+                "max_width_radius",
+            ])?;
+            let why = "a netting profile needs crown_radius and bead_radius";
+            let crown_radius = ranged(
+                required(&c.crown_radius, "carcass.crown_radius", why)?,
+                "carcass.crown_radius",
+                Dim::Length,
+            )?;
+            let bead_radius = ranged(
+                required(&c.bead_radius, "carcass.bead_radius", why)?,
+                "carcass.bead_radius",
+                Dim::Length,
+            )?;
+            if bead_radius >= crown_radius {
+                return Err(key_err(
+                    "carcass.bead_radius",
+                    "must be smaller than carcass.crown_radius",
+                ));
+            }
+            let closure = match (&c.bead_half_width, &c.max_width_radius) {
+                (Some(q), None) => NettingClosure::BeadHalfWidth(ranged(
+                    q,
+                    "carcass.bead_half_width",
+                    Dim::Length,
+                )?),
+                (None, Some(q)) => {
+                    let rm = ranged(q, "carcass.max_width_radius", Dim::Length)?;
+                    if !(bead_radius < rm && rm < crown_radius) {
+                        return Err(key_err(
+                            "carcass.max_width_radius",
+                            "must lie between carcass.bead_radius and carcass.crown_radius",
+                        ));
+                    }
+                    NettingClosure::MaxWidthRadius(rm)
+                }
+                _ => {
+                    return Err(key_err(
+                        "carcass.bead_half_width",
+                        "a netting profile needs exactly one of bead_half_width, max_width_radius",
+                    ));
+                }
+            };
+            Ok(Profile::Netting {
+                crown_radius,
+                bead_radius,
+                closure,
+            })
+        }
+        "table" => {
+            only(&["rho", "z", "point_precision"])?;
+            let read = |v: &Option<Vec<Q>>, key: &str| -> Result<Vec<f64>, TireError> {
+                let v = v
+                    .as_ref()
+                    .ok_or_else(|| key_err(key, "missing: a table profile needs rho and z"))?;
+                let n = v.len();
+                in_range("carcass.points", key, n as f64, &format!("{n} points"))?;
+                v.iter()
+                    .enumerate()
+                    .map(|(i, q)| {
+                        let label = format!("{key}[{i}]");
+                        let x = quantity(q, &label, Dim::Length)?;
+                        in_range(key, &label, x, &written(q))
+                    })
+                    .collect()
+            };
+            let rho = read(&c.rho, "carcass.rho")?;
+            let z = read(&c.z, "carcass.z")?;
+            if rho.len() != z.len() {
+                return Err(key_err(
+                    "carcass.z",
+                    format!("has {} points but carcass.rho has {}", z.len(), rho.len()),
+                ));
+            }
+            let precision = match &c.point_precision {
+                None => DEFAULT_POINT_PRECISION,
+                Some(q) => {
+                    let v = quantity(q, "carcass.point_precision", Dim::Length)?;
+                    in_range(
+                        "carcass.point_precision",
+                        "carcass.point_precision",
+                        v,
+                        &written(q),
+                    )?
+                }
+            };
+            table_shape(&rho, &z, precision)?;
+            Ok(Profile::Table { rho, z, precision })
+        }
+        other => Err(key_err(
+            "carcass.profile",
+            format!("{other:?} is not one of \"netting\", \"table\""),
+        )),
+    }
+}

@@ -1,0 +1,201 @@
+//! Line plots: load-deflection curves, the moves of a refine, and model B's
+//! traversal history.
+
+use super::scatter::draw_mark;
+use super::*;
+
+/// One or more x-y curves with axis labels.
+pub fn curves(
+    path: &Path,
+    format: ImageFormat,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[(&str, Vec<(f64, f64)>)],
+) -> Result<()> {
+    render!(
+        path,
+        format,
+        (800, 500),
+        draw_curves(title, x_desc, y_desc, series)
+    )
+}
+
+fn draw_curves<DB: DrawingBackend>(
+    root: &Area<DB>,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[(&str, Vec<(f64, f64)>)],
+) -> Result<()> {
+    let ((x0, x1), (y0, y1)) = padded_bounds(series.iter().flat_map(|s| s.1.iter().copied()));
+    let mut chart = xy_chart(root, title, x0..x1, y0..y1, x_desc, y_desc)?;
+    for (i, (name, pts)) in series.iter().enumerate() {
+        let colour = Palette99::pick(i).to_rgba();
+        chart
+            .draw_series(LineSeries::new(pts.iter().cloned(), colour.stroke_width(2)))
+            .map_err(err)?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
+    }
+    if series.len() > 1 {
+        draw_legend(&mut chart)?;
+    }
+    Ok(())
+}
+
+/// A design that moved between two evaluations: from the linear mode's
+/// objectives to the nonlinear mode's (`refine`).
+pub struct Move {
+    pub from: (f64, f64),
+    pub to: (f64, f64),
+    /// On the front of the second evaluation.
+    pub front: bool,
+}
+
+/// How far each design moved: a grey line from its first position (hollow
+/// circle) to its second (filled: red with a ring on the new front, light
+/// blue off it).
+pub fn moves(
+    path: &Path,
+    format: ImageFormat,
+    title: &str,
+    labels: &[String; 2],
+    m: &[Move],
+) -> Result<()> {
+    render!(path, format, (1100, 640), draw_moves(title, labels, m))
+}
+
+fn draw_moves<DB: DrawingBackend>(
+    root: &Area<DB>,
+    title: &str,
+    labels: &[String; 2],
+    m: &[Move],
+) -> Result<()> {
+    let (head, body) = root.split_vertically(34);
+    head.draw(&Text::new(title.to_string(), (16, 10), ("sans-serif", 15)))
+        .map_err(err)?;
+    let (main, side) = body.split_horizontally(860);
+    let ((x0, x1), (y0, y1)) = padded_bounds(m.iter().flat_map(|v| [v.from, v.to]));
+    let mut chart = xy_chart(&main, "", x0..x1, y0..y1, &labels[0], &labels[1])?;
+    chart
+        .draw_series(
+            m.iter()
+                .map(|v| PathElement::new(vec![v.from, v.to], GREY.stroke_width(1))),
+        )
+        .map_err(err)?;
+    chart
+        .draw_series(
+            m.iter()
+                .map(|v| Circle::new(v.from, 3, GREY.stroke_width(1))),
+        )
+        .map_err(err)?;
+    for front in [false, true] {
+        let k = if front { Mark::Front } else { Mark::Dominated };
+        chart
+            .draw_series(
+                m.iter()
+                    .filter(|v| v.front == front)
+                    .map(|v| Circle::new(v.to, k.radius(), k.fixed_colour().filled())),
+            )
+            .map_err(err)?;
+        if front {
+            chart
+                .draw_series(
+                    m.iter()
+                        .filter(|v| v.front)
+                        .map(|v| Circle::new(v.to, k.radius(), BLACK.stroke_width(1))),
+                )
+                .map_err(err)?;
+        }
+    }
+    let style = ("sans-serif", 13)
+        .into_font()
+        .into_text_style(&side)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    let on = m.iter().filter(|v| v.front).count();
+    let rows: [(Option<Mark>, String); 3] = [
+        (None, format!("linear ({})", m.len())),
+        (
+            Some(Mark::Dominated),
+            format!("nonlinear, dominated ({})", m.len() - on),
+        ),
+        (Some(Mark::Front), format!("nonlinear front ({on})")),
+    ];
+    for (n, (k, text)) in rows.into_iter().enumerate() {
+        let y = 16 + 20 * n as i32;
+        match k {
+            Some(k) => draw_mark(&side, (20, y), k, k.fixed_colour())?,
+            None => side
+                .draw(&Circle::new((20, y), 3, GREY.stroke_width(1)))
+                .map_err(err)?,
+        }
+        side.draw(&Text::new(text, (32, y), style.clone()))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The seed's Fig. 17 quantities against time: obstacle height under the
+/// axle, vertical axle displacement, horizontal force.
+pub fn history(
+    path: &Path,
+    format: ImageFormat,
+    r: &crate::solvers::obstacle::ObstacleReport,
+    run: &crate::solvers::obstacle::Run,
+) -> Result<()> {
+    render!(path, format, (900, 760), draw_history(r, run))
+}
+
+fn draw_history<DB: DrawingBackend>(
+    root: &Area<DB>,
+    r: &crate::solvers::obstacle::ObstacleReport,
+    run: &crate::solvers::obstacle::Run,
+) -> Result<()> {
+    let (title, body) = root.split_vertically(30);
+    title
+        .draw(&Text::new(
+            format!(
+                "{} over {} at {:.1} ft/s, {:.0} lbf, {} segments",
+                r.tire,
+                r.obstacle,
+                r.speed_m_per_s / 0.3048,
+                r.static_load_N / 4.448_221_615_260_5,
+                r.segments
+            ),
+            (20, 8),
+            ("sans-serif", 16),
+        ))
+        .map_err(err)?;
+    let panels = body.split_evenly((3, 1));
+    let h = &run.history;
+    let t: Vec<f64> = h.iter().map(|s| s.t).collect();
+    let series: [(&str, Vec<f64>); 3] = [
+        (
+            "obstacle height under the axle (in)",
+            h.iter().map(|s| s.ground / 0.0254).collect(),
+        ),
+        (
+            "vertical axle displacement z (in)",
+            h.iter().map(|s| s.z / 0.0254).collect(),
+        ),
+        (
+            "horizontal force on the axle fx (lbf)",
+            h.iter().map(|s| s.fx / 4.448_221_615_260_5).collect(),
+        ),
+    ];
+    let t1 = t.last().copied().unwrap_or(1.0).max(1e-6);
+    for (area, (name, v)) in panels.iter().zip(series.iter()) {
+        let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let pad = ((hi - lo).abs() * 0.08).max(1e-3);
+        let mut chart = xy_chart(area, "", 0.0..t1, (lo - pad)..(hi + pad), "time (s)", name)?;
+        chart
+            .draw_series(LineSeries::new(
+                t.iter().cloned().zip(v.iter().cloned()),
+                BLUE.stroke_width(2),
+            ))
+            .map_err(err)?;
+    }
+    Ok(())
+}

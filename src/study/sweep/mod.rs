@@ -1,0 +1,25 @@
+//! Design sweeps: sweep files, design spaces, batched parallel evaluation in
+//! stages, resumable output, shards and their merge.
+//!
+//! Imports run down this list: outputs -> spec -> space -> table -> reasons
+//! -> tally -> front -> folder -> stages -> run -> merge, pick, refine,
+//! sensitivity (docs/architecture.md).
+
+pub mod evaluate;
+pub mod folder;
+pub mod front;
+pub mod merge;
+pub mod outputs;
+pub mod pick;
+pub mod reasons;
+pub mod refine;
+pub mod run;
+pub mod sensitivity;
+pub mod space;
+pub mod spec;
+pub mod stages;
+pub mod table;
+pub mod tally;
+
+pub use merge::merge;
+pub use spec::load_spec;

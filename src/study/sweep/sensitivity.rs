@@ -1,0 +1,279 @@
+//! `tiresweep sensitivity DIR` (README "Sensitivity"): Sobol indices of the
+//! outputs of a Saltelli sweep, per output and axis, with bootstrap
+//! intervals ([`crate::study::sobol`]), as CSV and a bar chart.
+
+use super::spec::{Method, SweepSpec};
+use super::table::Results;
+use crate::model::error::{Context, Error, Result};
+use crate::study::sobol::{self, Indices, Row};
+use crate::{bail_input, input_err};
+use plotters::prelude::*;
+use serde::Serialize;
+use std::path::Path;
+
+/// Confidence of the bootstrap intervals.
+pub const CONFIDENCE: f64 = 0.95;
+
+/// One line of sensitivity.csv.
+#[derive(Clone, Debug, Serialize)]
+#[allow(non_snake_case)]
+pub struct IndexRow {
+    pub output: String,
+    pub axis: String,
+    pub S1: f64,
+    pub S1_low: f64,
+    pub S1_high: f64,
+    pub ST: f64,
+    pub ST_low: f64,
+    pub ST_high: f64,
+    /// Base rows used.
+    pub rows: usize,
+}
+
+/// The indices of a sweep's outputs.
+pub struct Study {
+    pub axes: Vec<String>,
+    /// (output, indices), in column order.
+    pub outputs: Vec<(String, Indices)>,
+    /// Outputs that do not vary over the usable rows (no indices).
+    pub constant: Vec<String>,
+    /// Base rows in the sweep, and those with a failed or missing design
+    /// (dropped for every output).
+    pub base_rows: usize,
+    pub failed_rows: usize,
+}
+
+impl Study {
+    /// Read DIR/sweep.toml and DIR/results.csv; `names` picks outputs
+    /// (empty: every output of the sweep).
+    pub fn read(dir: &Path, names: &[String], resamples: usize) -> Result<Study> {
+        let spec = super::load_spec(&dir.join("sweep.toml"))
+            .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
+            .with_units(super::folder::stored_units(dir)?);
+        let results = Results::read(&dir.join("results.csv"))?;
+        Self::of(&spec, &results, names, resamples)
+    }
+
+    pub fn of(
+        spec: &SweepSpec,
+        results: &Results,
+        names: &[String],
+        resamples: usize,
+    ) -> Result<Study> {
+        if spec.method != Method::Saltelli {
+            bail_input!(
+                "sensitivity: the sweep was sampled with {:?}; Sobol indices need [sampling] method = \"saltelli\"",
+                spec.method
+            );
+        }
+        // by the table's names; an SI name also picks its `us` column
+        let si = super::outputs::output_names(spec.obstacle.is_some());
+        let all: Vec<String> = si
+            .iter()
+            .map(|n| crate::report::columns::output(n, spec.units).name)
+            .collect();
+        let outputs: Vec<String> = if names.is_empty() {
+            all
+        } else {
+            names
+                .iter()
+                .map(|n| match si.iter().position(|s| s == n) {
+                    Some(i) => Ok(all[i].clone()),
+                    None if all.contains(n) => Ok(n.clone()),
+                    None => Err(input_err!(
+                        "--output: {n:?} is not an output; outputs are: {}",
+                        all.join(", ")
+                    )),
+                })
+                .collect::<Result<_>>()?
+        };
+        let d = spec.axes.len();
+        let base_rows = spec.samples;
+        let ids = results.ids()?;
+        let status = results.col("status")?;
+        // row index of each design id (ok designs only)
+        let mut at = vec![None; spec.total()];
+        for (r, &id) in ids.iter().enumerate() {
+            if id < at.len() && results.rows[r][status] == "ok" {
+                at[id] = Some(r);
+            }
+        }
+        let complete = |j: usize| (0..d + 2).all(|k| at[j * (d + 2) + k].is_some());
+        let failed_rows = (0..base_rows).filter(|&j| !complete(j)).count();
+        let mut study = Study {
+            axes: spec
+                .axes
+                .iter()
+                .map(|a| a.column(spec.units).name)
+                .collect(),
+            outputs: vec![],
+            constant: vec![],
+            base_rows,
+            failed_rows,
+        };
+        for name in outputs {
+            let c = results.col(&name)?;
+            let value = |id: usize| -> f64 {
+                at[id]
+                    .and_then(|r| results.rows[r][c].parse().ok())
+                    .unwrap_or(f64::NAN)
+            };
+            let rows: Vec<Row> = (0..base_rows)
+                .map(|j| {
+                    let b = j * (d + 2);
+                    Row {
+                        a: value(b),
+                        b: value(b + 1),
+                        ab: (0..d).map(|i| value(b + 2 + i)).collect(),
+                    }
+                })
+                .collect();
+            // centred on the mean of A and B (as SALib does): the indices
+            // are unchanged in expectation, but the first-order estimator's
+            // variance grows with the square of the mean (an output of 1e4
+            // that varies by 30 % would need thousands of rows)
+            let finite: Vec<f64> = rows
+                .iter()
+                .flat_map(|r| [r.a, r.b])
+                .filter(|v| v.is_finite())
+                .collect();
+            let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+            let rows: Vec<Row> = rows
+                .into_iter()
+                .map(|r| Row {
+                    a: r.a - mean,
+                    b: r.b - mean,
+                    ab: r.ab.iter().map(|v| v - mean).collect(),
+                })
+                .collect();
+            match sobol::indices(&rows, d, resamples, CONFIDENCE) {
+                Some(ix) => study.outputs.push((name, ix)),
+                None => study.constant.push(name),
+            }
+        }
+        Ok(study)
+    }
+
+    pub fn rows(&self) -> Vec<IndexRow> {
+        let mut out = vec![];
+        for (name, ix) in &self.outputs {
+            for (i, axis) in self.axes.iter().enumerate() {
+                let (f, t) = (ix.first[i], ix.total[i]);
+                out.push(IndexRow {
+                    output: name.clone(),
+                    axis: axis.clone(),
+                    S1: f.value,
+                    S1_low: f.low,
+                    S1_high: f.high,
+                    ST: t.value,
+                    ST_low: t.low,
+                    ST_high: t.high,
+                    rows: ix.rows,
+                });
+            }
+        }
+        out
+    }
+
+    /// Bar chart: one panel per output, S1 and ST per axis with their
+    /// intervals.
+    pub fn plot(&self, path: &Path) -> Result<()> {
+        let err = |e: &dyn std::fmt::Display| Error::Plot(e.to_string());
+        let cols = 3usize;
+        let n = self.outputs.len().max(1);
+        let nrows = n.div_ceil(cols);
+        let (w, h) = (420u32, 260u32);
+        crate::report::plot::fonts();
+        let root = SVGBackend::new(path, (w * cols as u32, h * nrows as u32)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let panels = root.split_evenly((nrows, cols));
+        let d = self.axes.len();
+        let short: Vec<&str> = self
+            .axes
+            .iter()
+            .map(|a| a.rsplit('.').next().unwrap_or(a))
+            .collect();
+        for ((name, ix), area) in self.outputs.iter().zip(&panels) {
+            let top = ix
+                .first
+                .iter()
+                .chain(&ix.total)
+                .map(|e| e.high)
+                .fold(1.0, f64::max);
+            let bottom = ix.first.iter().map(|e| e.low).fold(0.0, f64::min).max(-0.5);
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("{name} ({} rows)", ix.rows), ("sans-serif", 14))
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(40)
+                // headroom above the bars for the legend
+                .build_cartesian_2d(-0.5..(d as f64 - 0.5), bottom..top * 1.4)
+                .map_err(|e| err(&e))?;
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(d.max(2))
+                .x_label_formatter(&|x| {
+                    let i = x.round();
+                    if (x - i).abs() < 1e-9 && i >= 0.0 && (i as usize) < d {
+                        short[i as usize].to_string()
+                    } else {
+                        String::new()
+                    }
+                })
+                .y_desc("Sobol index")
+                .draw()
+                .map_err(|e| err(&e))?;
+            for (k, (est, colour, label)) in [
+                (&ix.first, BLUE.mix(0.7), "S1 (first order)"),
+                (&ix.total, RED.mix(0.5), "ST (total)"),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let dx = if k == 0 { -0.2 } else { 0.2 };
+                chart
+                    .draw_series(est.iter().enumerate().map(|(i, e)| {
+                        let x = i as f64 + dx;
+                        Rectangle::new([(x - 0.18, 0.0), (x + 0.18, e.value)], colour.filled())
+                    }))
+                    .map_err(|e| err(&e))?
+                    .label(label)
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 4), (x + 10, y + 4)], colour.filled())
+                    });
+                chart
+                    .draw_series(est.iter().enumerate().map(|(i, e)| {
+                        let x = i as f64 + dx;
+                        PathElement::new(vec![(x, e.low), (x, e.high)], BLACK)
+                    }))
+                    .map_err(|e| err(&e))?;
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 11))
+                .draw()
+                .map_err(|e| err(&e))?;
+        }
+        root.present().map_err(|e| err(&e))?;
+        Ok(())
+    }
+}
+
+/// Write DIR/sensitivity.csv and DIR/sensitivity.svg (both or neither).
+pub fn write(dir: &Path, study: &Study) -> Result<()> {
+    if study.outputs.is_empty() {
+        return Err(input_err!(
+            "sensitivity: no output varies over the {} usable base rows of {}",
+            study.base_rows - study.failed_rows,
+            study.base_rows
+        ));
+    }
+    let mut files = crate::report::output::Outputs::new();
+    files.csv(&dir.join("sensitivity.csv"), &study.rows())?;
+    files.write(&dir.join("sensitivity.svg"), |tmp| study.plot(tmp))?;
+    files.commit()
+}

@@ -1,0 +1,361 @@
+//! The GPU assembly backend against the CPU reference (`energy::assemble`).
+//!
+//! These tests need a wgpu adapter with f64 shaders; a software one
+//! (Mesa's llvmpipe) is admitted explicitly. Without any adapter they print
+//! "skipped: no GPU adapter" and pass, unless `TIRESWEEP_REQUIRE_GPU=1`,
+//! which CI sets so that the GPU path cannot silently stop being tested.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::sync::OnceLock;
+use tiresweep::backend::assembly::{Assembler, AssemblyJob};
+use tiresweep::backend::gpu::{GpuAssembler, GpuError};
+use tiresweep::model::basis::BasisTables;
+use tiresweep::model::design::Design;
+use tiresweep::model::energy::{self, EnergyTerms, HarmonicMatrices, Scope};
+use tiresweep::model::geometry::Midline;
+use tiresweep::model::tire::{AngleLaw, Profile, Tire};
+use tiresweep::solvers::inflation::{self, STAGE1_TERMS};
+
+/// One device for every test of this file (opening llvmpipe and compiling
+/// the pipelines is the slow part).
+fn gpu() -> Option<&'static GpuAssembler> {
+    static GPU: OnceLock<Result<GpuAssembler, GpuError>> = OnceLock::new();
+    match GPU.get_or_init(|| GpuAssembler::new(true)) {
+        Ok(g) => Some(g),
+        Err(e) => {
+            if std::env::var("TIRESWEEP_REQUIRE_GPU").is_ok_and(|v| v == "1") {
+                panic!("TIRESWEEP_REQUIRE_GPU=1 but the GPU backend is unavailable: {e}");
+            }
+            eprintln!("skipped: no GPU adapter ({e})");
+            None
+        }
+    }
+}
+
+/// A random design around one of the example tires: plies, angles, cord
+/// and rubber, pressure, netting closure, and table profiles built from a
+/// netting midline with perturbed points.
+fn random_tire(rng: &mut ChaCha8Rng, n: usize, q: usize) -> Option<Tire> {
+    let name = if rng.random_bool(0.5) {
+        "cooper-8.00-14"
+    } else {
+        "wes-9.00-14-2pr"
+    };
+    let mut t = Tire::load(name).unwrap();
+    t.model.meridional_terms = n;
+    t.model.quadrature_points = q;
+    t.plies.count = rng.random_range(2..=8);
+    t.plies.crown_angle = rng.random_range(28.0f64..42.0).to_radians();
+    t.plies.cord_modulus *= rng.random_range(0.5..2.0);
+    t.plies.end_count *= rng.random_range(0.8..1.2);
+    t.plies.angle_law = if rng.random_bool(0.8) {
+        AngleLaw::Pantograph
+    } else {
+        AngleLaw::Constant
+    };
+    t.rubber.shear_modulus *= rng.random_range(0.5..2.0);
+    t.pressure *= rng.random_range(0.5..2.0);
+    if let Profile::Netting { closure, .. } = &mut t.profile {
+        use tiresweep::model::tire::NettingClosure::*;
+        if let BeadHalfWidth(h) = closure {
+            *h *= rng.random_range(0.9..1.1);
+        }
+    }
+    if rng.random_bool(0.3) {
+        // a table profile: points of the netting midline, slightly moved
+        let m = Midline::of_tire(&t).ok()?;
+        let k = rng.random_range(8..16);
+        let l = m.half_length;
+        let pts: Vec<_> = (0..k)
+            .map(|i| m.point(l * i as f64 / (k - 1) as f64))
+            .collect();
+        let scale = 2e-3 * l / k as f64;
+        let rho = pts.iter().map(|p| p.rho).collect();
+        let z = pts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                if i == 0 {
+                    0.0
+                } else {
+                    p.z + scale * rng.random_range(-1.0..1.0)
+                }
+            })
+            .collect();
+        // interpolated exactly, or smoothed at the default 0.005 in
+        let precision = if rng.random_bool(0.5) { 0.0 } else { 1.27e-4 };
+        t.profile = Profile::Table { rho, z, precision };
+    }
+    Some(t)
+}
+
+/// Largest |a - b| over the largest |b| of each matrix, worst over the six.
+fn relative_difference(gpu: &HarmonicMatrices, cpu: &HarmonicMatrices) -> f64 {
+    let pairs = std::iter::once((&gpu.p0_cos, &cpu.p0_cos)).chain(gpu.p.iter().zip(&cpu.p));
+    let mut worst: f64 = 0.0;
+    for (g, c) in pairs {
+        assert_eq!((g.nrows(), g.ncols()), (c.nrows(), c.ncols()));
+        let (mut diff, mut scale): (f64, f64) = (0.0, 0.0);
+        for j in 0..c.ncols() {
+            for i in 0..c.nrows() {
+                diff = diff.max((g[(i, j)] - c[(i, j)]).abs());
+                scale = scale.max(c[(i, j)].abs());
+            }
+        }
+        // a matrix the CPU leaves zero must come back exactly zero
+        worst = worst.max(if scale == 0.0 {
+            if diff == 0.0 { 0.0 } else { f64::INFINITY }
+        } else {
+            diff / scale
+        });
+    }
+    worst
+}
+
+/// Jobs of every kind: stage 1 at both scopes, stage 2 with and without
+/// prestress and -p V2 (the prestress of each design's own inflation).
+#[test]
+fn gpu_matches_cpu_over_random_designs() {
+    let Some(gpu) = gpu() else { return };
+    let mut rng = ChaCha8Rng::seed_from_u64(2026);
+    let mut worst: f64 = 0.0;
+    let (mut count, mut table) = (0, 0);
+    for (n, q, designs) in [
+        (4, 12, 80),
+        (6, 20, 80),
+        (9, 27, 60),
+        (16, 48, 60),
+        (5, 61, 40),
+    ] {
+        let basis = BasisTables::new(n, q);
+        let mut built = Vec::new();
+        while built.len() < designs {
+            // some random combinations are not buildable (no netting shape,
+            // cord volume fraction): skip them
+            let Some(t) = random_tire(&mut rng, n, q) else {
+                continue;
+            };
+            let Ok(d) = Design::new(&t, &basis) else {
+                continue;
+            };
+            let Ok(inf) = inflation::inflate(&d, &basis) else {
+                continue;
+            };
+            table += usize::from(matches!(t.profile, Profile::Table { .. }));
+            built.push((d, inf));
+        }
+        let jobs: Vec<AssemblyJob> = built
+            .iter()
+            .enumerate()
+            .map(|(i, (d, inf))| {
+                let (terms, scope) = match i % 4 {
+                    0 => (STAGE1_TERMS, Scope::Axisymmetric),
+                    1 => (STAGE1_TERMS, Scope::All),
+                    2 => (
+                        EnergyTerms {
+                            prestress: Some(&inf.n0),
+                            pressure_v2: d.tire.pressure,
+                        },
+                        Scope::All,
+                    ),
+                    _ => (
+                        EnergyTerms {
+                            prestress: Some(&inf.n0),
+                            pressure_v2: 0.0,
+                        },
+                        if rng.random_bool(0.5) {
+                            Scope::All
+                        } else {
+                            Scope::Axisymmetric
+                        },
+                    ),
+                };
+                AssemblyJob {
+                    nodes: &d.nodes,
+                    terms,
+                    scope,
+                }
+            })
+            .collect();
+        let got = gpu.assemble_batch(&basis, &jobs).unwrap();
+        assert_eq!(got.len(), jobs.len());
+        for (g, j) in got.iter().zip(&jobs) {
+            let c = energy::assemble(&basis, j.nodes, &j.terms, j.scope);
+            let r = relative_difference(g, &c);
+            assert!(r < 1e-11, "N {n} Q {q}: relative difference {r:e}");
+            worst = worst.max(r);
+            count += 1;
+        }
+    }
+    eprintln!(
+        "GPU ({}) vs CPU assembly: largest relative matrix difference {worst:.2e} over {count} designs",
+        gpu.device()
+    );
+    // the sample covers both profile kinds
+    assert!(
+        table > 20 && table < count - 20,
+        "{table} table profiles of {count}"
+    );
+}
+
+/// Reused buffers: a small batch after a large one, a batch with another
+/// basis, and an empty batch give what the CPU gives.
+#[test]
+fn buffers_are_reused_across_batch_sizes_and_bases() {
+    let Some(gpu) = gpu() else { return };
+    let mut t = Tire::load("cooper-8.00-14").unwrap();
+    for (n, q) in [(8, 24), (3, 10), (8, 24)] {
+        t.model.meridional_terms = n;
+        let basis = BasisTables::new(n, q);
+        let d = Design::new(&t, &basis).unwrap();
+        for size in [33, 1] {
+            let jobs = vec![
+                AssemblyJob {
+                    nodes: &d.nodes,
+                    terms: STAGE1_TERMS,
+                    scope: Scope::All,
+                };
+                size
+            ];
+            let got = gpu.assemble_batch(&basis, &jobs).unwrap();
+            let c = energy::assemble(&basis, &d.nodes, &STAGE1_TERMS, Scope::All);
+            assert_eq!(got.len(), size);
+            for g in &got {
+                assert!(relative_difference(g, &c) < 1e-11);
+            }
+        }
+        assert!(gpu.assemble_batch(&basis, &[]).unwrap().is_empty());
+    }
+}
+
+/// A job that does not fit its basis is an error naming the job, not a
+/// panic or an out-of-bounds read on the device.
+#[test]
+fn mismatched_job_is_an_error() {
+    let Some(gpu) = gpu() else { return };
+    let t = Tire::load("cooper-8.00-14").unwrap();
+    let d = Design::new(&t, &BasisTables::new(4, 12)).unwrap();
+    let other = BasisTables::new(4, 14);
+    let jobs = [AssemblyJob {
+        nodes: &d.nodes,
+        terms: STAGE1_TERMS,
+        scope: Scope::All,
+    }];
+    let e = gpu.assemble_batch(&other, &jobs).unwrap_err();
+    assert_eq!(e.backend, "gpu");
+    assert!(
+        e.message.contains("batch of 1 designs, job 0")
+            && e.message
+                .contains("12 points and 12 laminates for a 14-point basis"),
+        "{e}"
+    );
+}
+
+/// A lost device fails the batch with an error that names it; it does not
+/// panic, and later batches fail the same way.
+#[test]
+fn lost_device_is_an_error_naming_the_batch() {
+    if gpu().is_none() {
+        return;
+    }
+    let own = GpuAssembler::new(true).unwrap();
+    let t = Tire::load("cooper-8.00-14").unwrap();
+    let basis = BasisTables::new(4, 12);
+    let d = Design::new(&t, &basis).unwrap();
+    let jobs = vec![
+        AssemblyJob {
+            nodes: &d.nodes,
+            terms: STAGE1_TERMS,
+            scope: Scope::All,
+        };
+        2
+    ];
+    assert!(own.assemble_batch(&basis, &jobs).is_ok());
+    own.destroy_device();
+    for _ in 0..2 {
+        let e = own.assemble_batch(&basis, &jobs).unwrap_err();
+        eprintln!("{e}");
+        assert!(e.message.contains("batch of 2 designs"), "{e}");
+        assert!(e.message.to_lowercase().contains("lost"), "{e}");
+    }
+}
+
+/// `gpu-info`'s text lists every adapter with its f64 support and says
+/// which one `--backend gpu` and `--backend auto` would use.
+#[test]
+fn gpu_info_lists_every_adapter_and_the_choice() {
+    let all = tiresweep::backend::gpu::adapters();
+    let report = tiresweep::backend::gpu::adapters_report();
+    eprintln!("{report}");
+    if all.is_empty() {
+        assert!(report.contains("no adapter found"), "{report}");
+    }
+    for (i, a) in all.iter().enumerate() {
+        assert!(
+            report.contains(&format!("adapter {i}: {}", a.name)),
+            "{report}"
+        );
+    }
+    let yes = all.iter().filter(|a| a.f64).count();
+    assert_eq!(
+        report.matches("SHADER_F64)      yes").count(),
+        yes,
+        "{report}"
+    );
+    assert_eq!(
+        report.matches("SHADER_F64)      no").count(),
+        all.len() - yes
+    );
+    match tiresweep::backend::gpu::selected_adapter(false) {
+        Ok(a) => {
+            assert!(!a.software || std::env::var("WGPU_ADAPTER_NAME").is_ok());
+            assert!(report.contains(&format!("{}\n", a.label())), "{report}");
+            assert!(report.contains("--backend auto would use: gpu on adapter"));
+        }
+        Err(e) => {
+            assert!(
+                report.contains(&format!("--backend gpu would use: none: {e}")),
+                "{report}"
+            );
+            assert!(report.contains("--backend auto would use: cpu"), "{report}");
+        }
+    }
+}
+
+/// A batch larger than a chunk runs in several chunks, in job order, each
+/// design's matrices as the CPU's.
+#[test]
+fn chunked_batch_keeps_job_order() {
+    if gpu().is_none() {
+        return;
+    }
+    let own = GpuAssembler::new(true).unwrap().with_chunk_limit(7);
+    let basis = BasisTables::new(5, 15);
+    let designs: Vec<Design> = (2..=6)
+        .map(|plies| {
+            let mut t = Tire::load("cooper-8.00-14").unwrap();
+            t.model.meridional_terms = 5;
+            t.plies.count = plies;
+            Design::new(&t, &basis).unwrap()
+        })
+        .collect();
+    // 23 jobs: 3 full chunks and a partial one, scopes alternating
+    let jobs: Vec<AssemblyJob> = (0..23)
+        .map(|i| AssemblyJob {
+            nodes: &designs[i % designs.len()].nodes,
+            terms: STAGE1_TERMS,
+            scope: if i % 3 == 0 {
+                Scope::Axisymmetric
+            } else {
+                Scope::All
+            },
+        })
+        .collect();
+    let got = own.assemble_batch(&basis, &jobs).unwrap();
+    assert_eq!(got.len(), 23);
+    for (g, j) in got.iter().zip(&jobs) {
+        let c = energy::assemble(&basis, j.nodes, &j.terms, j.scope);
+        assert!(relative_difference(g, &c) < 1e-11);
+    }
+}
