@@ -1,5 +1,5 @@
 #!/bin/sh
-# README "Performance": the shipped sweeps' results.csv of the binary BIN
+# docs/performance.md: the shipped sweeps' results.csv of the binary BIN
 # against those of a reference binary REF, column by column (1e-9 relative).
 # Usage: sh benches/check_outputs.sh REF BIN [DIR]
 set -e

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Compare two results.csv files column by column (README "Performance").
+"""Compare two results.csv files column by column (docs/performance.md).
 
 Usage: python3 benches/compare_results.py BEFORE.csv AFTER.csv [REL_TOL]
 

@@ -1,4 +1,4 @@
-"""README "Performance": the pandas + moocore counterpart of `tiresweep pareto`
+"""docs/performance.md: the pandas + moocore counterpart of `tiresweep pareto`
 on a narrow results table (design_id, f1, f2, f3, status), all minimised.
 Usage: python3 benches/pareto_pandas.py DIR/narrow/results.csv
 (tables from `cargo run --release --example big_results narrow DIR/narrow 1000000`;

@@ -1,5 +1,5 @@
 #!/bin/sh
-# README "Performance": pareto and merge on large tables, time and peak memory.
+# docs/performance.md: pareto and merge on large tables, time and peak memory.
 # Needs GNU time (apt-get install time). Usage: sh benches/results.sh [DIR]
 set -e
 D=${1:-/tmp/tiresweep-bench}

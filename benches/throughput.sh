@@ -1,5 +1,5 @@
 #!/bin/sh
-# README "Performance": sweep throughput and single-solve phases of a build,
+# docs/performance.md: sweep throughput and single-solve phases of a build,
 # optionally against reference binaries, runs alternated (this machine is
 # shared: compare medians of alternated runs, never single runs).
 # Each sweep figure is given twice: the rate the sweep prints (designs over

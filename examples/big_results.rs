@@ -1,4 +1,4 @@
-//! Large results tables for the README "Performance" figures of `pareto` and
+//! Large results tables for the docs/performance.md figures of `pareto` and
 //! `merge` (streamed, in bounded memory):
 //!
 //!     cargo run --release --example big_results -- wide DIR ROWS

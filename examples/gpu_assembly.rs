@@ -1,4 +1,4 @@
-//! Assembly throughput of the two backends (README "GPU backend"): the
+//! Assembly throughput of the two backends (docs/architecture.md, "GPU backend internals"): the
 //! stage-2 matrices (every harmonic, prestress and -p V2) of batches of
 //! cooper-tire variants at the default N = 16, Q = 48, timed on the CPU
 //! (`assembly::Cpu`, rayon over designs) and on the GPU backend:

@@ -1,4 +1,4 @@
-//! Per-stage timings of the staged sweep pipeline (README "Performance"):
+//! Per-stage timings of the staged sweep pipeline (docs/performance.md):
 //! prepare, assemble (both passes) and solve (inflation + loading) per design,
 //! for batches of 1, 64, 1024 and 8192 designs of a sweep file (its ids
 //! cycled when the batch is larger than the sweep), stages run one after the

@@ -1,4 +1,4 @@
-//! Discretisation study (README "Discretisation and convergence"): load and
+//! Discretisation study (docs/model.md §13.5): load and
 //! patch length of the cooper tire at 1 in for given N K Q ns nt quintuples:
 //! `cargo run --release --example study -- 16 32 48 8 24  32 64 96 8 24`.
 

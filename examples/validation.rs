@@ -1,4 +1,4 @@
-//! Prints the README's validation figures (MODEL.md A8, A9):
+//! Prints the README's validation figures (docs/model.md §13):
 //! `cargo run --release --example validation`.
 
 use tiresweep::model::basis::BasisTables;

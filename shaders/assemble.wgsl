@@ -1,4 +1,4 @@
-// Shell matrices of a batch of designs (MODEL.md A3-A5): the GPU twin of
+// Shell matrices of a batch of designs (docs/model.md §4-6): the GPU twin of
 // energy::assemble. f64 throughout; no transcendental function is used
 // (Vulkan has none for f64): sin/cos of the normal angle, the basis tables
 // and the quadrature weights come tabulated from the CPU.

@@ -13,7 +13,7 @@ fn main() -> ExitCode {
     // glibc maps every block above 128 kB afresh and hands freed heap tops
     // above 128 kB back to the kernel: each design of a sweep then pays page
     // faults for its contact compliance (192 x 192) and factors, about 60
-    // per design (README "Performance"). Blocks up to 4 MB come from the
+    // per design (docs/performance.md). Blocks up to 4 MB come from the
     // heap and 8 MB of free top stay mapped instead (the bound on what a
     // run keeps beyond its live data).
     #[cfg(all(target_os = "linux", target_env = "gnu"))]

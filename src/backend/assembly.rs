@@ -1,8 +1,8 @@
 //! The batch assembly seam between the model and the backends.
 //!
-//! A sweep evaluates designs in batches and in stages (README "Architecture"):
+//! A sweep evaluates designs in batches and in stages (docs/architecture.md):
 //! *prepare* (tire -> midline, laminate, node tables; CPU), *assemble* (the
-//! integrands of MODEL.md A5 at the quadrature points, for every design of
+//! integrands of docs/model.md §6 at the quadrature points, for every design of
 //! the batch at once: the backend's job), *solve* (faer, rayon over designs).
 //! Stage 1 -> prestress -> stage 2 means two assembly passes per batch: one
 //! with [`crate::solvers::inflation::STAGE1_TERMS`], one with each design's
@@ -31,11 +31,27 @@ pub struct AssemblyError {
     pub message: String,
 }
 
+/// Which kind of backend an [`Assembler`] is (`summary.json` `backend`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Cpu,
+    Gpu,
+}
+
+impl Kind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Cpu => "cpu",
+            Kind::Gpu => "gpu",
+        }
+    }
+}
+
 /// Assembles the harmonic matrices of a batch of designs that share one
 /// basis table.
 pub trait Assembler: Send + Sync {
     /// The kind of backend (the CPU path is also the fallback of the others).
-    fn kind(&self) -> super::Kind;
+    fn kind(&self) -> Kind;
     /// The device used (adapter name for a GPU, `"cpu"` otherwise).
     fn device(&self) -> String;
     /// The matrices of each job, in job order (jobs with identical inputs
@@ -56,8 +72,8 @@ pub trait Assembler: Send + Sync {
 pub struct Cpu;
 
 impl Assembler for Cpu {
-    fn kind(&self) -> super::Kind {
-        super::Kind::Cpu
+    fn kind(&self) -> Kind {
+        Kind::Cpu
     }
 
     fn device(&self) -> String {

@@ -2,17 +2,20 @@
 //! count flags checked against their ranges, JSON in a unit system, and
 //! solver errors that name the flag.
 
+use crate::backend::Backend;
 use crate::model::limits;
 use crate::model::tire::Tire;
 use crate::model::units::{self, Dim};
 use crate::report::columns::{self, System};
 use crate::solvers::loading::LoadSolver;
 use crate::study::sweep;
+use crate::study::sweep::folder::Shard;
 use anyhow::Result;
+use clap::ValueEnum;
 
 /// Load a tire with `--set key.path=value` overrides (each checked like a
 /// sweep axis), then a `--pressure` override.
-pub fn load_tire_with(name: &str, pressure: Option<&str>, sets: &[String]) -> Result<Tire> {
+pub(crate) fn load_tire_with(name: &str, pressure: Option<&str>, sets: &[String]) -> Result<Tire> {
     if pressure.is_some()
         && sets
             .iter()
@@ -61,7 +64,7 @@ pub fn json<T: serde::Serialize>(r: &T, sys: System) -> Result<String> {
 }
 
 /// Name the flag in a solver error (whose text names the quantity only).
-pub fn blame(flag: &str, e: impl std::fmt::Display) -> anyhow::Error {
+pub(crate) fn blame(flag: &str, e: impl std::fmt::Display) -> anyhow::Error {
     let e = e.to_string();
     if e.starts_with(&format!("{flag}:")) {
         anyhow::anyhow!(e)
@@ -71,7 +74,7 @@ pub fn blame(flag: &str, e: impl std::fmt::Display) -> anyhow::Error {
 }
 
 /// A deflection flag that the tire can take: at most half its section height.
-pub fn within_reach(flag: &str, text: &str, h: f64, solver: &LoadSolver) -> Result<()> {
+pub(crate) fn within_reach(flag: &str, text: &str, h: f64, solver: &LoadSolver) -> Result<()> {
     let h_max = solver.max_deflection();
     if h > h_max {
         let unit = units::unit_of(text, Dim::Length).unwrap_or("m");
@@ -86,11 +89,61 @@ pub fn within_reach(flag: &str, text: &str, h: f64, solver: &LoadSolver) -> Resu
 
 /// The end of `sweep` and `merge`: failure reasons, constraint counts, the
 /// best design per objective and the best-ranked one (also in summary.json).
-pub fn print_findings(s: &sweep::run::Summary) {
+pub(crate) fn print_findings(s: &sweep::run::Summary) {
     for line in s.findings.lines() {
         crate::note!("{line}");
     }
     if let Some(id) = s.front_rank_1_design_id {
         crate::note!("front_rank 1 (nearest the ideal point): design {id}");
+    }
+}
+
+/// `--format` of the single-design commands.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub(crate) enum Format {
+    Table,
+    Json,
+}
+
+/// The flags of the commands that evaluate designs in batches (`sweep`,
+/// `refine`).
+#[derive(clap::Args, Debug)]
+pub(crate) struct Workers {
+    /// Worker threads (default: all cores).
+    #[arg(long, allow_hyphen_values = true)]
+    threads: Option<String>,
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Evaluate shard I of N (ids with id % N == I), into DIR/shard-I-of-N.
+    #[arg(long, allow_hyphen_values = true)]
+    shard: Option<String>,
+    /// Shard count for Kubernetes Indexed Jobs (with JOB_COMPLETION_INDEX).
+    #[arg(long, allow_hyphen_values = true)]
+    shard_count: Option<String>,
+}
+
+impl Workers {
+    /// The thread count and the shard (from the flags or the batch
+    /// system's variables), checked.
+    pub(super) fn resolve(&self) -> Result<(Option<usize>, Shard)> {
+        let threads = self
+            .threads
+            .as_ref()
+            .map(|t| count("--threads", t))
+            .transpose()?;
+        let shard_count = self
+            .shard_count
+            .as_ref()
+            .map(|n| count("--shard-count", n))
+            .transpose()?;
+        let shard = match &self.shard {
+            Some(s) => Shard::parse(s)?,
+            None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
+        };
+        Ok((threads, shard))
+    }
+
+    pub(super) fn assembler(&self) -> Result<Box<dyn crate::backend::assembly::Assembler>> {
+        Ok(crate::backend::assembler_for(self.backend)?)
     }
 }

@@ -30,7 +30,7 @@ pub fn run(a: Args) -> Result<()> {
     let repeat = count("--repeat", &repeat)?;
     let t = load_tire_with(&tire, None, &set)?;
     let text =
-        crate::study::bench::load_solve(&t, h, repeat).map_err(|e| blame("--deflection", e))?;
+        crate::study::phases::load_solve(&t, h, repeat).map_err(|e| blame("--deflection", e))?;
     output::print(&text)?;
     Ok(())
 }

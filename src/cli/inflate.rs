@@ -1,6 +1,6 @@
 //! `tiresweep inflate`.
 
-use super::Format;
+use super::args::Format;
 use super::args::*;
 use crate::model::basis::BasisTables;
 use crate::model::design::Design;
@@ -44,7 +44,7 @@ pub fn run(a: Args) -> Result<()> {
         Kinematics::Linear => InflationReport::new(&d, &inflate(&d, &basis)?)?,
         Kinematics::Nonlinear => {
             let inf = crate::solvers::nonlinear::solve::inflate(&d, &basis)?;
-            crate::solvers::nonlinear::report::inflation_report(&d, &inf)?
+            crate::solvers::nonlinear::figures::inflation_report(&d, &inf)?
         }
     };
     match format {

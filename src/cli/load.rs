@@ -1,6 +1,6 @@
 //! `tiresweep load`.
 
-use super::Format;
+use super::args::Format;
 use super::args::*;
 use crate::model::basis::BasisTables;
 use crate::model::design::Design;

@@ -15,11 +15,9 @@ mod refine;
 mod sensitivity;
 mod sweep;
 
-use crate::backend::Backend;
 use crate::report::output;
-use crate::study::sweep::folder::Shard;
 use anyhow::Result;
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
@@ -31,12 +29,6 @@ use std::process::ExitCode;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Format {
-    Table,
-    Json,
 }
 
 #[derive(Subcommand, Debug)]
@@ -71,49 +63,6 @@ pub enum Command {
     Sensitivity(sensitivity::Args),
     /// Load-deflection curve over a range of deflections (CSV and SVG).
     Curve(curve::Args),
-}
-
-/// The flags of the commands that evaluate designs in batches (`sweep`,
-/// `refine`).
-#[derive(clap::Args, Debug)]
-pub struct Workers {
-    /// Worker threads (default: all cores).
-    #[arg(long, allow_hyphen_values = true)]
-    threads: Option<String>,
-    #[arg(long, value_enum, default_value_t = Backend::Auto)]
-    backend: Backend,
-    /// Evaluate shard I of N (ids with id % N == I), into DIR/shard-I-of-N.
-    #[arg(long, allow_hyphen_values = true)]
-    shard: Option<String>,
-    /// Shard count for Kubernetes Indexed Jobs (with JOB_COMPLETION_INDEX).
-    #[arg(long, allow_hyphen_values = true)]
-    shard_count: Option<String>,
-}
-
-impl Workers {
-    /// The thread count and the shard (from the flags or the batch
-    /// system's variables), checked.
-    fn resolve(&self) -> Result<(Option<usize>, Shard)> {
-        let threads = self
-            .threads
-            .as_ref()
-            .map(|t| args::count("--threads", t))
-            .transpose()?;
-        let shard_count = self
-            .shard_count
-            .as_ref()
-            .map(|n| args::count("--shard-count", n))
-            .transpose()?;
-        let shard = match &self.shard {
-            Some(s) => Shard::parse(s)?,
-            None => Shard::from_env(&|k| std::env::var(k).ok(), shard_count)?,
-        };
-        Ok((threads, shard))
-    }
-
-    fn assembler(&self) -> Result<Box<dyn crate::backend::assembly::Assembler>> {
-        Ok(crate::backend::assembler_for(self.backend)?)
-    }
 }
 
 /// Run the command (each in its own module, one function per command).

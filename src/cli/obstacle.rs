@@ -1,6 +1,6 @@
 //! `tiresweep obstacle`: flags resolved into a traversal, run, reported.
 
-use super::Format;
+use super::args::Format;
 use super::args::json;
 use crate::model::basis::BasisTables;
 use crate::model::design::Design;
@@ -19,7 +19,7 @@ use std::path::PathBuf;
 /// Values may start with '-' so that a negative number reaches the range
 /// check (`--speed "-2 ft/s"`) instead of clap's "unexpected argument".
 #[derive(clap::Args, Debug)]
-pub struct TowArgs {
+pub(crate) struct TowArgs {
     #[arg(long, default_value = "wes-9.00-14-2pr")]
     pub tire: String,
     /// Override a tire-file key: --set plies.crown_angle="38 deg" (repeatable).
@@ -53,7 +53,7 @@ pub struct TowArgs {
     pub time_step: Option<String>,
 }
 
-pub struct Towed {
+pub(crate) struct Towed {
     pub report: ObstacleReport,
     pub run: Run,
 }
@@ -65,7 +65,7 @@ fn quantity(key: &str, s: &str, d: Dim) -> Result<f64> {
     Ok(in_range(key, &flag, v, s)?)
 }
 
-pub fn traverse(a: &TowArgs) -> Result<Towed> {
+pub(crate) fn traverse(a: &TowArgs) -> Result<Towed> {
     // every flag is checked before the shell model runs
     let load = quantity("load", &a.load, Dim::Force)?;
     let speed = quantity("speed", &a.speed, Dim::Speed)?;

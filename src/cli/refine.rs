@@ -1,6 +1,6 @@
 //! `tiresweep refine`.
 
-use super::Workers;
+use super::args::Workers;
 use crate::model::limits;
 use crate::study::sweep;
 use anyhow::Result;

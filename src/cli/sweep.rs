@@ -1,6 +1,6 @@
 //! `tiresweep sweep` and `tiresweep merge`.
 
-use super::Workers;
+use super::args::Workers;
 use super::args::*;
 use crate::report::columns::System;
 use crate::study::sweep;

@@ -1,4 +1,4 @@
-//! Ritz basis (MODEL.md A4) tabulated at Gauss nodes on the half meridian.
+//! Ritz basis (docs/model.md §5) tabulated at Gauss nodes on the half meridian.
 //!
 //! The tables depend only on N and the quadrature, not on the design: one
 //! table serves every design of a sweep. Derivatives are in xi = s/L; the
@@ -10,7 +10,7 @@ use std::f64::consts::PI;
 /// recurrence, to machine precision). Written here rather than taken from
 /// `gauss-quad`, which computes the same rule through nalgebra's symmetric
 /// eigensolver: one 20-line routine against a second linear-algebra stack.
-pub fn gauss_legendre(q: usize) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn gauss_legendre(q: usize) -> (Vec<f64>, Vec<f64>) {
     let mut x = vec![0.0; q];
     let mut w = vec![0.0; q];
     for i in 0..q.div_ceil(2) {
@@ -44,7 +44,7 @@ pub fn gauss_legendre(q: usize) -> (Vec<f64>, Vec<f64>) {
 
 /// cos(k theta) and sin(k theta) for k = 0..nk-1 by the Chebyshev recurrence
 /// (one sincos instead of nk; stable for the few hundred harmonics used).
-pub fn harmonic_trig(theta: f64, nk: usize) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn harmonic_trig(theta: f64, nk: usize) -> (Vec<f64>, Vec<f64>) {
     let (s1, c1) = theta.sin_cos();
     let mut c = Vec::with_capacity(nk);
     let mut s = Vec::with_capacity(nk);
@@ -68,7 +68,7 @@ pub fn harmonic_trig(theta: f64, nk: usize) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// Basis function values and xi-derivatives at the Gauss nodes of the half
-/// meridian xi in (0, 1) (the integrands are even in xi, MODEL.md A4).
+/// meridian xi in (0, 1) (the integrands are even in xi, docs/model.md §5).
 /// Arrays are node-major: `u[q * n + j]` is U_j at node q.
 #[derive(Clone, Debug)]
 pub struct BasisTables {

@@ -27,7 +27,7 @@ pub enum ModelError {
 }
 
 /// What the midline of a tire depends on: its profile and cord path.
-pub fn midline_key(tire: &Tire) -> String {
+pub(crate) fn midline_key(tire: &Tire) -> String {
     format!(
         "{:?}|{:?}|{:?}",
         tire.profile, tire.plies.crown_angle, tire.plies.angle_law
@@ -49,7 +49,7 @@ impl Design {
 
     /// With a midline already built for this tire (sweeps reuse one midline
     /// for every design that shares the profile and cord angle).
-    pub fn with_midline(
+    pub(crate) fn with_midline(
         tire: &Tire,
         basis: &BasisTables,
         midline: Midline,
@@ -73,7 +73,7 @@ impl Design {
     }
 
     /// The laminate at arc length s.
-    pub fn laminate_at(&self, s: f64) -> Result<Laminate, ModelError> {
+    pub(crate) fn laminate_at(&self, s: f64) -> Result<Laminate, ModelError> {
         let p = self.midline.point(s);
         let rho_c = self.midline.point(0.0).rho;
         Ok(Laminate::at(

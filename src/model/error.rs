@@ -45,7 +45,7 @@ macro_rules! bail_input {
 }
 
 /// Prefix an error with what was being done, as an [`Error::Input`].
-pub trait Context<T> {
+pub(crate) trait Context<T> {
     fn context(self, msg: impl std::fmt::Display) -> Result<T>;
     fn with_context<M: std::fmt::Display>(self, msg: impl FnOnce() -> M) -> Result<T>;
 }

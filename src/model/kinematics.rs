@@ -1,4 +1,4 @@
-//! Linear Sanders-Koiter shell kinematics (MODEL.md A3) for one circumferential
+//! Linear Sanders-Koiter shell kinematics (docs/model.md §4) for one circumferential
 //! harmonic.
 //!
 //! Fields of harmonic k: `u = U cos(k theta)`, `v = V sin(k theta)`,
@@ -59,7 +59,7 @@ impl Strains {
     }
 }
 
-/// The strain amplitudes of harmonic `k` (MODEL.md A3).
+/// The strain amplitudes of harmonic `k` (docs/model.md §4).
 pub fn strains(k: f64, g: &MidlinePoint, f: &Fields) -> Strains {
     strains_with(k, g, g.phi.sin_cos(), f)
 }
@@ -67,7 +67,7 @@ pub fn strains(k: f64, g: &MidlinePoint, f: &Fields) -> Strains {
 /// [`strains`] with `(sin(phi), cos(phi))` of the point given: the
 /// assembly evaluates thousands of fields at each node, one sincos serves
 /// them all.
-pub fn strains_with(k: f64, g: &MidlinePoint, (sp, cp): (f64, f64), f: &Fields) -> Strains {
+pub(crate) fn strains_with(k: f64, g: &MidlinePoint, (sp, cp): (f64, f64), f: &Fields) -> Strains {
     let r = g.rho;
     let k2 = cp / r;
     let eps_s = f.u_s + f.w * g.k1;

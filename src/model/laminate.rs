@@ -1,4 +1,4 @@
-//! Cord-rubber laminate (MODEL.md A2): pantograph cord path, Halpin-Tsai ply
+//! Cord-rubber laminate (docs/model.md §3): pantograph cord path, Halpin-Tsai ply
 //! constants, and the balanced orthotropic A and D of classical lamination
 //! theory. Axes: x along the circumference (theta), y along the meridian (s);
 //! the cords of a `+beta` ply lie at `beta` from x.
@@ -53,8 +53,8 @@ pub struct Laminate {
     pub cos_sin_beta: (f64, f64),
 }
 
-/// Lamina engineering constants, cord direction 1 (MODEL.md A2).
-pub fn lamina(v: f64, plies: &Plies, rubber: &Rubber) -> (f64, f64, f64, f64) {
+/// Lamina engineering constants, cord direction 1 (docs/model.md §3).
+pub(crate) fn lamina(v: f64, plies: &Plies, rubber: &Rubber) -> (f64, f64, f64, f64) {
     let g_r = rubber.shear_modulus;
     let e_r = 2.0 * g_r * (1.0 + rubber.poisson); // = 3 G_r for nu_r = 0.5
     let e1 = plies.cord_modulus * v + e_r * (1.0 - v);
@@ -64,8 +64,8 @@ pub fn lamina(v: f64, plies: &Plies, rubber: &Rubber) -> (f64, f64, f64, f64) {
     (e1, e2, g12, nu12)
 }
 
-/// Cord angle and end count at radius rho (pantograph law, MODEL.md A2).
-pub fn cord_path(rho: f64, rho_c: f64, plies: &Plies) -> (f64, f64) {
+/// Cord angle and end count at radius rho (pantograph law, docs/model.md §3).
+pub(crate) fn cord_path(rho: f64, rho_c: f64, plies: &Plies) -> (f64, f64) {
     let bc = plies.crown_angle;
     let beta = match plies.angle_law {
         AngleLaw::Constant => bc,
@@ -138,7 +138,7 @@ impl Laminate {
 
     /// Distance of ply `k` (0 = innermost) mid-surface from the midline, and its
     /// sign of the cord angle (outermost ply +beta, alternating inward).
-    pub fn ply_position(k: usize, plies: &Plies) -> (f64, f64) {
+    pub(crate) fn ply_position(k: usize, plies: &Plies) -> (f64, f64) {
         let t = plies.gauge;
         let np = plies.count;
         let z = -0.5 * np as f64 * t + (k as f64 + 0.5) * t;
@@ -152,7 +152,7 @@ impl Laminate {
 
     /// Stress (sigma_s, sigma_th, tau) of a ply of cord-angle sign `sign`
     /// under the ply strain (eps_s, eps_th, gam), through its material axes.
-    pub fn ply_stress(&self, strain: [f64; 3], sign: f64) -> [f64; 3] {
+    pub(crate) fn ply_stress(&self, strain: [f64; 3], sign: f64) -> [f64; 3] {
         let [es, et, g] = strain;
         let (c, s) = (self.cos_sin_beta.0, sign * self.cos_sin_beta.1);
         let e1 = et * c * c + es * s * s + g * s * c;
@@ -168,8 +168,8 @@ impl Laminate {
     }
 
     /// Force per cord in a ply of cord-angle sign `sign` from its strain
-    /// (eps_s, eps_th, gam) (MODEL.md A7: `P = sigma_11 t / n`).
-    pub fn cord_force(&self, strain: [f64; 3], sign: f64, gauge: f64) -> f64 {
+    /// (eps_s, eps_th, gam) (docs/model.md §9.3: `P = sigma_11 t / n`).
+    pub(crate) fn cord_force(&self, strain: [f64; 3], sign: f64, gauge: f64) -> f64 {
         let [es, et, g] = strain;
         let (c, s) = (self.cos_sin_beta.0, sign * self.cos_sin_beta.1);
         let e1 = et * c * c + es * s * s + g * s * c;

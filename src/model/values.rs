@@ -17,7 +17,7 @@ pub fn si(v: &toml::Value, dim: Dim, key: &str) -> Result<f64> {
 }
 
 /// Set a dotted key in a TOML table, creating sections as needed.
-pub fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) {
+pub(crate) fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) {
     let mut parts: Vec<&str> = path.split('.').collect();
     let last = parts.pop().expect("non-empty path");
     let mut t = table;

@@ -6,7 +6,7 @@
 /// the value and a payload kept for the root; the search stops when
 /// `|f| <= tol` or the bracket is narrower than `width`. Returns the root,
 /// its payload and the number of evaluations, or `None` after `max_iter`.
-pub fn illinois<T, E>(
+pub(crate) fn illinois<T, E>(
     mut f: impl FnMut(f64) -> Result<(f64, T), E>,
     (mut a, mut fa): (f64, f64),
     (mut b, mut fb): (f64, f64),

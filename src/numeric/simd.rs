@@ -10,7 +10,7 @@
 
 /// Clear the upper halves of the vector registers after faer kernels.
 #[inline]
-pub fn settle() {
+pub(crate) fn settle() {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx") {

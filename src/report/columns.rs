@@ -34,7 +34,7 @@ const COLUMN_UNITS: &[(&str, Dim, &str)] = &[
 /// key's quantity in SI; an output column says its unit in its suffix
 /// (`deflection_m`, `load_lbf`, `crown_angle_deg`); any other column
 /// (`contact_iterations`, `cord_safety_factor_crown`) is a plain number.
-pub fn column_unit(name: &str) -> (Dim, &'static str) {
+pub(crate) fn column_unit(name: &str) -> (Dim, &'static str) {
     if let Some(kind) = tire::key_kind(name) {
         return match kind {
             tire::KeyKind::Quantity(d) => (d, d.units()[0].0),
@@ -51,7 +51,7 @@ pub fn column_unit(name: &str) -> (Dim, &'static str) {
 /// taken as written (in the column's unit, SI or `--units us`), a unit
 /// string is converted to the column's unit (`"0.9 in"` on `deflection_m` is
 /// 0.02286).
-pub fn column_value(text: &str, column: &str) -> Result<f64, UnitError> {
+pub(crate) fn column_value(text: &str, column: &str) -> Result<f64, UnitError> {
     let (dim, unit) = column_unit(column);
     let si = parse(text, dim)?;
     if split(text).is_some_and(|(_, u)| u.is_empty()) {
@@ -169,7 +169,7 @@ pub fn output(si_name: &str, sys: System) -> Column {
 /// The unit system a table's column names are in: `si` if a name has an
 /// SI unit ending (`load_N`), else `us` if one has a US one (`load_lbf`);
 /// None for a table without units in its names.
-pub fn system_of(columns: &[String]) -> Option<System> {
+pub(crate) fn system_of(columns: &[String]) -> Option<System> {
     if columns.iter().any(|c| output(c, System::Us).name != *c) {
         return Some(System::Si);
     }
@@ -228,7 +228,7 @@ pub fn axis(path: &str, dim: Option<Dim>, sys: System) -> Column {
 
 /// The unit a person reads a quantity in: US customary for `us`; for `si`
 /// the SI unit, except angles in degrees in both.
-pub fn shown_unit(d: Dim, sys: System) -> &'static str {
+pub(crate) fn shown_unit(d: Dim, sys: System) -> &'static str {
     match (sys, d) {
         (_, Dim::Angle) => "deg",
         (System::Us, d) => us_unit(d).1,

@@ -42,7 +42,7 @@ fn row(
 }
 
 /// The short table printed by `tiresweep inflate`.
-pub fn inflation_table(rep: &InflationReport, sys: System) -> String {
+pub(crate) fn inflation_table(rep: &InflationReport, sys: System) -> String {
     let r = &rep.figures;
     let mut s = String::new();
     let _ = writeln!(
@@ -131,7 +131,7 @@ pub fn inflation_table(rep: &InflationReport, sys: System) -> String {
 }
 
 /// The short table printed by `tiresweep load`.
-pub fn load_table(rep: &LoadReport, sys: System) -> String {
+pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
     let r = &rep.figures;
     let mut s = String::new();
     match &rep.nonlinear {
@@ -363,7 +363,12 @@ impl Outputs {
     }
 
     /// Rows as CSV with names and values in `sys` ([`csv_to`]).
-    pub fn csv_in<T: Serialize>(&mut self, path: &Path, rows: &[T], sys: System) -> Result<()> {
+    pub(crate) fn csv_in<T: Serialize>(
+        &mut self,
+        path: &Path,
+        rows: &[T],
+        sys: System,
+    ) -> Result<()> {
         self.write(path, |tmp| csv_to(tmp, rows, sys))
     }
 
@@ -414,7 +419,7 @@ impl Drop for Outputs {
 }
 
 /// Write bytes to a file atomically.
-pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
+pub(crate) fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
     let mut out = Outputs::new();
     out.bytes(path, bytes)?;
     out.commit()
@@ -424,7 +429,7 @@ pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
 /// values in `sys` ([`columns::output`]), floats shortest round-trip
 /// ([`columns::shortest`]). Whole numbers in a column without a unit (counts,
 /// ids) stay as they are.
-pub fn csv_to<T: Serialize>(path: &Path, rows: &[T], sys: System) -> Result<()> {
+pub(crate) fn csv_to<T: Serialize>(path: &Path, rows: &[T], sys: System) -> Result<()> {
     // serialized once in memory (the csv crate names the columns), then
     // every field rewritten: the files are small (curves, footprints)
     let mut mem = csv::Writer::from_writer(vec![]);
@@ -511,7 +516,7 @@ pub fn is_broken_pipe(e: &(dyn std::error::Error + 'static)) -> bool {
 /// One point of the load-deflection curve.
 #[derive(Clone, Debug, Serialize)]
 #[allow(non_snake_case)]
-pub struct CurveRow {
+pub(crate) struct CurveRow {
     pub deflection_m: f64,
     pub load_N: f64,
     pub vertical_stiffness_N_per_m: f64,
@@ -547,7 +552,11 @@ impl CurveRow {
 
 /// The time history as CSV at `path` as it is (for [`Outputs::write`]),
 /// names and values in `sys`.
-pub fn history_to(path: &Path, run: &crate::solvers::obstacle::Run, sys: System) -> Result<()> {
+pub(crate) fn history_to(
+    path: &Path,
+    run: &crate::solvers::obstacle::Run,
+    sys: System,
+) -> Result<()> {
     let mut w = csv::Writer::from_path(path)?;
     let n = run.history.first().map_or(0, |s| s.deltas.len());
     let mut header: Vec<String> = [
@@ -579,7 +588,7 @@ pub fn history_to(path: &Path, run: &crate::solvers::obstacle::Run, sys: System)
 }
 
 /// The short table printed by `tiresweep obstacle`.
-pub fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: System) -> String {
+pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: System) -> String {
     let f = &r.figures;
     let mut s = String::new();
     let _ = writeln!(

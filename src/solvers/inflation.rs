@@ -1,4 +1,4 @@
-//! Stage 1, inflation (MODEL.md A6): harmonic k = 0 only, minimise
+//! Stage 1, inflation (docs/model.md §7): harmonic k = 0 only, minimise
 //! `U_e - p V1`. Gives the inflated displacements and the membrane prestress
 //! `N0 = A eps0` used by the loading stage.
 
@@ -42,7 +42,14 @@ pub struct Inflation {
 
 /// Sum of coefficient times basis fields at node `qn` of table `b`
 /// (derivatives in s for the half meridian length l).
-pub fn fields_at(b: &BasisTables, qn: usize, l: f64, u: &[f64], v: &[f64], w: &[f64]) -> Fields {
+pub(crate) fn fields_at(
+    b: &BasisTables,
+    qn: usize,
+    l: f64,
+    u: &[f64],
+    v: &[f64],
+    w: &[f64],
+) -> Fields {
     let n = b.terms;
     let r = qn * n..qn * n + n;
     let dot = |c: &[f64], t: &[f64]| c.iter().zip(&t[r.clone()]).map(|(a, b)| a * b).sum::<f64>();
@@ -79,7 +86,7 @@ pub const STAGE1_TERMS: EnergyTerms<'static> = EnergyTerms {
 
 /// Solve stage 1 with matrices already assembled (by any backend) from
 /// [`STAGE1_TERMS`] at scope `Axisymmetric` or `All`.
-pub fn inflate_with(
+pub(crate) fn inflate_with(
     d: &Design,
     basis: &BasisTables,
     m: &energy::HarmonicMatrices,
@@ -175,7 +182,7 @@ impl Inflation {
 }
 
 /// Stations along the profile table of the report.
-pub const PROFILE_STATIONS: usize = 41;
+pub(crate) const PROFILE_STATIONS: usize = 41;
 
 /// The profile along the meridian, crown (s = 0) to bead (s = L); the other
 /// half is its mirror image.
@@ -195,7 +202,7 @@ pub struct ProfileTable {
     pub cord_tension_N: Vec<f64>,
 }
 
-/// Stage-1 scalar figures (MODEL.md A7, "Inflation").
+/// Stage-1 scalar figures (docs/model.md §9.1).
 #[derive(Clone, Debug, Default, Serialize)]
 #[allow(non_snake_case)]
 pub struct InflationFigures {

@@ -1,8 +1,8 @@
 //! Many designs, layer 6 (docs/architecture.md): sweeps with their output
 //! folders, shards and merge ([`sweep`]), the Pareto filter ([`pareto`]),
-//! Sobol indices ([`sobol`]) and the phase benchmark ([`bench`]).
+//! Sobol indices ([`sobol`]) and the phase benchmark ([`phases`]).
 
-pub mod bench;
 pub mod pareto;
+pub mod phases;
 pub mod sobol;
 pub mod sweep;

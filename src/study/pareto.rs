@@ -1,4 +1,4 @@
-//! Exact Pareto filter (MODEL.md "Sweeps"): a point is on the front unless
+//! Exact Pareto filter (README "Sweep file"): a point is on the front unless
 //! another is at least as good in every objective and strictly better in
 //! one; identical points are all kept (weak non-dominance).
 //!
@@ -25,7 +25,7 @@ pub fn front(points: &[Vec<f64>]) -> Vec<usize> {
 
 /// [`front`] of `values.len() / d` points stored row after row (`d`
 /// objectives each, `d >= 1`): no allocation per point.
-pub fn front_flat(values: &[f64], d: usize) -> Vec<usize> {
+pub(crate) fn front_flat(values: &[f64], d: usize) -> Vec<usize> {
     assert!(d >= 1, "at least one objective");
     if values.is_empty() {
         return vec![];

@@ -18,7 +18,7 @@ use rand_chacha::ChaCha8Rng;
 
 /// Which point of the design a design id is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Point {
+pub(crate) enum Point {
     A,
     B,
     /// A with axis i from B.
@@ -26,7 +26,7 @@ pub enum Point {
 }
 
 /// The base row and kind of design `id` in a design over `axes` axes.
-pub fn locate(id: usize, axes: usize) -> (usize, Point) {
+pub(crate) fn locate(id: usize, axes: usize) -> (usize, Point) {
     let block = axes + 2;
     let (row, k) = (id / block, id % block);
     let p = match k {
@@ -47,7 +47,7 @@ pub fn designs(rows: usize, axes: usize) -> Option<usize> {
 /// `base(row, dim)` over `2 axes` dimensions (A in `0..axes`, B in
 /// `axes..2 axes`; one quasi-random sequence of dimension 2d keeps A and B
 /// independent).
-pub fn fractions(id: usize, axes: usize, base: impl Fn(usize, usize) -> f64) -> Vec<f64> {
+pub(crate) fn fractions(id: usize, axes: usize, base: impl Fn(usize, usize) -> f64) -> Vec<f64> {
     let (row, p) = locate(id, axes);
     (0..axes)
         .map(|i| match p {

@@ -1,5 +1,5 @@
 //! The design engineer's outputs: cord tension by zone of the meridian and the
-//! cord safety factors (README "Outputs").
+//! cord safety factors (README "Outputs and units").
 
 use tiresweep::model::basis::BasisTables;
 use tiresweep::model::design::Design;

@@ -1,4 +1,4 @@
-//! Model A, stage 1 (inflation): the public checks A9.1-A9.3 of MODEL.md and
+//! Model A, stage 1 (inflation): the public checks A9.1-A9.3 of docs/model.md §13.3 and
 //! the convergence of the inflated figures.
 
 use tiresweep::model::basis::BasisTables;

@@ -1,4 +1,4 @@
-//! Model A, stage 2 (the loaded tire): the public checks A9.4-A9.6 of MODEL.md,
+//! Model A, stage 2 (the loaded tire): the public checks A9.4-A9.6 of docs/model.md §13.3,
 //! contact consistency, symmetry and the seed's rectangle.
 
 use tiresweep::model::basis::BasisTables;

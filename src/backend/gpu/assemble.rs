@@ -8,7 +8,7 @@
 //! device, pipelines and buffers are created once and reused; buffers grow
 //! when a chunk needs more.
 
-use super::{AdapterSummary, GpuError};
+use super::adapter::{AdapterSummary, GpuError};
 use crate::backend::assembly::{Assembler, AssemblyError, AssemblyJob};
 use crate::model::basis::BasisTables;
 use crate::model::energy::{self, HarmonicMatrices, Scope};
@@ -17,7 +17,7 @@ use faer::Mat;
 use std::sync::{Arc, Mutex};
 
 /// The shader source.
-pub const SOURCE: &str = include_str!("../../../shaders/assemble.wgsl");
+pub(crate) const SOURCE: &str = include_str!("../../../shaders/assemble.wgsl");
 
 const WORKGROUP: u32 = 64;
 /// Upper bound on the scratch buffer of one chunk (G and CG of every node).
@@ -153,10 +153,14 @@ impl GpuAssembler {
     /// (`allow_software` admits software adapters, for tests), compile the
     /// pipelines. Errors say why no adapter fits or the device failed.
     pub fn new(allow_software: bool) -> Result<GpuAssembler, GpuError> {
-        let instance = super::instance();
-        let adapters = super::enumerate(&instance);
+        let instance = super::adapter::instance();
+        let adapters = super::adapter::enumerate(&instance);
         let summaries: Vec<AdapterSummary> = adapters.iter().map(AdapterSummary::of).collect();
-        let i = super::choose(&summaries, super::wanted_name().as_deref(), allow_software)?;
+        let i = super::adapter::choose(
+            &summaries,
+            super::adapter::wanted_name().as_deref(),
+            allow_software,
+        )?;
         let (adapter, summary) = (&adapters[i], summaries[i].clone());
         let device_error = |message: String| GpuError::Device {
             adapter: summary.label(),
@@ -566,8 +570,8 @@ fn check_job(basis: &BasisTables, j: &AssemblyJob<'_>) -> Result<(), String> {
 }
 
 impl Assembler for GpuAssembler {
-    fn kind(&self) -> crate::backend::Kind {
-        crate::backend::Kind::Gpu
+    fn kind(&self) -> crate::backend::assembly::Kind {
+        crate::backend::assembly::Kind::Gpu
     }
 
     fn device(&self) -> String {

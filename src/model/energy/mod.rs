@@ -1,4 +1,4 @@
-//! Shell energy (MODEL.md A5.1-A5.3) as harmonic stiffness blocks: the one
+//! Shell energy (docs/model.md §6.1-6.3) as harmonic stiffness blocks: the one
 //! assembly seam of the solver.
 //!
 //! Inputs: the design-independent [`BasisTables`] and the per-design
@@ -21,26 +21,26 @@ use faer::{Accum, Mat, MatRef, Par};
 
 /// Generalized quantities whose quadratic form is the energy density.
 /// Indices 0..COS multiply cos(k theta), COS..NQ multiply sin(k theta).
-pub const NQ: usize = 14;
+pub(crate) const NQ: usize = 14;
 const COS: usize = 8;
 mod q {
     // cos class
-    pub const EPS_S: usize = 0;
-    pub const EPS_TH: usize = 1;
-    pub const KAP_S: usize = 2;
-    pub const KAP_TH: usize = 3;
-    pub const PSI_S: usize = 4;
+    pub(crate) const EPS_S: usize = 0;
+    pub(crate) const EPS_TH: usize = 1;
+    pub(crate) const KAP_S: usize = 2;
+    pub(crate) const KAP_TH: usize = 3;
+    pub(crate) const PSI_S: usize = 4;
     pub const U: usize = 5;
     pub const W: usize = 6;
-    pub const W_S: usize = 7;
+    pub(crate) const W_S: usize = 7;
     // sin class
-    pub const GAM: usize = 8;
-    pub const KAP_STH2: usize = 9;
-    pub const PSI_TH: usize = 10;
-    pub const OMEGA: usize = 11;
+    pub(crate) const GAM: usize = 8;
+    pub(crate) const KAP_STH2: usize = 9;
+    pub(crate) const PSI_TH: usize = 10;
+    pub(crate) const OMEGA: usize = 11;
     pub const V: usize = 12;
     /// w_theta / rho
-    pub const W_TH: usize = 13;
+    pub(crate) const W_TH: usize = 13;
 }
 
 /// Per-design tables at the Gauss nodes of the half meridian.
@@ -116,7 +116,7 @@ impl HarmonicMatrices {
     /// most [`lanes::LANES`]), packed for [`lanes::cholesky`] (lane l holds
     /// k = ks[l]; lanes past the end hold the identity). Each entry is
     /// [`Self::block`]'s, to the bit.
-    pub fn block_lanes(&self, ks: &[usize]) -> Vec<Lane> {
+    pub(crate) fn block_lanes(&self, ks: &[usize]) -> Vec<Lane> {
         assert!(ks.len() <= LANES && ks.iter().all(|&k| k >= 1));
         // the powers pi k^a of each lane, a = 0..=4
         let per_lane: Vec<[f64; 5]> = ks.iter().map(|&k| k_powers(k)).collect();
@@ -192,7 +192,7 @@ pub const W: usize = 1;
 pub const V: usize = 2;
 
 /// Basis fields of dof j (0..3N) at node qn, derivatives in s.
-pub fn dof_fields(b: &BasisTables, qn: usize, j: usize, l: f64) -> Fields {
+pub(crate) fn dof_fields(b: &BasisTables, qn: usize, j: usize, l: f64) -> Fields {
     let n = b.terms;
     let (grp, m) = (j / n, j % n);
     let i = qn * n + m;
@@ -216,14 +216,17 @@ pub fn dof_fields(b: &BasisTables, qn: usize, j: usize, l: f64) -> Fields {
     }
 }
 
-/// The generalized quantities of harmonic k for given fields.
-pub fn generalized(k: f64, g: &MidlinePoint, f: &Fields) -> [f64; NQ] {
+/// The generalized quantities of harmonic k for given fields (the tests'
+/// direct form of [`generalized_with`]).
+#[cfg(test)]
+fn generalized(k: f64, g: &MidlinePoint, f: &Fields) -> [f64; NQ] {
     generalized_with(k, g, g.phi.sin_cos(), f)
 }
 
-/// [`generalized`] with `(sin(phi), cos(phi))` of the point given
+/// The generalized quantities of harmonic k for given fields, with
+/// `(sin(phi), cos(phi))` of the point given
 /// ([`kinematics::strains_with`]).
-pub fn generalized_with(k: f64, g: &MidlinePoint, sc: (f64, f64), f: &Fields) -> [f64; NQ] {
+pub(crate) fn generalized_with(k: f64, g: &MidlinePoint, sc: (f64, f64), f: &Fields) -> [f64; NQ] {
     let s = kinematics::strains_with(k, g, sc, f);
     let mut out = [0.0; NQ];
     out[q::EPS_S] = s.eps_s;
@@ -453,7 +456,7 @@ fn point_bits(p: &MidlinePoint) -> [u64; 6] {
 impl NodeTable {
     /// Whether `other` assembles exactly like this table: the same half
     /// length, midline points and laminate stiffnesses, bit for bit.
-    pub fn same_as(&self, other: &NodeTable) -> bool {
+    pub(crate) fn same_as(&self, other: &NodeTable) -> bool {
         let stiffness = |l: &Laminate| {
             [
                 l.a.ss, l.a.st, l.a.tt, l.a.shear, l.d.ss, l.d.st, l.d.tt, l.d.shear,

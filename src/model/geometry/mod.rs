@@ -1,56 +1,14 @@
-//! Carcass midline geometry (MODEL.md A1): the meridian curve (rho(s), z(s)),
+//! Carcass midline geometry (docs/model.md §2): the meridian curve (rho(s), z(s)),
 //! its normal angle phi(s) and meridional curvature 1/r1 = dphi/ds, from a
 //! netting shape or a table of points.
 
 mod netting;
+mod point;
 mod spline;
 
-pub use netting::netting_profile;
+pub use point::{GeometryError, MidlinePoint};
 
-use crate::model::tire::{Profile, Tire};
-
-/// A profile that cannot be built.
-#[derive(Debug, thiserror::Error)]
-pub enum GeometryError {
-    #[error("carcass: no netting shape reaches the bead: {0}")]
-    NoNettingShape(String),
-    #[error("carcass.rho/z: {0}")]
-    BadTable(String),
-    #[error("carcass.point_precision: {0}")]
-    TooCoarse(String),
-}
-
-/// The midline and its derivatives at one arc-length position.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MidlinePoint {
-    pub s: f64,
-    pub rho: f64,
-    pub z: f64,
-    /// Angle of the outward normal from the midplane (the seed's alpha).
-    pub phi: f64,
-    /// Meridional curvature 1/r1 = dphi/ds.
-    pub k1: f64,
-    /// d(1/r1)/ds.
-    pub dk1: f64,
-}
-
-impl MidlinePoint {
-    /// Circumferential curvature 1/r2 = cos(phi)/rho.
-    pub fn k2(&self) -> f64 {
-        self.phi.cos() / self.rho
-    }
-
-    /// The same point on the other side of the midplane (s -> -s).
-    fn mirrored(self) -> MidlinePoint {
-        MidlinePoint {
-            s: -self.s,
-            z: -self.z,
-            phi: -self.phi,
-            dk1: -self.dk1,
-            ..self
-        }
-    }
-}
+use crate::model::tire::{AngleLaw, NettingClosure, Profile, Tire};
 
 /// The carcass midline from crown (s = 0) to bead (s = +-L), symmetric.
 #[derive(Clone, Debug)]
@@ -173,6 +131,18 @@ impl Midline {
     }
 }
 
+/// Build the netting midline (docs/model.md §2.2).
+pub fn netting_profile(
+    rho_c: f64,
+    rho_b: f64,
+    closure: NettingClosure,
+    beta_c: f64,
+    law: AngleLaw,
+) -> Result<Midline, GeometryError> {
+    let (length, n) = netting::shape(rho_c, rho_b, closure, beta_c, law)?;
+    Ok(Midline::finish(length, Shape::Netting(n)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -182,7 +152,7 @@ mod tests {
 
     #[test]
     fn netting_worked_figure_of_model_md() {
-        // MODEL.md A1: rho_c = 13.6 in, beta_c = 36 deg, bead (7.6 in, 2.5 in)
+        // docs/model.md §2: rho_c = 13.6 in, beta_c = 36 deg, bead (7.6 in, 2.5 in)
         // gives rho_m ~ 10.2 in, half-width ~ 4.05 in, half meridian ~ 9.06 in.
         let m = netting_profile(
             13.6 * IN,

@@ -1,5 +1,5 @@
 //! The netting (equilibrium) shape of an inflated net of inextensible cords
-//! on the pantograph law (MODEL.md A1, [beyond the seed]).
+//! on the pantograph law (docs/model.md §2, [beyond the seed]).
 //!
 //! `cos(phi) = f(rho) = (rho^2 - rho_m^2) sin(beta(rho)) / ((rho_c^2 - rho_m^2) sin(beta_c))`
 //! is traced in arc length, where it is smooth even at rho_m:
@@ -14,7 +14,7 @@
 //! here, and stepping in fixed steps gives exact, cheap evaluation at any s
 //! (one partial step from the stored grid).
 
-use super::{GeometryError, Midline, MidlinePoint, Shape};
+use super::point::{GeometryError, MidlinePoint};
 use crate::model::tire::{AngleLaw, NettingClosure};
 
 /// RK4 steps of the stored meridian table (error ~1e-11 of the radius).
@@ -292,14 +292,14 @@ fn shoot_max_width(
     Err(Some((lo, hi)))
 }
 
-/// Build the netting midline (MODEL.md A1).
-pub fn netting_profile(
+/// The netting shape (docs/model.md §2.2) and its half length.
+pub(super) fn shape(
     rho_c: f64,
     rho_b: f64,
     closure: NettingClosure,
     beta_c: f64,
     law: AngleLaw,
-) -> Result<Midline, GeometryError> {
+) -> Result<(f64, Netting), GeometryError> {
     let make = |rho_m: f64| Law::new(rho_c, rho_m, beta_c, law == AngleLaw::Pantograph);
     let (law, length) = match closure {
         NettingClosure::MaxWidthRadius(rho_m) => {
@@ -350,10 +350,7 @@ pub fn netting_profile(
         y = law.rk4(y, h);
         states.push(y);
     }
-    Ok(Midline::finish(
-        length,
-        Shape::Netting(Netting { law, h, states }),
-    ))
+    Ok((length, Netting { law, h, states }))
 }
 
 impl Netting {
@@ -392,11 +389,9 @@ mod tests {
         for deg in (30..=55).step_by(5) {
             for law in [AngleLaw::Pantograph, AngleLaw::Constant] {
                 let closure = NettingClosure::BeadHalfWidth(2.5 * IN);
-                let m =
-                    netting_profile(rho_c, rho_b, closure, (deg as f64).to_radians(), law).unwrap();
-                let Shape::Netting(n) = &m.shape else {
-                    panic!("a netting shape")
-                };
+                let (length, n) =
+                    shape(rho_c, rho_b, closure, (deg as f64).to_radians(), law).unwrap();
+                let n = &n;
                 for y in &n.states {
                     let f = n.law.f(y[0])[0];
                     worst = worst
@@ -404,7 +399,7 @@ mod tests {
                         .max((y[2].hypot(y[3]) - 1.0).abs());
                 }
                 // and the points report phi consistently with the tangent
-                let p = m.point(0.5 * m.half_length);
+                let p = n.point(0.5 * length);
                 assert!((p.phi.cos() - n.law.f(p.rho)[0]).abs() < 1e-11);
             }
         }
@@ -414,7 +409,7 @@ mod tests {
     /// The coarse scan's premise: wherever both traces find a shape, the
     /// coarse z is within a thousandth of [`SCAN_MARGIN`] of the fine one,
     /// over the grid of rho_m that the shooting samples, for crown angles
-    /// from 25 to 60 deg and both angle laws (the MODEL.md A1 bead, and a
+    /// from 25 to 60 deg and both angle laws (the docs/model.md §2 bead, and a
     /// narrower one).
     #[test]
     fn coarse_scan_error_is_far_below_its_margin() {
@@ -443,7 +438,7 @@ mod tests {
     /// The shooting with the coarse scan returns what it returns when every
     /// trace is fine, bit for bit: the root and its length, or the same
     /// reachable range when there is none. Bead half-widths 0.5-6.5 in on
-    /// the MODEL.md A1 crown and bead radii, crown angles 25-60 deg, both
+    /// the docs/model.md §2 crown and bead radii, crown angles 25-60 deg, both
     /// angle laws.
     #[test]
     fn coarse_scan_finds_the_fine_scans_root_to_the_bit() {

@@ -20,7 +20,7 @@
 //! sparse factorisations but no banded one, and a band this narrow needs no
 //! symbolic analysis.
 
-use super::{GeometryError, MidlinePoint};
+use super::point::{GeometryError, MidlinePoint};
 
 const DEGREE: usize = 5;
 

@@ -18,7 +18,7 @@ pub enum KeyKind {
 }
 
 /// Every scalar key of the tire file and what it holds.
-pub const KEYS: &[(&str, KeyKind)] = &[
+pub(crate) const KEYS: &[(&str, KeyKind)] = &[
     ("carcass.profile", KeyKind::Text),
     ("carcass.crown_radius", KeyKind::Quantity(Dim::Length)),
     ("carcass.bead_radius", KeyKind::Quantity(Dim::Length)),
@@ -55,7 +55,7 @@ pub const KEYS: &[(&str, KeyKind)] = &[
 ];
 
 /// The kind of a dotted tire-file key, if it is one.
-pub fn key_kind(path: &str) -> Option<KeyKind> {
+pub(crate) fn key_kind(path: &str) -> Option<KeyKind> {
     KEYS.iter().find(|(k, _)| *k == path).map(|k| k.1)
 }
 
@@ -95,9 +95,9 @@ pub const EMBEDDED: &[(&str, &str)] = &[
 ];
 
 /// The embedded tire used when none is named.
-pub const DEFAULT_TIRE: &str = "cooper-8.00-14";
+pub(crate) const DEFAULT_TIRE: &str = "cooper-8.00-14";
 
-/// How the carcass midline is given (MODEL.md A1).
+/// How the carcass midline is given (docs/model.md §2).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum Profile {
     /// Netting (equilibrium) shape through the crown at `crown_radius`.
@@ -124,14 +124,14 @@ pub enum NettingClosure {
     MaxWidthRadius(f64),
 }
 
-/// Cord path along the meridian (MODEL.md A2).
+/// Cord path along the meridian (docs/model.md §3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub enum AngleLaw {
     Pantograph,
     Constant,
 }
 
-/// Contact model for the loaded tire (MODEL.md A6).
+/// Contact model for the loaded tire (docs/model.md §8.4-8.5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub enum ContactMode {
     Seed,
@@ -188,13 +188,13 @@ impl Kinematics {
 /// Discretisation and model switches (`[model]`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ModelOptions {
-    /// N: Ritz terms per displacement component (MODEL.md A4).
+    /// N: Ritz terms per displacement component (docs/model.md §5).
     pub meridional_terms: usize,
     /// K: highest circumferential harmonic.
     pub harmonics: usize,
     /// Gauss points on the half meridian (crown to bead).
     pub quadrature_points: usize,
-    /// Initial-stress and second-order pressure terms (MODEL.md A5.2-3).
+    /// Initial-stress and second-order pressure terms (docs/model.md §6.2-6.3).
     pub prestress: bool,
     pub contact: ContactMode,
     /// Tread column cells across the half tread width (crown to shoulder).
@@ -212,24 +212,24 @@ impl ModelOptions {
     /// Converged defaults, from the study in the README ("Discretisation"):
     /// doubling N and K from here moves the load by 0.06 % and the patch
     /// length by 0.6 % on the cooper tire at 1 in.
-    pub const DEFAULT_N: usize = 16;
-    pub const DEFAULT_K: usize = 32;
-    pub const DEFAULT_TREAD_S: usize = 8;
-    pub const DEFAULT_TREAD_THETA: usize = 24;
+    pub(crate) const DEFAULT_N: usize = 16;
+    pub(crate) const DEFAULT_K: usize = 32;
+    pub(crate) const DEFAULT_TREAD_S: usize = 8;
+    pub(crate) const DEFAULT_TREAD_THETA: usize = 24;
     /// Deflection steps of the nonlinear mode (the answer does not depend
     /// on them, A10.6; a step whose Newton iteration fails is halved).
-    pub const DEFAULT_LOAD_STEPS: usize = 2;
+    pub(crate) const DEFAULT_LOAD_STEPS: usize = 2;
 
     /// Default M for K harmonics: the smallest that integrates the degree-4
     /// energy exactly (A10).
-    pub fn default_theta_points(k: usize) -> usize {
+    pub(crate) fn default_theta_points(k: usize) -> usize {
         2 * k + 1
     }
 
     /// Default quadrature for N terms: products of two basis functions have
     /// up to 2N half-waves on the half meridian; 3N Gauss points integrate
     /// them to 6 digits (4N changes no printed figure).
-    pub fn default_quadrature(n: usize) -> usize {
+    pub(crate) fn default_quadrature(n: usize) -> usize {
         (3 * n).max(48)
     }
 }
@@ -247,40 +247,6 @@ pub struct Tire {
 }
 
 impl Tire {
-    /// Parse a tire file's text; syntax and unknown-key errors carry the line.
-    pub fn from_toml_str(text: &str) -> Result<Tire, TireError> {
-        let raw: raw::Tire = toml::from_str(text).map_err(|e| syntax_error(text, &e))?;
-        Self::resolve(raw)
-    }
-
-    /// Build from an already parsed TOML table (used by sweeps to apply axis
-    /// values by dotted key path).
-    pub fn from_table(table: toml::Table) -> Result<Tire, TireError> {
-        let raw: raw::Tire = table
-            .try_into()
-            .map_err(|e: toml::de::Error| TireError::Syntax(e.to_string()))?;
-        Self::resolve(raw)
-    }
-
-    /// The TOML text of an embedded tire or the contents of a tire file.
-    pub fn source_text(name_or_path: &str) -> Result<String, TireError> {
-        if let Some((_, text)) = EMBEDDED.iter().find(|(n, _)| *n == name_or_path) {
-            return Ok(text.to_string());
-        }
-        let path = std::path::Path::new(name_or_path);
-        if path.exists() {
-            return std::fs::read_to_string(path).map_err(|source| TireError::Io {
-                path: name_or_path.to_string(),
-                source,
-            });
-        }
-        let names: Vec<&str> = EMBEDDED.iter().map(|e| e.0).collect();
-        Err(TireError::Unknown(
-            name_or_path.to_string(),
-            names.join(", "),
-        ))
-    }
-
     /// The canonical text of the resolved tire, which [`Tire::hash`] hashes:
     /// compact JSON (serde_json) of every field in declaration order, SI
     /// values, floats in their shortest round-trip form, enums by name.
@@ -302,20 +268,13 @@ impl Tire {
     pub fn legacy_hash(&self) -> String {
         fnv1a(format!("{self:?}").as_bytes())
     }
-
-    /// An embedded tire by name, or a tire file by path.
-    pub fn load(name_or_path: &str) -> Result<Tire, TireError> {
-        let text = Self::source_text(name_or_path)?;
-        Self::from_toml_str(&text).map_err(|e| match e {
-            TireError::Syntax(m) => TireError::Syntax(format!("{name_or_path}: {m}")),
-            other => other,
-        })
-    }
 }
 
+/// The precision of table points when the file gives none: a drawing
+/// digitised to 0.01 in is within half of that.
+pub const DEFAULT_POINT_PRECISION: f64 = 0.005 * 0.0254;
+
 mod read;
-pub use read::DEFAULT_POINT_PRECISION;
-use read::{raw, syntax_error};
 
 /// 64-bit FNV-1a of `bytes`, 16 hex digits.
 fn fnv1a(bytes: &[u8]) -> String {

@@ -14,7 +14,7 @@ pub(super) enum Q {
     Str(String),
 }
 
-pub(super) mod raw {
+mod raw {
     use super::Q;
     use serde::Deserialize;
 
@@ -181,6 +181,46 @@ fn bounded_count(
 }
 
 impl Tire {
+    /// Parse a tire file's text; syntax and unknown-key errors carry the line.
+    pub fn from_toml_str(text: &str) -> Result<Tire, TireError> {
+        let raw: raw::Tire = toml::from_str(text).map_err(|e| syntax_error(text, &e))?;
+        Self::resolve(raw)
+    }
+    /// Build from an already parsed TOML table (used by sweeps to apply axis
+    /// values by dotted key path).
+    pub fn from_table(table: toml::Table) -> Result<Tire, TireError> {
+        let raw: raw::Tire = table
+            .try_into()
+            .map_err(|e: toml::de::Error| TireError::Syntax(e.to_string()))?;
+        Self::resolve(raw)
+    }
+    /// The TOML text of an embedded tire or the contents of a tire file.
+    pub fn source_text(name_or_path: &str) -> Result<String, TireError> {
+        if let Some((_, text)) = EMBEDDED.iter().find(|(n, _)| *n == name_or_path) {
+            return Ok(text.to_string());
+        }
+        let path = std::path::Path::new(name_or_path);
+        if path.exists() {
+            return std::fs::read_to_string(path).map_err(|source| TireError::Io {
+                path: name_or_path.to_string(),
+                source,
+            });
+        }
+        let names: Vec<&str> = EMBEDDED.iter().map(|e| e.0).collect();
+        Err(TireError::Unknown(
+            name_or_path.to_string(),
+            names.join(", "),
+        ))
+    }
+    /// An embedded tire by name, or a tire file by path.
+    pub fn load(name_or_path: &str) -> Result<Tire, TireError> {
+        let text = Self::source_text(name_or_path)?;
+        Self::from_toml_str(&text).map_err(|e| match e {
+            TireError::Syntax(m) => TireError::Syntax(format!("{name_or_path}: {m}")),
+            other => other,
+        })
+    }
+
     pub(super) fn resolve(r: raw::Tire) -> Result<Tire, TireError> {
         let profile = resolve_profile(&r.carcass)?;
         let plies = resolve_plies(&r.plies)?;
@@ -393,7 +433,7 @@ fn resolve_model(m: &raw::Model) -> Result<ModelOptions, TireError> {
 
 /// A parse error; an unknown key gets its full path (`tread.colour`) and line
 /// in front of toml's own message.
-pub(super) fn syntax_error(text: &str, e: &toml::de::Error) -> TireError {
+fn syntax_error(text: &str, e: &toml::de::Error) -> TireError {
     let msg = e.to_string();
     let Some(span) = e.span() else {
         return TireError::Syntax(msg);
@@ -437,10 +477,6 @@ fn poisson(q: &Q, key: &str) -> Result<f64, TireError> {
     let v = quantity(q, key, Dim::Dimensionless)?;
     in_range(key, key, v, &written(q))
 }
-
-/// The precision of table points when the file gives none: a drawing
-/// digitised to 0.01 in is within half of that.
-pub const DEFAULT_POINT_PRECISION: f64 = 0.005 * 0.0254;
 
 /// A table profile must be one side of a carcass midline, crown to bead:
 /// z = 0 at the crown, the radius falling point after point (so it cannot

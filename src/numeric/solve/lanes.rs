@@ -1,12 +1,12 @@
 //! Many small SPD systems at once, one per SIMD lane: the harmonic blocks
-//! of the compliance (MODEL.md A6), 32 matrices of 48 x 48 per design at the
+//! of the compliance (docs/model.md §8.3), 32 matrices of 48 x 48 per design at the
 //! defaults, factored and solved `LANES` harmonics at a time.
 //!
 //! A matrix per lane means every operation of the textbook (unblocked)
 //! Cholesky and substitution is a vector operation across the lanes, with
 //! no shuffles, no remainder loops and no dispatch per call: at these sizes
 //! faer's blocked kernels for one matrix spent most of their time in setup
-//! (README "Performance"). The loops are plain Rust over `[f64; LANES]`,
+//! (docs/performance.md). The loops are plain Rust over `[f64; LANES]`,
 //! which the compiler turns into vector instructions; each public kernel
 //! ([`cholesky`], [`forward`], [`back`], [`dots`]) is also compiled for
 //! AVX-512 and AVX2 and runs the best the CPU has (`dispatched!`). There is
@@ -17,14 +17,14 @@
 //! `tri(i) + j` (j <= i); a block of right-hand sides is column-major.
 
 /// Matrices per batch.
-pub const LANES: usize = 8;
+pub(crate) const LANES: usize = 8;
 
 /// One entry of every lane's matrix.
-pub type Lane = [f64; LANES];
+pub(crate) type Lane = [f64; LANES];
 
 /// Start of row i of a packed lower triangle.
 #[inline(always)]
-pub fn tri(i: usize) -> usize {
+pub(crate) fn tri(i: usize) -> usize {
     i * (i + 1) / 2
 }
 

@@ -3,7 +3,7 @@
 //! sets (about 110 x 110). faer's Cholesky, computed in place on a matrix
 //! the caller built and hands over: `Llt::new` first copied each matrix into a
 //! fresh zeroed one, which at these sizes cost a third as much as the
-//! factorisation itself (README "Performance").
+//! factorisation itself (docs/performance.md).
 
 pub mod lanes;
 
@@ -25,7 +25,7 @@ pub fn col(m: &Mat<f64>, j: usize) -> &[f64] {
 }
 
 /// Column j of an owned matrix as a mutable slice.
-pub fn col_mut(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
+pub(crate) fn col_mut(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
     m.col_mut(j)
         .try_as_col_major_mut()
         .expect("owned column")
@@ -35,7 +35,11 @@ pub fn col_mut(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
 /// A `rows x cols` matrix filled one column slice at a time (`fill(j,
 /// column)`): a closure per entry (`Mat::from_fn`) cost more than the
 /// products that read the report's tables.
-pub fn by_columns(rows: usize, cols: usize, mut fill: impl FnMut(usize, &mut [f64])) -> Mat<f64> {
+pub(crate) fn by_columns(
+    rows: usize,
+    cols: usize,
+    mut fill: impl FnMut(usize, &mut [f64]),
+) -> Mat<f64> {
     let mut m = Mat::<f64>::zeros(rows, cols);
     for j in 0..cols {
         fill(j, col_mut(&mut m, j));
@@ -45,7 +49,7 @@ pub fn by_columns(rows: usize, cols: usize, mut fill: impl FnMut(usize, &mut [f6
 
 /// `a b` as a new matrix (faer's kernel, sequential; the caller settles
 /// the vector registers, [`crate::numeric::simd::settle`]).
-pub fn product(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+pub(crate) fn product(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     let mut out = Mat::<f64>::zeros(a.nrows(), b.ncols());
     matmul(&mut out, Accum::Replace, a, b, 1.0, Par::Seq);
     out
@@ -72,7 +76,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// A Cholesky factor `A = L L^T`; only L's lower triangle is meaningful.
 #[derive(Clone, Debug)]
-pub struct Cholesky {
+pub(crate) struct Cholesky {
     /// L is the leading `n` x `n` block: a factor extended in place after
     /// dropping rows keeps its larger buffer. Shared (a kept factor and the
     /// solve that starts from it), copied only when a shared one is extended.
@@ -82,12 +86,12 @@ pub struct Cholesky {
 
 /// The matrix handed to [`Cholesky::factor`] is not positive definite.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct NotPositiveDefinite;
+pub(crate) struct NotPositiveDefinite;
 
 impl Cholesky {
     /// Factor the symmetric matrix `a` (its lower triangle is read and
     /// overwritten by L).
-    pub fn factor(mut a: Mat<f64>) -> Result<Cholesky, NotPositiveDefinite> {
+    pub(crate) fn factor(mut a: Mat<f64>) -> Result<Cholesky, NotPositiveDefinite> {
         let n = a.nrows();
         let mut buf = MemBuffer::new(cholesky_in_place_scratch::<f64>(
             n,
@@ -158,7 +162,7 @@ impl Cholesky {
     }
 
     /// `rhs <- A^-1 rhs`.
-    pub fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) {
+    pub(crate) fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) {
         solve_lower_triangular_in_place(self.l(), rhs.as_mut(), Par::Seq);
         solve_upper_triangular_in_place(self.l().transpose(), rhs, Par::Seq);
         crate::numeric::simd::settle();
@@ -167,7 +171,7 @@ impl Cholesky {
     /// `y <- L^-T y` for one column: dot products down L's (contiguous)
     /// columns. At these sizes faer's general triangular kernel costs more
     /// in setup than this loop in arithmetic.
-    pub fn back_substitute(&self, y: &mut [f64]) {
+    pub(crate) fn back_substitute(&self, y: &mut [f64]) {
         let l = self.l();
         for i in (0..self.n).rev() {
             let c = &col(&self.l, i)[..self.n];
@@ -177,7 +181,8 @@ impl Cholesky {
     }
 
     /// `A^-1 rhs`.
-    pub fn solve(&self, rhs: &Mat<f64>) -> Mat<f64> {
+    #[cfg(test)]
+    fn solve(&self, rhs: &Mat<f64>) -> Mat<f64> {
         let mut x = rhs.clone();
         self.solve_in_place(x.as_mut());
         x

@@ -1,8 +1,13 @@
 //! Line plots: load-deflection curves, the moves of a refine, and model B's
 //! traversal history.
 
+use super::draw::*;
 use super::scatter::draw_mark;
-use super::*;
+use super::scatter::*;
+use crate::model::error::Result;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::path::Path;
 
 /// One or more x-y curves with axis labels.
 pub fn curves(

@@ -1,7 +1,11 @@
 //! The `load` plot: the footprint pressure map and the midlines at theta = 0.
 
-use super::*;
+use super::draw::*;
+use crate::model::error::Result;
+use crate::model::units::{self, Dim};
 use crate::solvers::loading::LoadReport;
+use plotters::prelude::*;
+use std::path::Path;
 
 /// Footprint pressure map with its colour bar (left) and undeformed /
 /// deformed midlines (right).

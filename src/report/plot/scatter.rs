@@ -1,7 +1,11 @@
 //! Scatter plots of results columns: one view, or the pairwise views of
 //! three objectives, with the front marked and a colour bar.
 
-use super::*;
+use super::draw::*;
+use crate::model::error::Result;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::path::Path;
 
 /// What a scatter mark stands for (drawn in this order, the front on top).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

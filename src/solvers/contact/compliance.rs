@@ -1,4 +1,4 @@
-//! Tread-point compliance of the carcass (MODEL.md A6, "efficient form").
+//! Tread-point compliance of the carcass (docs/model.md §8.3).
 //!
 //! The downward displacement at tread point (s, theta) is
 //! `Delta_x = sum_k [cos(theta) cos(k theta) alpha(s) + sin(theta) sin(k theta) beta(s)] . x_k`
@@ -71,7 +71,7 @@ impl Drop for Batch {
 }
 
 /// cos(theta) cos(k theta) and sin(theta) sin(k theta) for k = 0..=K.
-pub fn theta_factors(theta: f64, harmonics: usize) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn theta_factors(theta: f64, harmonics: usize) -> (Vec<f64>, Vec<f64>) {
     let (st, ct) = theta.sin_cos();
     let (ck, sk) = crate::model::basis::harmonic_trig(theta, harmonics + 1);
     (
@@ -216,7 +216,7 @@ impl Compliance {
 
     /// [`Compliance::cells`] written into `c` (ns nt x ns nt), every entry
     /// overwritten: a recycled buffer needs no clearing.
-    pub fn cells_into(&self, ns: usize, nt: usize, dtheta: f64, c: &mut Mat<f64>) {
+    pub(crate) fn cells_into(&self, ns: usize, nt: usize, dtheta: f64, c: &mut Mat<f64>) {
         assert_eq!(
             (c.nrows(), c.ncols()),
             (ns * nt, ns * nt),
@@ -349,7 +349,7 @@ impl Compliance {
     /// forces). The displacement a set of forces causes at one station costs
     /// O(K) per station pair this way, against a block product in
     /// [`Compliance::block`].
-    pub fn apply(&self, i: usize, i2: usize, y: &[f64], out: &mut [f64]) {
+    pub(crate) fn apply(&self, i: usize, i2: usize, y: &[f64], out: &mut [f64]) {
         let nk = self.harmonics + 1;
         let at = (i * self.ms + i2) * nk;
         let (aa, ab) = (&self.s_aa[at..at + nk], &self.s_ab[at..at + nk]);

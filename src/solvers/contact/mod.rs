@@ -1,4 +1,4 @@
-//! Contact of the tread with the flat frictionless plane (MODEL.md A5.4, A6).
+//! Contact of the tread with the flat frictionless plane (docs/model.md §8.2-8.4).
 //!
 //! The tread is a bed of independent columns on a grid of cells over the
 //! quarter footprint (s >= 0, theta >= 0; the load is symmetric in both), each
@@ -16,7 +16,7 @@ use faer::Mat;
 pub use tread::{TreadStation, TreadSurface};
 
 /// Most contact iterations before giving up.
-pub const MAX_ITERATIONS: usize = 60;
+pub(crate) const MAX_ITERATIONS: usize = 60;
 
 /// The tread column grid: s-stations `[0, cells.., shoulder]` (the first and
 /// last only observe) and theta-stations `[0, cells.., theta_max]`.
@@ -40,7 +40,7 @@ impl Grid {
     }
 
     /// The uniform theta cells over [0, theta_max].
-    pub fn with_theta(
+    pub(crate) fn with_theta(
         stations: Vec<TreadStation>,
         ds: f64,
         nt: usize,
@@ -65,8 +65,8 @@ impl Grid {
         }
     }
 
-    /// Rigid intrusion H_x of the plane raised by H (MODEL.md A5.4).
-    pub fn intrusion(&self, surf: &TreadSurface, h: f64, i: usize, j: usize) -> f64 {
+    /// Rigid intrusion H_x of the plane raised by H (docs/model.md §8.2).
+    pub(crate) fn intrusion(&self, surf: &TreadSurface, h: f64, i: usize, j: usize) -> f64 {
         h - (surf.r0 - self.stations[i].rho_t * self.theta[j].cos())
     }
 
@@ -219,7 +219,7 @@ pub struct System {
 }
 
 /// C over the interior cells of `grid` (i-major, [`Compliance::cells`]).
-pub fn cell_compliance(comp: &Compliance, grid: &Grid) -> Mat<f64> {
+pub(crate) fn cell_compliance(comp: &Compliance, grid: &Grid) -> Mat<f64> {
     // Compliance::cells needs the uniform cells of Grid::with_theta
     debug_assert!((grid.theta[1] - 0.5 * grid.dtheta).abs() <= 1e-12 * grid.dtheta);
     let np = grid.ns() * grid.nt();
@@ -309,7 +309,7 @@ pub fn solve(
 }
 
 /// [`solve`] on a grid whose [`System`] is already built.
-pub fn solve_system(
+pub(crate) fn solve_system(
     comp: &Compliance,
     surf: &TreadSurface,
     sys: &System,

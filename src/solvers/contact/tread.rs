@@ -1,4 +1,4 @@
-//! Tread geometry (MODEL.md A5.4): the tread thickness q(s) along the carcass
+//! Tread geometry (docs/model.md §8.2): the tread thickness q(s) along the carcass
 //! normal up to the circular tread surface, the shoulder, and the grid of
 //! tread columns on which contact is solved.
 

@@ -1,5 +1,5 @@
 //! Coefficients -> pointwise quantities on a grid of s-stations x theta
-//! points, and the adjoint (MODEL.md A10, "Evaluation").
+//! points, and the adjoint (docs/model.md §11.2).
 //!
 //! Per station and harmonic the quantities are `J(k) f` with f the seven
 //! basis fields (u, u_s, v, v_s, w, w_s, w_ss) and J a polynomial of degree 2
@@ -17,7 +17,7 @@ use faer::{Accum, MatMut, MatRef, Par};
 const NF: usize = 7;
 
 /// The quantities of harmonic k for fields f (kinematics of A3, plus chi).
-pub fn quantities(k: f64, g: &MidlinePoint, f: &Fields) -> P {
+pub(crate) fn quantities(k: f64, g: &MidlinePoint, f: &Fields) -> P {
     let s = kinematics::strains(k, g, f);
     let mut q = [0.0; NP];
     q[p::EPS_S] = s.eps_s;
@@ -126,7 +126,7 @@ impl Transform {
 
     /// Length of a coefficient vector: 3N per harmonic, (u, w, v) order
     /// (the v part of k = 0 is unused).
-    pub fn dofs(&self) -> usize {
+    pub(crate) fn dofs(&self) -> usize {
         3 * self.terms * self.nk
     }
 
@@ -135,7 +135,7 @@ impl Transform {
     }
 
     /// The quantities on the grid for coefficients x.
-    pub fn forward(&self, x: &[f64]) -> Grid {
+    pub(crate) fn forward(&self, x: &[f64]) -> Grid {
         let (n, nk, ns, m) = (self.terms, self.nk, self.stations, self.thetas);
         let b = &self.basis;
         let l = self.l;
@@ -181,7 +181,7 @@ impl Transform {
 
     /// The adjoint of [`Transform::forward`]: coefficient gradient from the
     /// gradient with respect to the grid quantities.
-    pub fn adjoint(&self, g: &Grid) -> Vec<f64> {
+    pub(crate) fn adjoint(&self, g: &Grid) -> Vec<f64> {
         let (n, nk, ns, m) = (self.terms, self.nk, self.stations, self.thetas);
         let b = &self.basis;
         let l = self.l;

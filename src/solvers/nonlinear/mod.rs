@@ -1,4 +1,4 @@
-//! The geometrically nonlinear mode (MODEL.md A10): Green-Lagrange membrane
+//! The geometrically nonlinear mode (docs/model.md §11): Green-Lagrange membrane
 //! strains, the exact follower-pressure volume, the tread at the deformed
 //! surface, solved by Newton (stage 1) and Newton-Krylov with semismooth
 //! contact (stage 2).
@@ -7,10 +7,10 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod field;
+pub mod figures;
 pub mod model;
 mod pcg;
 mod potential;
-pub mod report;
 pub mod solve;
 pub mod strain;
 

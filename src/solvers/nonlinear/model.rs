@@ -1,7 +1,7 @@
 //! Model A in either kinematics (`[model] kinematics`): one interface for
 //! the commands and the sweep.
 
-use super::NonlinearSolver;
+use super::solve::NonlinearSolver;
 use crate::model::basis::BasisTables;
 use crate::model::design::{Design, ModelError};
 use crate::model::tire::Kinematics;
@@ -35,14 +35,14 @@ impl<'a> ShellModel<'a> {
         }
     }
 
-    pub fn report_at_deflection(&self, h: f64) -> Result<LoadReport, ModelError> {
+    pub(crate) fn report_at_deflection(&self, h: f64) -> Result<LoadReport, ModelError> {
         match self {
             ShellModel::Linear(s) => s.report(&s.at_deflection(h)?),
             ShellModel::Nonlinear(s) => s.report(&s.at_deflection(h)?),
         }
     }
 
-    pub fn report_at_load(&self, f: f64) -> Result<LoadReport, ModelError> {
+    pub(crate) fn report_at_load(&self, f: f64) -> Result<LoadReport, ModelError> {
         match self {
             ShellModel::Linear(s) => s.report(&s.at_load(f)?),
             ShellModel::Nonlinear(s) => s.report(&s.at_load(f)?),
@@ -52,14 +52,14 @@ impl<'a> ShellModel<'a> {
     /// What a sweep row holds: [`Self::report_at_deflection`] without the
     /// footprint and midline tables in the linear mode (the nonlinear
     /// report is cheap beside its solve).
-    pub fn figures_at_deflection(&self, h: f64) -> Result<LoadReport, ModelError> {
+    pub(crate) fn figures_at_deflection(&self, h: f64) -> Result<LoadReport, ModelError> {
         match self {
             ShellModel::Linear(s) => s.report_figures(&s.at_deflection(h)?),
             ShellModel::Nonlinear(_) => self.report_at_deflection(h),
         }
     }
 
-    pub fn figures_at_load(&self, f: f64) -> Result<LoadReport, ModelError> {
+    pub(crate) fn figures_at_load(&self, f: f64) -> Result<LoadReport, ModelError> {
         match self {
             ShellModel::Linear(s) => s.report_figures(&s.at_load(f)?),
             ShellModel::Nonlinear(_) => self.report_at_load(f),
@@ -67,7 +67,7 @@ impl<'a> ShellModel<'a> {
     }
 
     /// The load at deflection h.
-    pub fn load_at(&self, h: f64) -> Result<f64, ModelError> {
+    pub(crate) fn load_at(&self, h: f64) -> Result<f64, ModelError> {
         match self {
             ShellModel::Linear(s) => Ok(s.at_deflection(h)?.load),
             ShellModel::Nonlinear(s) => Ok(s.at_deflection(h)?.contact.load),

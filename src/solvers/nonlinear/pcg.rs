@@ -14,7 +14,7 @@ use faer::{Mat, Side};
 /// The linearised model's tangent with the tread springs of a contact set,
 /// inverted exactly: per-harmonic Cholesky solves plus a Woodbury correction
 /// over the active cells.
-pub struct Preconditioner<'a> {
+pub(crate) struct Preconditioner<'a> {
     comp: &'a Compliance,
     n: usize,
     /// theta factors of the grid's theta stations.
@@ -134,7 +134,7 @@ impl<'a> Preconditioner<'a> {
         out
     }
 
-    pub fn apply(&self, r: &[f64]) -> Vec<f64> {
+    pub(crate) fn apply(&self, r: &[f64]) -> Vec<f64> {
         let mut z = self.carcass(r);
         if let Some(small) = &self.small {
             let t = self.to_cells(&z);
@@ -153,7 +153,7 @@ impl<'a> Preconditioner<'a> {
 /// Preconditioned CG on A x = b (x0 = 0), stopped at relative
 /// preconditioned residual `eta` or at negative curvature (then the last
 /// iterate, or the preconditioned residual if none, is returned).
-pub fn pcg(
+pub(crate) fn pcg(
     a: impl Fn(&[f64]) -> Vec<f64>,
     m: impl Fn(&[f64]) -> Vec<f64>,
     b: &[f64],

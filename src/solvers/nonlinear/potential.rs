@@ -79,7 +79,7 @@ impl Shell {
             .sum()
     }
 
-    pub fn gradient(&self, g: &QGrid) -> Vec<f64> {
+    pub(crate) fn gradient(&self, g: &QGrid) -> Vec<f64> {
         let mut out = vec![vec![0.0; self.weight.len()]; NP];
         for at in 0..self.weight.len() {
             let d = self.point(at).gradient(&gather(g, at));
@@ -91,7 +91,7 @@ impl Shell {
     }
 
     /// Hessian at the grid state g applied to the coefficient vector dx.
-    pub fn hessian_vec(&self, g: &QGrid, dx: &[f64]) -> Vec<f64> {
+    pub(crate) fn hessian_vec(&self, g: &QGrid, dx: &[f64]) -> Vec<f64> {
         let dg = self.t.forward(dx);
         let mut out = vec![vec![0.0; self.weight.len()]; NP];
         for at in 0..self.weight.len() {
@@ -231,13 +231,13 @@ impl Tread {
         self.t.adjoint(&out)
     }
 
-    pub fn gradient(&self, c: &Columns) -> Vec<f64> {
+    pub(crate) fn gradient(&self, c: &Columns) -> Vec<f64> {
         self.scatter(|at| self.spring[at] * c.delta[at].max(0.0), c)
     }
 
     /// Tangent of the tread term on the contact set of c: `k (g g^T + delta
     /// hess(delta))` per column, exact (the rotation of n_hat included).
-    pub fn hessian_vec(&self, c: &Columns, dx: &[f64]) -> Vec<f64> {
+    pub(crate) fn hessian_vec(&self, c: &Columns, dx: &[f64]) -> Vec<f64> {
         let dg = self.t.forward(dx);
         let np = self.ms * self.mt;
         let mut out = vec![vec![0.0; np]; NP];
@@ -263,7 +263,7 @@ impl Tread {
     }
 
     /// Sum of k grad(delta) over the contact set: d(residual)/dH.
-    pub fn height_derivative(&self, c: &Columns) -> Vec<f64> {
+    pub(crate) fn height_derivative(&self, c: &Columns) -> Vec<f64> {
         self.scatter(
             |at| {
                 if c.delta[at] > 0.0 {
@@ -276,7 +276,7 @@ impl Tread {
         )
     }
 
-    pub fn active_springs(&self, c: &Columns) -> f64 {
+    pub(crate) fn active_springs(&self, c: &Columns) -> f64 {
         (0..c.delta.len())
             .filter(|&at| c.delta[at] > 0.0)
             .map(|at| self.spring[at])
@@ -286,7 +286,7 @@ impl Tread {
 
 impl Shell {
     /// Set the follower pressure (stage 1 steps it up).
-    pub fn set_pressure(&mut self, p: f64) {
+    pub(crate) fn set_pressure(&mut self, p: f64) {
         self.pts.iter_mut().for_each(|pt| pt.pressure = p);
     }
 }

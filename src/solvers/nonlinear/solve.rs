@@ -1,4 +1,4 @@
-//! Newton solves of the geometrically nonlinear mode (MODEL.md A10).
+//! Newton solves of the geometrically nonlinear mode (docs/model.md §11).
 //!
 //! Stage 1: Newton at k = 0 with a dense 2N tangent, pressure in steps.
 //! Stage 2: the plane raised in steps; at each step a semismooth Newton
@@ -23,9 +23,9 @@ use super::pcg::{Preconditioner, line_search, pcg};
 use super::potential::{Columns, Shell, Tread, dot, gather};
 
 /// Newton iterations per step before giving up.
-pub const MAX_NEWTON: usize = 30;
+pub(crate) const MAX_NEWTON: usize = 30;
 /// CG iterations per Newton step before giving up on the step's accuracy.
-pub const MAX_KRYLOV: usize = 400;
+pub(crate) const MAX_KRYLOV: usize = 400;
 /// Smallest relative CG tolerance (inexact Newton forcing term).
 const ETA: f64 = 1e-6;
 /// Converged when the Newton decrement r . M^-1 r is below this fraction of
@@ -43,7 +43,7 @@ pub struct Inflated {
 }
 
 /// Pressure steps of stage 1.
-pub const INFLATION_STEPS: usize = 4;
+pub(crate) const INFLATION_STEPS: usize = 4;
 
 /// Stage 1 (A10): Newton at k = 0, the dense 2N tangent from exact
 /// tangent-vector products.
@@ -53,7 +53,7 @@ pub fn inflate(d: &Design, basis: &BasisTables) -> Result<Inflated, ModelError> 
 
 /// [`inflate`] given the design's linear inflation `lin`, whose pressure
 /// work sets the decrement's scale (a sweep passes the one its batch solved).
-pub fn inflate_from(
+pub(crate) fn inflate_from(
     d: &Design,
     basis: &BasisTables,
     lin: &Inflation,
@@ -198,7 +198,7 @@ impl<'a> NonlinearSolver<'a> {
     /// From the nonlinear inflated state and the stage-2 matrices about it
     /// ([`crate::solvers::loading::stage2_terms`] of `inf.inflation`): a
     /// sweep's batch assembles them on its backend.
-    pub fn with_matrices(
+    pub(crate) fn with_matrices(
         design: &'a Design,
         basis: &BasisTables,
         inf: Inflated,
@@ -285,7 +285,7 @@ impl<'a> NonlinearSolver<'a> {
     /// Solve on a given grid, the plane raised from `start` (a converged
     /// state and its deflection; the inflated tire if none) to h in `steps`
     /// equal steps.
-    pub fn solve_grid(
+    pub(crate) fn solve_grid(
         &self,
         grid: &Grid,
         start: Option<(&[f64], f64)>,
@@ -296,7 +296,7 @@ impl<'a> NonlinearSolver<'a> {
     }
 
     /// [`Self::solve_grid`], the stiffness (one more CG solve) optional.
-    pub fn solve_grid_with(
+    pub(crate) fn solve_grid_with(
         &self,
         grid: &Grid,
         start: Option<(&[f64], f64)>,
@@ -502,7 +502,7 @@ impl<'a> NonlinearSolver<'a> {
     }
 
     /// Ritz coefficients of the loading increment, one vector (3N) per harmonic.
-    pub fn increment(&self, x: &[f64]) -> Vec<Vec<f64>> {
+    pub(crate) fn increment(&self, x: &[f64]) -> Vec<Vec<f64>> {
         let n3 = 3 * self.linear.design.tire.model.meridional_terms;
         x.chunks(n3)
             .zip(self.x0.chunks(n3))

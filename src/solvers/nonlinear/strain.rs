@@ -1,5 +1,5 @@
 //! Green-Lagrange membrane strains, the energy density of the nonlinear mode
-//! and its exact first and second derivatives (MODEL.md A10), pointwise.
+//! and its exact first and second derivatives (docs/model.md §11), pointwise.
 //!
 //! The density is a polynomial in twelve linear quantities of the
 //! displacement at a point (the A3 quantities, the in-plane rotations chi
@@ -11,26 +11,26 @@ use crate::model::laminate::Ortho;
 /// Indices of the pointwise quantities. 0..COS multiply cos(k theta) in a
 /// harmonic of the A4 basis, COS..NP multiply sin(k theta).
 pub mod p {
-    pub const EPS_S: usize = 0;
-    pub const EPS_TH: usize = 1;
-    pub const PSI_S: usize = 2;
-    pub const KAP_S: usize = 3;
-    pub const KAP_TH: usize = 4;
+    pub(crate) const EPS_S: usize = 0;
+    pub(crate) const EPS_TH: usize = 1;
+    pub(crate) const PSI_S: usize = 2;
+    pub(crate) const KAP_S: usize = 3;
+    pub(crate) const KAP_TH: usize = 4;
     pub const U: usize = 5;
     pub const W: usize = 6;
-    pub const PSI_TH: usize = 7;
-    pub const CHI_S: usize = 8;
-    pub const CHI_TH: usize = 9;
-    pub const KAP_STH2: usize = 10;
+    pub(crate) const PSI_TH: usize = 7;
+    pub(crate) const CHI_S: usize = 8;
+    pub(crate) const CHI_TH: usize = 9;
+    pub(crate) const KAP_STH2: usize = 10;
     pub const V: usize = 11;
 }
 /// Number of pointwise quantities.
-pub const NP: usize = 12;
+pub(crate) const NP: usize = 12;
 /// The first `COS` quantities are of the cos class.
-pub const COS: usize = 7;
+pub(crate) const COS: usize = 7;
 
 /// The quantities at a point.
-pub type P = [f64; NP];
+pub(crate) type P = [f64; NP];
 
 /// The quantities the Green strains are made of: eps_s, eps_th, psi_s,
 /// psi_th, chi_s, chi_th.
@@ -46,7 +46,7 @@ fn membrane(q: &P) -> [f64; 6] {
 }
 
 /// Green-Lagrange membrane strains (E_s, E_th, G_sth) of A10.
-pub fn green(q: &P) -> [f64; 3] {
+pub(crate) fn green(q: &P) -> [f64; 3] {
     let [es, et, ps, pt, cs, ct] = membrane(q);
     [
         es + 0.5 * (es * es + ps * ps + cs * cs),
@@ -129,7 +129,7 @@ fn scatter(gd: [f64; 3], gb: [f64; 3], ga: [f64; 3], f: f64, out: &mut P) {
 
 /// The constants of the density at one point of the midsurface.
 #[derive(Clone, Copy, Debug)]
-pub struct Point {
+pub(crate) struct Point {
     pub a: Ortho,
     pub d: Ortho,
     /// 1/r1, 1/r2
@@ -203,7 +203,7 @@ impl Point {
     }
 
     /// Gradient of [`Point::energy`] with respect to the quantities.
-    pub fn gradient(&self, q: &P) -> P {
+    pub(crate) fn gradient(&self, q: &P) -> P {
         let mut g = [0.0; NP];
         green_adjoint(q, self.membrane(q), &mut g);
         let m = self.moment(q);
@@ -228,7 +228,7 @@ impl Point {
     }
 
     /// Hessian of [`Point::energy`] at q applied to dq.
-    pub fn hessian_vec(&self, q: &P, dq: &P) -> P {
+    pub(crate) fn hessian_vec(&self, q: &P, dq: &P) -> P {
         let mut h = [0.0; NP];
         let de = green_dir(q, dq);
         let a = &self.a;
@@ -269,7 +269,7 @@ impl Point {
 /// undeformed carcass point, `rho cos(theta)` excluded, and the gradient of
 /// that coordinate with respect to the quantities. `down` is the downward
 /// unit vector in the frame (t, e_theta, n).
-pub fn tread_drop(q: &P, thickness: f64, down: [f64; 3]) -> (f64, P) {
+pub(crate) fn tread_drop(q: &P, thickness: f64, down: [f64; 3]) -> (f64, P) {
     let (d, b, a) = vectors(q);
     let b = [b[0], 1.0 + b[1], b[2]];
     let a = [1.0 + a[0], a[1], a[2]];
@@ -312,7 +312,7 @@ pub fn tread_drop(q: &P, thickness: f64, down: [f64; 3]) -> (f64, P) {
 
 /// Hessian of [`tread_drop`]'s value at q applied to dq (the rotation of
 /// n_hat: `n_hat . e = m . e / |m|` with `m = -(b x a)` bilinear).
-pub fn tread_drop_hessian_vec(q: &P, thickness: f64, down: [f64; 3], dq: &P) -> P {
+pub(crate) fn tread_drop_hessian_vec(q: &P, thickness: f64, down: [f64; 3], dq: &P) -> P {
     let (_, b, a) = vectors(q);
     let b = [b[0], 1.0 + b[1], b[2]];
     let a = [1.0 + a[0], a[1], a[2]];

@@ -339,7 +339,7 @@ fn cooper_inflation_matches_the_nonlinear_peer() {
         .unwrap()
         .figures;
     let nl = super::solve::inflate(&d, &b).unwrap();
-    let rep = super::report::inflation_report(&d, &nl).unwrap();
+    let rep = super::figures::inflation_report(&d, &nl).unwrap();
     let rn = &rep.figures;
     let growth = rn.crown_growth_m / 0.0254;
     assert!(

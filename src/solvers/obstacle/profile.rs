@@ -1,6 +1,7 @@
 //! Rigid obstacle profiles: terrain height as a function of horizontal
 //! position, measured from the obstacle's leading foot.
 
+use super::setup::{IN, Names, Segments};
 use crate::bail_input;
 use crate::model::error::{Context, Result};
 use crate::model::units::{self, Dim};
@@ -34,11 +35,11 @@ impl Obstacle {
     /// [`Obstacle::parse`], naming the flag or key `label` in errors. Heights
     /// and lengths are checked against `obstacle.height` and
     /// `obstacle.length` (`limits::OBSTACLE`).
-    pub fn parse_as(spec: &str, label: &str) -> Result<Obstacle> {
+    pub(crate) fn parse_as(spec: &str, label: &str) -> Result<Obstacle> {
         let dim = |s: &str, what: &str, range: &str| -> Result<f64> {
             let v = units::parse(s, Dim::Length)
                 .map_err(|e| crate::input_err!("{label} {what}: {e}"))?;
-            super::in_range(range, &format!("{label} {what}"), v, s)
+            super::setup::in_range(range, &format!("{label} {what}"), v, s)
         };
         let len = |s: &str, what: &str| dim(s, what, "length");
         let high = |s: &str, what: &str| dim(s, what, "height");
@@ -146,7 +147,7 @@ impl Obstacle {
             }
             if b > 0.0 {
                 let what = format!("{label} {path}: line {line}: height");
-                super::in_range("height", &what, b, &format!("{} {unit}", &rec[1]))?;
+                super::setup::in_range("height", &what, b, &format!("{} {unit}", &rec[1]))?;
             }
             x.push(a);
             y.push(b);
@@ -161,7 +162,7 @@ impl Obstacle {
         let x0 = x[0];
         x.iter_mut().for_each(|v| *v -= x0);
         let extent = *x.last().expect("two points");
-        super::in_range(
+        super::setup::in_range(
             "length",
             &format!("{label} {path}: x extent"),
             extent,
@@ -171,7 +172,7 @@ impl Obstacle {
     }
 
     /// The greatest terrain height.
-    pub fn max_height(&self) -> f64 {
+    pub(crate) fn max_height(&self) -> f64 {
         match self {
             Obstacle::Rect { h, .. }
             | Obstacle::Trapezoid { h, .. }
@@ -184,7 +185,7 @@ impl Obstacle {
 
     /// The shortest length the step must resolve (None where the profile is
     /// continuous at every scale below its size: tables, steps).
-    pub fn shortest_feature(&self) -> Option<f64> {
+    pub(crate) fn shortest_feature(&self) -> Option<f64> {
         match *self {
             Obstacle::Rect { l, .. } | Obstacle::Ramp { l, .. } => Some(l),
             Obstacle::Trapezoid { top, ramp, .. } => Some(top.min(ramp)),
@@ -245,6 +246,25 @@ impl Obstacle {
             Obstacle::Ramp { .. } | Obstacle::Step { .. } => f64::INFINITY,
             Obstacle::Table { ref x, .. } => *x.last().expect("two points"),
         }
+    }
+}
+
+impl Segments {
+    /// Refuse an obstacle taller than [`Segments::max_obstacle_height`].
+    pub(crate) fn check_obstacle(&self, ob: &Obstacle, names: Names) -> Result<()> {
+        let (h, h_max) = (ob.max_height(), self.max_obstacle_height());
+        if h > h_max {
+            bail_input!(
+                "{}: the obstacle is {h:.4} m ({:.2} in) tall, taller than the active region reaches, R (1 - cos phi_a) = {h_max:.4} m ({:.2} in) for the free radius R = {:.4} m and {} = {:.1} deg: it would meet the tire above its segments",
+                names.key("obstacle"),
+                h / IN,
+                h_max / IN,
+                self.radius,
+                names.key("active_angle"),
+                self.half_angle.to_degrees()
+            );
+        }
+        Ok(())
     }
 }
 

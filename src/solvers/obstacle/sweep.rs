@@ -1,12 +1,13 @@
 //! A sweep's `[obstacle]` section: its keys, validation, and the obstacle
 //! outputs of one design.
 
-use super::*;
+use super::profile::Obstacle;
+use super::setup::*;
+use super::traverse::Traversal;
 use crate::bail_input;
 use crate::model::error::{Context, Result};
 use crate::model::tire::Tire;
 use crate::model::units::Dim;
-use profile::Obstacle;
 
 /// Sweep outputs of the `[obstacle]` section, in column order.
 pub const SWEEP_OUTPUTS: &[&str] = &[

@@ -1,10 +1,10 @@
 //! One traversal (docs/model.md §10.4-10.5): the carriage equations with
 //! the segment forces, integrated by classical RK4 at a stable step.
 
-use super::*;
+use super::profile::Obstacle;
+use super::setup::*;
 use crate::bail_input;
 use crate::model::error::Result;
-use profile::Obstacle;
 use serde::Serialize;
 
 /// Everything a traversal needs.
@@ -395,4 +395,30 @@ fn rk4(
     let k3 = f(t + h / 2.0, &add(y, &k2, h / 2.0), s);
     let k4 = f(t + h, &add(y, &k3, h), s);
     std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+/// The JSON summary of `tiresweep obstacle`: every parameter used, and the
+/// results.
+#[derive(Clone, Debug, Serialize)]
+#[allow(non_snake_case)]
+pub struct ObstacleReport {
+    pub tire: String,
+    pub obstacle: String,
+    pub calibration: String,
+    pub calibration_load_N: f64,
+    pub calibration_deflection_m: f64,
+    pub K_N_per_m: f64,
+    #[serde(flatten)]
+    pub carriage: Carriage,
+    pub F0_N: f64,
+    pub static_load_N: f64,
+    pub radius_m: f64,
+    pub speed_m_per_s: f64,
+    pub segments: usize,
+    pub active_half_angle_rad: f64,
+    pub segment_angles_rad: Vec<f64>,
+    pub threshold_heights_m: Vec<f64>,
+    pub time_step_s: f64,
+    #[serde(flatten)]
+    pub figures: RunFigures,
 }

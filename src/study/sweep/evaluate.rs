@@ -53,7 +53,7 @@ impl From<&str> for DesignError {
 }
 
 /// One design's result so far, or why it failed.
-pub type Outcome<T> = std::result::Result<T, DesignError>;
+pub(crate) type Outcome<T> = std::result::Result<T, DesignError>;
 
 /// Evaluate one design from tire table to outputs, all its stages in one go
 /// (the per-design reference of the staged batch path, [`super::stages`]).
@@ -67,7 +67,7 @@ pub fn evaluate(spec: &SweepSpec, tire: toml::Table, cache: &Cache) -> Outcome<V
 
 /// A loaded design's output values: the sweep's load case, the report and
 /// the obstacle traversal.
-pub fn design_outputs(
+pub(crate) fn design_outputs(
     spec: &SweepSpec,
     t: &Tire,
     s: &crate::solvers::nonlinear::ShellModel,

@@ -44,7 +44,7 @@ impl Shard {
     /// The shard from the batch system: Slurm job arrays
     /// (`SLURM_ARRAY_TASK_ID`, `SLURM_ARRAY_TASK_COUNT`, `SLURM_ARRAY_TASK_MIN`)
     /// or Kubernetes Indexed Jobs (`JOB_COMPLETION_INDEX` with `shard_count`).
-    pub fn from_env(
+    pub(crate) fn from_env(
         env: &dyn Fn(&str) -> Option<String>,
         shard_count: Option<usize>,
     ) -> Result<Shard> {
@@ -106,13 +106,13 @@ pub fn tire_hash(spec: &SweepSpec) -> String {
 
 /// Does a folder's stored tire hash `stored` name this sweep's tire: the
 /// current hash, or the one earlier versions wrote ([`Tire::legacy_hash`]).
-pub fn tire_hash_matches(spec: &SweepSpec, stored: &str) -> bool {
+pub(crate) fn tire_hash_matches(spec: &SweepSpec, stored: &str) -> bool {
     let t = base_tire(spec);
     stored == t.hash() || stored == t.legacy_hash()
 }
 
 /// The hash earlier versions wrote for this sweep's tire.
-pub fn legacy_tire_hash(spec: &SweepSpec) -> String {
+pub(crate) fn legacy_tire_hash(spec: &SweepSpec) -> String {
     base_tire(spec).legacy_hash()
 }
 
@@ -121,7 +121,7 @@ fn base_tire(spec: &SweepSpec) -> Tire {
 }
 
 /// The tire hash stored in an output directory, if any.
-pub fn stored_tire_hash(dir: &Path) -> Option<String> {
+pub(crate) fn stored_tire_hash(dir: &Path) -> Option<String> {
     std::fs::read_to_string(dir.join(TIRE_HASH_FILE))
         .ok()
         .map(|s| s.trim().to_string())
@@ -129,11 +129,11 @@ pub fn stored_tire_hash(dir: &Path) -> Option<String> {
 
 /// The file in an output directory that names the unit system of its
 /// tables (`si` or `us`), fixed when the sweep starts.
-pub const UNITS_FILE: &str = "units";
+pub(crate) const UNITS_FILE: &str = "units";
 
 /// The unit system of an output directory's tables: its [`UNITS_FILE`], or
 /// `si` for a directory without one (written before `--units` existed).
-pub fn stored_units(dir: &Path) -> Result<System> {
+pub(crate) fn stored_units(dir: &Path) -> Result<System> {
     match std::fs::read_to_string(dir.join(UNITS_FILE)) {
         Err(_) => Ok(System::Si),
         Ok(t) => System::parse(&t).ok_or_else(|| {
@@ -147,7 +147,7 @@ pub fn stored_units(dir: &Path) -> Result<System> {
 }
 
 /// Refuse to add tables in `want` units to a directory that holds `held`.
-pub fn check_units(dir: &Path, held: System, want: System, what: &str) -> Result<()> {
+pub(crate) fn check_units(dir: &Path, held: System, want: System, what: &str) -> Result<()> {
     if held != want {
         bail_input!(
             "--units: {} holds a sweep in {} units (its columns are named for them), not {}: {what} with --units {}",
@@ -162,7 +162,7 @@ pub fn check_units(dir: &Path, held: System, want: System, what: &str) -> Result
 
 /// Does `path` hold at least one row beyond the header? (Reads the header
 /// and the start of the next line only: results tables get large.)
-pub fn has_rows(path: &Path) -> bool {
+pub(crate) fn has_rows(path: &Path) -> bool {
     use std::io::{BufRead, Read};
     let Ok(f) = std::fs::File::open(path) else {
         return false;
@@ -178,7 +178,7 @@ pub fn has_rows(path: &Path) -> bool {
 
 /// The files of an output directory that `--force` removes before the new
 /// run writes its rows (results.csv itself is started afresh).
-pub const REPLACED_BY_FORCE: &[&str] = &[
+pub(crate) const REPLACED_BY_FORCE: &[&str] = &[
     "pareto.csv",
     "pareto.svg",
     "pareto.png",
@@ -189,7 +189,7 @@ pub const REPLACED_BY_FORCE: &[&str] = &[
 
 /// What an output directory whose results.csv has rows holds, as far as a
 /// new run into it is concerned (read only).
-pub enum Held {
+pub(crate) enum Held {
     /// This sweep (the same sweep file and tire): `done` of the shard's
     /// `in_shard` designs, and whether its summary was written.
     Same {
@@ -203,7 +203,7 @@ pub enum Held {
 }
 
 /// What `dir` holds for a run of `spec` (shard `shard`).
-pub fn held(spec: &SweepSpec, shard: Shard, dir: &Path) -> Held {
+pub(crate) fn held(spec: &SweepSpec, shard: Shard, dir: &Path) -> Held {
     let results = dir.join("results.csv");
     let other = |why: &str| Held::Other {
         results: results.clone(),
@@ -238,7 +238,7 @@ pub fn held(spec: &SweepSpec, shard: Shard, dir: &Path) -> Held {
 impl Held {
     /// Every design of this sweep is there and its summary written: the
     /// message that says so (a re-run has nothing to do).
-    pub fn nothing_to_do(&self) -> Option<String> {
+    pub(crate) fn nothing_to_do(&self) -> Option<String> {
         match self {
             Held::Same {
                 dir,
@@ -254,7 +254,7 @@ impl Held {
     }
 
     /// The error for a run without --resume or --force.
-    pub fn refusal(&self) -> crate::model::error::Error {
+    pub(crate) fn refusal(&self) -> crate::model::error::Error {
         if let Some(m) = self.nothing_to_do() {
             return input_err!("{m}");
         }

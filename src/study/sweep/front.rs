@@ -13,7 +13,7 @@ use std::path::Path;
 /// objectives the three pairwise views below. The format follows the
 /// extension of `path`. Past 20,000 designs of a kind the clouds are evenly
 /// thinned (their extremes kept), the front never.
-pub fn plot_front(
+pub(crate) fn plot_front(
     files: &mut output::Outputs,
     path: &Path,
     pic: &Picture,

@@ -1,5 +1,6 @@
-//! A design's output values, in the results table's column order, and what
-//! the designs of a sweep share (basis tables, midlines).
+//! The names of a design's outputs, in the results table's column order
+//! (the fields of the load and inflation figures, then model B's), their
+//! values from the figures, and a column's index by name.
 
 use crate::model::error::{Context, Result};
 use crate::solvers::loading::LoadFigures;

@@ -14,7 +14,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 /// One `--set key.path=value` as the TOML value the tire file would hold.
-pub fn parse_set(text: &str) -> Result<(String, toml::Value)> {
+pub(crate) fn parse_set(text: &str) -> Result<(String, toml::Value)> {
     let (key, value) = text
         .split_once('=')
         .ok_or_else(|| input_err!("--set: expected key.path=value, got {text:?}"))?;
@@ -52,7 +52,7 @@ pub fn parse_set(text: &str) -> Result<(String, toml::Value)> {
 
 /// A tire (embedded name or file) with `--set` overrides applied to its
 /// table; a value the tire cannot take is an error naming the key.
-pub fn tire_with(name: &str, sets: &[String]) -> Result<Tire> {
+pub(crate) fn tire_with(name: &str, sets: &[String]) -> Result<Tire> {
     let text = Tire::source_text(name).map_err(|e| input_err!("{e}"))?;
     let mut table: toml::Table = text.parse().map_err(|e| input_err!("tire {name}: {e}"))?;
     // the base tire's own errors first, unmasked by an override
@@ -69,7 +69,7 @@ pub fn tire_with(name: &str, sets: &[String]) -> Result<Tire> {
 }
 
 /// One design of a sweep output directory.
-pub struct DesignRecord {
+pub(crate) struct DesignRecord {
     pub dir: std::path::PathBuf,
     pub id: usize,
     pub spec: SweepSpec,
@@ -83,7 +83,7 @@ pub struct DesignRecord {
 
 impl DesignRecord {
     pub fn read(dir: &Path, id: usize) -> Result<DesignRecord> {
-        let spec = super::load_spec(&dir.join("sweep.toml"))
+        let spec = super::spec::load_spec(&dir.join("sweep.toml"))
             .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
             .with_units(super::folder::stored_units(dir)?);
         let total = spec.total();
@@ -128,7 +128,7 @@ impl DesignRecord {
 
     /// The complete tire file of this design: the base tire with the axis
     /// values set.
-    pub fn tire_toml(&self) -> Result<String> {
+    pub(crate) fn tire_toml(&self) -> Result<String> {
         let mut t = self.spec.tire_table(&self.values);
         let name = t
             .get("name")
@@ -155,7 +155,7 @@ impl DesignRecord {
     }
 
     /// The `load` flag of the sweep's load case (SI, shortest round-trip).
-    pub fn load_flag(&self) -> String {
+    pub(crate) fn load_flag(&self) -> String {
         match self.spec.load {
             LoadCase::Deflection(h) => format!("--deflection \"{h} m\""),
             LoadCase::Load(f) => format!("--load \"{f} N\""),

@@ -40,10 +40,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Default margin: 5 % of each objective's range over the feasible designs.
-pub const DEFAULT_MARGIN: f64 = 0.05;
+pub(crate) const DEFAULT_MARGIN: f64 = 0.05;
 
 /// The folder of a refinement's rows and summary, inside the sweep's.
-pub const REFINE_DIR: &str = "refine";
+pub(crate) const REFINE_DIR: &str = "refine";
 const SETTINGS: &str = "refine.toml";
 
 pub struct RefineOptions {
@@ -209,7 +209,7 @@ fn candidates(path: &Path, spec: &SweepSpec, margin: f64) -> Result<Vec<Candidat
 
 /// The sweep of `dir` with the nonlinear kinematics.
 fn nonlinear_spec(dir: &Path) -> Result<(SweepSpec, SweepSpec)> {
-    let spec = super::load_spec(&dir.join("sweep.toml"))
+    let spec = super::spec::load_spec(&dir.join("sweep.toml"))
         .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
         .with_units(super::folder::stored_units(dir)?);
     if stored_tire_hash(dir).is_none_or(|h| !tire_hash_matches(&spec, &h)) {

@@ -120,7 +120,7 @@ pub fn pool(threads: Option<usize>) -> Result<(usize, rayon::ThreadPool)> {
 }
 
 /// The progress bar of `len` designs on standard error (hidden unless `show`).
-pub fn progress_bar(show: bool, len: usize) -> ProgressBar {
+pub(crate) fn progress_bar(show: bool, len: usize) -> ProgressBar {
     if !show {
         return ProgressBar::hidden();
     }
@@ -340,7 +340,7 @@ impl Summary {
 
 impl Summary {
     /// The table's findings and the front's best-ranked design.
-    pub fn set_findings(&mut self, f: &reasons::Findings, front: &[tally::FrontRow]) {
+    pub(crate) fn set_findings(&mut self, f: &reasons::Findings, front: &[tally::FrontRow]) {
         use serde_json::{Value, json};
         self.failures = f.failures.clone();
         self.constraint_removed = f
@@ -365,7 +365,7 @@ impl Summary {
     }
 }
 
-pub fn sense_name(s: Sense) -> &'static str {
+pub(crate) fn sense_name(s: Sense) -> &'static str {
     match s {
         Sense::Min => "min",
         Sense::Max => "max",

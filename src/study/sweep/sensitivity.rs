@@ -1,4 +1,4 @@
-//! `tiresweep sensitivity DIR` (README "Sensitivity"): Sobol indices of the
+//! `tiresweep sensitivity DIR` (README "Sensitivity (Sobol indices)"): Sobol indices of the
 //! outputs of a Saltelli sweep, per output and axis, with bootstrap
 //! intervals ([`crate::study::sobol`]), as CSV and a bar chart.
 
@@ -12,7 +12,7 @@ use serde::Serialize;
 use std::path::Path;
 
 /// Confidence of the bootstrap intervals.
-pub const CONFIDENCE: f64 = 0.95;
+pub(crate) const CONFIDENCE: f64 = 0.95;
 
 /// One line of sensitivity.csv.
 #[derive(Clone, Debug, Serialize)]
@@ -47,7 +47,7 @@ impl Study {
     /// Read DIR/sweep.toml and DIR/results.csv; `names` picks outputs
     /// (empty: every output of the sweep).
     pub fn read(dir: &Path, names: &[String], resamples: usize) -> Result<Study> {
-        let spec = super::load_spec(&dir.join("sweep.toml"))
+        let spec = super::spec::load_spec(&dir.join("sweep.toml"))
             .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
             .with_units(super::folder::stored_units(dir)?);
         let results = Results::read(&dir.join("results.csv"))?;

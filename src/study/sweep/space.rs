@@ -1,4 +1,4 @@
-//! The design space: design id -> axis values (MODEL.md "Sweeps": grid order
+//! The design space: design id -> axis values (README "Sweep file": grid order
 //! with the last axis fastest; LHS and Sobol by sample index; Saltelli by
 //! base row and block, [`crate::study::sobol::locate`]).
 

@@ -13,11 +13,11 @@ use std::path::Path;
 
 /// Sobol samples past this repeat designs (`sobol_burley` draws at most 2^16
 /// distinct points per dimension set).
-pub const SOBOL_MAX_SAMPLES: usize = 1 << 16;
+pub(crate) const SOBOL_MAX_SAMPLES: usize = 1 << 16;
 
 /// The memory an LHS plan may take (one f64 per sample and axis, plus the
 /// shuffled strata).
-pub const LHS_MAX_BYTES: usize = 2 << 30;
+pub(crate) const LHS_MAX_BYTES: usize = 2 << 30;
 
 /// The load case of every design.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,7 +88,7 @@ impl Constraint {
     /// either side may be empty (`load_N=2000:`); a bound is a number in the
     /// column's unit or a unit string of the column's dimension
     /// ([`columns::column_value`]).
-    pub fn from_flag(text: &str, columns: &[String]) -> Result<Constraint> {
+    pub(crate) fn from_flag(text: &str, columns: &[String]) -> Result<Constraint> {
         let bad = || {
             input_err!(
                 "--constraint: expected NAME=MIN:MAX, either side may be empty (load_N=2000:), got {text:?}"
@@ -180,14 +180,14 @@ mod raw {
 
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
-    pub struct Load {
+    pub(crate) struct Load {
         pub deflection: Option<toml::Value>,
         pub load: Option<toml::Value>,
     }
 
     #[derive(Deserialize, Default)]
     #[serde(deny_unknown_fields)]
-    pub struct Sampling {
+    pub(crate) struct Sampling {
         pub method: Option<String>,
         pub samples: Option<i64>,
         pub seed: Option<i64>,
@@ -195,14 +195,14 @@ mod raw {
 
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
-    pub struct Window {
+    pub(crate) struct Window {
         pub min: Option<toml::Value>,
         pub max: Option<toml::Value>,
     }
 
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
-    pub struct Range {
+    pub(crate) struct Range {
         pub from: toml::Value,
         pub to: toml::Value,
         pub steps: Option<i64>,
@@ -211,7 +211,7 @@ mod raw {
 
 impl Axis {
     /// Number of grid points.
-    pub fn grid_len(&self) -> usize {
+    pub(crate) fn grid_len(&self) -> usize {
         match &self.values {
             AxisValues::List(v) => v.len(),
             AxisValues::Range { steps, .. } => steps.unwrap_or(0),
@@ -219,7 +219,7 @@ impl Axis {
     }
 
     /// The TOML value of grid point i.
-    pub fn grid_value(&self, i: usize) -> toml::Value {
+    pub(crate) fn grid_value(&self, i: usize) -> toml::Value {
         match &self.values {
             AxisValues::List(v) => v[i].clone(),
             AxisValues::Range { from, to, steps } => {
@@ -235,7 +235,7 @@ impl Axis {
     }
 
     /// The TOML value at fraction u in [0, 1) (LHS, Sobol).
-    pub fn sample_value(&self, u: f64) -> toml::Value {
+    pub(crate) fn sample_value(&self, u: f64) -> toml::Value {
         match &self.values {
             AxisValues::List(v) => v[((u * v.len() as f64) as usize).min(v.len() - 1)].clone(),
             AxisValues::Range { from, to, .. } => self.number(from + u * (to - from)),
@@ -250,7 +250,7 @@ impl Axis {
     }
 
     /// The value in SI for the results table.
-    pub fn si_value(&self, v: &toml::Value) -> f64 {
+    pub(crate) fn si_value(&self, v: &toml::Value) -> f64 {
         match (self.kind, v) {
             (KeyKind::Quantity(d), _) => si(v, d, &self.path).unwrap_or(f64::NAN),
             (_, toml::Value::Integer(i)) => *i as f64,
@@ -334,7 +334,7 @@ impl SweepSpec {
 
     /// The sweep with its tables in `sys`: column names by
     /// [`columns::axis`] and [`columns::output`], values converted on writing.
-    pub fn with_units(mut self, sys: System) -> SweepSpec {
+    pub(crate) fn with_units(mut self, sys: System) -> SweepSpec {
         self.units = sys;
         let names = crate::study::sweep::outputs::output_names(self.obstacle.is_some());
         self.unit_si = self
@@ -348,7 +348,7 @@ impl SweepSpec {
 
     /// The objectives by their results-table names (the sweep file names
     /// them in SI in both unit systems).
-    pub fn table_objectives(&self) -> Vec<(String, Sense)> {
+    pub(crate) fn table_objectives(&self) -> Vec<(String, Sense)> {
         self.objectives
             .iter()
             .map(|(n, s)| (columns::output(n, self.units).name, *s))
@@ -357,7 +357,7 @@ impl SweepSpec {
 
     /// The constraints by their results-table names, bounds in the table's
     /// units.
-    pub fn table_constraints(&self) -> Vec<Constraint> {
+    pub(crate) fn table_constraints(&self) -> Vec<Constraint> {
         self.constraints
             .iter()
             .map(|c| {
@@ -644,7 +644,7 @@ pub fn load_spec(path: &Path) -> Result<SweepSpec> {
     spec_from_text(&text).with_context(|| format!("sweep file {}", path.display()))
 }
 
-pub fn spec_from_text(text: &str) -> Result<SweepSpec> {
+pub(crate) fn spec_from_text(text: &str) -> Result<SweepSpec> {
     let with_obstacle = text
         .parse::<toml::Table>()
         .is_ok_and(|t| t.contains_key("obstacle"));

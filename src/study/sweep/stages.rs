@@ -1,4 +1,4 @@
-//! The staged batch evaluation of a sweep (README "Architecture"): a batch
+//! The staged batch evaluation of a sweep (docs/architecture.md): a batch
 //! of designs flows through
 //!
 //! [`prepare`] (tire table -> [`Tire`], [`Design`]; CPU, rayon) ->
@@ -75,7 +75,7 @@ pub struct PreparedDesign {
 
 /// A design with its stage-1 matrices ([`inflation::STAGE1_TERMS`]; the
 /// designs that differ only in pressure share them).
-pub struct Stage1Ready {
+pub(crate) struct Stage1Ready {
     pub prepared: PreparedDesign,
     pub matrices: Arc<HarmonicMatrices>,
 }
@@ -103,12 +103,12 @@ pub struct Stage2Ready {
     pub matrices: Arc<HarmonicMatrices>,
 }
 
-pub type PreparedBatch = Stage<PreparedDesign>;
-pub type Stage1Batch = Stage<Stage1Ready>;
-pub type InflatedBatch = Stage<InflatedDesign>;
-pub type Stage2Batch = Stage<Stage2Ready>;
+pub(crate) type PreparedBatch = Stage<PreparedDesign>;
+pub(crate) type Stage1Batch = Stage<Stage1Ready>;
+pub(crate) type InflatedBatch = Stage<InflatedDesign>;
+pub(crate) type Stage2Batch = Stage<Stage2Ready>;
 /// The output values of each design, in [`super::outputs::output_names`] order.
-pub type SolvedBatch = Stage<Vec<f64>>;
+pub(crate) type SolvedBatch = Stage<Vec<f64>>;
 
 impl<T> Stage<T> {
     pub fn len(&self) -> usize {
@@ -351,7 +351,7 @@ fn assemble<T: Send, U: Send>(
 }
 
 /// Stage-1 assembly ([`inflation::STAGE1_TERMS`], k = 0 only) of a batch.
-pub fn assemble_stage1(
+pub(crate) fn assemble_stage1(
     asm: &dyn Assembler,
     pool: &rayon::ThreadPool,
     s: PreparedBatch,
@@ -376,7 +376,7 @@ pub fn assemble_stage1(
 }
 
 /// Stage 1 of every design: the inflated state and its prestress.
-pub fn solve_stage1(s: Stage1Batch) -> InflatedBatch {
+pub(crate) fn solve_stage1(s: Stage1Batch) -> InflatedBatch {
     let t0 = Instant::now();
     let mut out = per_design(s, "inflation", |r: Stage1Ready| {
         let (d, b) = (&r.prepared.design, &r.prepared.basis);
@@ -401,7 +401,7 @@ pub fn solve_stage1(s: Stage1Batch) -> InflatedBatch {
 
 /// Stage-2 assembly of a batch, each design with its own prestress
 /// ([`loading::stage2_terms`]), every harmonic.
-pub fn assemble_stage2(
+pub(crate) fn assemble_stage2(
     asm: &dyn Assembler,
     pool: &rayon::ThreadPool,
     s: InflatedBatch,
@@ -428,7 +428,11 @@ pub fn assemble_stage2(
 /// Stage 2 of every design (compliance, contact at the sweep's load case,
 /// report, obstacle traversal): its output values. `tick` is called once
 /// per design finished.
-pub fn solve_stage2(spec: &SweepSpec, s: Stage2Batch, tick: &(dyn Fn() + Sync)) -> SolvedBatch {
+pub(crate) fn solve_stage2(
+    spec: &SweepSpec,
+    s: Stage2Batch,
+    tick: &(dyn Fn() + Sync),
+) -> SolvedBatch {
     let t0 = Instant::now();
     // the designs that failed earlier are done too
     s.items.iter().filter(|it| it.is_err()).for_each(|_| tick());
@@ -489,7 +493,7 @@ pub struct Pipeline<'a> {
 impl Pipeline<'_> {
     /// Whether to keep two batches in flight with this backend: not on the
     /// CPU (see the module notes).
-    pub fn overlap_for(assembler: &dyn Assembler) -> bool {
+    pub(crate) fn overlap_for(assembler: &dyn Assembler) -> bool {
         assembler.kind() != Kind::Cpu
     }
 

@@ -49,7 +49,7 @@ pub fn header_line(columns: &[String]) -> String {
 }
 
 /// The row of one design: outputs empty and the error as status if it failed.
-pub fn row_line(
+pub(crate) fn row_line(
     spec: &SweepSpec,
     id: usize,
     values: &[toml::Value],
@@ -88,7 +88,7 @@ pub fn row_line(
 }
 
 /// A set of design ids in `0..len`, one bit each: 10^7 designs take 1.2 MB.
-pub struct IdSet {
+pub(crate) struct IdSet {
     bits: Vec<u64>,
     len: usize,
     count: usize,
@@ -190,7 +190,7 @@ pub(super) fn next_record(
 /// Check the header, then cut a partial last line left by a killed run, and
 /// return the ids already done (of the sweep's `total`). A foreign file is
 /// refused before anything in it is changed.
-pub fn repair_and_ids(path: &Path, columns: &[String], total: usize) -> Result<IdSet> {
+pub(crate) fn repair_and_ids(path: &Path, columns: &[String], total: usize) -> Result<IdSet> {
     let mut file = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
@@ -253,7 +253,7 @@ pub fn repair_and_ids(path: &Path, columns: &[String], total: usize) -> Result<I
 /// partial last line left by a kill is not counted, an unreadable row ends
 /// the table; another header or an id outside the sweep's `total` is an
 /// error.
-pub fn done_ids(path: &Path, columns: &[String], total: usize) -> Result<IdSet> {
+pub(crate) fn done_ids(path: &Path, columns: &[String], total: usize) -> Result<IdSet> {
     let mut file = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
     let len = file.metadata()?.len();
     let keep = complete_lines(&mut file, len)?;

@@ -349,7 +349,7 @@ impl Tally {
 }
 
 /// One pass over a results table: its columns and the tally of its rows.
-pub fn scan(
+pub(crate) fn scan(
     path: &Path,
     objectives: &[(String, Sense)],
     constraints: &[Constraint],
@@ -365,11 +365,11 @@ pub fn scan(
 }
 
 /// The column pareto.csv adds to the results table's ([`rank`]).
-pub const FRONT_RANK: &str = "front_rank";
+pub(crate) const FRONT_RANK: &str = "front_rank";
 
 /// Write the header and the given rows (read back from `sources` at their
 /// offsets) to `out`, each with its `front_rank` last.
-pub fn copy_rows(
+pub(crate) fn copy_rows(
     sources: &[PathBuf],
     columns: &[String],
     rows: &[FrontRow],
@@ -415,7 +415,7 @@ pub fn copy_rows(
 }
 
 /// Write the rows to `path` as it is (for a staged [`output::Outputs`] file).
-pub fn write_rows_to(
+pub(crate) fn write_rows_to(
     path: &Path,
     sources: &[PathBuf],
     columns: &[String],

@@ -1,6 +1,8 @@
 //! Numeric columns of a results table read for a plot, streamed.
 
-use super::*;
+use crate::input_err;
+use crate::model::error::Result;
+use std::path::Path;
 
 /// The rows of some columns of a results table (`ok` rows only when it has
 /// a `status` column), read record by record: memory grows with the rows

@@ -2,7 +2,7 @@
 //! strain field at the report angles, cord loads by region and ply,
 //! interply shear, patch figures, the footprint and the deformed midline.
 
-use super::LoadSolver;
+use super::solver::LoadSolver;
 use crate::model::basis::BasisTables;
 use crate::model::design::{Design, ModelError};
 use crate::model::kinematics::{self, Fields, Strains};
@@ -249,7 +249,7 @@ pub const BEAD_ZONE: f64 = 0.15;
 /// The most loaded cord: force, ply (1-based), s and theta.
 type CordPeak = (f64, usize, f64, f64);
 
-/// Loaded-tire figures (MODEL.md A7, "Loading"; increments over the inflated
+/// Loaded-tire figures (docs/model.md §9.2; increments over the inflated
 /// state unless stated).
 #[derive(Clone, Debug, Default, Serialize)]
 #[allow(non_snake_case)]
@@ -364,7 +364,11 @@ impl LoadSolver<'_> {
 
     /// The full report of a contact state whose loading increment has Ritz
     /// coefficients `x` (one 3N vector per harmonic).
-    pub fn report_with(&self, c: &Contact, x: &[Vec<f64>]) -> Result<LoadReport, ModelError> {
+    pub(crate) fn report_with(
+        &self,
+        c: &Contact,
+        x: &[Vec<f64>],
+    ) -> Result<LoadReport, ModelError> {
         self.report_parts(c, x, true)
     }
 

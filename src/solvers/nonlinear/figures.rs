@@ -10,14 +10,14 @@ use crate::model::design::{Design, ModelError};
 
 /// The nonlinear state of stage 1 at arc length 0 <= s <= L: Green strains,
 /// curvature changes and the membrane forces per unit deformed length.
-pub struct StationState {
+pub(crate) struct StationState {
     pub green: [f64; 3],
     pub kappa: [f64; 2],
     pub membrane: [f64; 2],
 }
 
 /// The stage-1 state at s (coefficients x: 3N, k = 0).
-pub fn station_state(d: &Design, x: &[f64], s: f64) -> Result<StationState, ModelError> {
+pub(crate) fn station_state(d: &Design, x: &[f64], s: f64) -> Result<StationState, ModelError> {
     let n = d.tire.model.meridional_terms;
     let l = d.midline.half_length;
     let xi = (s / l).clamp(0.0, 1.0);
@@ -47,7 +47,7 @@ pub fn station_state(d: &Design, x: &[f64], s: f64) -> Result<StationState, Mode
 /// The `inflate` report of the nonlinear mode: displacements as the linear
 /// report gives them (they are exact), membrane forces and cord tensions
 /// from the Green strains (forces per unit deformed length).
-pub fn inflation_report(
+pub(crate) fn inflation_report(
     d: &Design,
     inf: &Inflated,
 ) -> Result<crate::solvers::inflation::InflationReport, ModelError> {

@@ -40,7 +40,7 @@ fn phase_lines(
 }
 
 /// Median wall time of each phase over `repeat` runs.
-pub fn load_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
+pub(crate) fn load_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
     if t.model.kinematics == crate::model::tire::Kinematics::Nonlinear {
         return nonlinear_solve(t, h, repeat);
     }
@@ -99,7 +99,7 @@ pub fn load_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
     Ok(out)
 }
 
-/// The nonlinear mode's phases (MODEL.md A10): stage-1 Newton, the
+/// The nonlinear mode's phases (docs/model.md §11): stage-1 Newton, the
 /// linearised model about the inflated state (the preconditioner), stage-2
 /// Newton-Krylov with contact, report.
 fn nonlinear_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
