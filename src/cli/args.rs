@@ -98,6 +98,19 @@ pub(crate) fn print_findings(s: &sweep::run::Summary) {
     }
 }
 
+/// A sweep (or merge) in which no design succeeded has no answer: an error
+/// (exit 2) after the grouped reasons, its rows kept.
+pub(crate) fn fail_if_none_ok(s: &sweep::run::Summary, dir: &std::path::Path) -> Result<()> {
+    if s.designs_ok == 0 && s.designs_in_shard > 0 {
+        anyhow::bail!(
+            "every one of the {} designs failed (reasons above; each row of {} has its own in `status`)",
+            s.designs_in_shard,
+            dir.join("results.csv").display()
+        );
+    }
+    Ok(())
+}
+
 /// `--format` of the single-design commands.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub(crate) enum Format {

@@ -82,7 +82,7 @@ pub fn run(a: Args) -> Result<()> {
         sweep::folder::shard_dir(&opts.out, shard).display()
     );
     print_findings(&s);
-    Ok(())
+    fail_if_none_ok(&s, &sweep::folder::shard_dir(&opts.out, shard))
 }
 
 #[derive(clap::Args, Debug)]
@@ -108,5 +108,5 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         out.display()
     );
     print_findings(&s);
-    Ok(())
+    fail_if_none_ok(&s, &out)
 }

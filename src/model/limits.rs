@@ -1,4 +1,4 @@
-//! Plausibility ranges of every input (README "Input ranges").
+//! Plausibility ranges of every input (README "Tire file").
 //!
 //! A value outside its range is an error that names the key or flag, shows
 //! the value in the unit the user wrote and the range in that unit, and is
@@ -12,7 +12,7 @@ use std::f64::consts::PI;
 
 /// The most designs a sweep may have: results.csv and the list of ids to do
 /// stay in memory and on disk within reason (10^8 rows is tens of GB of CSV).
-pub const MAX_DESIGNS: usize = 100_000_000;
+pub(crate) const MAX_DESIGNS: usize = 100_000_000;
 
 /// The closed range `[min, max]` of one input, in SI, with the unit used to
 /// show it when the user gave a bare (SI) number.
@@ -57,7 +57,8 @@ const fn pos(name: &'static str, dim: Dim, min: f64, max: f64, shown: &'static s
 /// contact matrix is dense in the tread cells (`tread_cells_s` x
 /// `tread_cells_theta` at most [`MAX_TREAD_CELLS`]).
 pub const TIRE_KEYS: &[Limit] = &[
-    pos("inflation.pressure", Dim::Pressure, 0.0, 2e6, "Pa"),
+    // from 1 psi (below it no tire carries a load) to 290 psi (aircraft)
+    lim("inflation.pressure", Dim::Pressure, PSI, 2e6, "Pa"),
     pos("carcass.crown_radius", Dim::Length, 0.05, 5.0, "m"),
     pos("carcass.bead_radius", Dim::Length, 0.02, 5.0, "m"),
     pos("carcass.bead_half_width", Dim::Length, 0.0, 2.5, "m"),
@@ -109,7 +110,7 @@ pub const TIRE_KEYS: &[Limit] = &[
 
 /// Largest `model.tread_cells_s * model.tread_cells_theta`: a dense contact
 /// matrix of 2048^2 doubles (32 MiB), factored in about a second.
-pub const MAX_TREAD_CELLS: usize = 2048;
+pub(crate) const MAX_TREAD_CELLS: usize = 2048;
 
 /// Command flags and sweep-level values (`cli.rs`, `sweep/spec.rs`).
 /// Deflections: from 0.1 mm (below it the tread grid sees no contact and
@@ -117,8 +118,8 @@ pub const MAX_TREAD_CELLS: usize = 2048;
 /// tire (5 m crown radius); the tire's own half section height is checked
 /// per design.
 /// Counts bound the work a flag can ask for (`curve --steps`, `--repeat`).
-pub const COMMAND_FLAGS: &[Limit] = &[
-    lim("--pressure", Dim::Pressure, 0.0, 2e6, "Pa"),
+pub(crate) const COMMAND_FLAGS: &[Limit] = &[
+    lim("--pressure", Dim::Pressure, PSI, 2e6, "Pa"),
     lim("--deflection", Dim::Length, 1e-4, 2.5, "m"),
     lim("--load", Dim::Force, 1.0, 1e7, "N"),
     lim("--from", Dim::Length, 1e-4, 2.5, "m"),
@@ -146,7 +147,7 @@ pub const COMMAND_FLAGS: &[Limit] = &[
 /// Model B keys and flags (`obstacle/`), by their sweep key
 /// (`obstacle.speed`); the `obstacle` command's flags (`--speed`) and its
 /// carriage file (`carriage.mass`) use the same ranges.
-pub const OBSTACLE: &[Limit] = &[
+pub(crate) const OBSTACLE: &[Limit] = &[
     pos("obstacle.load", Dim::Force, 0.0, 1e6, "N"),
     // a slower tow takes longer than any traversal we bound; faster than
     // 50 m/s is beyond a towed, non-rotating active region
@@ -191,6 +192,8 @@ pub const OBSTACLE: &[Limit] = &[
 ];
 
 const PI_180: f64 = std::f64::consts::PI / 180.0;
+/// One psi in Pa: the least plausible inflation pressure.
+const PSI: f64 = 4.448_221_615_260_5 / (0.0254 * 0.0254);
 
 /// The limit of a key or flag, from any table.
 pub fn find(name: &str) -> Option<&'static Limit> {
@@ -203,7 +206,6 @@ pub fn find(name: &str) -> Option<&'static Limit> {
 
 /// A value outside its plausible range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{label}: {value} is outside the plausible range {range}")]
 pub struct RangeError {
     /// The key or flag as the user knows it.
     pub label: String,
@@ -211,6 +213,29 @@ pub struct RangeError {
     pub value: String,
     /// `[min, max]` in the user's unit.
     pub range: String,
+    /// For a bare number (read as SI) that would be plausible in a unit an
+    /// engineer more likely meant: the value with that unit (`"20 psi"`).
+    pub meant: Option<String>,
+}
+
+impl RangeError {
+    /// The message without the label (for errors that put their own).
+    pub fn detail(&self) -> String {
+        let mut s = format!(
+            "{} is outside the plausible range {}",
+            self.value, self.range
+        );
+        if let Some(m) = &self.meant {
+            s += &format!("; a bare number is SI: did you mean \"{m}\"?");
+        }
+        s
+    }
+}
+
+impl std::fmt::Display for RangeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.label, self.detail())
+    }
 }
 
 impl Limit {
@@ -218,12 +243,7 @@ impl Limit {
     /// a bare number), reported under `label` (the key path, the flag, or an
     /// axis). NaN is always outside.
     pub fn check(&self, label: &str, si: f64, written: &str) -> Result<f64, RangeError> {
-        let above_min = if self.min_exclusive {
-            si > self.min
-        } else {
-            si >= self.min
-        };
-        if above_min && si <= self.max {
+        if self.contains(si) {
             return Ok(si);
         }
         let unit = unit_of(written, self.dim).unwrap_or(self.shown);
@@ -235,6 +255,7 @@ impl Limit {
             format!("{r}")
         };
         let (open, space) = (if self.min_exclusive { "(" } else { "[" }, " ");
+        let meant = self.meant(written);
         let unit_text = if unit.is_empty() {
             String::new()
         } else {
@@ -244,6 +265,29 @@ impl Limit {
             label: label.to_string(),
             value: written.trim().to_string(),
             range: format!("{open}{}, {}]{unit_text}", show(self.min), show(self.max)),
+            meant,
+        })
+    }
+
+    /// Does the SI value `si` lie in the range?
+    fn contains(&self, si: f64) -> bool {
+        let above_min = if self.min_exclusive {
+            si > self.min
+        } else {
+            si >= self.min
+        };
+        above_min && si <= self.max
+    }
+
+    /// A bare number (no unit: read as SI) that lies in the range in one of
+    /// the units an engineer most likely meant ([`Dim::likely_slips`], the
+    /// first that fits): that number with the unit.
+    fn meant(&self, written: &str) -> Option<String> {
+        let x: f64 = written.trim().parse().ok()?;
+        self.dim.likely_slips().iter().find_map(|&u| {
+            let factor = self.dim.units().iter().find(|(n, _)| *n == u)?.1;
+            self.contains(x * factor)
+                .then(|| format!("{} {u}", written.trim()))
         })
     }
 }
@@ -281,7 +325,7 @@ mod tests {
         let e = check("--pressure", "--pressure", 1e30 * 6894.76, "1e30 psi").unwrap_err();
         assert_eq!(
             e.to_string(),
-            "--pressure: 1e30 psi is outside the plausible range [0, 290.08] psi"
+            "--pressure: 1e30 psi is outside the plausible range [1, 290.08] psi"
         );
         let e = check("carcass.crown_radius", "carcass.crown_radius", 0.0, "0").unwrap_err();
         assert_eq!(
@@ -290,5 +334,63 @@ mod tests {
         );
         assert!(check("--pressure", "--pressure", f64::NAN, "NaN").is_err());
         assert_eq!(check("--pressure", "--pressure", 1e5, "1 bar"), Ok(1e5));
+    }
+
+    /// The common slips: a bare number is SI, and where it is implausible
+    /// there but plausible in the unit an engineer most likely meant, the
+    /// error says that unit. The expected SI values are the definitions
+    /// (1 psi = 1 lbf/in^2 = 4.4482216152605 N / 0.0254^2 m^2), not the
+    /// program's conversion.
+    #[test]
+    fn a_bare_number_that_is_a_unit_slip_names_the_unit_meant() {
+        let psi = 4.448_221_615_260_5 / (0.0254 * 0.0254);
+        let cases: &[(&str, &str, &str)] = &[
+            // (key, bare number as written, what was probably meant)
+            ("inflation.pressure", "20", "20 psi"),
+            ("--pressure", "26", "26 psi"),
+            ("carcass.crown_radius", "13.6", "13.6 in"),
+            ("tread.crown_thickness", "12", "12 mm"),
+            ("plies.cord_diameter", "0.7", "0.7 mm"),
+            ("plies.crown_angle", "36", "36 deg"),
+            ("plies.cord_modulus", "3.4", "3.4 GPa"),
+            ("rubber.shear_modulus", "1.2", "1.2 MPa"),
+            ("tread.modulus", "7", "7 MPa"),
+            ("plies.end_count", "23", "23 /in"),
+            ("obstacle.active_angle", "40", "40 deg"),
+        ];
+        for &(key, bare, meant) in cases {
+            let x: f64 = bare.parse().unwrap();
+            let e = check(key, key, x, bare).unwrap_err();
+            assert_eq!(e.meant.as_deref(), Some(meant), "{key} = {bare}: {e}");
+            assert!(
+                e.to_string()
+                    .ends_with(&format!("; a bare number is SI: did you mean \"{meant}\"?")),
+                "{e}"
+            );
+            // and what was meant is accepted, written with its unit
+            let (n, u) = meant.split_once(' ').unwrap();
+            let factor = find(key)
+                .unwrap()
+                .dim
+                .units()
+                .iter()
+                .find(|p| p.0 == u)
+                .unwrap()
+                .1;
+            let si = n.parse::<f64>().unwrap() * factor;
+            assert_eq!(check(key, key, si, meant), Ok(si), "{meant}");
+        }
+        // 1 psi is the least plausible pressure; 20 psi in SI passes as it is
+        assert!(check("inflation.pressure", "p", 0.99 * psi, "0.99 psi").is_err());
+        assert_eq!(
+            check("inflation.pressure", "p", 20.0 * psi, "137895"),
+            Ok(20.0 * psi)
+        );
+        // a value with a unit, or one implausible in every likely unit, gets
+        // no guess
+        let e = check("inflation.pressure", "p", 20.0, "20 Pa").unwrap_err();
+        assert_eq!(e.meant, None);
+        let e = check("carcass.crown_radius", "r", 1e6, "1000000").unwrap_err();
+        assert_eq!(e.meant, None, "{e}");
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! Inputs may be bare numbers (taken as SI) or strings of a number and a unit.
 //! Each input key has one physical dimension; a unit of another dimension is an
-//! error that names the key (MODEL.md, "Units").
+//! error that names the key (docs/model.md, "Units").
 
 use std::fmt;
 
@@ -29,7 +29,7 @@ pub enum Dim {
 
 impl Dim {
     /// The noun used in error messages ("is not a pressure").
-    pub fn noun(self) -> &'static str {
+    pub(crate) fn noun(self) -> &'static str {
         match self {
             Dim::Length => "a length",
             Dim::Pressure => "a pressure",
@@ -43,6 +43,26 @@ impl Dim {
             Dim::Damping => "a damping coefficient (force per speed)",
             Dim::Area => "an area",
             Dim::Dimensionless => "a plain number",
+        }
+    }
+
+    /// The units an engineer most likely meant by a bare number that is
+    /// implausible in SI, most likely first (a bare `20` for a pressure is
+    /// 20 psi, not 20 Pa): what a range error suggests.
+    pub fn likely_slips(self) -> &'static [&'static str] {
+        match self {
+            Dim::Length => &["in", "mm", "cm", "ft"],
+            Dim::Pressure => &["psi", "kPa", "MPa", "GPa"],
+            Dim::Angle => &["deg"],
+            Dim::Force => &["lbf", "kN"],
+            Dim::PerLength => &["/in", "/cm"],
+            Dim::Speed => &["ft/s", "mph", "km/h"],
+            Dim::Mass => &["lbm"],
+            Dim::Time => &["ms"],
+            Dim::Stiffness => &["lbf/in", "N/mm"],
+            Dim::Damping => &["lbf*s/in"],
+            Dim::Area => &["in2", "mm2", "cm2"],
+            Dim::Dimensionless => &[],
         }
     }
 
@@ -201,7 +221,7 @@ pub fn parse(text: &str, dim: Dim) -> Result<f64, UnitError> {
 
 /// The unit written after the number in `text`, as listed for `dim`
 /// (`"20 PSI"` -> `"psi"`); None for a bare number or an unknown unit.
-pub fn unit_of(text: &str, dim: Dim) -> Option<&'static str> {
+pub(crate) fn unit_of(text: &str, dim: Dim) -> Option<&'static str> {
     let (_, unit) = split(text)?;
     if unit.is_empty() {
         return dim.units().iter().find(|u| u.0.is_empty()).map(|u| u.0);
@@ -210,7 +230,7 @@ pub fn unit_of(text: &str, dim: Dim) -> Option<&'static str> {
 }
 
 /// Convert an SI value to a unit of its dimension (for display only).
-pub fn to_unit(si: f64, dim: Dim, unit: &str) -> f64 {
+pub(crate) fn to_unit(si: f64, dim: Dim, unit: &str) -> f64 {
     let factor = dim
         .units()
         .iter()

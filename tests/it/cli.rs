@@ -139,6 +139,22 @@ fn bad_flags_and_names_are_clear_errors() {
     // an unknown tire lists the embedded ones
     run_fails(&["inflate", "--tire", "no-such-tire"], "no-such-tire");
     run_fails(&["inflate", "--tire", "no-such-tire"], "cooper-8.00-14");
+    // a folder given for a results table
+    let d = tempfile::tempdir().unwrap();
+    run_fails(
+        &[
+            "pareto",
+            d.path().to_str().unwrap(),
+            "--objective",
+            "load_N=max",
+        ],
+        "is a folder, not a results table (give its results.csv)",
+    );
+    // a missing file is said to be missing
+    run_fails(
+        &["inflate", "--tire", "tires/no-such.toml"],
+        "tire file tires/no-such.toml not found",
+    );
     let out = tiresweep(&["inflate", "--format", "xml"]);
     assert_ne!(out.status.code(), Some(0));
 }
@@ -331,7 +347,7 @@ fn numeric_flags_have_ranges_in_the_users_unit() {
     for (args, needle) in [
         (
             vec!["inflate", "--pressure", "-5 psi"],
-            "--pressure: -5 psi is outside the plausible range [0, 290.08] psi",
+            "--pressure: -5 psi is outside the plausible range [1, 290.08] psi",
         ),
         (
             vec!["load", "--pressure", "1e30 psi", "--deflection", "1 in"],

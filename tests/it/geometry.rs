@@ -284,7 +284,7 @@ fn every_tire_key_has_a_plausible_range() {
         ),
         (
             with("pressure = \"20 psi\"", "pressure = \"1e30 psi\""),
-            "inflation.pressure: 1e30 psi is outside the plausible range (0, 290.08] psi",
+            "inflation.pressure: 1e30 psi is outside the plausible range [1, 290.08] psi",
         ),
         (
             with("gauge = \"1.0 mm\"", "gauge = \"1 m\""),

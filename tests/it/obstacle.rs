@@ -617,8 +617,9 @@ fn sweep_refuses_unusable_obstacle_values_up_front_and_tall_obstacles_per_design
         assert!(!out.exists());
     }
     // the height limit depends on each design's free radius: per design
+    // (here both designs fail, so the sweep exits 2 with its rows kept)
     std::fs::write(&path, sweep("obstacle = \"rect:4in:8in\"")).unwrap();
-    run_ok(&args, &[]);
+    run_fails(&args, "every one of the 2 designs failed");
     let r = std::fs::read_to_string(out.join("results.csv")).unwrap();
     let rows: Vec<&str> = r.lines().skip(1).collect();
     assert_eq!(rows.len(), 2);

@@ -204,7 +204,7 @@ fn sensitivity_refuses_what_it_cannot_analyse() {
     );
     run_fails(
         &["sensitivity", o2.to_str().unwrap()],
-        "Sobol indices need [sampling] method = \"saltelli\"",
+        "the sweep was sampled with method = \"sobol\"; Sobol indices need [sampling] method = \"saltelli\"",
     );
     // the sweep file's limits
     let text = std::fs::read_to_string(&file).unwrap();

@@ -840,3 +840,58 @@ fn folders_with_the_legacy_tire_hash_still_resume_and_export() {
         "tire hash",
     );
 }
+
+/// A sweep in which every design failed has no answer: exit 2 after the
+/// grouped reasons, every row kept with its status.
+#[test]
+fn a_sweep_in_which_every_design_failed_exits_2_and_keeps_its_rows() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    // beyond half the section height of every design
+    let text = std::fs::read_to_string(&sweep)
+        .unwrap()
+        .replace("deflection = \"1.0 in\"", "deflection = \"9 in\"");
+    std::fs::write(&sweep, text).unwrap();
+    let out = d.path().join("out");
+    let o = tiresweep(
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("failed: 12 designs, by reason"), "{err}");
+    assert!(
+        err.contains("error: every one of the 12 designs failed"),
+        "{err}"
+    );
+    let rows: Vec<String> = rows(&out.join("results.csv"))
+        .into_iter()
+        .filter(|r| !r.starts_with("design_id"))
+        .collect();
+    assert_eq!(rows.len(), 12);
+    assert!(rows.iter().all(|r| !r.ends_with(",ok")), "{rows:?}");
+}
+
+/// `--force` removes every output derived from the old rows, the
+/// refinement of the old front included.
+#[test]
+fn force_removes_the_old_refinement_with_the_old_front() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let out = d.path().join("out");
+    super::sweep::sweep_into(&sweep, &out, &[]);
+    std::fs::create_dir_all(out.join("refine")).unwrap();
+    std::fs::write(out.join("refine/refine.toml"), "margin = 0.05\n").unwrap();
+    std::fs::write(out.join("pareto-nonlinear.csv"), "design_id\n").unwrap();
+    std::fs::write(out.join("pareto-nonlinear.svg"), "<svg/>").unwrap();
+    super::sweep::sweep_into(&sweep, &out, &["--force"]);
+    for f in ["refine", "pareto-nonlinear.csv", "pareto-nonlinear.svg"] {
+        assert!(!out.join(f).exists(), "{f} survived --force");
+    }
+    assert!(out.join("pareto.csv").is_file());
+}

@@ -563,3 +563,67 @@ seed = 1
         }
     }
 }
+
+/// A bare number is SI; one that is implausible in SI but plausible in the
+/// unit a tire engineer most likely meant is refused, naming that unit, on
+/// a flag, in a tire file and on a sweep axis, and nothing is written.
+#[test]
+fn a_bare_pressure_of_20_is_refused_as_20_pa_and_20_psi_is_suggested() {
+    let d = tempfile::tempdir().unwrap();
+    // the flag
+    run_fails(
+        &["inflate", "--units", "us", "--pressure", "20"],
+        "--pressure: 20 is outside the plausible range [6894.8, 2000000] Pa; a bare number is SI: did you mean \"20 psi\"?",
+    );
+    // the tire file
+    let text = std::fs::read_to_string(common::coarse_tire(d.path())).unwrap();
+    let bare = d.path().join("bare.toml");
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("pressure"))
+        .unwrap();
+    std::fs::write(&bare, text.replace(line, "pressure = 20")).unwrap();
+    run_fails(
+        &["inflate", "--tire", bare.to_str().unwrap()],
+        "did you mean \"20 psi\"?",
+    );
+    // a sweep axis: refused before any design runs, and no folder made
+    let sweep = d.path().join("s.toml");
+    std::fs::write(
+        &sweep,
+        format!(
+            "tire = {:?}\n",
+            common::coarse_tire(d.path()).to_str().unwrap()
+        ) + r#"[load]
+deflection = "1.0 in"
+[axes]
+"inflation.pressure" = { from = 18, to = 30, steps = 7 }
+[sampling]
+method = "grid"
+[objectives]
+load_N = "max"
+"#,
+    )
+    .unwrap();
+    let out = d.path().join("out");
+    run_fails(
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "inflation.pressure",
+    );
+    let e = common::run(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert!(err.contains("did you mean \"18 psi\"?"), "{err}");
+    assert!(!out.exists());
+    // written with its unit, the same numbers run
+    run_ok(&["inflate", "--units", "us", "--pressure", "20 psi"], &[]);
+}

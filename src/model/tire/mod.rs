@@ -73,6 +73,8 @@ pub enum TireError {
     },
     #[error("unknown tire {0:?}: give a tire file path or one of the embedded tires ({1})")]
     Unknown(String, String),
+    #[error("tire file {0} not found (it is no embedded tire either: {1})")]
+    NotFound(String, String),
 }
 
 fn key_err(key: &str, msg: impl Into<String>) -> TireError {

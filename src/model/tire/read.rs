@@ -126,12 +126,7 @@ fn written(q: &Q) -> String {
 /// Check an SI value against the plausible range `name` of
 /// [`crate::model::limits::TIRE_KEYS`], reported under `key`.
 fn in_range(name: &str, key: &str, v: f64, written: &str) -> Result<f64, TireError> {
-    crate::model::limits::check(name, key, v, written).map_err(|e| {
-        key_err(
-            key,
-            format!("{} is outside the plausible range {}", e.value, e.range),
-        )
-    })
+    crate::model::limits::check(name, key, v, written).map_err(|e| key_err(key, e.detail()))
 }
 
 /// A positive quantity within its plausible range (named by its key).
@@ -207,11 +202,19 @@ impl Tire {
             });
         }
         let names: Vec<&str> = EMBEDDED.iter().map(|e| e.0).collect();
+        // a name that reads as a path is a file the user expected to exist
+        if name_or_path.contains(['/', '\\']) || name_or_path.ends_with(".toml") {
+            return Err(TireError::NotFound(
+                name_or_path.to_string(),
+                names.join(", "),
+            ));
+        }
         Err(TireError::Unknown(
             name_or_path.to_string(),
             names.join(", "),
         ))
     }
+
     /// An embedded tire by name, or a tire file by path.
     pub fn load(name_or_path: &str) -> Result<Tire, TireError> {
         let text = Self::source_text(name_or_path)?;

@@ -177,15 +177,22 @@ pub(crate) fn has_rows(path: &Path) -> bool {
 }
 
 /// The files of an output directory that `--force` removes before the new
-/// run writes its rows (results.csv itself is started afresh).
-pub(crate) const REPLACED_BY_FORCE: &[&str] = &[
+/// run writes its rows (results.csv itself is started afresh): everything
+/// derived from the old rows, the refinement included.
+pub const REPLACED_BY_FORCE: &[&str] = &[
     "pareto.csv",
     "pareto.svg",
     "pareto.png",
     "summary.json",
     "sensitivity.csv",
     "sensitivity.svg",
+    "pareto-nonlinear.csv",
+    "pareto-nonlinear.svg",
 ];
+
+/// The folders of an output directory that `--force` removes with them
+/// (`refine`'s work on the old front).
+pub const FOLDERS_REPLACED_BY_FORCE: &[&str] = &["refine"];
 
 /// What an output directory whose results.csv has rows holds, as far as a
 /// new run into it is concerned (read only).

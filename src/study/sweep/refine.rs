@@ -320,10 +320,15 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
         // a refinement started by an earlier version holds the legacy hash
         let legacy = settings.replace(&tire_hash(&spec), &legacy_tire_hash(&spec));
         if old != settings && old != legacy {
+            let what = if old.lines().next() == settings.lines().next() {
+                "the sweep's results changed since; pass --force"
+            } else {
+                "pass the same --margin, or --force"
+            };
             bail_input!(
-                "{} was started with other settings ({}): pass the same --margin, or --force to start the refinement again",
+                "{} was started with other settings ({}): {what} to start the refinement again",
                 root.display(),
-                old.lines().next().unwrap_or("none")
+                settings_changes(&old, &settings),
             );
         }
     }
@@ -546,4 +551,49 @@ fn write_front(
     }
     files.commit()?;
     Ok(())
+}
+
+/// What differs between two refine settings texts (`key = value` lines):
+/// `margin 0.05 -> 0.1, candidates 32 -> 9`.
+fn settings_changes(old: &str, new: &str) -> String {
+    let pairs = |t: &str| -> Vec<(String, String)> {
+        t.lines()
+            .filter_map(|l| l.split_once(" = "))
+            .map(|(k, v)| (k.trim().to_string(), v.trim().trim_matches('"').to_string()))
+            .collect()
+    };
+    let (old, new) = (pairs(old), pairs(new));
+    let changes: Vec<String> = new
+        .iter()
+        .filter_map(|(k, v)| {
+            let was = old
+                .iter()
+                .find(|(ko, _)| ko == k)
+                .map_or("none", |(_, vo)| vo);
+            (was != v).then(|| format!("{k} {was} -> {v}"))
+        })
+        .collect();
+    if changes.is_empty() {
+        "none".into()
+    } else {
+        changes.join(", ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_refusal_names_the_settings_that_differ() {
+        let old = "margin = 0.05\ntire_hash = \"ab\"\ncandidates = 32\n";
+        let new = "margin = 0.05\ntire_hash = \"ab\"\ncandidates = 9\n";
+        assert_eq!(settings_changes(old, new), "candidates 32 -> 9");
+        let new = "margin = 0.1\ntire_hash = \"cd\"\ncandidates = 32\n";
+        assert_eq!(
+            settings_changes(old, new),
+            "margin 0.05 -> 0.1, tire_hash ab -> cd"
+        );
+        assert_eq!(settings_changes("", new).split(", ").count(), 3);
+    }
 }

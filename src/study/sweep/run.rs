@@ -201,6 +201,13 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
                 _ => {}
             }
         }
+        for f in folder::FOLDERS_REPLACED_BY_FORCE {
+            let path = dir.join(f);
+            if path.is_dir() {
+                std::fs::remove_dir_all(&path)
+                    .map_err(|e| input_err!("--force: cannot remove {}: {e}", path.display()))?;
+            }
+        }
     }
     output::write_atomic(&spec_copy, &spec.text)?;
     output::write_atomic(&dir.join(folder::TIRE_HASH_FILE), format!("{hash}\n"))?;

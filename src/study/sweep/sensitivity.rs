@@ -62,8 +62,8 @@ impl Study {
     ) -> Result<Study> {
         if spec.method != Method::Saltelli {
             bail_input!(
-                "sensitivity: the sweep was sampled with {:?}; Sobol indices need [sampling] method = \"saltelli\"",
-                spec.method
+                "sensitivity: the sweep was sampled with method = \"{}\"; Sobol indices need [sampling] method = \"saltelli\"",
+                spec.method.name()
             );
         }
         // by the table's names; an SI name also picks its `us` column

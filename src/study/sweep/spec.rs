@@ -37,6 +37,18 @@ pub enum Method {
     Saltelli,
 }
 
+impl Method {
+    /// The name the sweep file gives it (`[sampling] method`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Grid => "grid",
+            Method::Lhs => "lhs",
+            Method::Sobol => "sobol",
+            Method::Saltelli => "saltelli",
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sense {
     Min,

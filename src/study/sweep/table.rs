@@ -130,6 +130,12 @@ impl IdSet {
 
 /// A CSV reader with a large buffer (results tables run to gigabytes).
 pub fn reader(path: &Path) -> Result<csv::Reader<File>> {
+    if path.is_dir() {
+        crate::bail_input!(
+            "{} is a folder, not a results table (give its results.csv)",
+            path.display()
+        );
+    }
     let f = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
     Ok(csv::ReaderBuilder::new()
         .buffer_capacity(1 << 20)
