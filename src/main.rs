@@ -31,6 +31,17 @@ fn main() -> ExitCode {
             previous(info);
         }
     }));
+    // Ctrl-C: a sweep stops after the batch in flight and says what it
+    // kept; a second Ctrl-C ends the process at once
+    #[cfg(unix)]
+    // SAFETY: the handler only stores an atomic flag and restores the
+    // default disposition, both async-signal-safe
+    unsafe {
+        libc::signal(
+            libc::SIGINT,
+            on_interrupt as *const () as libc::sighandler_t,
+        );
+    }
     let cli = tiresweep::cli::Cli::parse();
     match tiresweep::cli::run(cli) {
         Ok(code) => code,
@@ -38,9 +49,29 @@ fn main() -> ExitCode {
         // command's work is done (files are written before the printing), so
         // end quietly with the status it would have had
         Err(e) if e.chain().any(tiresweep::report::output::is_broken_pipe) => ExitCode::SUCCESS,
+        Err(e)
+            if e.chain().any(|c| {
+                matches!(
+                    c.downcast_ref(),
+                    Some(tiresweep::model::error::Error::Interrupted(_))
+                )
+            }) =>
+        {
+            tiresweep::note!("{e:#}");
+            ExitCode::from(130)
+        }
         Err(e) => {
             tiresweep::note!("error: {e:#}");
             ExitCode::from(2)
         }
+    }
+}
+
+#[cfg(unix)]
+extern "C" fn on_interrupt(_: libc::c_int) {
+    tiresweep::model::error::request_stop();
+    // SAFETY: signal() is async-signal-safe; the next Ctrl-C kills
+    unsafe {
+        libc::signal(libc::SIGINT, libc::SIG_DFL);
     }
 }

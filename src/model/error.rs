@@ -28,6 +28,24 @@ pub enum Error {
     Plot(String),
     #[error(transparent)]
     Threads(#[from] rayon::ThreadPoolBuildError),
+    /// A stop was requested ([`request_stop`], Ctrl-C in the binary): what
+    /// was kept and how to go on.
+    #[error("interrupted: {0}")]
+    Interrupted(String),
+}
+
+static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Ask long runs (a sweep, a refinement) to stop after the batch in
+/// flight, keeping every finished row. Only sets a flag, so a signal
+/// handler may call it; the library installs no handler itself.
+pub fn request_stop() {
+    STOP.store(true, std::sync::atomic::Ordering::SeqCst);
+}
+
+/// Has [`request_stop`] been called?
+pub fn stop_requested() -> bool {
+    STOP.load(std::sync::atomic::Ordering::SeqCst)
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;

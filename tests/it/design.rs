@@ -209,6 +209,22 @@ fn an_exported_design_reproduces_its_row_under_load() {
             .any(|l| l.trim_start().starts_with("load_N ") && l.ends_with(row[lc])),
         "{text}"
     );
+    // the exported file writes the axis values in the units the sweep
+    // wrote them in, and they read back to the row's numbers to the bit
+    let exported = std::fs::read_to_string(&tire).unwrap();
+    assert!(
+        exported.contains("crown_angle = \"") && exported.contains(" deg\""),
+        "{exported}"
+    );
+    assert!(
+        exported.contains("shear_modulus = \"") && exported.contains(" MPa\""),
+        "{exported}"
+    );
+    assert!(exported.starts_with(&format!("# Design 2 of the sweep in {}", out.display())));
+    let back = tiresweep::model::tire::Tire::load(tire.to_str().unwrap()).unwrap();
+    assert_eq!(back.plies.crown_angle.to_bits(), angle.to_bits());
+    let g_row: f64 = row[2].parse().unwrap();
+    assert_eq!(back.rubber.shear_modulus.to_bits(), g_row.to_bits());
     // the exported file, loaded at the sweep's load case, gives the row
     let j = json(&run_ok(
         &[

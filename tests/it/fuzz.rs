@@ -282,6 +282,15 @@ fn check_run(ran: &Ran, args: &[&str], outputs: &[(&Path, &str)]) -> Result<(), 
                 all_finite(&v, "").map_err(|e| TestCaseError::fail(format!("{e}: {ctx}")))?;
             }
         }
+        // a sweep that ran but in which every design failed: the grouped
+        // reasons, then the error; its rows are kept (README "What a sweep
+        // writes")
+        Some(2) if ran.stderr.contains("\nerror: every one of the ") => {
+            prop_assert!(
+                ran.stderr.contains(" designs, by reason (numbers as #):"),
+                "no reasons: {ctx}"
+            );
+        }
         Some(2) => {
             prop_assert!(ran.stderr.starts_with("error:"), "no error line: {ctx}");
             prop_assert!(

@@ -393,7 +393,14 @@ fn csv_profiles_are_checked_line_by_line() {
             "0,0\n0.1,5\n0.2,0\n",
             "line 2: height: 5 m is outside the plausible range (0, 1] m",
         ),
-        ("0,0\n0.1\n", "line 2 needs x, height"),
+        (
+            "0,0\n0.1\n",
+            "line 2: expected two fields, x and height, found 1",
+        ),
+        (
+            "0,0\n0.1,0.02,7\n0.2,0\n",
+            "line 2: expected two fields, x and height, found 3",
+        ),
     ] {
         std::fs::write(&path, text).unwrap();
         let e = err(Obstacle::parse(p));

@@ -895,3 +895,111 @@ fn force_removes_the_old_refinement_with_the_old_front() {
     }
     assert!(out.join("pareto.csv").is_file());
 }
+
+/// A folder without rows can still hold what a run would replace: a
+/// results.csv that is not a results table, or another sweep's sweep.toml.
+/// Both are refused and left as they were; `--force` replaces them.
+#[test]
+fn a_foreign_results_file_or_sweep_file_without_rows_is_not_replaced() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fixture(d.path(), GRID);
+    let out = d.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let args = [
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    std::fs::write(out.join("results.csv"), "my notes, keep them").unwrap();
+    refused_untouched(&out, &args, "is not this sweep's results table");
+    std::fs::remove_file(out.join("results.csv")).unwrap();
+    std::fs::write(out.join("sweep.toml"), "tire = \"wes-9.00-14-2pr\"\n").unwrap();
+    refused_untouched(&out, &args, "holds another sweep file (and no results yet)");
+    let mut forced = args.to_vec();
+    forced.push("--force");
+    run_ok(&forced, &[]);
+    assert_eq!(
+        std::fs::read_to_string(out.join("sweep.toml")).unwrap(),
+        std::fs::read_to_string(&sweep).unwrap()
+    );
+}
+
+/// Ctrl-C (SIGINT) stops a sweep after the batch in flight: exit 130 and a
+/// message that says how many designs are kept and how to go on; the
+/// resumed run then finishes exactly the designs that were missing.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_sweep_says_what_it_kept_and_resumes() {
+    let d = tempfile::tempdir().unwrap();
+    // 2 x 10 x 40 = 800 designs of the default tire, 25 batches on one thread
+    let sweep = d.path().join("long.toml");
+    std::fs::write(
+        &sweep,
+        r#"tire = "cooper-8.00-14"
+[load]
+deflection = "1.0 in"
+[axes]
+"plies.count" = [4, 6]
+"plies.crown_angle" = { from = "32 deg", to = "41 deg", steps = 10 }
+"inflation.pressure" = { from = "16 psi", to = "36 psi", steps = 40 }
+[sampling]
+method = "grid"
+[objectives]
+load_N = "max"
+"#,
+    )
+    .unwrap();
+    let out = d.path().join("out");
+    let args = [
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        "1",
+        "--backend",
+        "cpu",
+    ];
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_tiresweep"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // wait for the first batch's rows, then interrupt
+    let results = out.join("results.csv");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&results).map_or(0, |t| t.lines().count()) < 2 {
+        assert!(t0.elapsed().as_secs() < 60, "no rows after a minute");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    // SAFETY: sends a signal to our own child
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGINT);
+    }
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    let kept = rows(&results).len() - 1;
+    assert!(kept > 0 && kept < 800, "{kept} rows kept");
+    assert!(
+        err.contains(&format!(
+            "interrupted: {kept} of the 800 designs are in {}; run the same command with --resume to finish",
+            results.display()
+        )),
+        "{err}"
+    );
+    let mut resume = args.to_vec();
+    resume.push("--resume");
+    let o = run_ok(&resume, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!(
+            "800 designs ({} this run, 800 ok, 0 failed)",
+            800 - kept
+        )),
+        "{err}"
+    );
+    assert_eq!(rows(&results).len(), 801);
+}

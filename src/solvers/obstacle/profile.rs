@@ -108,8 +108,13 @@ impl Obstacle {
         for (i, rec) in rd.records().enumerate() {
             let line = i + 1;
             let rec = rec.with_context(|| format!("{label} {path}: line {line}"))?;
-            if rec.len() < 2 {
-                bail_input!("{label} {path}: line {line} needs x, height");
+            // a third field is a misread row (a stray comma, a pasted
+            // column), not something to drop silently
+            if rec.len() != 2 {
+                bail_input!(
+                    "{label} {path}: line {line}: expected two fields, x and height, found {}",
+                    rec.len()
+                );
             }
             let (a, b) = match (rec[0].parse::<f64>(), rec[1].parse::<f64>()) {
                 (Ok(a), Ok(b)) => (a * scale, b * scale),

@@ -176,6 +176,33 @@ pub(crate) fn has_rows(path: &Path) -> bool {
     r.take(4096).read_to_end(&mut next).is_ok() && next.iter().any(|c| !c.is_ascii_whitespace())
 }
 
+/// A folder without rows may still hold files a new run would replace:
+/// a `results.csv` that is not this sweep's (text, another table's header)
+/// or another sweep's `sweep.toml`. Refused without `--force`.
+pub fn refuse_foreign(spec: &SweepSpec, dir: &Path, columns: &[String]) -> Result<()> {
+    let results = dir.join("results.csv");
+    if let Ok(text) = std::fs::read_to_string(&results) {
+        let first = text.lines().next().unwrap_or("");
+        if !text.trim().is_empty() && first != table::header_line(columns).trim_end() {
+            bail_input!(
+                "{} exists and is not this sweep's results table (its first line is {:?}): choose another --out, or pass --force to replace it",
+                results.display(),
+                first.chars().take(60).collect::<String>()
+            );
+        }
+    }
+    let copy = dir.join("sweep.toml");
+    if let Ok(old) = std::fs::read_to_string(&copy)
+        && old != spec.text
+    {
+        bail_input!(
+            "{} holds another sweep file (and no results yet): choose another --out, or pass --force to replace it",
+            copy.display()
+        );
+    }
+    Ok(())
+}
+
 /// The files of an output directory that `--force` removes before the new
 /// run writes its rows (results.csv itself is started afresh): everything
 /// derived from the old rows, the refinement included.

@@ -130,6 +130,22 @@ impl DesignRecord {
     /// values set.
     pub(crate) fn tire_toml(&self) -> Result<String> {
         let mut t = self.spec.tire_table(&self.values);
+        // each axis value in the unit the sweep wrote it in, where that
+        // text reads back to the same number (else the SI number stays)
+        for (k, a) in self.spec.axes.iter().enumerate() {
+            let (KeyKind::Quantity(dim), Some(unit), Some(si)) =
+                (a.kind, self.written_unit(k), self.values[k].as_float())
+            else {
+                continue;
+            };
+            let text = format!(
+                "{} {unit}",
+                columns::shortest(units::to_unit(si, dim, unit))
+            );
+            if units::parse(&text, dim).is_ok_and(|back| back.to_bits() == si.to_bits()) {
+                crate::model::values::set_path(&mut t, &a.path, toml::Value::String(text));
+            }
+        }
         let name = t
             .get("name")
             .and_then(|v| v.as_str())
@@ -141,8 +157,9 @@ impl DesignRecord {
         );
         let body = toml::to_string(&t).map_err(|e| input_err!("export: {e}"))?;
         Ok(format!(
-            "# Design {} of a sweep of {:?} ({}), exported by `tiresweep design`.\n# Reproduce its row: tiresweep load --tire THIS_FILE {}\n{body}",
+            "# Design {} of the sweep in {} (tire {:?}; axes {}), exported by `tiresweep design`.\n# Reproduce its row: tiresweep load --tire THIS_FILE {}\n{body}",
             self.id,
+            self.dir.display(),
             self.spec.tire_name,
             self.spec
                 .axes

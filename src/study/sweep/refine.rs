@@ -380,11 +380,20 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
     };
     // a nonlinear design takes about as long as a batch of linear ones
     let batch = threads.max(1) * 2;
+    let mut kept = in_shard - todo.len();
     pipeline.run(todo.chunks(batch), |solved: SolvedBatch| {
         for r in pipeline.rows(&solved, columns.len()) {
             writeln!(file, "{r}")?;
         }
         file.flush()?;
+        kept += solved.len();
+        if crate::model::error::stop_requested() {
+            bar.finish_and_clear();
+            return Err(crate::model::error::Error::Interrupted(format!(
+                "{kept} of the {in_shard} candidates are re-solved in {}; run the same command to finish",
+                root.display()
+            )));
+        }
         Ok(())
     })?;
     bar.finish_and_clear();

@@ -148,6 +148,9 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     if rows && !opts.resume && !opts.force {
         return Err(folder::held(spec, opts.shard, &dir).refusal());
     }
+    if !rows && !opts.force {
+        folder::refuse_foreign(spec, &dir, &columns)?;
+    }
     if resuming {
         let old = std::fs::read_to_string(&spec_copy).unwrap_or_default();
         if old != spec.text {
@@ -246,15 +249,24 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     };
     let mut retry_reasons = vec![];
     let mut retried = 0;
+    let mut kept = in_shard - todo.len();
     pipeline.run(todo.chunks(batch), |solved| {
         for r in pipeline.rows(&solved, columns.len()) {
             writeln!(file, "{r}")?;
         }
         file.flush()?;
+        kept += solved.len();
         if !solved.retries.is_empty() {
             retried += 1;
             retry_reasons.extend(solved.retries);
             retry_reasons.truncate(MAX_RETRY_REASONS);
+        }
+        if crate::model::error::stop_requested() {
+            bar.finish_and_clear();
+            return Err(crate::model::error::Error::Interrupted(format!(
+                "{kept} of the {in_shard} designs are in {}; run the same command with --resume to finish",
+                results_path.display()
+            )));
         }
         Ok(())
     })?;
