@@ -581,3 +581,53 @@ fn kinematics_key_errors_name_the_key() {
         "model.theta_points",
     );
 }
+
+/// A misspelt tire-file key gets the key it is closest to (within two
+/// edits); a key far from every one does not; a float for a count says a
+/// whole number is expected, not a Rust type.
+#[test]
+fn misspelt_keys_get_the_nearest_key_and_counts_ask_for_whole_numbers() {
+    let d = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(common::coarse_tire(d.path())).unwrap();
+    let write = |name: &str, text: String| {
+        let p = d.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let line = |key: &str| {
+        text.lines()
+            .find(|l| l.trim_start().starts_with(key))
+            .unwrap()
+            .to_string()
+    };
+    let typo = write(
+        "typo.toml",
+        text.replace(&line("crown_thickness"), "crown_thicknes = \"12 mm\""),
+    );
+    run_fails(
+        &["inflate", "--tire", typo.to_str().unwrap()],
+        "tread.crown_thicknes: unknown key at line",
+    );
+    run_fails(
+        &["inflate", "--tire", typo.to_str().unwrap()],
+        "; did you mean tread.crown_thickness?",
+    );
+    let far = write(
+        "far.toml",
+        text.replace(
+            &line("crown_thickness"),
+            &format!("{}\ncolour = 1", line("crown_thickness")),
+        ),
+    );
+    let o = common::run(&["inflate", "--tire", far.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("tread.colour: unknown key") && !err.contains("did you mean"),
+        "{err}"
+    );
+    let float = write("float.toml", text.replace(&line("count"), "count = 4.5"));
+    run_fails(
+        &["inflate", "--tire", float.to_str().unwrap()],
+        "plies.count: invalid type: floating point `4.5`, expected a whole number at line",
+    );
+}

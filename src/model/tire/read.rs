@@ -459,7 +459,11 @@ fn syntax_error(text: &str, e: &toml::de::Error) -> TireError {
     let m = e.message();
     let named = if m.starts_with("unknown field") {
         let key = text[span.clone()].trim().trim_matches('"');
-        format!("{}: unknown key at line {line}", path(key))
+        let mut s = format!("{}: unknown key at line {line}", path(key));
+        if let Some(near) = nearest_key(key, m) {
+            s += &format!("; did you mean {}?", path(near));
+        }
+        s
     } else if let Some(key) = m
         .strip_prefix("missing field `")
         .and_then(|r| r.split('`').next())
@@ -469,11 +473,26 @@ fn syntax_error(text: &str, e: &toml::de::Error) -> TireError {
     } else if let Some((key, _)) = line_text.split_once('=') {
         // a value of the wrong type: the span is the value
         let key = key.trim().trim_matches('"');
+        // serde names Rust's types; a tire file has whole numbers
+        let m = m.replace("expected i64", "expected a whole number");
         format!("{}: {m} at line {line}", path(key))
     } else {
         return TireError::Syntax(msg);
     };
     TireError::Syntax(format!("{named}\n{msg}"))
+}
+
+/// The expected key of serde's "unknown field `k`, expected one of `a`,
+/// `b`" closest to `key`, if one is within two edits (a typo, not another
+/// key).
+fn nearest_key<'m>(key: &str, message: &'m str) -> Option<&'m str> {
+    let (_, list) = message.split_once("expected one of ")?;
+    list.split(", ")
+        .map(|k| k.trim().trim_matches('`'))
+        .map(|k| (strsim::levenshtein(key, k), k))
+        .filter(|&(d, _)| d <= 2)
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, k)| k)
 }
 
 fn poisson(q: &Q, key: &str) -> Result<f64, TireError> {
