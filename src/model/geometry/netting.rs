@@ -324,6 +324,11 @@ pub(super) fn shape(
                 z_b,
             )
             .map_err(|range| {
+                // a range the shooting found only by overflowing (a crown
+                // angle near 0: the net barely turns) is no range to offer
+                let range = range.filter(|&(lo, hi): &(f64, f64)| {
+                    lo.is_finite() && hi.is_finite() && lo.abs().max(hi.abs()) <= 10.0 * rho_c
+                });
                 GeometryError::NoNettingShape(match range {
                     Some((lo, hi)) => format!(
                         "carcass.bead_half_width = {z_b:.4} m is not reachable from crown radius \
