@@ -7,7 +7,7 @@
 //! from a bad one. Three tables, one per kind of input, so each owner edits
 //! only its own: tire-file keys, command flags and sweep-level keys, model B.
 
-use crate::model::units::{Dim, to_unit, unit_of};
+use crate::model::units::{Dim, IN, LBF, to_unit, unit_of};
 use std::f64::consts::PI;
 
 /// The most designs a sweep may have: results.csv and the list of ids to do
@@ -52,7 +52,7 @@ const fn pos(name: &'static str, dim: Dim, min: f64, max: f64, shown: &'static s
     }
 }
 
-/// Tire-file keys (`tire.rs`).
+/// Tire-file keys (`model/tire/read.rs`).
 /// Model-key limits keep the work and memory of one design bounded: the
 /// contact matrix is dense in the tread cells (`tread_cells_s` x
 /// `tread_cells_theta` at most [`MAX_TREAD_CELLS`]).
@@ -112,7 +112,7 @@ pub const TIRE_KEYS: &[Limit] = &[
 /// matrix of 2048^2 doubles (32 MiB), factored in about a second.
 pub(crate) const MAX_TREAD_CELLS: usize = 2048;
 
-/// Command flags and sweep-level values (`cli.rs`, `sweep/spec.rs`).
+/// Command flags and sweep-level values (`cli/`, `study/sweep/spec.rs`).
 /// Deflections: from 0.1 mm (below it the tread grid sees no contact and
 /// the figures are round-off) to half the section height of the largest
 /// tire (5 m crown radius); the tire's own half section height is checked
@@ -144,7 +144,7 @@ pub(crate) const COMMAND_FLAGS: &[Limit] = &[
     ),
 ];
 
-/// Model B keys and flags (`obstacle/`), by their sweep key
+/// Model B keys and flags (`solvers/obstacle/`), by their sweep key
 /// (`obstacle.speed`); the `obstacle` command's flags (`--speed`) and its
 /// carriage file (`carriage.mass`) use the same ranges.
 pub(crate) const OBSTACLE: &[Limit] = &[
@@ -193,7 +193,7 @@ pub(crate) const OBSTACLE: &[Limit] = &[
 
 const PI_180: f64 = std::f64::consts::PI / 180.0;
 /// One psi in Pa: the least plausible inflation pressure.
-const PSI: f64 = 4.448_221_615_260_5 / (0.0254 * 0.0254);
+const PSI: f64 = LBF / (IN * IN);
 
 /// The limit of a key or flag, from any table.
 pub fn find(name: &str) -> Option<&'static Limit> {

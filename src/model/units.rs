@@ -6,6 +6,11 @@
 
 use std::fmt;
 
+/// The inch and the pound-force in SI, by definition (exact): every US
+/// conversion of the crate is built on these two.
+pub const IN: f64 = 0.0254;
+pub const LBF: f64 = 4.448_221_615_260_5;
+
 /// The physical dimension an input key expects.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dim {
@@ -68,8 +73,6 @@ impl Dim {
 
     /// Accepted units and their factor to SI.
     pub fn units(self) -> &'static [(&'static str, f64)] {
-        const IN: f64 = 0.0254;
-        const LBF: f64 = 4.448_221_615_260_5;
         match self {
             Dim::Length => &[
                 ("m", 1.0),

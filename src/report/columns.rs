@@ -4,7 +4,7 @@
 //! round-trip writing of numbers.
 
 use crate::model::tire;
-use crate::model::units::{Dim, UnitError, parse, split};
+use crate::model::units::{Dim, IN, LBF, UnitError, parse, split};
 
 /// Results-table column suffixes and what they hold, longest first where
 /// one ends another (`_N_per_m` before `_m`): SI columns, then the `--units
@@ -91,9 +91,6 @@ impl System {
         }
     }
 }
-
-const IN: f64 = 0.0254;
-const LBF: f64 = 4.448_221_615_260_5;
 
 /// SI name endings and their US customary ones with the size of the US
 /// unit in SI, longest first (`_N_per_m` before `_m`). One table for every

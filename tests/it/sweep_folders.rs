@@ -913,6 +913,9 @@ fn a_foreign_results_file_or_sweep_file_without_rows_is_not_replaced() {
     ];
     std::fs::write(out.join("results.csv"), "my notes, keep them").unwrap();
     refused_untouched(&out, &args, "is not this sweep's results table");
+    // not text at all
+    std::fs::write(out.join("results.csv"), [0xff_u8, 0xfe, 0x00, 0x01]).unwrap();
+    refused_untouched(&out, &args, "is not this sweep's results table");
     std::fs::remove_file(out.join("results.csv")).unwrap();
     std::fs::write(out.join("sweep.toml"), "tire = \"wes-9.00-14-2pr\"\n").unwrap();
     refused_untouched(&out, &args, "holds another sweep file (and no results yet)");

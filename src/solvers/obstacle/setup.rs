@@ -10,8 +10,7 @@ use serde::Serialize;
 
 /// Standard gravity.
 pub(crate) const G: f64 = 9.806_65;
-pub(super) const IN: f64 = 0.0254;
-pub(super) const LBF: f64 = 4.448_221_615_260_5;
+pub(super) use crate::model::units::{IN, LBF};
 
 /// The segments of the active region and their rigid-wheel thresholds.
 #[derive(Clone, Debug, PartialEq)]

@@ -181,15 +181,20 @@ pub(crate) fn has_rows(path: &Path) -> bool {
 /// or another sweep's `sweep.toml`. Refused without `--force`.
 pub fn refuse_foreign(spec: &SweepSpec, dir: &Path, columns: &[String]) -> Result<()> {
     let results = dir.join("results.csv");
-    if let Ok(text) = std::fs::read_to_string(&results) {
-        let first = text.lines().next().unwrap_or("");
-        if !text.trim().is_empty() && first != table::header_line(columns).trim_end() {
-            bail_input!(
-                "{} exists and is not this sweep's results table (its first line is {:?}): choose another --out, or pass --force to replace it",
-                results.display(),
-                first.chars().take(60).collect::<String>()
-            );
-        }
+    // its start only (a file without rows can still be large, or not text)
+    let mut start = vec![];
+    if let Ok(f) = std::fs::File::open(&results) {
+        use std::io::Read;
+        let _ = f.take(64 << 10).read_to_end(&mut start);
+    }
+    let text = String::from_utf8_lossy(&start);
+    let first = text.lines().next().unwrap_or("");
+    if !text.trim().is_empty() && first != table::header_line(columns).trim_end() {
+        bail_input!(
+            "{} exists and is not this sweep's results table (its first line is {:?}): choose another --out, or pass --force to replace it",
+            results.display(),
+            first.chars().take(60).collect::<String>()
+        );
     }
     let copy = dir.join("sweep.toml");
     if let Ok(old) = std::fs::read_to_string(&copy)

@@ -387,7 +387,7 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
         }
         file.flush()?;
         kept += solved.len();
-        if crate::model::error::stop_requested() {
+        if crate::model::error::stop_requested() && kept < in_shard {
             bar.finish_and_clear();
             return Err(crate::model::error::Error::Interrupted(format!(
                 "{kept} of the {in_shard} candidates are re-solved in {}; run the same command to finish",

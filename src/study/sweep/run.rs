@@ -261,7 +261,8 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
             retry_reasons.extend(solved.retries);
             retry_reasons.truncate(MAX_RETRY_REASONS);
         }
-        if crate::model::error::stop_requested() {
+        // a stop asked for as the last batch ends has nothing left to stop
+        if crate::model::error::stop_requested() && kept < in_shard {
             bar.finish_and_clear();
             return Err(crate::model::error::Error::Interrupted(format!(
                 "{kept} of the {in_shard} designs are in {}; run the same command with --resume to finish",

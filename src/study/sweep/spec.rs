@@ -38,6 +38,8 @@ pub enum Method {
 }
 
 impl Method {
+    pub const ALL: [Method; 4] = [Method::Grid, Method::Lhs, Method::Sobol, Method::Saltelli];
+
     /// The name the sweep file gives it (`[sampling] method`).
     pub fn name(self) -> &'static str {
         match self {
@@ -412,15 +414,17 @@ impl SweepSpec {
 /// what the method can draw on `n_axes` axes.
 fn sampling(s: &raw::Sampling, n_axes: usize) -> Result<(Method, usize, u64)> {
     let method = match s.method.as_deref() {
-        None | Some("grid") => Method::Grid,
-        Some("lhs") => Method::Lhs,
-        Some("sobol") => Method::Sobol,
-        Some("saltelli") => Method::Saltelli,
-        Some(m) => {
-            bail_input!(
-                "sampling.method: {m:?} is not one of \"grid\", \"lhs\", \"sobol\", \"saltelli\""
-            )
-        }
+        None => Method::Grid,
+        Some(m) => Method::ALL
+            .into_iter()
+            .find(|k| k.name() == m)
+            .ok_or_else(|| {
+                let names: Vec<String> = Method::ALL
+                    .iter()
+                    .map(|k| format!("{:?}", k.name()))
+                    .collect();
+                input_err!("sampling.method: {m:?} is not one of {}", names.join(", "))
+            })?,
     };
     let samples = match (method, s.samples) {
         (Method::Grid, _) => 0,
