@@ -13,7 +13,7 @@ import os
 import re
 import sys
 
-LAYERS = ["numeric", "model", "solvers", "backend", "report", "study", "cli"]
+LAYERS = ["numeric", "model", "solvers", "backend", "report", "study", "page", "cli"]
 
 root = sys.argv[1] if len(sys.argv) > 1 else "src"
 files = {}

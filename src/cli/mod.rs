@@ -12,6 +12,7 @@ pub mod obstacle;
 mod pareto;
 mod plot;
 mod refine;
+mod report;
 mod sensitivity;
 mod sweep;
 
@@ -59,6 +60,9 @@ pub enum Command {
     Bench(bench::Args),
     /// One design of a sweep: its inputs and outputs, and its tire file.
     Design(design::Args),
+    /// The sweep's report page: one self-contained HTML file
+    /// (DIR/report.html), the front, every design and each design's card.
+    Report(report::Args),
     /// Sobol indices of a saltelli sweep's outputs (DIR/sensitivity.csv and .svg).
     Sensitivity(sensitivity::Args),
     /// Load-deflection curve over a range of deflections (CSV and SVG).
@@ -80,6 +84,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Obstacle(a) => obstacle::run(a)?,
         Command::Bench(a) => bench::run(a)?,
         Command::Design(a) => design::run(a)?,
+        Command::Report(a) => report::run(a)?,
         Command::Sensitivity(a) => sensitivity::run(a)?,
         Command::Curve(a) => curve::run(a)?,
     }

@@ -64,6 +64,10 @@ pub fn run(a: Args) -> Result<()> {
             s.nonlinear_infeasible,
             dir.join("pareto-nonlinear.csv").display()
         );
+        // a page written before shows the refinement now
+        if dir.join("report.html").is_file() {
+            super::report::at_end(&dir);
+        }
     } else {
         crate::note!(
             "{} candidates re-solved nonlinear this run; {} of {} done: run `tiresweep refine {}` when every shard has finished",

@@ -28,6 +28,10 @@ pub struct Args {
     /// the directory's own on --resume).
     #[arg(long, value_enum)]
     units: Option<System>,
+    /// Do not write DIR/report.html at the end (`tiresweep report DIR`
+    /// writes it later).
+    #[arg(long)]
+    no_report: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -38,6 +42,7 @@ pub fn run(a: Args) -> Result<()> {
         resume,
         force,
         units,
+        no_report,
     } = a;
     let (threads, shard) = workers.resolve()?;
     let out = out.unwrap_or_else(|| {
@@ -82,7 +87,12 @@ pub fn run(a: Args) -> Result<()> {
         sweep::folder::shard_dir(&opts.out, shard).display()
     );
     print_findings(&s);
-    fail_if_none_ok(&s, &sweep::folder::shard_dir(&opts.out, shard))
+    let dir = sweep::folder::shard_dir(&opts.out, shard);
+    // a shard's front is not the sweep's: merge writes the page
+    if !no_report && shard.count == 1 && s.designs_ok > 0 {
+        super::report::at_end(&dir);
+    }
+    fail_if_none_ok(&s, &dir)
 }
 
 #[derive(clap::Args, Debug)]
@@ -95,10 +105,18 @@ pub struct MergeArgs {
     /// The units the shards hold (si or us; default: theirs).
     #[arg(long, value_enum)]
     units: Option<System>,
+    /// Do not write OUT/report.html.
+    #[arg(long)]
+    no_report: bool,
 }
 
 pub fn merge(a: MergeArgs) -> Result<()> {
-    let MergeArgs { dirs, out, units } = a;
+    let MergeArgs {
+        dirs,
+        out,
+        units,
+        no_report,
+    } = a;
     let s = sweep::merge(&dirs, &out, units)?;
     crate::note!(
         "merged {} designs ({} ok); {} on the Pareto front; in {}",
@@ -108,5 +126,8 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         out.display()
     );
     print_findings(&s);
+    if !no_report && s.designs_ok > 0 {
+        super::report::at_end(&out);
+    }
     fail_if_none_ok(&s, &out)
 }

@@ -131,6 +131,8 @@ pub(crate) const COMMAND_FLAGS: &[Limit] = &[
     // bootstrap resamples of `sensitivity`: below 100 a 95 % interval rests
     // on a handful of points
     lim("--resamples", Dim::Dimensionless, 100.0, 1e5, ""),
+    // report: front designs solved again for their pictures (0: none)
+    lim("--pictures", Dim::Dimensionless, 0.0, 1e5, ""),
     // refine: a fraction of each objective's range
     lim("--margin", Dim::Dimensionless, 0.0, 1.0, ""),
     lim("load.deflection", Dim::Length, 1e-4, 2.5, "m"),

@@ -16,6 +16,7 @@ mod obstacle;
 mod pipeline;
 mod plot;
 mod refine;
+mod report;
 mod sensitivity;
 mod sweep;
 mod sweep_folders;

@@ -3,7 +3,7 @@
 use super::draw::*;
 use crate::model::error::Result;
 use crate::model::units::{self, Dim};
-use crate::solvers::loading::LoadReport;
+use crate::solvers::loading::{FootprintCell, LoadReport};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -47,13 +47,7 @@ fn draw_load<DB: DrawingBackend>(
         "along the road (in)",
         "across (in)",
     )?;
-    // cell half-sizes from the grid spacing of the data
-    // x = rho_t sin(theta) differs slightly from s-station to s-station:
-    // take the cell length from the theta spacing at the tread radius
-    let theta_max = cells.iter().map(|c| c.theta_rad.abs()).fold(0.0, f64::max);
-    let radius = xr / 1.1 / theta_max.sin().max(1e-9);
-    let dx = half_spacing(cells.iter().map(|c| c.theta_rad)) * radius;
-    let dy = mean_half_spacing(cells.iter().map(|c| c.y_m / in_));
+    let (dx, dy) = cell_half_sizes_in(cells);
     chart
         .draw_series(cells.iter().filter(|c| c.pressure_Pa > 0.0).map(|c| {
             let (x, y) = (c.x_m / in_, c.y_m / in_);
@@ -97,6 +91,20 @@ fn draw_load<DB: DrawingBackend>(
     }
     draw_legend(&mut chart)?;
     Ok(())
+}
+
+/// The half-sizes of a footprint cell along and across the road, in inches,
+/// from the grid spacing of the data: x = rho_t sin(theta) differs slightly
+/// from s-station to s-station, so the cell length comes from the theta
+/// spacing at the tread radius.
+pub(crate) fn cell_half_sizes_in(cells: &[FootprintCell]) -> (f64, f64) {
+    let in_ = 0.0254;
+    let xr = cells.iter().map(|c| c.x_m.abs()).fold(0.0, f64::max) / in_ * 1.1 + 0.1;
+    let theta_max = cells.iter().map(|c| c.theta_rad.abs()).fold(0.0, f64::max);
+    let radius = xr / 1.1 / theta_max.sin().max(1e-9);
+    let dx = half_spacing(cells.iter().map(|c| c.theta_rad)) * radius;
+    let dy = mean_half_spacing(cells.iter().map(|c| c.y_m / in_));
+    (dx, dy)
 }
 
 /// Half the mean spacing between distinct values (rows of unequal spacing

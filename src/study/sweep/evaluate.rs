@@ -58,11 +58,36 @@ pub(crate) type Outcome<T> = std::result::Result<T, DesignError>;
 /// Evaluate one design from tire table to outputs, all its stages in one go
 /// (the per-design reference of the staged batch path, [`super::stages`]).
 pub fn evaluate(spec: &SweepSpec, tire: toml::Table, cache: &Cache) -> Outcome<Vec<f64>> {
+    with_shell(tire, cache, |t, s| design_outputs(spec, t, s))
+}
+
+/// One design's full report at the sweep's load case (footprint and midline
+/// included, for pictures), as `evaluate` solves it.
+pub(crate) fn design_report(
+    spec: &SweepSpec,
+    tire: toml::Table,
+    cache: &Cache,
+) -> Outcome<crate::solvers::loading::LoadReport> {
+    with_shell(tire, cache, |_, s| {
+        match spec.load {
+            LoadCase::Deflection(h) => s.report_at_deflection(h),
+            LoadCase::Load(f) => s.report_at_load(f),
+        }
+        .map_err(|e| e.to_string().into())
+    })
+}
+
+/// The design's shell model (either kinematics), handed to `then`.
+fn with_shell<T>(
+    tire: toml::Table,
+    cache: &Cache,
+    then: impl FnOnce(&Tire, &crate::solvers::nonlinear::ShellModel) -> Outcome<T>,
+) -> Outcome<T> {
     let t = Tire::from_table(tire).map_err(|e| e.to_string())?;
     let b = cache.basis(t.model.meridional_terms, t.model.quadrature_points);
     let d = Design::with_midline(&t, &b, cache.midline(&t)?).map_err(|e| e.to_string())?;
     let s = crate::solvers::nonlinear::ShellModel::new(&d, &b).map_err(|e| e.to_string())?;
-    design_outputs(spec, &t, &s)
+    then(&t, &s)
 }
 
 /// A loaded design's output values: the sweep's load case, the report and

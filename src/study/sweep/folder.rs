@@ -220,6 +220,7 @@ pub const REPLACED_BY_FORCE: &[&str] = &[
     "sensitivity.svg",
     "pareto-nonlinear.csv",
     "pareto-nonlinear.svg",
+    "report.html",
 ];
 
 /// The folders of an output directory that `--force` removes with them

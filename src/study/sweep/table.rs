@@ -165,7 +165,7 @@ pub fn header(rd: &mut csv::Reader<File>, path: &Path) -> Result<Vec<String>> {
 }
 
 /// A field as a number; empty or unreadable fields are NaN.
-pub(super) fn number(field: &[u8]) -> f64 {
+pub(crate) fn number(field: &[u8]) -> f64 {
     std::str::from_utf8(field)
         .ok()
         .and_then(|s| s.parse().ok())
@@ -173,12 +173,12 @@ pub(super) fn number(field: &[u8]) -> f64 {
 }
 
 /// A field as a design id.
-pub(super) fn id_of(field: &[u8]) -> Option<usize> {
+pub(crate) fn id_of(field: &[u8]) -> Option<usize> {
     std::str::from_utf8(field).ok()?.parse().ok()
 }
 
 /// The next record of `rd` into `rec` and its byte offset; None at the end.
-pub(super) fn next_record(
+pub(crate) fn next_record(
     rd: &mut csv::Reader<impl Read>,
     rec: &mut ByteRecord,
     path: &Path,

@@ -208,13 +208,14 @@ impl Tally {
         })
     }
 
-    /// Count one row (at byte `offset` of file number `source`).
-    pub fn add(&mut self, rec: &ByteRecord, source: usize, offset: u64) {
+    /// Count one row (at byte `offset` of file number `source`): None for a
+    /// failed design, else whether it meets every constraint.
+    pub fn add(&mut self, rec: &ByteRecord, source: usize, offset: u64) -> Option<bool> {
         if &rec[self.status] != b"ok" {
             self.failed += 1;
             let id = id_of(&rec[self.id]).unwrap_or(usize::MAX);
             self.reasons.add(&rec[self.status], id);
-            return;
+            return None;
         }
         self.ok += 1;
         // every constraint is tested: one outside two counts for both
@@ -230,7 +231,7 @@ impl Tally {
             self.feasible += 1;
         }
         if self.objectives.is_empty() {
-            return;
+            return Some(inside);
         }
         self.scratch.clear();
         self.scratch
@@ -249,11 +250,11 @@ impl Tally {
             }
         }
         if !inside {
-            return;
+            return Some(false);
         }
         if self.scratch.iter().any(|v| !v.is_finite()) {
             self.not_a_number += 1;
-            return;
+            return Some(true);
         }
         let id = id_of(&rec[self.id]).unwrap_or(usize::MAX);
         for (&(_, s), &v) in self.objectives.iter().zip(&self.scratch) {
@@ -267,6 +268,7 @@ impl Tally {
             self.reduce();
             self.limit = self.chunk.max(2 * self.rows.len());
         }
+        Some(true)
     }
 
     /// Drop the candidates dominated by others.
@@ -367,13 +369,12 @@ pub(crate) fn scan(
 /// The column pareto.csv adds to the results table's ([`rank`]).
 pub(crate) const FRONT_RANK: &str = "front_rank";
 
-/// Write the header and the given rows (read back from `sources` at their
-/// offsets) to `out`, each with its `front_rank` last.
-pub(crate) fn copy_rows(
+/// Read the given rows back from `sources` at their offsets, each with
+/// `each(row, record)`, in the order given.
+pub(crate) fn rows_at(
     sources: &[PathBuf],
-    columns: &[String],
     rows: &[FrontRow],
-    out: impl Write,
+    mut each: impl FnMut(&FrontRow, &ByteRecord) -> Result<()>,
 ) -> Result<()> {
     let mut readers = sources
         .iter()
@@ -382,16 +383,7 @@ pub(crate) fn copy_rows(
             Ok(csv::ReaderBuilder::new().has_headers(false).from_reader(f))
         })
         .collect::<Result<Vec<_>>>()?;
-    let mut w = csv::Writer::from_writer(out);
-    // a table that has the column already (a pareto.csv) gets it rewritten
-    let had = columns.iter().position(|c| c == FRONT_RANK);
-    if had.is_some() {
-        w.write_record(columns)?;
-    } else {
-        w.write_record(columns.iter().map(String::as_str).chain([FRONT_RANK]))?;
-    }
     let mut rec = ByteRecord::new();
-    let mut ranked = ByteRecord::new();
     for r in rows {
         let rd = &mut readers[r.source];
         let mut pos = csv::Position::new();
@@ -400,6 +392,29 @@ pub(crate) fn copy_rows(
         if !rd.read_byte_record(&mut rec)? {
             bail_input!("{}: changed while it was read", sources[r.source].display());
         }
+        each(r, &rec)?;
+    }
+    Ok(())
+}
+
+/// Write the header and the given rows (read back from `sources` at their
+/// offsets) to `out`, each with its `front_rank` last.
+pub(crate) fn copy_rows(
+    sources: &[PathBuf],
+    columns: &[String],
+    rows: &[FrontRow],
+    out: impl Write,
+) -> Result<()> {
+    let mut w = csv::Writer::from_writer(out);
+    // a table that has the column already (a pareto.csv) gets it rewritten
+    let had = columns.iter().position(|c| c == FRONT_RANK);
+    if had.is_some() {
+        w.write_record(columns)?;
+    } else {
+        w.write_record(columns.iter().map(String::as_str).chain([FRONT_RANK]))?;
+    }
+    let mut ranked = ByteRecord::new();
+    rows_at(sources, rows, |r, rec| {
         let rank = r.rank.to_string();
         ranked.clear();
         for (i, f) in rec.iter().enumerate() {
@@ -408,8 +423,8 @@ pub(crate) fn copy_rows(
         if had.is_none() {
             ranked.push_field(rank.as_bytes());
         }
-        w.write_byte_record(&ranked)?;
-    }
+        Ok(w.write_byte_record(&ranked)?)
+    })?;
     w.flush()?;
     Ok(())
 }
