@@ -438,7 +438,7 @@ function drawRefine() {
   if (!r) return;
   const body = sectionBody("refine");
   const s = r.summary;
-  el("p", {}, body).textContent = `${s.candidates} candidates near the linear front (margin ${s.margin}) solved in the nonlinear mode: front of ${s.nonlinear_front} designs, ${s.kept_on_front} of the linear front's ${s.linear_front} kept, ${s.new_on_front} new; ${s.nonlinear_failed} failed, ${s.nonlinear_infeasible} now infeasible.`;
+  el("p", {}, body).textContent = `${s.candidates} candidates near the linear front (margin ${s.margin}) solved in the nonlinear mode: front of ${s.nonlinear_front} designs, ${s.kept_on_front} of the linear front's ${s.linear_front} kept, ${s.new_on_front} new; ${s.nonlinear_failed} failed, ${s.nonlinear_infeasible} now infeasible` + (s.rounds ? `; ${s.rounds} rounds, ${s.added_by_shifts} designs added by the measured shifts. Guarantee: ${s.guarantee}.` : ".");
   const cols = r.objectives.map((k) => C.findIndex((c) => c.key === k));
   const t = el("table", {}, body);
   const hr = el("tr", {}, el("thead", {}, t));

@@ -92,6 +92,114 @@ fn the_refined_front_is_the_nonlinear_front_of_the_candidates() {
     assert!(rows[0]["front_rank"] == "1");
 }
 
+/// A grid of the coarse cooper tire (8 crown angles x 5 pressures) with
+/// `objectives` and `constraints` (sweep-file lines), swept in `kinematics`
+/// into `dir/NAME`.
+fn grid_sweep(
+    dir: &Path,
+    name: &str,
+    kinematics: &str,
+    objectives: &str,
+    constraints: &str,
+) -> std::path::PathBuf {
+    let tire = dir.join(format!("tire-{kinematics}.toml"));
+    let text = std::fs::read_to_string(coarse_tire(dir)).unwrap();
+    std::fs::write(
+        &tire,
+        text.replace(
+            "[model]\n",
+            &format!("[model]\nkinematics = {kinematics:?}\n"),
+        ),
+    )
+    .unwrap();
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(
+        &file,
+        format!(
+            "tire = {:?}\n[load]\ndeflection = \"0.8 in\"\n[axes]\n\"plies.crown_angle\" = {{ from = \"30 deg\", to = \"44 deg\", steps = 8 }}\n\"inflation.pressure\" = [\"16 psi\", \"20 psi\", \"24 psi\", \"28 psi\", \"32 psi\"]\n[objectives]\n{objectives}\n[constraints]\n{constraints}\n",
+            tire.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out = dir.join(name);
+    run_ok(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--no-report",
+        ],
+        &[],
+    );
+    out
+}
+
+/// The ids of a front table's ranked rows.
+fn front_ids(path: &Path) -> Vec<String> {
+    let mut ids: Vec<String> = table(path)
+        .into_iter()
+        .filter(|r| !r["front_rank"].is_empty())
+        .map(|r| r["design_id"].clone())
+        .collect();
+    ids.sort_by_key(|i| i.parse::<usize>().unwrap());
+    ids
+}
+
+#[test]
+fn the_refined_front_is_the_full_nonlinear_sweeps_front_across_a_constraint() {
+    // a load floor that the linear front just clears: in the nonlinear mode
+    // (loads 10-25 % lower) every design near the linear front falls below
+    // it, and the nonlinear front is made of designs the margin never takes
+    let d = tempfile::tempdir().unwrap();
+    let objectives = "max_contact_pressure_Pa = \"min\"\nmax_cord_tension_crown_N = \"min\"";
+    let floor = "load_N = { min = 3200.0 }";
+    let linear = grid_sweep(d.path(), "linear", "linear", objectives, floor);
+    let full = grid_sweep(d.path(), "full", "nonlinear", objectives, floor);
+    refine(&linear, &[]);
+    let truth = front_ids(&full.join("pareto.csv"));
+    assert!(truth.len() >= 3, "{truth:?}");
+    assert_eq!(front_ids(&linear.join("pareto-nonlinear.csv")), truth);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(linear.join("refine/summary.json")).unwrap())
+            .unwrap();
+    // the margin's candidates alone were all infeasible: the shifts found it
+    assert!(
+        s["rounds"].as_u64().unwrap() >= 2 && s["added_by_shifts"].as_u64().unwrap() > 0,
+        "{s}"
+    );
+    assert!(
+        s["candidates"].as_u64().unwrap() < 40,
+        "fewer designs than the full sweep: {s}"
+    );
+    let load = &s["shift_envelope"]["load_N"];
+    assert!(
+        load[0].as_f64().unwrap() < load[1].as_f64().unwrap() && load[1].as_f64().unwrap() < 1.0,
+        "{s}"
+    );
+    assert!(
+        s["guarantee"]
+            .as_str()
+            .unwrap()
+            .starts_with("the front of a full nonlinear sweep")
+    );
+}
+
+#[test]
+fn the_refined_front_is_the_full_nonlinear_sweeps_front_with_three_objectives() {
+    let d = tempfile::tempdir().unwrap();
+    let objectives =
+        "max_cord_tension_crown_N = \"min\"\nload_N = \"max\"\nmax_contact_pressure_Pa = \"min\"";
+    let floor = "load_N = { min = 2000.0 }";
+    let linear = grid_sweep(d.path(), "linear", "linear", objectives, floor);
+    let full = grid_sweep(d.path(), "full", "nonlinear", objectives, floor);
+    refine(&linear, &[]);
+    assert_eq!(
+        front_ids(&linear.join("pareto-nonlinear.csv")),
+        front_ids(&full.join("pareto.csv"))
+    );
+}
+
 #[test]
 fn a_refined_row_is_the_nonlinear_load_of_that_design() {
     let d = tempfile::tempdir().unwrap();

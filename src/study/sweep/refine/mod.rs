@@ -12,6 +12,11 @@
 //! moves together: what changes is the order near the front, which is what
 //! the margin covers.
 //!
+//! Then rounds (`candidates`): the shifts measured on the candidates bring in
+//! every other design they could carry onto the nonlinear front or across a
+//! constraint, until none joins; `summary.json` says under which assumption
+//! the refined front is the full nonlinear sweep's front.
+//!
 //! Resumable and shardable like a sweep: rows go to `DIR/refine/results.csv`
 //! (`DIR/refine/shard-I-of-N/results.csv` with `--shard`), appended per
 //! batch; a later run skips the candidates found in any of those files, so
@@ -19,20 +24,21 @@
 //! missing) and writes `DIR/pareto-nonlinear.csv` and
 //! `DIR/pareto-nonlinear.svg`.
 
+mod candidates;
+mod front;
+
 use super::evaluate::Cache;
 use super::folder::{
     Shard, legacy_tire_hash, shard_dir, stored_tire_hash, tire_hash, tire_hash_matches,
 };
 use super::outputs;
 use super::space::Space;
-use super::spec::{Constraint, Sense, SweepSpec};
+use super::spec::SweepSpec;
 use super::stages::{Pipeline, SolvedBatch};
 use super::table;
-use super::tally;
-use super::tally::FrontRow;
 use crate::backend::assembly::Assembler;
 use crate::model::error::{Context, Result};
-use crate::{bail_input, report::output, report::plot, study::pareto};
+use crate::{bail_input, report::output};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -78,133 +84,16 @@ pub struct RefineSummary {
     pub new_on_front: usize,
     pub front_rank_1_design_id: Option<usize>,
     pub complete: bool,
-}
-
-/// One candidate: its linear objective values and linear front rank.
-struct Candidate {
-    id: usize,
-    linear: Vec<f64>,
-    linear_rank: Option<usize>,
-}
-
-/// Objectives as minimised values (the ones to maximise negated).
-fn minimised(values: &[f64], senses: &[Sense]) -> Vec<f64> {
-    values
-        .iter()
-        .zip(senses)
-        .map(|(v, s)| match s {
-            Sense::Min => *v,
-            Sense::Max => -v,
-        })
-        .collect()
-}
-
-/// Within `[min, max]` widened by `margin` of each bound's magnitude.
-fn meets(c: &Constraint, v: f64, margin: f64) -> bool {
-    c.min.is_none_or(|lo| v >= lo - margin * lo.abs())
-        && c.max.is_none_or(|hi| v <= hi + margin * hi.abs())
-}
-
-/// The candidates of a linear results table (see the module notes), in id
-/// order. Holds the objective values of the feasible designs.
-fn candidates(path: &Path, spec: &SweepSpec, margin: f64) -> Result<Vec<Candidate>> {
-    let mut rd = table::reader(path)?;
-    let columns = table::header(&mut rd, path)?;
-    let id = outputs::col(&columns, "design_id")?;
-    let status = outputs::col(&columns, "status")?;
-    let (objectives, constraints) = (spec.table_objectives(), spec.table_constraints());
-    let obj: Vec<usize> = objectives
-        .iter()
-        .map(|(n, _)| outputs::col(&columns, n))
-        .collect::<Result<_>>()?;
-    let senses: Vec<Sense> = objectives.iter().map(|o| o.1).collect();
-    let cons: Vec<(usize, &Constraint)> = constraints
-        .iter()
-        .map(|c| Ok((outputs::col(&columns, &c.name)?, c)))
-        .collect::<Result<_>>()?;
-    // (id, raw values, strictly feasible) of the designs within the margin
-    let mut near: Vec<(usize, Vec<f64>, bool)> = vec![];
-    for rec in rd.records() {
-        let rec = rec.with_context(|| format!("cannot read {}", path.display()))?;
-        if rec.get(status) != Some("ok") {
-            continue;
-        }
-        let num = |i: usize| {
-            rec.get(i)
-                .and_then(|v| v.parse::<f64>().ok())
-                .unwrap_or(f64::NAN)
-        };
-        let values: Vec<f64> = obj.iter().map(|&i| num(i)).collect();
-        if values.iter().any(|v| !v.is_finite()) {
-            continue;
-        }
-        if !cons.iter().all(|&(i, c)| meets(c, num(i), margin)) {
-            continue;
-        }
-        let feasible = cons.iter().all(|&(i, c)| meets(c, num(i), 0.0));
-        let n = rec
-            .get(id)
-            .and_then(|v| v.parse().ok())
-            .with_context(|| format!("{}: a row without a design_id", path.display()))?;
-        near.push((n, values, feasible));
-    }
-    let d = senses.len();
-    let feasible: Vec<usize> = (0..near.len()).filter(|&i| near[i].2).collect();
-    let flat: Vec<f64> = feasible
-        .iter()
-        .flat_map(|&i| minimised(&near[i].1, &senses))
-        .collect();
-    let on_front: Vec<usize> = if d == 0 {
-        feasible.clone()
-    } else {
-        pareto::front_flat(&flat, d)
-            .into_iter()
-            .map(|k| feasible[k])
-            .collect()
-    };
-    let mut lo = vec![f64::INFINITY; d];
-    let mut hi = vec![f64::NEG_INFINITY; d];
-    for &i in &feasible {
-        for (k, v) in minimised(&near[i].1, &senses).into_iter().enumerate() {
-            lo[k] = lo[k].min(v);
-            hi[k] = hi[k].max(v);
-        }
-    }
-    let slack: Vec<f64> = (0..d).map(|k| margin * (hi[k] - lo[k]).max(0.0)).collect();
-    let fronts: Vec<Vec<f64>> = on_front
-        .iter()
-        .map(|&i| minimised(&near[i].1, &senses))
-        .collect();
-    // ranks of the linear front, as pareto.csv has them
-    let mut rows: Vec<FrontRow> = on_front
-        .iter()
-        .map(|&i| FrontRow {
-            id: near[i].0,
-            source: 0,
-            offset: 0,
-            values: near[i].1.clone(),
-            rank: 0,
-        })
-        .collect();
-    tally::rank(&mut rows, &senses);
-    let rank_of: BTreeMap<usize, usize> = rows.iter().map(|r| (r.id, r.rank)).collect();
-    let mut out: Vec<Candidate> = near
-        .into_iter()
-        .filter(|(_, v, _)| {
-            let m = minimised(v, &senses);
-            // beaten by more than the slack in every objective: dropped
-            !fronts
-                .iter()
-                .any(|p| (0..d).all(|k| p[k] + slack[k] < m[k]))
-        })
-        .map(|(id, linear, _)| Candidate {
-            id,
-            linear,
-            linear_rank: rank_of.get(&id).copied(),
-        })
-        .collect();
-    out.sort_by_key(|c| c.id);
-    Ok(out)
+    /// Rounds of candidates (1: the margin's alone), and the designs the
+    /// later rounds added.
+    pub rounds: usize,
+    pub added_by_shifts: usize,
+    /// Per objective and constrained column: the envelope [low, high] of
+    /// nonlinear / linear over the refined designs, widened as the rounds
+    /// used it (null where none was measured).
+    pub shift_envelope: serde_json::Map<String, serde_json::Value>,
+    /// When the refined front equals a full nonlinear sweep's.
+    pub guarantee: String,
 }
 
 /// The sweep of `dir` with the nonlinear kinematics.
@@ -306,7 +195,7 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
     let start = Instant::now();
     let dir = &opts.dir;
     let (spec, nl) = nonlinear_spec(dir)?;
-    let cands = candidates(&dir.join("results.csv"), &spec, opts.margin)?;
+    let (mut cands, linear) = candidates::candidates(&dir.join("results.csv"), &spec, opts.margin)?;
     let root = dir.join(REFINE_DIR);
     let settings = format!(
         "margin = {}\ntire_hash = \"{}\"\ncandidates = {}\n",
@@ -348,11 +237,11 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
         // cut a partial last line of a killed run before appending
         table::repair_and_ids(&own, &columns, nl.total())?;
     }
-    let done = gathered(&result_files(&root), &columns)?;
+    let mut rows = gathered(&result_files(&root), &columns)?;
     let todo: Vec<usize> = cands
         .iter()
         .map(|c| c.id)
-        .filter(|&id| opts.shard.contains(id) && !done.contains_key(&id))
+        .filter(|&id| opts.shard.contains(id) && !rows.contains_key(&id))
         .collect();
     let in_shard = cands.iter().filter(|c| opts.shard.contains(c.id)).count();
     let mut file = std::fs::OpenOptions::new()
@@ -380,26 +269,41 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
     };
     // a nonlinear design takes about as long as a batch of linear ones
     let batch = threads.max(1) * 2;
-    let mut kept = in_shard - todo.len();
-    pipeline.run(todo.chunks(batch), |solved: SolvedBatch| {
-        for r in pipeline.rows(&solved, columns.len()) {
-            writeln!(file, "{r}")?;
-        }
-        file.flush()?;
-        kept += solved.len();
-        if crate::model::error::stop_requested() && kept < in_shard {
-            bar.finish_and_clear();
-            return Err(crate::model::error::Error::Interrupted(format!(
-                "{kept} of the {in_shard} candidates are re-solved in {}; run the same command to finish",
-                root.display()
-            )));
-        }
-        Ok(())
-    })?;
+    let mut solve = |ids: &[usize]| -> Result<()> {
+        let mut kept = 0;
+        pipeline.run(ids.chunks(batch), |solved: SolvedBatch| {
+            for r in pipeline.rows(&solved, columns.len()) {
+                writeln!(file, "{r}")?;
+            }
+            file.flush()?;
+            kept += solved.len();
+            if crate::model::error::stop_requested() && kept < ids.len() {
+                bar.finish_and_clear();
+                return Err(crate::model::error::Error::Interrupted(format!(
+                    "{} of the {in_shard} candidates are re-solved in {}; run the same command to finish",
+                    in_shard - todo.len() + kept,
+                    root.display()
+                )));
+            }
+            Ok(())
+        })
+    };
+    solve(&todo)?;
+    rows = gathered(&result_files(&root), &columns)?;
+    // the later rounds, once every candidate of the first has its row
+    let later = if cands.iter().all(|c| rows.contains_key(&c.id)) {
+        let files = || gathered(&result_files(&root), &columns);
+        let grow = |n: u64| bar.inc_length(n);
+        later_rounds(
+            &linear, &mut cands, &mut rows, &columns, &nl, &files, &grow, &mut solve,
+        )?
+    } else {
+        Rounds::default()
+    };
+    let evaluated = todo.len() + later.evaluated;
     bar.finish_and_clear();
     drop(file);
     let seconds = start.elapsed().as_secs_f64();
-    let rows = gathered(&result_files(&root), &columns)?;
     let mut s = RefineSummary {
         margin: opts.margin,
         kinematics: "nonlinear",
@@ -407,9 +311,9 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
         candidates: cands.len(),
         candidates_in_shard: in_shard,
         candidates_done: cands.iter().filter(|c| rows.contains_key(&c.id)).count(),
-        evaluated_this_run: todo.len(),
+        evaluated_this_run: evaluated,
         seconds,
-        designs_per_second: todo.len() as f64 / seconds.max(1e-9),
+        designs_per_second: evaluated as f64 / seconds.max(1e-9),
         nonlinear_ok: 0,
         nonlinear_failed: 0,
         nonlinear_infeasible: 0,
@@ -418,11 +322,12 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
         new_on_front: 0,
         front_rank_1_design_id: None,
         complete: false,
+        rounds: later.rounds,
+        added_by_shifts: later.added,
+        shift_envelope: Default::default(),
+        guarantee: "none yet: the refinement has not finished".into(),
     };
-    if s.candidates_done == s.candidates {
-        s.complete = true;
-        write_front(dir, &nl, &columns, &cands, &rows, &mut s)?;
-    }
+    finish(&mut s, &later, dir, &nl, &columns, &cands, &rows)?;
     output::write_atomic(
         &root.join("summary.json"),
         serde_json::to_string_pretty(&s)? + "\n",
@@ -430,136 +335,117 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
     Ok(s)
 }
 
-/// `pareto-nonlinear.csv` and `.svg` from the candidates' rows of both modes.
-fn write_front(
+/// The summary's envelope and guarantee, and, once every candidate has its
+/// row, the nonlinear front (pareto-nonlinear.csv, .svg) and its counts.
+fn finish(
+    s: &mut RefineSummary,
+    later: &Rounds,
     dir: &Path,
     nl: &SweepSpec,
     columns: &[String],
-    cands: &[Candidate],
+    cands: &[candidates::Candidate],
     rows: &BTreeMap<usize, Vec<String>>,
-    s: &mut RefineSummary,
 ) -> Result<()> {
-    let status = outputs::col(columns, "status")?;
-    let (objectives, constraints) = (nl.table_objectives(), nl.table_constraints());
-    let obj: Vec<usize> = objectives
-        .iter()
-        .map(|(n, _)| outputs::col(columns, n))
-        .collect::<Result<_>>()?;
-    let cons: Vec<(usize, &Constraint)> = constraints
-        .iter()
-        .map(|c| Ok((outputs::col(columns, &c.name)?, c)))
-        .collect::<Result<_>>()?;
-    let senses: Vec<Sense> = objectives.iter().map(|o| o.1).collect();
-    // the nonlinear values and status of each candidate
-    let mut state: Vec<(Vec<f64>, String)> = vec![];
-    for c in cands {
-        let r = &rows[&c.id];
-        let num = |i: usize| r[i].parse::<f64>().unwrap_or(f64::NAN);
-        let values: Vec<f64> = obj.iter().map(|&i| num(i)).collect();
-        let st = if r[status] != "ok" {
-            s.nonlinear_failed += 1;
-            r[status].clone()
-        } else if let Some((_, c)) = cons.iter().find(|&&(i, c)| !meets(c, num(i), 0.0)) {
-            s.nonlinear_ok += 1;
-            s.nonlinear_infeasible += 1;
-            format!("infeasible: {}", c.name)
-        } else if values.iter().any(|v| !v.is_finite()) {
-            s.nonlinear_ok += 1;
-            "objective not a number".into()
-        } else {
-            s.nonlinear_ok += 1;
-            "ok".into()
-        };
-        state.push((values, st));
-    }
-    let feasible: Vec<usize> = (0..cands.len()).filter(|&i| state[i].1 == "ok").collect();
-    let flat: Vec<f64> = feasible
-        .iter()
-        .flat_map(|&i| minimised(&state[i].0, &senses))
-        .collect();
-    let front: Vec<usize> = if senses.is_empty() {
-        feasible.clone()
-    } else {
-        pareto::front_flat(&flat, senses.len())
-            .into_iter()
-            .map(|k| feasible[k])
-            .collect()
-    };
-    let mut ranked: Vec<FrontRow> = front
-        .iter()
-        .map(|&i| FrontRow {
-            id: i,
-            source: 0,
-            offset: 0,
-            values: state[i].0.clone(),
-            rank: 0,
-        })
-        .collect();
-    tally::rank(&mut ranked, &senses);
-    let rank: BTreeMap<usize, usize> = ranked.iter().map(|r| (r.id, r.rank)).collect();
-    s.nonlinear_front = front.len();
-    s.kept_on_front = front
-        .iter()
-        .filter(|&&i| cands[i].linear_rank.is_some())
-        .count();
-    s.new_on_front = front.len() - s.kept_on_front;
-    s.front_rank_1_design_id = ranked.iter().find(|r| r.rank == 1).map(|r| cands[r.id].id);
-    // the re-ranked front first, then the other candidates by id
-    let mut order: Vec<usize> = (0..cands.len()).collect();
-    order.sort_by_key(|i| (rank.get(i).copied().unwrap_or(usize::MAX), cands[*i].id));
-    let mut head = vec!["design_id".to_string()];
-    // the axis columns as results.csv names them (with their unit in us)
-    head.extend(columns[1..=nl.axes.len()].iter().cloned());
-    for (n, _) in &objectives {
-        head.push(format!("{n}_linear"));
-        head.push(format!("{n}_nonlinear"));
-    }
-    head.extend(["front_rank_linear", "front_rank", "status"].map(String::from));
-    let mut files = output::Outputs::new();
-    files.write::<crate::model::error::Error>(&dir.join("pareto-nonlinear.csv"), |tmp| {
-        let mut w = csv::Writer::from_path(tmp)?;
-        w.write_record(&head)?;
-        for &i in &order {
-            let c = &cands[i];
-            let r = &rows[&c.id];
-            let mut f = vec![c.id.to_string()];
-            f.extend((0..nl.axes.len()).map(|a| r[1 + a].clone()));
-            for (k, v) in state[i].0.iter().enumerate() {
-                f.push(format!("{}", c.linear[k]));
-                f.push(if v.is_finite() {
-                    format!("{v}")
-                } else {
-                    String::new()
-                });
-            }
-            f.push(c.linear_rank.map(|r| r.to_string()).unwrap_or_default());
-            f.push(rank.get(&i).map(|r| r.to_string()).unwrap_or_default());
-            f.push(state[i].1.clone());
-            w.write_record(&f)?;
-        }
-        w.flush()?;
-        Ok(())
-    })?;
-    if senses.len() >= 2 {
-        let moves: Vec<plot::Move> = (0..cands.len())
-            .filter(|&i| state[i].1 == "ok")
-            .map(|i| plot::Move {
-                from: (cands[i].linear[0], cands[i].linear[1]),
-                to: (state[i].0[0], state[i].0[1]),
-                front: rank.contains_key(&i),
-            })
+    if let Some(sh) = &later.shifts {
+        s.shift_envelope = sh
+            .columns
+            .iter()
+            .zip(&sh.envelope)
+            .map(|(n, e)| (n.clone(), serde_json::json!(e)))
             .collect();
-        let labels = [plot::label(&objectives[0].0), plot::label(&objectives[1].0)];
-        let title = format!(
-            "{}: {} designs re-solved nonlinear, {} on the nonlinear front ({} of them on the linear one)",
-            nl.tire_name, s.candidates, s.nonlinear_front, s.kept_on_front
-        );
-        files.write::<crate::model::error::Error>(&dir.join("pareto-nonlinear.svg"), |tmp| {
-            plot::moves(tmp, plot::ImageFormat::Svg, &title, &labels, &moves)
-        })?;
+        s.guarantee = guarantee(sh, cands.len());
     }
-    files.commit()?;
+    if s.candidates_done == s.candidates {
+        s.complete = true;
+        let mut counts = front::FrontCounts::default();
+        front::write_front(dir, nl, columns, cands, rows, &mut counts)?;
+        s.nonlinear_ok = counts.nonlinear_ok;
+        s.nonlinear_failed = counts.nonlinear_failed;
+        s.nonlinear_infeasible = counts.nonlinear_infeasible;
+        s.nonlinear_front = counts.nonlinear_front;
+        s.kept_on_front = counts.kept_on_front;
+        s.new_on_front = counts.new_on_front;
+        s.front_rank_1_design_id = counts.front_rank_1_design_id;
+    }
     Ok(())
+}
+
+/// What the later rounds did.
+struct Rounds {
+    /// Rounds in all (1: the margin's candidates alone).
+    rounds: usize,
+    added: usize,
+    evaluated: usize,
+    /// The envelope the last round used (None: the rounds did not run).
+    shifts: Option<candidates::Shifts>,
+}
+
+impl Default for Rounds {
+    fn default() -> Self {
+        Rounds {
+            rounds: 1,
+            added: 0,
+            evaluated: 0,
+            shifts: None,
+        }
+    }
+}
+
+/// Grow `cands` round after round (`candidates::next_round`), solving each
+/// round's designs with `solve` and reading the rows back with `read`, until
+/// none joins.
+#[allow(clippy::too_many_arguments)]
+fn later_rounds(
+    linear: &[candidates::Linear],
+    cands: &mut Vec<candidates::Candidate>,
+    rows: &mut BTreeMap<usize, Vec<String>>,
+    columns: &[String],
+    nl: &SweepSpec,
+    read: &dyn Fn() -> Result<BTreeMap<usize, Vec<String>>>,
+    grow: &dyn Fn(u64),
+    solve: &mut dyn FnMut(&[usize]) -> Result<()>,
+) -> Result<Rounds> {
+    let mut r = Rounds::default();
+    loop {
+        let (more, shifts) = candidates::next_round(linear, cands, rows, columns, nl)?;
+        r.shifts = Some(shifts);
+        if more.is_empty() {
+            return Ok(r);
+        }
+        let ids: Vec<usize> = more
+            .iter()
+            .map(|c| c.id)
+            .filter(|id| !rows.contains_key(id))
+            .collect();
+        grow(ids.len() as u64);
+        solve(&ids)?;
+        r.evaluated += ids.len();
+        r.rounds += 1;
+        r.added += more.len();
+        cands.extend(more);
+        cands.sort_by_key(|c| c.id);
+        *rows = read()?;
+    }
+}
+
+/// What the rounds guarantee, in words (`summary.json` `guarantee`).
+fn guarantee(sh: &candidates::Shifts, refined: usize) -> String {
+    if sh.envelope.iter().any(Option::is_none) {
+        return format!(
+            "none: no refined design measured the shift of {}; run the sweep with model.kinematics = \"nonlinear\" for the true front",
+            sh.columns
+                .iter()
+                .zip(&sh.envelope)
+                .filter(|(_, e)| e.is_none())
+                .map(|(n, _)| n.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    format!(
+        "the front of a full nonlinear sweep, for every design whose nonlinear / linear ratio of each objective and constrained column lies within shift_envelope (the ratios of the {refined} refined designs, widened by {} of their spread on each side); a design that shifts beyond it may be missed: run the sweep with model.kinematics = \"nonlinear\" to be sure",
+        candidates::WIDEN
+    )
 }
 
 /// What differs between two refine settings texts (`key = value` lines):
