@@ -64,10 +64,7 @@ pub trait Assembler: Send + Sync {
 }
 
 /// The CPU reference backend: [`energy::assemble`] for each job, rayon over
-/// the jobs (faer sequential inside each), except that designs differing only
-/// in pressure are assembled twice per group and interpolated
-/// ([`pressure_groups`]: the README sweep's six pressures per crown angle and
-/// ply count cost two assemblies instead of six).
+/// the jobs (faer sequential inside each); identical jobs once ([`groups`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Cpu;
 
@@ -85,7 +82,7 @@ impl Assembler for Cpu {
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
     ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError> {
-        let groups = pressure_groups(jobs);
+        let groups = groups(jobs);
         let mut out: Vec<Option<Arc<HarmonicMatrices>>> = jobs.iter().map(|_| None).collect();
         let done: Vec<Vec<(usize, Arc<HarmonicMatrices>)>> = groups
             .par_iter()
@@ -101,42 +98,26 @@ impl Assembler for Cpu {
     }
 }
 
-/// Jobs that differ only in pressure: the same nodes (midline and laminate)
-/// and scope, with prestress in proportion to the pressure (the inflated
-/// state of the linear model is, A5.2). Their matrices are affine in the
-/// pressure, `K(p) = K_e + p K_1` (A5.2, A5.3), so two assemblies give all
-/// of them.
-fn same_design(a: &AssemblyJob<'_>, b: &AssemblyJob<'_>) -> bool {
-    a.scope == b.scope && a.nodes.same_as(b.nodes)
+/// Jobs with the same nodes (midline and laminate), scope and energy terms:
+/// a stage-1 batch gives every pressure of a design the same terms.
+fn same_job(a: &AssemblyJob<'_>, b: &AssemblyJob<'_>) -> bool {
+    a.scope == b.scope
+        && a.nodes.same_as(b.nodes)
+        && a.terms.pressure_v2 == b.terms.pressure_v2
+        && a.terms.prestress == b.terms.prestress
 }
 
-/// Whether `b`'s energy terms are `a`'s scaled by the ratio of their
-/// pressures (prestress to 1e-12 of its largest value).
-fn in_proportion(a: &EnergyTerms<'_>, b: &EnergyTerms<'_>) -> bool {
-    match (a.prestress, b.prestress) {
-        (None, None) => a.pressure_v2 == b.pressure_v2,
-        (Some(na), Some(nb)) if a.pressure_v2 != 0.0 && na.len() == nb.len() => {
-            let t = b.pressure_v2 / a.pressure_v2;
-            let scale = na.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-            na.iter()
-                .flatten()
-                .zip(nb.iter().flatten())
-                .all(|(x, y)| (t * x - y).abs() <= 1e-12 * scale)
-        }
-        _ => false,
-    }
-}
-
-/// The batch in groups of [`same_design`] jobs in proportion to the group's
-/// first (job order kept within each group).
-fn pressure_groups(jobs: &[AssemblyJob<'_>]) -> Vec<Vec<usize>> {
+/// The batch in groups of [`same_job`] jobs (job order kept within each).
+/// Jobs that differ in anything, pressure included, are assembled each from
+/// its own terms, so that a design's matrices depend on that design alone,
+/// never on which designs share its batch: a sweep writes the same bytes on
+/// any thread count and in any shard. (Interpolating between the lowest and
+/// highest pressure of a batch, `K(p) = K_e + p K_1`, was about 10 % faster
+/// on pressure grids, but its round-off followed the batch.)
+fn groups(jobs: &[AssemblyJob<'_>]) -> Vec<Vec<usize>> {
     let mut groups: Vec<Vec<usize>> = vec![];
     for (i, j) in jobs.iter().enumerate() {
-        let first = |g: &Vec<usize>| &jobs[g[0]];
-        match groups
-            .iter_mut()
-            .find(|g| same_design(first(g), j) && in_proportion(&first(g).terms, &j.terms))
-        {
+        match groups.iter_mut().find(|g| same_job(&jobs[g[0]], j)) {
             Some(g) => g.push(i),
             None => groups.push(vec![i]),
         }
@@ -144,48 +125,15 @@ fn pressure_groups(jobs: &[AssemblyJob<'_>]) -> Vec<Vec<usize>> {
     groups
 }
 
-/// The matrices of one [`pressure_groups`] group: identical terms are
-/// assembled once and shared (a stage-1 batch: every pressure of a design);
-/// otherwise the lowest and the highest pressure are assembled and the
-/// others interpolated between them (round-off of the order of the
-/// assembly's own).
+/// The matrices of one [`groups`] group: assembled once, shared.
 fn assemble_group(
     basis: &BasisTables,
     jobs: &[AssemblyJob<'_>],
     g: &[usize],
 ) -> Vec<(usize, Arc<HarmonicMatrices>)> {
-    let run = |i: usize| {
-        Arc::new(energy::assemble(
-            basis,
-            jobs[i].nodes,
-            &jobs[i].terms,
-            jobs[i].scope,
-        ))
-    };
-    let p = |i: usize| jobs[i].terms.pressure_v2;
-    if g.len() < 3 && g.iter().any(|&i| p(i) != p(g[0])) {
-        return g.iter().map(|&i| (i, run(i))).collect();
-    }
-    let lo = *g
-        .iter()
-        .min_by(|&&a, &&b| p(a).total_cmp(&p(b)))
-        .expect("a job");
-    let hi = *g
-        .iter()
-        .max_by(|&&a, &&b| p(a).total_cmp(&p(b)))
-        .expect("a job");
-    let (ka, kb) = (run(lo), if p(hi) == p(lo) { None } else { Some(run(hi)) });
-    g.iter()
-        .map(|&i| {
-            let m = match &kb {
-                None => ka.clone(),
-                Some(kb) if i == hi => kb.clone(),
-                Some(_) if i == lo => ka.clone(),
-                Some(kb) => Arc::new(ka.between(kb, (p(i) - p(lo)) / (p(hi) - p(lo)))),
-            };
-            (i, m)
-        })
-        .collect()
+    let j = &jobs[g[0]];
+    let m = Arc::new(energy::assemble(basis, j.nodes, &j.terms, j.scope));
+    g.iter().map(|&i| (i, m.clone())).collect()
 }
 
 #[cfg(test)]
@@ -211,12 +159,11 @@ mod tests {
     }
 
     /// Five pressures of one design (the stage-2 terms of each, from its own
-    /// inflation) form one group, and the matrices interpolated between the
-    /// lowest and the highest equal those assembled directly; a design with
-    /// another laminate, and terms out of proportion, are groups of their
-    /// own; the identical stage-1 jobs are one group.
+    /// inflation) are five groups, each assembled as it would be alone (to
+    /// the bit); the identical stage-1 jobs of three of them are one group;
+    /// the same batch in another order gives the same matrices.
     #[test]
-    fn pressure_variants_interpolate_to_their_direct_assembly() {
+    fn each_design_is_assembled_as_alone_and_identical_jobs_once() {
         let base = Tire::load("cooper-8.00-14").unwrap();
         let basis = BasisTables::new(base.model.meridional_terms, base.model.quadrature_points);
         let build = |f: &dyn Fn(&mut Tire)| {
@@ -257,16 +204,27 @@ mod tests {
         };
         jobs.extend([stage1(0), stage1(3), stage1(4)]);
         assert_eq!(
-            pressure_groups(&jobs),
-            vec![vec![0, 1, 2, 3, 4], vec![5], vec![6], vec![7, 8, 9]]
+            groups(&jobs),
+            vec![
+                vec![0],
+                vec![1],
+                vec![2],
+                vec![3],
+                vec![4],
+                vec![5],
+                vec![6],
+                vec![7, 8, 9]
+            ]
         );
         let got = Cpu.assemble_batch(&basis, &jobs).unwrap();
-        let mut worst: f64 = 0.0;
         for (m, j) in got.iter().zip(&jobs) {
             let direct = energy::assemble(&basis, j.nodes, &j.terms, j.scope);
-            worst = worst.max(relative_difference(m, &direct));
+            assert_eq!(relative_difference(m, &direct), 0.0);
         }
-        assert!(worst < 1e-13, "{worst:e}");
+        // a batch of other designs, in another order: the same bits
+        let alone = Cpu.assemble_batch(&basis, &[jobs[3], jobs[0]]).unwrap();
+        assert_eq!(relative_difference(&alone[0], &got[3]), 0.0);
+        assert_eq!(relative_difference(&alone[1], &got[0]), 0.0);
         // the prestress does change the matrices (the test would pass
         // trivially otherwise)
         assert!(relative_difference(&got[0], &got[4]) > 1e-3);

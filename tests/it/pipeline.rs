@@ -77,8 +77,9 @@ fn staged_equals_reference(spec: &SweepSpec, opts: &RunOptions) -> (Summary, usi
                     if v.is_nan() {
                         assert!(got.is_nan(), "design {id} {name}: {got} vs NaN");
                     } else {
+                        // to the bit: a design's row depends on it alone
                         assert!(
-                            (got - v).abs() <= 1e-12 * v.abs(),
+                            got.to_bits() == v.to_bits(),
                             "design {id} {name}: staged {got} vs reference {v}"
                         );
                     }

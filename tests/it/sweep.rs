@@ -498,3 +498,44 @@ fn a_failing_design_gets_its_status_and_the_sweep_goes_on() {
     let status = status.unwrap();
     assert!(rd.records().all(|r| &r.unwrap()[status] == "ok"));
 }
+
+/// A design's row depends on that design alone: the README sweep (six
+/// pressures of each design, which once shared an interpolated assembly
+/// within a batch) gives the same bytes in three shards merged, and on one
+/// thread (other batches) as on two.
+#[test]
+fn a_row_is_the_same_bytes_in_any_shard_and_on_any_thread_count() {
+    let d = tempfile::tempdir().unwrap();
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/cord-angle-plies.toml");
+    let dir = |n: &str| d.path().join(n).to_str().unwrap().to_string();
+    let sweep = |out: &str, extra: &[&str]| {
+        let mut a = vec!["sweep", file, "--out", out, "--no-report"];
+        a.extend_from_slice(extra);
+        run_ok(&a, &[]);
+    };
+    sweep(&dir("two"), &["--threads", "2"]);
+    sweep(&dir("one"), &["--threads", "1"]);
+    for i in 0..3 {
+        sweep(
+            &dir("sh"),
+            &["--shard", &format!("{i}/3"), "--threads", "2"],
+        );
+    }
+    let shards: Vec<String> = (0..3).map(|i| dir(&format!("sh/shard-{i}-of-3"))).collect();
+    let mut a = vec!["merge"];
+    a.extend(shards.iter().map(String::as_str));
+    let merged = dir("merged");
+    a.extend(["--out", &merged, "--no-report"]);
+    run_ok(&a, &[]);
+    let bytes = |d: &str, f: &str| std::fs::read(Path::new(d).join(f)).unwrap();
+    for f in ["results.csv", "pareto.csv"] {
+        assert!(
+            bytes(&dir("one"), f) == bytes(&dir("two"), f),
+            "{f}: one thread against two"
+        );
+        assert!(
+            bytes(&merged, f) == bytes(&dir("two"), f),
+            "{f}: three shards merged"
+        );
+    }
+}
