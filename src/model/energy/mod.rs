@@ -15,7 +15,7 @@ use crate::model::geometry::MidlinePoint;
 use crate::model::kinematics::{self, Fields};
 use crate::model::laminate::Laminate;
 use crate::numeric::solve::lanes::{self, LANES, Lane};
-use crate::numeric::solve::{by_columns, col, col_mut};
+use crate::numeric::solve::{col, col_mut};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
@@ -141,24 +141,6 @@ impl HarmonicMatrices {
             out[lanes::tri(j) + j][ks.len()..].fill(1.0);
         }
         out
-    }
-
-    /// `self + t (other - self)`, entry by entry: the matrices of a design
-    /// between two that differ only in pressure (they are affine in it).
-    pub fn between(&self, other: &HarmonicMatrices, t: f64) -> HarmonicMatrices {
-        // column slices, not a closure per entry (a third of the cost)
-        let mix = |a: &Mat<f64>, b: &Mat<f64>| {
-            by_columns(a.nrows(), a.ncols(), |j, out| {
-                for ((v, &x), &y) in out.iter_mut().zip(col(a, j)).zip(col(b, j)) {
-                    *v = x + t * (y - x);
-                }
-            })
-        };
-        HarmonicMatrices {
-            terms: self.terms,
-            p0_cos: mix(&self.p0_cos, &other.p0_cos),
-            p: std::array::from_fn(|j| mix(&self.p[j], &other.p[j])),
-        }
     }
 
     /// The k = 0 block over (u, w) dofs (2N x 2N).
