@@ -15,6 +15,10 @@ pub struct Args {
     /// Bootstrap resamples for the 95 % intervals.
     #[arg(long, default_value = "1000", allow_hyphen_values = true)]
     resamples: String,
+    /// Write the table here, and its plot beside it as .svg (default:
+    /// DIR/sensitivity.csv and DIR/sensitivity.svg).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -22,10 +26,18 @@ pub fn run(a: Args) -> Result<()> {
         dir,
         outputs,
         resamples,
+        out,
     } = a;
     let resamples = count("--resamples", &resamples)?;
+    let csv = out.unwrap_or_else(|| dir.join("sensitivity.csv"));
+    if csv.extension().and_then(|e| e.to_str()) != Some("csv") {
+        anyhow::bail!(
+            "--out: {}: give a .csv file (the plot goes beside it as .svg)",
+            csv.display()
+        );
+    }
     let study = sweep::sensitivity::Study::read(&dir, &outputs, resamples)?;
-    sweep::sensitivity::write(&dir, &study)?;
+    sweep::sensitivity::write(&csv, &study)?;
     if study.failed_rows > 0 {
         crate::note!(
             "sensitivity: {} of {} base rows dropped (a design of the row failed or is missing)",
@@ -45,8 +57,8 @@ pub fn run(a: Args) -> Result<()> {
         study.outputs.len(),
         study.axes.len(),
         study.base_rows - study.failed_rows,
-        dir.join("sensitivity.csv").display(),
-        dir.join("sensitivity.svg").display()
+        csv.display(),
+        csv.with_extension("svg").display()
     );
     Ok(())
 }

@@ -65,6 +65,57 @@ pub struct Estimate {
     pub value: f64,
     pub low: f64,
     pub high: f64,
+    /// SALib's `_conf`: the half-width `z sd` of the normal interval at the
+    /// confidence, sd the standard deviation of the bootstrap estimates.
+    pub conf: f64,
+}
+
+/// The standard normal quantile of `p` in (0, 1): Acklam's rational
+/// approximation, relative error below 1.2e-9 (plenty for an interval).
+pub(crate) fn normal_quantile(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969683028665376e1,
+        2.209460984245205e2,
+        -2.759285104469687e2,
+        1.383577518672690e2,
+        -3.066479806614716e1,
+        2.506628277459239,
+    ];
+    const B: [f64; 5] = [
+        -5.447609879822406e1,
+        1.615858368580409e2,
+        -1.556989798598866e2,
+        6.680131188771972e1,
+        -1.328068155288572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784894002430293e-3,
+        -3.223964580411365e-1,
+        -2.400758277161838,
+        -2.549732539343734,
+        4.374664141464968,
+        2.938163982698783,
+    ];
+    const D: [f64; 4] = [
+        7.784695709041462e-3,
+        3.224671290700398e-1,
+        2.445134137142996,
+        3.754408661907416,
+    ];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
 }
 
 /// First-order and total indices of each axis.
@@ -144,14 +195,19 @@ pub fn indices(rows: &[Row], axes: usize, resamples: usize, confidence: f64) -> 
             }
         }
     }
+    let z = normal_quantile(0.5 + 0.5 * confidence);
     let interval = |value: f64, mut s: Vec<f64>| -> Estimate {
         if s.is_empty() {
             return Estimate {
                 value,
                 low: value,
                 high: value,
+                conf: 0.0,
             };
         }
+        let n = s.len() as f64;
+        let mean = s.iter().sum::<f64>() / n;
+        let sd = (s.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
         s.sort_by(f64::total_cmp);
         let q = |p: f64| s[((p * (s.len() - 1) as f64).round() as usize).min(s.len() - 1)];
         let tail = 0.5 * (1.0 - confidence);
@@ -159,6 +215,7 @@ pub fn indices(rows: &[Row], axes: usize, resamples: usize, confidence: f64) -> 
             value,
             low: q(tail),
             high: q(1.0 - tail),
+            conf: z * sd,
         }
     };
     Some(Indices {
@@ -187,6 +244,24 @@ mod tests {
     fn ishigami(x: &[f64]) -> f64 {
         let x: Vec<f64> = x.iter().map(|u| PI * (2.0 * u - 1.0)).collect();
         x[0].sin() + 7.0 * x[1].sin().powi(2) + 0.1 * x[2].powi(4) * x[0].sin()
+    }
+
+    #[test]
+    fn the_normal_quantile_has_its_tabled_values() {
+        // Abramowitz & Stegun table 26.5
+        for (p, z) in [
+            (0.975, 1.959963984540054),
+            (0.5, 0.0),
+            (0.9, 1.2815515655446004),
+            (0.001, -3.090232306167814),
+            (0.99999, 4.264890793922825),
+        ] {
+            assert!(
+                (normal_quantile(p) - z).abs() < 1e-8,
+                "{p}: {}",
+                normal_quantile(p)
+            );
+        }
     }
 
     #[test]
@@ -237,6 +312,10 @@ mod tests {
             for e in [ix.first[i], ix.total[i]] {
                 assert!(e.low <= e.value && e.value <= e.high, "{e:?}");
                 assert!(e.high - e.low < 0.1, "{e:?}");
+                // the bootstrap spread is near normal here: SALib's
+                // half-width is within a fifth of the percentile one
+                let half = 0.5 * (e.high - e.low);
+                assert!((e.conf / half - 1.0).abs() < 0.2, "{e:?}");
             }
         }
     }

@@ -35,14 +35,14 @@ seed = 1
     file
 }
 
-type Table = HashMap<(String, String), [f64; 7]>;
+type Table = HashMap<(String, String), [f64; 9]>;
 
 fn read(path: &Path) -> Table {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "output,axis,S1,S1_low,S1_high,ST,ST_low,ST_high,rows"
+        "output,axis,S1,S1_low,S1_high,ST,ST_low,ST_high,rows,S1_conf,ST_conf"
     );
     lines
         .map(|l| {
@@ -129,6 +129,15 @@ fn saltelli_sweep_gives_indices_that_match_what_drives_each_output() {
             assert!(v[1] <= v[0] && v[0] <= v[2], "{o} {a}: {v:?}");
             assert!(v[4] <= v[3] && v[3] <= v[5], "{o} {a}: {v:?}");
             assert!(v[3] >= v[0] - (v[2] - v[1]), "{o} {a}: {v:?}");
+            // SALib's _conf (1.96 bootstrap standard deviations) against
+            // the percentile interval's half-width: alike where smooth
+            for (conf, lo, hi) in [(v[7], v[1], v[2]), (v[8], v[4], v[5])] {
+                let half = 0.5 * (hi - lo);
+                assert!(
+                    conf >= 0.0 && (conf - half).abs() <= 0.35 * half + 1e-9,
+                    "{o} {a}: {v:?}"
+                );
+            }
             sum += v[0];
         }
         assert!(sum <= 1.1, "{o}: sum S1 {sum}");
@@ -149,6 +158,9 @@ fn saltelli_sweep_gives_indices_that_match_what_drives_each_output() {
     broken.push("loading: a failure");
     lines[i] = broken.join(",");
     std::fs::write(&csv, lines.join("\n") + "\n").unwrap();
+    // into its own file (--out): the full table stays as it was
+    let full = std::fs::read(out.join("sensitivity.csv")).unwrap();
+    let one = out.join("pressure.csv");
     let o = run_ok(
         &[
             "sensitivity",
@@ -157,6 +169,8 @@ fn saltelli_sweep_gives_indices_that_match_what_drives_each_output() {
             "pressure_Pa",
             "--resamples",
             "200",
+            "--out",
+            one.to_str().unwrap(),
         ],
         &[],
     );
@@ -165,9 +179,11 @@ fn saltelli_sweep_gives_indices_that_match_what_drives_each_output() {
         err.contains("sensitivity: 1 of 256 base rows dropped"),
         "{err}"
     );
-    let t = read(&out.join("sensitivity.csv"));
+    let t = read(&one);
     assert_eq!(t.len(), 2);
     assert_eq!(t[&("pressure_Pa".into(), PRESSURE.into())][6], 255.0);
+    assert!(out.join("pressure.svg").is_file());
+    assert_eq!(std::fs::read(out.join("sensitivity.csv")).unwrap(), full);
 }
 
 #[test]
@@ -184,6 +200,10 @@ fn sensitivity_refuses_what_it_cannot_analyse() {
     run_fails(
         &["sensitivity", dir, "--resamples", "5"],
         "--resamples: 5 is outside the plausible range [100, 100000]",
+    );
+    run_fails(
+        &["sensitivity", dir, "--out", "indices.txt"],
+        "--out: indices.txt: give a .csv file",
     );
     assert!(!out.join("sensitivity.csv").exists());
     // a sweep sampled otherwise

@@ -28,6 +28,9 @@ pub struct IndexRow {
     pub ST_high: f64,
     /// Base rows used.
     pub rows: usize,
+    /// SALib's `S1_conf` and `ST_conf`: 1.96 bootstrap standard deviations.
+    pub S1_conf: f64,
+    pub ST_conf: f64,
 }
 
 /// The indices of a sweep's outputs.
@@ -169,6 +172,8 @@ impl Study {
                     ST_low: t.low,
                     ST_high: t.high,
                     rows: ix.rows,
+                    S1_conf: f.conf,
+                    ST_conf: t.conf,
                 });
             }
         }
@@ -263,8 +268,9 @@ impl Study {
     }
 }
 
-/// Write DIR/sensitivity.csv and DIR/sensitivity.svg (both or neither).
-pub fn write(dir: &Path, study: &Study) -> Result<()> {
+/// Write `csv` and its plot beside it (the same name, `.svg`), both or
+/// neither (`tiresweep sensitivity`: DIR/sensitivity.csv and .svg).
+pub fn write(csv: &Path, study: &Study) -> Result<()> {
     if study.outputs.is_empty() {
         return Err(input_err!(
             "sensitivity: no output varies over the {} usable base rows of {}",
@@ -273,7 +279,7 @@ pub fn write(dir: &Path, study: &Study) -> Result<()> {
         ));
     }
     let mut files = crate::report::output::Outputs::new();
-    files.csv(&dir.join("sensitivity.csv"), &study.rows())?;
-    files.write(&dir.join("sensitivity.svg"), |tmp| study.plot(tmp))?;
+    files.csv(csv, &study.rows())?;
+    files.write(&csv.with_extension("svg"), |tmp| study.plot(tmp))?;
     files.commit()
 }
