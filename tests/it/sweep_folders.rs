@@ -324,13 +324,14 @@ fn pareto_counts_the_rows_whose_objective_is_not_a_number() {
         .lines()
         .map(String::from)
         .collect();
-    // (1, 2) and (2, 1): normalised (0, 1) and (1, 0), equally far from the ideal
+    // (1, 2) and (2, 1): normalised (0, 1) and (1, 0), equally far from the
+    // ideal; both ends of a front of two, crowding distance infinite
     assert_eq!(
         printed,
         [
-            "design_id,a,b,status,front_rank",
-            "0,1,2,ok,1",
-            "3,2,1,ok,1"
+            "design_id,a,b,status,front_rank,crowding_distance",
+            "0,1,2,ok,1,inf",
+            "3,2,1,ok,1,inf"
         ]
     );
     // an output file in a missing folder: named, nothing written
@@ -1005,4 +1006,78 @@ load_N = "max"
         "{err}"
     );
     assert_eq!(rows(&results).len(), 801);
+}
+
+/// What pymoo users read off a front: pareto.csv's `crowding_distance`
+/// (NSGA-II) and summary.json's `hypervolume` (objectives normalised over the
+/// front, reference 1.1), each against its definition worked here apart.
+#[test]
+fn the_front_carries_its_crowding_distance_and_the_summary_its_hypervolume() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("o");
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/lhs-cord-rubber.toml");
+    run_ok(
+        &["sweep", file, "--out", out.to_str().unwrap(), "--no-report"],
+        &[],
+    );
+    let text = std::fs::read_to_string(out.join("pareto.csv")).unwrap();
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    let head: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(&head[head.len() - 2..], ["front_rank", "crowding_distance"]);
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let (t, h, c) = (
+        col("max_cord_tension_N"),
+        col("deflection_m"),
+        col("crowding_distance"),
+    );
+    let rows: Vec<Vec<String>> = rd
+        .records()
+        .map(|r| r.unwrap().iter().map(String::from).collect())
+        .collect();
+    let n = rows.len();
+    assert!(n >= 4, "{n} on the front");
+    // both objectives minimised, normalised over the front
+    let raw: Vec<[f64; 2]> = rows
+        .iter()
+        .map(|r| [r[t].parse().unwrap(), r[h].parse().unwrap()])
+        .collect();
+    let norm: Vec<[f64; 2]> = {
+        let lo = [0, 1].map(|k| raw.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min));
+        let hi = [0, 1].map(|k| raw.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max));
+        raw.iter()
+            .map(|p| [0, 1].map(|k| (p[k] - lo[k]) / (hi[k] - lo[k])))
+            .collect()
+    };
+    // crowding: a two-objective front sorted by the first runs down in the
+    // second, so both sorts give the same neighbours
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| norm[a][0].total_cmp(&norm[b][0]));
+    for (pos, &i) in order.iter().enumerate() {
+        let got: f64 = rows[i][c].parse().unwrap();
+        if pos == 0 || pos == n - 1 {
+            assert!(got.is_infinite(), "an end: {got}");
+        } else {
+            let (a, b) = (norm[order[pos - 1]], norm[order[pos + 1]]);
+            let want = (b[0] - a[0]) + (a[1] - b[1]);
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+    }
+    // the hypervolume of a staircase, box by box to the reference
+    let mut area = 0.0;
+    let mut y = 1.1;
+    for &i in &order {
+        area += (1.1 - norm[i][0]) * (y - norm[i][1]);
+        y = norm[i][1];
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let hv = s["hypervolume"].as_f64().unwrap();
+    assert!((hv - area).abs() < 1e-12, "{hv} vs {area}");
+    assert!(hv > 1.1 * 1.1 * 0.5 && hv < 1.1 * 1.1, "{hv}");
+    assert!(
+        s["hypervolume_reference"]
+            .as_str()
+            .unwrap()
+            .contains("1.1 in every objective")
+    );
 }

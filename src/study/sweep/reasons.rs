@@ -82,6 +82,9 @@ pub struct Findings {
     /// Ok designs outside any constraint.
     pub constraint_removed_any: usize,
     pub best: Vec<Best>,
+    /// The front's hypervolume, objectives normalised over the front
+    /// (`tally::crowd`); None without objectives or when too costly.
+    pub hypervolume: Option<f64>,
 }
 
 impl Findings {

@@ -90,12 +90,19 @@ pub struct Summary {
     pub best: serde_json::Map<String, serde_json::Value>,
     /// The design of `front_rank` 1 (the smallest id among ties).
     pub front_rank_1_design_id: Option<usize>,
+    /// The front's hypervolume as `hypervolume_reference` says (null
+    /// without objectives, or for a front too large to compute it exactly).
+    pub hypervolume: Option<f64>,
+    pub hypervolume_reference: &'static str,
     /// The same, for printing.
     #[serde(skip)]
     pub findings: reasons::Findings,
     /// The unit system of results.csv and pareto.csv (`si` or `us`).
     pub units: &'static str,
 }
+
+/// summary.json's `hypervolume_reference` (docs/model.md §14.1).
+const HV_REFERENCE_TEXT: &str = "each objective minimised and scaled to [0, 1] over the front (0 at its best value there, 1 at its worst), the reference point 1.1 in every objective";
 
 /// Reasons kept in summary.json (the count covers every retried batch).
 const MAX_RETRY_REASONS: usize = 10;
@@ -352,6 +359,8 @@ impl Summary {
             constraint_removed_any: 0,
             best: serde_json::Map::new(),
             front_rank_1_design_id: None,
+            hypervolume: None,
+            hypervolume_reference: HV_REFERENCE_TEXT,
             findings: reasons::Findings::default(),
             units: spec.units.name(),
         }
@@ -381,6 +390,7 @@ impl Summary {
             .collect();
         // the front is in id order: the first of rank 1 has the smallest id
         self.front_rank_1_design_id = front.iter().find(|r| r.rank == 1).map(|r| r.id);
+        self.hypervolume = f.hypervolume;
         self.findings = f.clone();
     }
 }

@@ -9,7 +9,7 @@ use super::spec::{Constraint, Sense};
 use super::table::{header, id_of, next_record, number, reader};
 use crate::bail_input;
 use crate::model::error::{Context, Result};
-use crate::study::pareto;
+use crate::study::{indicators, pareto};
 use csv::ByteRecord;
 use std::fs::File;
 use std::io::Write;
@@ -36,6 +36,8 @@ pub struct FrontRow {
     pub values: Vec<f64>,
     /// `front_rank`: 1 for the design nearest the ideal point ([`rank`]).
     pub rank: usize,
+    /// `crowding_distance` on the front ([`indicators::crowding_distance`]).
+    pub crowding: f64,
 }
 
 /// Rank the front by distance to the ideal point: each objective is
@@ -45,34 +47,9 @@ pub struct FrontRow {
 /// distance). Equal distances share a rank (1, 2, 2, 4), so identical
 /// designs get the same one.
 pub fn rank(front: &mut [FrontRow], senses: &[Sense]) {
-    let d = senses.len();
-    let minimised = |r: &FrontRow, k: usize| match senses[k] {
-        Sense::Min => r.values[k],
-        Sense::Max => -r.values[k],
-    };
-    let mut lo = vec![f64::INFINITY; d];
-    let mut hi = vec![f64::NEG_INFINITY; d];
-    for r in front.iter() {
-        for k in 0..d {
-            lo[k] = lo[k].min(minimised(r, k));
-            hi[k] = hi[k].max(minimised(r, k));
-        }
-    }
-    let dist: Vec<f64> = front
+    let dist: Vec<f64> = indicators::normalised(&minimised(front, senses))
         .iter()
-        .map(|r| {
-            (0..d)
-                .map(|k| {
-                    let span = hi[k] - lo[k];
-                    if span > 0.0 {
-                        ((minimised(r, k) - lo[k]) / span).powi(2)
-                    } else {
-                        0.0
-                    }
-                })
-                .sum::<f64>()
-                .sqrt()
-        })
+        .map(|x| x.iter().map(|v| v * v).sum::<f64>().sqrt())
         .collect();
     let mut order: Vec<usize> = (0..front.len()).collect();
     order.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]));
@@ -83,6 +60,32 @@ pub fn rank(front: &mut [FrontRow], senses: &[Sense]) {
             pos + 1
         };
     }
+}
+
+/// The objective values of the front, each minimised (a `max` one negated).
+fn minimised(front: &[FrontRow], senses: &[Sense]) -> Vec<Vec<f64>> {
+    front
+        .iter()
+        .map(|r| {
+            r.values
+                .iter()
+                .zip(senses)
+                .map(|(&v, s)| if *s == Sense::Max { -v } else { v })
+                .collect()
+        })
+        .collect()
+}
+
+/// Each front design's crowding distance, and the front's hypervolume in
+/// the objectives normalised over it, reference [`indicators::HV_REFERENCE`]
+/// in each (None when too costly to compute exactly).
+pub fn crowd(front: &mut [FrontRow], senses: &[Sense]) -> Option<f64> {
+    let m = minimised(front, senses);
+    for (r, c) in front.iter_mut().zip(indicators::crowding_distance(&m)) {
+        r.crowding = c;
+    }
+    let x = indicators::normalised(&m);
+    indicators::hypervolume(&x, &vec![indicators::HV_REFERENCE; senses.len()])
 }
 
 /// What one pass over a results table gathers: counts, the front, a cloud.
@@ -304,11 +307,17 @@ impl Tally {
                     .map(|(&(_, s), &v)| if s == Sense::Max { -v } else { v })
                     .collect(),
                 rank: 0,
+                crowding: 0.0,
             })
             .collect();
         front.sort_by_key(|r| (r.id, r.source, r.offset));
         let senses: Vec<Sense> = self.objectives.iter().map(|o| o.1).collect();
         rank(&mut front, &senses);
+        let hypervolume = if senses.is_empty() {
+            None
+        } else {
+            crowd(&mut front, &senses)
+        };
         // the best value of an objective over the candidates is on the
         // (weak) front; ties go to the smallest id
         let best = senses
@@ -339,6 +348,7 @@ impl Tally {
                 .collect(),
             constraint_removed_any: self.ok - self.feasible,
             best,
+            hypervolume,
         };
         Picture {
             front,
@@ -366,8 +376,9 @@ pub(crate) fn scan(
     Ok((columns, t))
 }
 
-/// The column pareto.csv adds to the results table's ([`rank`]).
+/// The columns pareto.csv adds to the results table's ([`rank`], [`crowd`]).
 pub(crate) const FRONT_RANK: &str = "front_rank";
+pub(crate) const CROWDING: &str = "crowding_distance";
 
 /// Read the given rows back from `sources` at their offsets, each with
 /// `each(row, record)`, in the order given.
@@ -398,7 +409,8 @@ pub(crate) fn rows_at(
 }
 
 /// Write the header and the given rows (read back from `sources` at their
-/// offsets) to `out`, each with its `front_rank` last.
+/// offsets) to `out`, each with its `front_rank` and `crowding_distance`
+/// last (a table that has them already, a pareto.csv, gets them anew).
 pub(crate) fn copy_rows(
     sources: &[PathBuf],
     columns: &[String],
@@ -406,23 +418,22 @@ pub(crate) fn copy_rows(
     out: impl Write,
 ) -> Result<()> {
     let mut w = csv::Writer::from_writer(out);
-    // a table that has the column already (a pareto.csv) gets it rewritten
-    let had = columns.iter().position(|c| c == FRONT_RANK);
-    if had.is_some() {
-        w.write_record(columns)?;
-    } else {
-        w.write_record(columns.iter().map(String::as_str).chain([FRONT_RANK]))?;
-    }
+    let kept: Vec<usize> = (0..columns.len())
+        .filter(|&i| columns[i] != FRONT_RANK && columns[i] != CROWDING)
+        .collect();
+    w.write_record(
+        kept.iter()
+            .map(|&i| columns[i].as_str())
+            .chain([FRONT_RANK, CROWDING]),
+    )?;
     let mut ranked = ByteRecord::new();
     rows_at(sources, rows, |r, rec| {
-        let rank = r.rank.to_string();
         ranked.clear();
-        for (i, f) in rec.iter().enumerate() {
-            ranked.push_field(if Some(i) == had { rank.as_bytes() } else { f });
+        for &i in &kept {
+            ranked.push_field(&rec[i]);
         }
-        if had.is_none() {
-            ranked.push_field(rank.as_bytes());
-        }
+        ranked.push_field(r.rank.to_string().as_bytes());
+        ranked.push_field(crate::report::columns::shortest(r.crowding).as_bytes());
         Ok(w.write_byte_record(&ranked)?)
     })?;
     w.flush()?;
@@ -557,7 +568,12 @@ mod tests {
                     copy_rows(std::slice::from_ref(&path), &columns, &front, &mut out).unwrap();
                     let mut expect = csv::Writer::from_writer(vec![]);
                     expect
-                        .write_record(columns.iter().map(String::as_str).chain([FRONT_RANK]))
+                        .write_record(
+                            columns
+                                .iter()
+                                .map(String::as_str)
+                                .chain([FRONT_RANK, CROWDING]),
+                        )
                         .unwrap();
                     for (id, f) in want.iter().zip(&front) {
                         let mut r = rows
@@ -566,6 +582,7 @@ mod tests {
                             .unwrap()
                             .clone();
                         r.push(f.rank.to_string());
+                        r.push(crate::report::columns::shortest(f.crowding));
                         expect.write_record(&r).unwrap();
                     }
                     assert_eq!(out, expect.into_inner().unwrap());
@@ -581,6 +598,7 @@ mod tests {
             offset: 0,
             values: values.to_vec(),
             rank: 0,
+            crowding: 0.0,
         }
     }
 

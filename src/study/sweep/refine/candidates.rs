@@ -140,6 +140,7 @@ pub(super) fn candidates(
             offset: 0,
             values: near[i].1.clone(),
             rank: 0,
+            crowding: 0.0,
         })
         .collect();
     tally::rank(&mut rows, &senses);

@@ -86,6 +86,7 @@ pub(super) fn write_front(
             offset: 0,
             values: state[i].0.clone(),
             rank: 0,
+            crowding: 0.0,
         })
         .collect();
     tally::rank(&mut ranked, &senses);
