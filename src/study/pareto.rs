@@ -80,6 +80,66 @@ pub(crate) fn front_flat(values: &[f64], d: usize) -> Vec<usize> {
     (0..n).filter(|&i| keep[i]).collect()
 }
 
+/// Points looked at, over all peels, beyond which [`levels`] gives up.
+const LEVELS_WORK: usize = 200_000_000;
+
+/// The non-domination level of each of `values.len() / d` points (pymoo's
+/// and NSGA-II's "rank"): 1 for the front, 2 for the front of the rest, and
+/// so on; identical points share a level. One and two objectives by a sort
+/// (two: each point joins the first level whose last point, in the order of
+/// the first objective, does not dominate it, found by bisection: O(n log n),
+/// Jensen 2003); more by peeling fronts, None past [`LEVELS_WORK`].
+pub(crate) fn levels(values: &[f64], d: usize) -> Option<Vec<usize>> {
+    assert!(d >= 1, "at least one objective");
+    let n = values.len() / d;
+    let pt = |i: usize| &values[i * d..(i + 1) * d];
+    let mut level = vec![0usize; n];
+    if d <= 2 {
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| {
+            let (p, q) = (pt(a), pt(b));
+            p[0].total_cmp(&q[0])
+                .then_with(|| p[d - 1].total_cmp(&q[d - 1]))
+        });
+        // each level's last point (its smallest second objective so far)
+        let mut last: Vec<usize> = vec![];
+        for &i in &order {
+            let p = pt(i);
+            let beats = |q: &[f64]| q != p && q[0] <= p[0] && q[d - 1] <= p[d - 1];
+            let k = last.partition_point(|&j| beats(pt(j)));
+            if k == last.len() {
+                last.push(i);
+            } else {
+                last[k] = i;
+            }
+            level[i] = k + 1;
+        }
+        return Some(level);
+    }
+    let mut left: Vec<usize> = (0..n).collect();
+    let (mut l, mut work) = (0, 0usize);
+    while !left.is_empty() {
+        l += 1;
+        work += left.len();
+        if work > LEVELS_WORK {
+            return None;
+        }
+        let flat: Vec<f64> = left.iter().flat_map(|&i| pt(i).iter().copied()).collect();
+        let front = front_flat(&flat, d);
+        let mut on = vec![false; left.len()];
+        for &k in &front {
+            on[k] = true;
+            level[left[k]] = l;
+        }
+        let mut k = 0;
+        left.retain(|_| {
+            k += 1;
+            !on[k - 1]
+        });
+    }
+    Some(level)
+}
+
 /// An integer whose order is `f64::total_cmp`'s.
 fn total_key(x: f64) -> i64 {
     let b = x.to_bits() as i64;
@@ -138,6 +198,42 @@ impl Staircase {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn levels_peel_the_fronts_as_the_definition_does() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for d in 1..=4 {
+            for trial in 0..20 {
+                let n = 1 + trial * 7;
+                // few distinct values: ties and identical points abound
+                let v: Vec<f64> = (0..n * d).map(|_| rng.random_range(0..5) as f64).collect();
+                let got = levels(&v, d).unwrap();
+                // by the definition: peel the front of what is left
+                let mut want = vec![0; n];
+                let mut left: Vec<usize> = (0..n).collect();
+                let mut l = 0;
+                while !left.is_empty() {
+                    l += 1;
+                    let pts: Vec<Vec<f64>> = left
+                        .iter()
+                        .map(|&i| v[i * d..(i + 1) * d].to_vec())
+                        .collect();
+                    let f = front(&pts);
+                    for &k in &f {
+                        want[left[k]] = l;
+                    }
+                    left = left
+                        .iter()
+                        .enumerate()
+                        .filter(|(k, _)| !f.contains(k))
+                        .map(|(_, &i)| i)
+                        .collect();
+                }
+                assert_eq!(got, want, "d {d} n {n}");
+            }
+        }
+    }
     use rand::{RngExt, SeedableRng};
 
     fn brute(points: &[Vec<f64>]) -> Vec<usize> {

@@ -1080,4 +1080,69 @@ fn the_front_carries_its_crowding_distance_and_the_summary_its_hypervolume() {
             .unwrap()
             .contains("1.1 in every objective")
     );
+    // levels.csv: every feasible design's non-domination level, pymoo's rank
+    let results = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let mut rd = csv::Reader::from_reader(results.as_bytes());
+    let rh: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    let rc = |n: &str| rh.iter().position(|h| h == n).unwrap();
+    let (rt, rdf, rs, rsh) = (
+        rc("max_cord_tension_N"),
+        rc("deflection_m"),
+        rc("status"),
+        rc("max_interply_shear_Pa"),
+    );
+    let feasible: std::collections::BTreeMap<usize, [f64; 2]> = rd
+        .records()
+        .map(|r| r.unwrap())
+        .filter(|r| &r[rs] == "ok" && r[rsh].parse::<f64>().unwrap() <= 2.0e6)
+        .map(|r| {
+            (
+                r[0].parse().unwrap(),
+                [r[rt].parse().unwrap(), r[rdf].parse().unwrap()],
+            )
+        })
+        .collect();
+    let levels: std::collections::BTreeMap<usize, usize> =
+        std::fs::read_to_string(out.join("levels.csv"))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let (a, b) = l.split_once(',').unwrap();
+                (a.parse().unwrap(), b.parse().unwrap())
+            })
+            .collect();
+    assert_eq!(
+        levels.keys().collect::<Vec<_>>(),
+        feasible.keys().collect::<Vec<_>>()
+    );
+    let beats = |a: &[f64; 2], b: &[f64; 2]| a[0] <= b[0] && a[1] <= b[1] && a != b;
+    for (id, &l) in &levels {
+        let p = &feasible[id];
+        // beaten by a design of the level before, by none of its own or later
+        let by = |k: usize| {
+            levels
+                .iter()
+                .any(|(j, &m)| m == k && beats(&feasible[j], p))
+        };
+        assert!(l == 1 || by(l - 1), "design {id} at level {l}");
+        assert!(
+            !levels
+                .iter()
+                .any(|(j, &m)| m >= l && beats(&feasible[j], p)),
+            "design {id}"
+        );
+    }
+    let front: Vec<usize> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
+    let first: Vec<usize> = levels
+        .iter()
+        .filter(|(_, l)| **l == 1)
+        .map(|(&i, _)| i)
+        .collect();
+    assert_eq!(first, front);
+    assert_eq!(
+        s["nondomination_levels"].as_u64().unwrap() as usize,
+        *levels.values().max().unwrap()
+    );
+    assert!(*levels.values().max().unwrap() >= 3);
 }

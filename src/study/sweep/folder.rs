@@ -221,6 +221,7 @@ pub const REPLACED_BY_FORCE: &[&str] = &[
     "pareto-nonlinear.csv",
     "pareto-nonlinear.svg",
     "report.html",
+    "levels.csv",
 ];
 
 /// The folders of an output directory that `--force` removes with them

@@ -94,12 +94,18 @@ pub struct Summary {
     /// without objectives, or for a front too large to compute it exactly).
     pub hypervolume: Option<f64>,
     pub hypervolume_reference: &'static str,
+    /// The deepest non-domination level of levels.csv (null when not
+    /// written: no objectives, no feasible design, or too many designs).
+    pub nondomination_levels: Option<usize>,
     /// The same, for printing.
     #[serde(skip)]
     pub findings: reasons::Findings,
     /// The unit system of results.csv and pareto.csv (`si` or `us`).
     pub units: &'static str,
 }
+
+/// Every feasible design's non-domination level (docs/model.md §14.1).
+pub(crate) const LEVELS_FILE: &str = "levels.csv";
 
 /// summary.json's `hypervolume_reference` (docs/model.md §14.1).
 const HV_REFERENCE_TEXT: &str = "each objective minimised and scaled to [0, 1] over the front (0 at its best value there, 1 at its worst), the reference point 1.1 in every objective";
@@ -361,6 +367,7 @@ impl Summary {
             front_rank_1_design_id: None,
             hypervolume: None,
             hypervolume_reference: HV_REFERENCE_TEXT,
+            nondomination_levels: None,
             findings: reasons::Findings::default(),
             units: spec.units.name(),
         }
@@ -430,8 +437,19 @@ pub fn finish(
         let objectives = spec.table_objectives();
         front::plot_front(&mut files, &dir.join("pareto.svg"), &pic, &objectives)?;
     }
+    if let Some(levels) = &pic.levels {
+        let mut text = String::from("design_id,nondomination_level\n");
+        for (id, l) in levels {
+            text.push_str(&format!("{id},{l}\n"));
+        }
+        files.bytes(&dir.join(LEVELS_FILE), text)?;
+    }
     let mut s = summary([ok, failed, feasible, nan, front.len()]);
     s.set_findings(&pic.findings, front);
+    s.nondomination_levels = pic
+        .levels
+        .as_ref()
+        .and_then(|l| l.iter().map(|x| x.1).max());
     files.bytes(
         &dir.join("summary.json"),
         serde_json::to_string_pretty(&s)? + "\n",

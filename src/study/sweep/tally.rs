@@ -88,6 +88,10 @@ pub fn crowd(front: &mut [FrontRow], senses: &[Sense]) -> Option<f64> {
     indicators::hypervolume(&x, &vec![indicators::HV_REFERENCE; senses.len()])
 }
 
+/// Feasible designs whose non-domination levels are computed at most (their
+/// ids and objectives are held: 32 bytes and more a design).
+const LEVELS_ROWS: usize = 2_000_000;
+
 /// What one pass over a results table gathers: counts, the front, a cloud.
 pub struct Tally {
     id: usize,
@@ -113,6 +117,9 @@ pub struct Tally {
     cloud: Cloud,
     infeasible: Cloud,
     scratch: Vec<f64>,
+    /// Every feasible design's id and minimised objectives, for the levels
+    /// (None past [`LEVELS_ROWS`]).
+    all: Option<(Vec<usize>, Vec<f64>)>,
 }
 
 /// An evenly thinned sample of the points of a plot, with its extremes.
@@ -169,6 +176,9 @@ impl Cloud {
 /// cloud of the feasible designs and one of the infeasible ones.
 pub struct Picture {
     pub front: Vec<FrontRow>,
+    /// (design id, non-domination level) of every feasible design, by id;
+    /// None past [`LEVELS_ROWS`] designs or without objectives.
+    pub levels: Option<Vec<(usize, usize)>>,
     pub findings: Findings,
     pub feasible: Vec<(f64, f64, f64)>,
     pub infeasible: Vec<(f64, f64, f64)>,
@@ -208,6 +218,7 @@ impl Tally {
             cloud: Cloud::default(),
             infeasible: Cloud::default(),
             scratch: vec![],
+            all: Some((vec![], vec![])),
         })
     }
 
@@ -265,6 +276,16 @@ impl Tally {
                 Sense::Min => v,
                 Sense::Max => -v,
             });
+        }
+        if let Some(all) = &mut self.all {
+            if all.0.len() < LEVELS_ROWS {
+                all.0.push(id);
+                let d = self.objectives.len();
+                all.1
+                    .extend_from_slice(&self.values[self.values.len() - d..]);
+            } else {
+                self.all = None;
+            }
         }
         self.rows.push((id, source, offset));
         if self.rows.len() >= self.limit {
@@ -350,8 +371,16 @@ impl Tally {
             best,
             hypervolume,
         };
+        let d = self.objectives.len();
+        let levels = self.all.take().filter(|_| d > 0).and_then(|(ids, v)| {
+            let l = pareto::levels(&v, d)?;
+            let mut by_id: Vec<(usize, usize)> = ids.into_iter().zip(l).collect();
+            by_id.sort_unstable();
+            Some(by_id)
+        });
         Picture {
             front,
+            levels,
             findings,
             feasible: self.cloud.finish(),
             infeasible: self.infeasible.finish(),
