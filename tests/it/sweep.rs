@@ -539,3 +539,56 @@ fn a_row_is_the_same_bytes_in_any_shard_and_on_any_thread_count() {
         );
     }
 }
+
+/// A grid range by its increment (`step = "2 deg"`) is the same grid as by
+/// its number of points; an increment that does not divide the range, both
+/// keys, or a non-positive one are errors naming the axis.
+#[test]
+fn a_grid_range_takes_an_increment() {
+    let d = tempfile::tempdir().unwrap();
+    let tire = crate::common::coarse_tire(d.path());
+    let write = |name: &str, range: &str| {
+        let f = d.path().join(format!("{name}.toml"));
+        std::fs::write(
+            &f,
+            format!(
+                "tire = {:?}\n[load]\ndeflection = \"0.8 in\"\n[axes]\n\"plies.crown_angle\" = {{ from = \"32 deg\", to = \"40 deg\", {range} }}\n\"inflation.pressure\" = [\"20 psi\", \"28 psi\"]\n",
+                tire.to_str().unwrap()
+            ),
+        )
+        .unwrap();
+        f
+    };
+    let by_count = write("count", "steps = 5");
+    let by_step = write("step", "step = \"2 deg\"");
+    let (a, b) = (d.path().join("a"), d.path().join("b"));
+    for (f, o) in [(&by_count, &a), (&by_step, &b)] {
+        run_ok(
+            &[
+                "sweep",
+                f.to_str().unwrap(),
+                "--out",
+                o.to_str().unwrap(),
+                "--no-report",
+            ],
+            &[],
+        );
+    }
+    let rows = |o: &Path| std::fs::read(o.join("results.csv")).unwrap();
+    assert!(rows(&a) == rows(&b), "the same ten designs");
+    let bad = write("bad", "step = \"3 deg\"");
+    run_fails(
+        &["sweep", bad.to_str().unwrap()],
+        "axes.\"plies.crown_angle\".step: \"3 deg\" does not divide the range into whole steps (2.667 of them)",
+    );
+    let both = write("both", "steps = 5, step = \"2 deg\"");
+    run_fails(
+        &["sweep", both.to_str().unwrap()],
+        "give steps (the number of points) or step (the increment), not both",
+    );
+    let zero = write("zero", "step = \"0 deg\"");
+    run_fails(
+        &["sweep", zero.to_str().unwrap()],
+        "step: must be a positive increment",
+    );
+}

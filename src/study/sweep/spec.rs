@@ -220,6 +220,8 @@ mod raw {
         pub from: toml::Value,
         pub to: toml::Value,
         pub steps: Option<i64>,
+        /// The increment between grid points, instead of `steps`.
+        pub step: Option<toml::Value>,
     }
 }
 
@@ -597,10 +599,18 @@ fn parse_axis(path: &str, v: &toml::Value, method: Method) -> Result<Axis> {
                 _ => bail_input!("{key}: a range needs a numeric key; give a list"),
             };
             let (from, to) = (si(&r.from, dim, &key)?, si(&r.to, dim, &key)?);
-            let steps = match r.steps {
-                None => None,
-                Some(n) if n >= 1 => Some(n as usize),
-                Some(n) => bail_input!("{key}: steps must be >= 1, got {n} (an empty range)"),
+            let steps = match (r.steps, &r.step) {
+                (Some(_), Some(_)) => {
+                    bail_input!(
+                        "{key}: give steps (the number of points) or step (the increment), not both"
+                    )
+                }
+                (None, Some(step)) => Some(points_of_step(from, to, step, dim, &key)?),
+                (None, None) => None,
+                (Some(n), None) if n >= 1 => Some(n as usize),
+                (Some(n), None) => {
+                    bail_input!("{key}: steps must be >= 1, got {n} (an empty range)")
+                }
             };
             if method == Method::Grid && steps.is_none() {
                 bail_input!("{key}: a grid range needs steps");
@@ -618,6 +628,32 @@ fn parse_axis(path: &str, v: &toml::Value, method: Method) -> Result<Axis> {
         values,
     })
 }
+
+/// The grid points of a range `from` to `to` at increment `step` (a number
+/// in SI or a unit string of the axis's dimension): the increment must
+/// divide the range into whole steps (to 1e-9 of one), so that `to` is a
+/// point of the grid.
+fn points_of_step(from: f64, to: f64, step: &toml::Value, dim: Dim, key: &str) -> Result<usize> {
+    let h = si(step, dim, &format!("{key}.step"))?;
+    if !(h.is_finite() && h > 0.0) {
+        bail_input!("{key}.step: must be a positive increment, got {step}");
+    }
+    let n = (to - from).abs() / h;
+    if (n - n.round()).abs() > 1e-9 * n.max(1.0) {
+        bail_input!(
+            "{key}.step: {step} does not divide the range into whole steps ({n:.3} of them): change the step or `to`, or give `steps` (the number of points)"
+        );
+    }
+    let points = n.round() + 1.0;
+    if points > MAX_STEP_POINTS {
+        bail_input!("{key}.step: {step} makes {points} grid points, more than {MAX_STEP_POINTS}");
+    }
+    Ok(points as usize)
+}
+
+/// Grid points a `step` may make on one axis (a slip of unit would make
+/// millions).
+const MAX_STEP_POINTS: f64 = 1e6;
 
 /// The most values of one axis validated one by one: past it a grid range
 /// is probed at this many evenly spaced points (integer keys: at every
