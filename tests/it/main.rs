@@ -15,6 +15,7 @@ mod loading;
 mod obstacle;
 mod pipeline;
 mod plot;
+mod quoted;
 mod refine;
 mod report;
 mod sensitivity;

@@ -1,0 +1,211 @@
+//! The figures the README quotes, each held at the precision it is quoted
+//! (a quote of 4,884 N holds the load to within half a newton). Source of
+//! every expected value: the program's own, as the README states it, so
+//! these are regression guards, not validation; the checks against closed
+//! forms, the seed and the finite-element peer are in inflation.rs,
+//! loading.rs and the nonlinear unit tests (docs/model.md §11.5, §13.5).
+
+use crate::common::{csv_file, run_ok};
+use std::path::Path;
+
+const IN: f64 = 0.0254;
+const LBF: f64 = 4.448_221_615_260_5;
+
+/// `got`, rounded as the README rounds it (to a multiple of `unit`), is
+/// `quoted`.
+fn as_quoted(what: &str, got: f64, quoted: f64, unit: f64) {
+    assert!(
+        (got - quoted).abs() <= 0.5 * unit * (1.0 + 1e-9),
+        "{what}: {got} is not quoted {quoted} (to {unit})"
+    );
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let o = run_ok(args, &[]);
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn unit_factors_are_their_definitions() {
+    // the inch is 25.4 mm; the pound-force is 0.45359237 kg x 9.80665 m/s2
+    assert_eq!(tiresweep::model::units::IN, 0.0254);
+    assert_eq!(tiresweep::model::units::LBF, 0.453_592_37 * 9.806_65);
+    assert_eq!(IN, tiresweep::model::units::IN);
+    assert_eq!(LBF, tiresweep::model::units::LBF);
+    let psi =
+        tiresweep::model::units::parse("1 psi", tiresweep::model::units::Dim::Pressure).unwrap();
+    assert!((psi - 6894.757293168361).abs() < 1e-9, "{psi}");
+}
+
+/// README "A worked session": the main sweep's printed ending and design
+/// 107's figures; "Kinematics": the default tire at 1 in in both modes.
+#[test]
+fn the_worked_session_and_the_kinematics_figures_are_as_quoted() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("o");
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/cord-angle-plies.toml");
+    let o = run_ok(
+        &[
+            "sweep",
+            file,
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "2",
+            "--no-report",
+        ],
+        &[],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    for line in [
+        "216 designs (216 this run, 216 ok, 0 failed) in ",
+        "; 115 on the Pareto front; in ",
+        "removed by constraints: 0 designs (by each: load_N 0)",
+        "best max_cord_tension_crown_N: 11.133021727696626 (design 192)",
+        "best load_N: 12844.851961553917 (design 215)",
+        "best max_contact_pressure_Pa: 223047.9869439253 (design 1)",
+        "front_rank 1 (nearest the ideal point): design 107",
+    ] {
+        assert!(err.contains(line), "{line:?} not in {err}");
+    }
+    let rows = csv_file(&out.join("results.csv"));
+    let r = &rows[107];
+    let num = |k: &str| r[k].parse::<f64>().unwrap();
+    // 38 deg, 4 plies, 36 psi; 15.7 N, 7,235 N, 484 kPa (70 psi)
+    as_quoted(
+        "crown angle",
+        num("plies.crown_angle").to_degrees(),
+        38.0,
+        1e-9,
+    );
+    assert_eq!(r["plies.count"], "4");
+    as_quoted(
+        "pressure",
+        num("inflation.pressure") / (LBF / IN / IN),
+        36.0,
+        1e-9,
+    );
+    as_quoted(
+        "crown-band cord tension",
+        num("max_cord_tension_crown_N"),
+        15.7,
+        0.1,
+    );
+    as_quoted("load", num("load_N"), 7235.0, 1.0);
+    as_quoted(
+        "peak pressure",
+        num("max_contact_pressure_Pa") / 1e3,
+        484.0,
+        1.0,
+    );
+    as_quoted(
+        "peak pressure",
+        num("max_contact_pressure_Pa") / (LBF / IN / IN),
+        70.0,
+        1.0,
+    );
+    // "Kinematics": 4,884 N against 3,642 N; crown growth 0.1125 / 0.0641 in
+    let lin = json(&["load", "--deflection", "1.0 in", "--format", "json"]);
+    let nl = json(&[
+        "load",
+        "--deflection",
+        "1.0 in",
+        "--set",
+        "model.kinematics=nonlinear",
+        "--format",
+        "json",
+    ]);
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    as_quoted("linear load", f(&lin, "load_N"), 4884.0, 1.0);
+    as_quoted("nonlinear load", f(&nl, "load_N"), 3642.0, 1.0);
+    as_quoted(
+        "linear crown growth",
+        f(&lin, "crown_growth_m") / IN,
+        0.1125,
+        1e-4,
+    );
+    as_quoted(
+        "nonlinear crown growth",
+        f(&nl, "crown_growth_m") / IN,
+        0.0641,
+        1e-4,
+    );
+    refined_as_quoted(&out);
+}
+
+/// README "Re-check the front in the nonlinear mode", on the worked
+/// session's folder.
+fn refined_as_quoted(out: &Path) {
+    run_ok(&["refine", out.to_str().unwrap(), "--threads", "2"], &[]);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("refine/summary.json")).unwrap())
+            .unwrap();
+    let n = |k: &str| s[k].as_u64().unwrap();
+    // 115 front designs, 82 within the margin, 19 more in the second round
+    assert_eq!(
+        (n("linear_front"), n("candidates"), n("added_by_shifts")),
+        (115, 216, 19)
+    );
+    assert_eq!(
+        (
+            n("nonlinear_front"),
+            n("kept_on_front"),
+            n("new_on_front"),
+            n("front_rank_1_design_id")
+        ),
+        (128, 106, 22, 83)
+    );
+    let rows = csv_file(&out.join("pareto-nonlinear.csv"));
+    let rank_of =
+        |id: &str| rows.iter().find(|r| r["design_id"] == id).unwrap()["front_rank"].clone();
+    assert_eq!(rank_of("107"), "2");
+    // every candidate loses load, 9-29 %; the cord tension moves -3 to +24 %,
+    // the peak pressure -6 to +43 %
+    let shifts = |o: &str| -> (f64, f64) {
+        let v: Vec<f64> = rows
+            .iter()
+            .map(|r| {
+                let a: f64 = r[&format!("{o}_linear")].parse().unwrap();
+                let b: f64 = r[&format!("{o}_nonlinear")].parse().unwrap();
+                100.0 * (b / a - 1.0)
+            })
+            .collect();
+        (
+            v.iter().cloned().fold(f64::INFINITY, f64::min),
+            v.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
+    let (lo, hi) = shifts("load_N");
+    as_quoted("largest load loss", -lo, 29.0, 1.0);
+    as_quoted("smallest load loss", -hi, 9.0, 1.0);
+    let (lo, hi) = shifts("max_cord_tension_crown_N");
+    as_quoted("tension shift, low", lo, -3.0, 1.0);
+    as_quoted("tension shift, high", hi, 24.0, 1.0);
+    let (lo, hi) = shifts("max_contact_pressure_Pa");
+    as_quoted("pressure shift, low", lo, -6.0, 1.0);
+    as_quoted("pressure shift, high", hi, 43.0, 1.0);
+}
+
+/// README "Obstacle traversal": the seed's conditions.
+#[test]
+fn model_b_at_the_seeds_conditions_is_as_quoted() {
+    let r = json(&["obstacle", "--format", "json"]);
+    let f = |k: &str| r[k].as_f64().unwrap();
+    // K = 302 lbf/in, 0.96 in static, -380 lbf then +343 lbf, 1.03 s against 0.31 s
+    as_quoted("K", f("K_N_per_m") / (LBF / IN), 302.0, 1.0);
+    as_quoted(
+        "static deflection",
+        f("static_deflection_m") / IN,
+        0.96,
+        0.01,
+    );
+    as_quoted("restraining peak", f("min_fx_N") / LBF, -380.0, 1.0);
+    as_quoted("propelling peak", f("peak_fx_N") / LBF, 343.0, 1.0);
+    as_quoted("response", f("response_duration_s"), 1.03, 0.01);
+    as_quoted(
+        "obstacle under the axle",
+        f("obstacle_duration_s"),
+        0.31,
+        0.01,
+    );
+}
