@@ -1,9 +1,12 @@
 //! The GPU assembly backend against the CPU reference (`energy::assemble`).
 //!
 //! These tests need a wgpu adapter with f64 shaders; a software one
-//! (Mesa's llvmpipe) is admitted explicitly. Without any adapter they print
-//! "skipped: no GPU adapter" and pass, unless `TIRESWEEP_REQUIRE_GPU=1`,
-//! which CI sets so that the GPU path cannot silently stop being tested.
+//! (Mesa's llvmpipe) is admitted explicitly. Those that need one are
+//! `#[ignore]`d, so that a plain `cargo test` counts them as not run;
+//! `cargo test -- --include-ignored` (as `.ci/run`) runs them. Run without
+//! any adapter they print "skipped: no GPU adapter" and pass, unless
+//! `TIRESWEEP_REQUIRE_GPU=1`, which CI sets so that the GPU path cannot
+//! silently stop being tested.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -116,6 +119,7 @@ fn relative_difference(gpu: &HarmonicMatrices, cpu: &HarmonicMatrices) -> f64 {
 /// Jobs of every kind: stage 1 at both scopes, stage 2 with and without
 /// prestress and -p V2 (the prestress of each design's own inflation).
 #[test]
+#[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
 fn gpu_matches_cpu_over_random_designs() {
     let Some(gpu) = gpu() else { return };
     let mut rng = ChaCha8Rng::seed_from_u64(2026);
@@ -202,6 +206,7 @@ fn gpu_matches_cpu_over_random_designs() {
 /// Reused buffers: a small batch after a large one, a batch with another
 /// basis, and an empty batch give what the CPU gives.
 #[test]
+#[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
 fn buffers_are_reused_across_batch_sizes_and_bases() {
     let Some(gpu) = gpu() else { return };
     let mut t = Tire::load("cooper-8.00-14").unwrap();
@@ -232,6 +237,7 @@ fn buffers_are_reused_across_batch_sizes_and_bases() {
 /// A job that does not fit its basis is an error naming the job, not a
 /// panic or an out-of-bounds read on the device.
 #[test]
+#[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
 fn mismatched_job_is_an_error() {
     let Some(gpu) = gpu() else { return };
     let t = Tire::load("cooper-8.00-14").unwrap();
@@ -255,6 +261,7 @@ fn mismatched_job_is_an_error() {
 /// A lost device fails the batch with an error that names it; it does not
 /// panic, and later batches fail the same way.
 #[test]
+#[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
 fn lost_device_is_an_error_naming_the_batch() {
     if gpu().is_none() {
         return;
@@ -326,6 +333,7 @@ fn gpu_info_lists_every_adapter_and_the_choice() {
 /// A batch larger than a chunk runs in several chunks, in job order, each
 /// design's matrices as the CPU's.
 #[test]
+#[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
 fn chunked_batch_keeps_job_order() {
     if gpu().is_none() {
         return;

@@ -301,6 +301,7 @@ fn backend_choice_follows_the_adapters_found() {
 /// between `--backend cpu` and `--backend gpu` to 1e-9 relative, and
 /// summary.json names the backend and adapter used.
 #[test]
+#[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
 fn gpu_and_cpu_sweeps_agree_in_every_column() {
     let Some(adapter) = test_adapter() else {
         return;

@@ -283,6 +283,7 @@ fn headless(exe: &Path, profile: &Path, args: &[&str], url: &str) -> std::proces
 }
 
 #[test]
+#[ignore = "needs headless Chromium (Debian's chromium): cargo test --locked -- --include-ignored"]
 fn headless_chromium_draws_the_page() {
     let Some(exe) = chromium() else { return };
     let d = tempfile::tempdir().unwrap();
