@@ -54,14 +54,15 @@ pub fn run(a: Args) -> Result<()> {
             s.evaluated_this_run,
             s.candidates,
             s.seconds,
-            s.nonlinear_front,
-            s.kept_on_front,
+            s.front.nonlinear_front,
+            s.front.kept_on_front,
             s.linear_front,
-            s.new_on_front,
-            s.front_rank_1_design_id
+            s.front.new_on_front,
+            s.front
+                .front_rank_1_design_id
                 .map_or("none".into(), |i| i.to_string()),
-            s.nonlinear_failed,
-            s.nonlinear_infeasible,
+            s.front.nonlinear_failed,
+            s.front.nonlinear_infeasible,
             dir.join("pareto-nonlinear.csv").display()
         );
         // a page written before shows the refinement now

@@ -251,15 +251,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         .unwrap_or_else(|| batch_size(asm, threads))
         .max(1);
     let tick = || bar.inc(1);
-    let pipeline = Pipeline {
-        spec,
-        space: &space,
-        cache: &cache,
-        assembler: asm,
-        pool: &pool,
-        tick: &tick,
-        overlap: Pipeline::overlap_for(asm),
-    };
+    let pipeline = Pipeline::new(spec, &space, &cache, asm, &pool, &tick);
     let mut retry_reasons = vec![];
     let mut retried = 0;
     let mut kept = in_shard - todo.len();

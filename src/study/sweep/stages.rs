@@ -490,7 +490,29 @@ pub struct Pipeline<'a> {
     pub overlap: bool,
 }
 
-impl Pipeline<'_> {
+impl<'a> Pipeline<'a> {
+    /// The stages of `spec`'s designs on `assembler` in `pool`, `tick` once
+    /// per design solved; two batches in flight where the backend gains
+    /// ([`Pipeline::overlap_for`]).
+    pub fn new(
+        spec: &'a SweepSpec,
+        space: &'a Space,
+        cache: &'a Cache,
+        assembler: &'a dyn Assembler,
+        pool: &'a rayon::ThreadPool,
+        tick: &'a (dyn Fn() + Sync),
+    ) -> Pipeline<'a> {
+        Pipeline {
+            spec,
+            space,
+            cache,
+            assembler,
+            pool,
+            tick,
+            overlap: Self::overlap_for(assembler),
+        }
+    }
+
     /// Whether to keep two batches in flight with this backend: not on the
     /// CPU (see the module notes).
     pub(crate) fn overlap_for(assembler: &dyn Assembler) -> bool {

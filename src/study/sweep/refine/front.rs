@@ -12,13 +12,15 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// `pareto-nonlinear.csv` and `.svg` from the candidates' rows of both modes.
-/// What the nonlinear rows of the candidates say.
-#[derive(Default)]
-pub(super) struct FrontCounts {
+/// What the nonlinear rows of the candidates say (filled once every
+/// candidate has its row; part of `refine/summary.json`).
+#[derive(Default, Debug, serde::Serialize)]
+pub struct FrontCounts {
     pub nonlinear_ok: usize,
     pub nonlinear_failed: usize,
     pub nonlinear_infeasible: usize,
     pub nonlinear_front: usize,
+    /// Designs on both fronts, and on the nonlinear front only.
     pub kept_on_front: usize,
     pub new_on_front: usize,
     pub front_rank_1_design_id: Option<usize>,

@@ -27,6 +27,8 @@
 mod candidates;
 mod front;
 
+pub use front::FrontCounts;
+
 use super::evaluate::Cache;
 use super::folder::{
     Shard, legacy_tire_hash, shard_dir, stored_tire_hash, tire_hash, tire_hash_matches,
@@ -74,15 +76,8 @@ pub struct RefineSummary {
     pub evaluated_this_run: usize,
     pub seconds: f64,
     pub designs_per_second: f64,
-    /// Filled once every candidate has its nonlinear row.
-    pub nonlinear_ok: usize,
-    pub nonlinear_failed: usize,
-    pub nonlinear_infeasible: usize,
-    pub nonlinear_front: usize,
-    /// Designs on both fronts, and on the nonlinear front only.
-    pub kept_on_front: usize,
-    pub new_on_front: usize,
-    pub front_rank_1_design_id: Option<usize>,
+    #[serde(flatten)]
+    pub front: FrontCounts,
     pub complete: bool,
     /// Rounds of candidates (1: the margin's alone), and the designs the
     /// later rounds added.
@@ -258,15 +253,7 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
     let space = Space::new(&nl);
     let cache = Cache::default();
     let asm = opts.assembler.as_ref();
-    let pipeline = Pipeline {
-        spec: &nl,
-        space: &space,
-        cache: &cache,
-        assembler: asm,
-        pool: &pool,
-        tick: &tick,
-        overlap: Pipeline::overlap_for(asm),
-    };
+    let pipeline = Pipeline::new(&nl, &space, &cache, asm, &pool, &tick);
     // a nonlinear design takes about as long as a batch of linear ones
     let batch = threads.max(1) * 2;
     let mut solve = |ids: &[usize]| -> Result<()> {
@@ -314,13 +301,7 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
         evaluated_this_run: evaluated,
         seconds,
         designs_per_second: evaluated as f64 / seconds.max(1e-9),
-        nonlinear_ok: 0,
-        nonlinear_failed: 0,
-        nonlinear_infeasible: 0,
-        nonlinear_front: 0,
-        kept_on_front: 0,
-        new_on_front: 0,
-        front_rank_1_design_id: None,
+        front: FrontCounts::default(),
         complete: false,
         rounds: later.rounds,
         added_by_shifts: later.added,
@@ -357,15 +338,7 @@ fn finish(
     }
     if s.candidates_done == s.candidates {
         s.complete = true;
-        let mut counts = front::FrontCounts::default();
-        front::write_front(dir, nl, columns, cands, rows, &mut counts)?;
-        s.nonlinear_ok = counts.nonlinear_ok;
-        s.nonlinear_failed = counts.nonlinear_failed;
-        s.nonlinear_infeasible = counts.nonlinear_infeasible;
-        s.nonlinear_front = counts.nonlinear_front;
-        s.kept_on_front = counts.kept_on_front;
-        s.new_on_front = counts.new_on_front;
-        s.front_rank_1_design_id = counts.front_rank_1_design_id;
+        front::write_front(dir, nl, columns, cands, rows, &mut s.front)?;
     }
     Ok(())
 }
