@@ -22,7 +22,11 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let pictures = super::args::count("--pictures", &a.pictures)?;
     if let Some(p) = &a.out {
-        if p.extension().and_then(|e| e.to_str()) != Some("html") {
+        if !p
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("html"))
+        {
             anyhow::bail!("--out: {}: give an .html file", p.display());
         }
     }

@@ -30,7 +30,11 @@ pub fn run(a: Args) -> Result<()> {
     } = a;
     let resamples = count("--resamples", &resamples)?;
     let csv = out.unwrap_or_else(|| dir.join("sensitivity.csv"));
-    if csv.extension().and_then(|e| e.to_str()) != Some("csv") {
+    if !csv
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
         anyhow::bail!(
             "--out: {}: give a .csv file (the plot goes beside it as .svg)",
             csv.display()

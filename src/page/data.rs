@@ -58,7 +58,6 @@ pub(crate) struct Page {
     /// Designs off the front, and how many of them are drawn.
     pub others: usize,
     pub others_shown: usize,
-    pub failed: usize,
     pub pictures: std::collections::BTreeMap<usize, Picture>,
     /// Why some front designs have no pictures (empty when all have).
     pub pictures_note: String,

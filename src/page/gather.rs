@@ -195,7 +195,6 @@ pub(crate) fn gather(dir: &Path, spec: &SweepSpec, shown: usize) -> Result<(Page
     while let Some(offset) = table::next_record(&mut rd, &mut rec, &path)? {
         seen.push(t.add(&rec, 0, offset));
     }
-    let failed = t.failed;
     let pic = t.finish();
     let on_front: std::collections::HashSet<usize> = pic.front.iter().map(|r| r.id).collect();
     // pass 2: a reservoir sample of the others, each kept with probability
@@ -277,7 +276,6 @@ pub(crate) fn gather(dir: &Path, spec: &SweepSpec, shown: usize) -> Result<(Page
         plotted,
         others,
         others_shown: kept.len(),
-        failed,
         designs,
         front,
         pictures: Default::default(),

@@ -37,7 +37,7 @@ pub(crate) fn normalised(front: &[Vec<f64>]) -> Vec<Vec<f64>> {
 /// and each other point the gap between its neighbours over the objective's
 /// range, summed over the objectives. A front of one or two points is
 /// infinite throughout (as pymoo has it).
-pub fn crowding_distance(front: &[Vec<f64>]) -> Vec<f64> {
+pub(crate) fn crowding_distance(front: &[Vec<f64>]) -> Vec<f64> {
     let n = front.len();
     if n <= 2 {
         return vec![f64::INFINITY; n];
@@ -59,7 +59,7 @@ pub fn crowding_distance(front: &[Vec<f64>]) -> Vec<f64> {
 }
 
 /// The hypervolume's reference point in the normalised objectives.
-pub const HV_REFERENCE: f64 = 1.1;
+pub(crate) const HV_REFERENCE: f64 = 1.1;
 
 /// Work above which [`hypervolume`] is not computed (the slicing is
 /// O(n^(d-1)) for d >= 3).
@@ -68,7 +68,7 @@ const HV_WORK: f64 = 1e8;
 /// The volume dominated by `points` and bounded by `reference` (every
 /// objective minimised): slicing along the last objective (Lebesgue measure
 /// by dimension sweep), exact; None when the work would exceed [`HV_WORK`].
-pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> Option<f64> {
+pub(crate) fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> Option<f64> {
     let d = reference.len();
     let inside: Vec<&[f64]> = points
         .iter()

@@ -3,7 +3,7 @@
 //! what is read off a front ([`indicators`]),
 //! Sobol indices ([`sobol`]) and the phase benchmark ([`phases`]).
 
-pub mod indicators;
+pub(crate) mod indicators;
 pub mod pareto;
 pub mod phases;
 pub mod sobol;

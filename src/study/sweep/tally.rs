@@ -79,7 +79,7 @@ fn minimised(front: &[FrontRow], senses: &[Sense]) -> Vec<Vec<f64>> {
 /// Each front design's crowding distance, and the front's hypervolume in
 /// the objectives normalised over it, reference [`indicators::HV_REFERENCE`]
 /// in each (None when too costly to compute exactly).
-pub fn crowd(front: &mut [FrontRow], senses: &[Sense]) -> Option<f64> {
+pub(crate) fn crowd(front: &mut [FrontRow], senses: &[Sense]) -> Option<f64> {
     let m = minimised(front, senses);
     for (r, c) in front.iter_mut().zip(indicators::crowding_distance(&m)) {
         r.crowding = c;
