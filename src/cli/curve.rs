@@ -4,9 +4,10 @@ use super::args::*;
 use crate::model::basis::BasisTables;
 use crate::model::design::Design;
 use crate::model::tire::{self, Kinematics};
-use crate::model::units::{self, Dim};
+use crate::model::units::{self, Dim, IN, LBF};
 use crate::report::columns::System;
 use crate::report::{output, plot};
+use crate::study::rig::{Given, Quantity, RigData, RigRow, compare};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 
@@ -14,7 +15,7 @@ use std::path::PathBuf;
 pub struct Args {
     #[arg(long, default_value = tire::DEFAULT_TIRE)]
     tire: String,
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "measured")]
     pressure: Option<String>,
     /// Smallest deflection.
     #[arg(long, default_value = "0.1 in", allow_hyphen_values = true)]
@@ -39,6 +40,14 @@ pub struct Args {
     /// in the CSV (column `kinematics`) and in one plot.
     #[arg(long)]
     compare: bool,
+    /// Rig data (CSV, README "Rig data"): its points drawn on the curves,
+    /// one curve per pressure in the file, and the residuals written.
+    #[arg(long, value_name = "FILE")]
+    measured: Option<PathBuf>,
+    /// Where the residuals go (with --measured): model minus measured per
+    /// measured value, absolute and relative.
+    #[arg(long, default_value = "residuals.csv", requires = "measured")]
+    residuals: PathBuf,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -53,6 +62,8 @@ pub fn run(a: Args) -> Result<()> {
         plot: plot_path,
         units,
         compare,
+        measured,
+        residuals,
     } = a;
     let h0 = quantity("--from", &from, Dim::Length)?;
     let h1 = quantity("--to", &to, Dim::Length)?;
@@ -62,9 +73,20 @@ pub fn run(a: Args) -> Result<()> {
     let steps = count("--steps", &steps)?;
     let plot_format = plot::ImageFormat::of("--plot", &plot_path)?;
     let t = load_tire_with(&tire, pressure.as_deref(), &set)?;
+    let rig = measured.as_deref().map(RigData::read).transpose()?;
     let mut files = output::Outputs::new();
     files.stage(&out)?;
     files.stage(&plot_path)?;
+    if rig.is_some() {
+        files.stage(&residuals)?;
+    }
+    // one curve per pressure of the rig data, else at the tire's
+    let mut pressures: Vec<f64> = match &rig {
+        Some(r) => r.rows.iter().map(|row| row.pressure).collect(),
+        None => vec![t.pressure],
+    };
+    pressures.sort_by(f64::total_cmp);
+    pressures.dedup();
     let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
     // the tire's own mode first, then the other one with --compare
     let mut modes = vec![t.model.kinematics];
@@ -76,34 +98,72 @@ pub fn run(a: Args) -> Result<()> {
     }
     let mut rows = vec![];
     let mut series = vec![];
-    for mode in modes {
-        let mut tm = t.clone();
-        tm.model.kinematics = mode;
-        let d = Design::new(&tm, &basis)?;
-        let solver = crate::solvers::nonlinear::ShellModel::new(&d, &basis)?;
-        within_reach("--to", &to, h1, solver.linear())?;
-        let mut pts = vec![];
-        for i in 0..steps {
-            let h = h0 + (h1 - h0) * i as f64 / (steps - 1) as f64;
-            let r = solver
-                .report_at_deflection(h)
-                .with_context(|| format!("--from/--to: at {h:.5} m ({})", mode.name()))?;
-            let row = output::CurveRow::of(&r);
-            pts.push((row.deflection_m / 0.0254, row.load_N / 4.448_221_615_260_5));
-            rows.push(row);
+    let mut found = vec![];
+    for (m, mode) in modes.iter().enumerate() {
+        for (k, &p) in pressures.iter().enumerate() {
+            let mut tm = t.clone();
+            tm.model.kinematics = *mode;
+            tm.pressure = p;
+            let d = Design::new(&tm, &basis)?;
+            let solver = crate::solvers::nonlinear::ShellModel::new(&d, &basis)?;
+            within_reach("--to", &to, h1, solver.linear())?;
+            let mut pts = vec![];
+            for i in 0..steps {
+                let h = h0 + (h1 - h0) * i as f64 / (steps - 1) as f64;
+                let r = solver
+                    .report_at_deflection(h)
+                    .with_context(|| format!("--from/--to: at {h:.5} m ({})", mode.name()))?;
+                let row = output::CurveRow::of(&r);
+                pts.push((row.deflection_m / IN, row.load_N / LBF));
+                rows.push(row);
+            }
+            let at = units::to_unit(p, Dim::Pressure, "psi");
+            series.push(plot::Series {
+                name: format!("model A, {}, {at:.1} psi", mode.name()),
+                points: pts,
+                marks: false,
+                colour: m * pressures.len() + k,
+            });
         }
-        series.push((format!("model A, {}", mode.name()), pts));
+        if let Some(rig) = &rig {
+            let mut tm = t.clone();
+            tm.model.kinematics = *mode;
+            let points = compare::points(&tm, &basis, rig)
+                .map_err(|e| anyhow::anyhow!("--measured: {e}"))?;
+            found.extend(compare::residuals(rig, &points, mode.name()));
+        }
+    }
+    if let Some(rig) = &rig {
+        // the measured load-deflection points, coloured as their pressure's curve
+        for (k, &p) in pressures.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = rig
+                .rows
+                .iter()
+                .filter(|r| r.pressure == p)
+                .filter_map(|r| load_deflection(r).map(|(h, f)| (h / IN, f / LBF)))
+                .collect();
+            if !pts.is_empty() {
+                let at = units::to_unit(p, Dim::Pressure, "psi");
+                series.push(plot::Series {
+                    name: format!("measured, {at:.1} psi"),
+                    points: pts,
+                    marks: true,
+                    colour: k,
+                });
+            }
+        }
+        let shown: Vec<_> = found.iter().map(|r| r.quantity_in(units)).collect();
+        files.csv_in(&residuals, &shown, units)?;
     }
     files.csv_in(&out, &rows, units)?;
-    let title = format!(
-        "{} at {:.1} psi: load-deflection",
-        t.name,
-        units::to_unit(t.pressure, Dim::Pressure, "psi")
-    );
-    let series: Vec<(&str, Vec<(f64, f64)>)> = series
-        .iter()
-        .map(|(n, p)| (n.as_str(), p.clone()))
-        .collect();
+    let title = match &rig {
+        None => format!(
+            "{} at {:.1} psi: load-deflection",
+            t.name,
+            units::to_unit(t.pressure, Dim::Pressure, "psi")
+        ),
+        Some(r) => format!("{}: load-deflection against {}", t.name, r.path),
+    };
     files.write::<crate::model::error::Error>(&plot_path, |tmp| {
         plot::curves(
             tmp,
@@ -115,6 +175,40 @@ pub fn run(a: Args) -> Result<()> {
         )
     })?;
     files.commit()?;
-    crate::note!("wrote {} and {}", out.display(), plot_path.display());
+    if rig.is_some() {
+        output::print(&compare::table(&found, units))?;
+        for mode in &modes {
+            let of: Vec<_> = found
+                .iter()
+                .filter(|r| r.kinematics == mode.name())
+                .cloned()
+                .collect();
+            crate::note!(
+                "{}: rms relative residual {:.2} % over {} measured values",
+                mode.name(),
+                100.0 * compare::rms_relative(&of),
+                of.len()
+            );
+        }
+        crate::note!(
+            "wrote {}, {} and {}",
+            out.display(),
+            plot_path.display(),
+            residuals.display()
+        );
+    } else {
+        crate::note!("wrote {} and {}", out.display(), plot_path.display());
+    }
     Ok(())
+}
+
+/// A row's measured load-deflection point (deflection, load), if it has
+/// both.
+fn load_deflection(r: &RigRow) -> Option<(f64, f64)> {
+    let of = |q| r.measured.iter().find(|m| m.0 == q).map(|m| m.1);
+    match r.given {
+        Given::Deflection(h) => of(Quantity::Load).map(|f| (h, f)),
+        Given::Load(f) => of(Quantity::Deflection).map(|h| (h, f)),
+        Given::Inflation => None,
+    }
 }

@@ -5,6 +5,7 @@ mod args;
 mod bench;
 mod curve;
 mod design;
+mod fit;
 mod inflate;
 mod info;
 mod load;
@@ -67,6 +68,8 @@ pub enum Command {
     Sensitivity(sensitivity::Args),
     /// Load-deflection curve over a range of deflections (CSV and SVG).
     Curve(curve::Args),
+    /// Fit a tire's uncertain keys to rig data (fitted.toml, fit.json, fit.svg).
+    Fit(fit::Args),
 }
 
 /// Run the command (each in its own module, one function per command).
@@ -87,6 +90,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Report(a) => report::run(a)?,
         Command::Sensitivity(a) => sensitivity::run(a)?,
         Command::Curve(a) => curve::run(a)?,
+        Command::Fit(a) => fit::run(a)?,
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -529,6 +529,9 @@ pub(crate) struct CurveRow {
     /// `linear` or `nonlinear`: the mode of this point (`curve --compare`
     /// writes both).
     pub kinematics: &'static str,
+    /// The inflation pressure (`curve --measured` draws one curve per
+    /// pressure of its data).
+    pub pressure_Pa: f64,
 }
 
 impl CurveRow {
@@ -546,6 +549,7 @@ impl CurveRow {
             sidewall_bulge_m: f.sidewall_bulge_m,
             max_cord_tension_N: f.max_cord_tension_N,
             kinematics: r.kinematics,
+            pressure_Pa: r.inflation.pressure_Pa,
         }
     }
 }

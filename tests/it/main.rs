@@ -7,6 +7,7 @@ mod common;
 
 mod cli;
 mod design;
+mod fit;
 mod fuzz;
 mod geometry;
 mod gpu;

@@ -9,14 +9,31 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
-/// One or more x-y curves with axis labels.
+/// One series of a line plot: a curve, or measured points as markers.
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    /// Markers (measured points) instead of a line.
+    pub marks: bool,
+    /// Its colour (series of one pressure share one).
+    pub colour: usize,
+}
+
+/// One panel: axis labels and its series.
+pub struct Panel {
+    pub x_desc: String,
+    pub y_desc: String,
+    pub series: Vec<Series>,
+}
+
+/// One or more x-y curves (and measured points) with axis labels.
 pub fn curves(
     path: &Path,
     format: ImageFormat,
     title: &str,
     x_desc: &str,
     y_desc: &str,
-    series: &[(&str, Vec<(f64, f64)>)],
+    series: &[Series],
 ) -> Result<()> {
     render!(
         path,
@@ -26,22 +43,59 @@ pub fn curves(
     )
 }
 
+/// Panels of curves stacked under one title (`fit`: one per measured
+/// quantity).
+pub fn panels(path: &Path, format: ImageFormat, title: &str, panels: &[Panel]) -> Result<()> {
+    let h = 40 + 380 * panels.len().max(1) as u32;
+    render!(path, format, (800, h), draw_panels(title, panels))
+}
+
+fn draw_panels<DB: DrawingBackend>(root: &Area<DB>, title: &str, panels: &[Panel]) -> Result<()> {
+    let (head, body) = root.split_vertically(40);
+    head.draw(&Text::new(title.to_string(), (16, 12), ("sans-serif", 16)))
+        .map_err(err)?;
+    for (area, p) in body
+        .split_evenly((panels.len().max(1), 1))
+        .iter()
+        .zip(panels)
+    {
+        draw_curves(area, "", &p.x_desc, &p.y_desc, &p.series)?;
+    }
+    Ok(())
+}
+
 fn draw_curves<DB: DrawingBackend>(
     root: &Area<DB>,
     title: &str,
     x_desc: &str,
     y_desc: &str,
-    series: &[(&str, Vec<(f64, f64)>)],
+    series: &[Series],
 ) -> Result<()> {
-    let ((x0, x1), (y0, y1)) = padded_bounds(series.iter().flat_map(|s| s.1.iter().copied()));
+    let ((x0, x1), (y0, y1)) = padded_bounds(series.iter().flat_map(|s| s.points.iter().copied()));
     let mut chart = xy_chart(root, title, x0..x1, y0..y1, x_desc, y_desc)?;
-    for (i, (name, pts)) in series.iter().enumerate() {
-        let colour = Palette99::pick(i).to_rgba();
-        chart
-            .draw_series(LineSeries::new(pts.iter().cloned(), colour.stroke_width(2)))
-            .map_err(err)?
-            .label(*name)
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
+    for s in series {
+        let colour = Palette99::pick(s.colour).to_rgba();
+        let name = s.name.as_str();
+        if s.marks {
+            chart
+                .draw_series(s.points.iter().map(|&p| {
+                    EmptyElement::at(p)
+                        + Circle::new((0, 0), 5, colour.filled())
+                        + Circle::new((0, 0), 5, BLACK.stroke_width(1))
+                }))
+                .map_err(err)?
+                .label(name)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
+        } else {
+            chart
+                .draw_series(LineSeries::new(
+                    s.points.iter().cloned(),
+                    colour.stroke_width(2),
+                ))
+                .map_err(err)?
+                .label(name)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
+        }
     }
     if series.len() > 1 {
         draw_legend(&mut chart)?;

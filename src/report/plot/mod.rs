@@ -13,7 +13,7 @@ mod scatter;
 pub use draw::{ColourScale, ImageFormat, PressureScale, label};
 pub(crate) use draw::{drawn_factor, fonts};
 pub use input::{Columns, numeric_columns, read_columns};
-pub use lines::{Move, curves, history, moves};
+pub use lines::{Move, Panel, Series, curves, history, moves, panels};
 pub(crate) use load::cell_half_sizes_in;
 pub use load::load_plot;
 pub use scatter::{FRONT, GREY, LIGHT, Mark, PLAIN, Scatter, scatter};
