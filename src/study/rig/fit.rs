@@ -583,13 +583,17 @@ impl Statistics {
 }
 
 /// The 97.5 % quantile of Student's t with `nu` degrees of freedom: exact
-/// for 1 and 2, else the Cornish-Fisher expansion about the normal quantile
-/// (Abramowitz & Stegun 26.7.5; within 2e-4 from 3 on).
+/// for 1 and 2, the tabulated value for 3 and 4, else the Cornish-Fisher
+/// expansion about the normal quantile (Abramowitz & Stegun 26.7.5; within
+/// 1.1e-4 from 5 on).
 pub(crate) fn student_t_975(nu: usize) -> f64 {
     match nu {
         0 => f64::NAN,
         1 => (std::f64::consts::PI * 0.475).tan(),
         2 => 0.95 / (2.0 * 0.975 * 0.025_f64).sqrt(),
+        // where the expansion is off by 1.2e-3 and 3e-4 (R: qt(0.975, 3:4))
+        3 => 3.182_446_305_284_263,
+        4 => 2.776_445_105_197_8,
         _ => {
             let z = 1.959_963_984_540_054_f64;
             let n = nu as f64;
@@ -616,6 +620,7 @@ mod tests {
             (1, 12.706_204_736),
             (2, 4.302_652_730),
             (3, 3.182_446_305),
+            (4, 2.776_445_105),
             (5, 2.570_581_836),
             (13, 2.160_368_656),
             (30, 2.042_272_456),
