@@ -22,7 +22,7 @@ pub(crate) const SHOWN: usize = 20_000;
 
 /// A sweep folder's spec, in the units its tables hold.
 pub(crate) fn spec_of(dir: &Path) -> Result<SweepSpec> {
-    Ok(spec::load_spec(&dir.join("sweep.toml"))
+    Ok(spec::load_folder_spec(dir)
         .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
         .with_units(folder::stored_units(dir)?))
 }

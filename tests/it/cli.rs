@@ -269,14 +269,17 @@ fn curve_writes_a_rising_load_deflection_curve() {
     );
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("deflection_m,load_N,vertical_stiffness_N_per_m"));
-    // every column a number but the last, the mode of the point
+    // every column a number but `kinematics`, the mode of the point
+    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let mode = head.iter().position(|h| *h == "kinematics").unwrap();
     let rows: Vec<Vec<f64>> = text
         .lines()
         .skip(1)
         .map(|l| {
-            let (nums, mode) = l.rsplit_once(',').unwrap();
-            assert_eq!(mode, "linear");
-            nums.split(',').map(|v| v.parse().unwrap()).collect()
+            let cells: Vec<&str> = l.split(',').collect();
+            assert_eq!(cells[mode], "linear");
+            let nums = cells.iter().enumerate().filter(|(i, _)| *i != mode);
+            nums.map(|(_, v)| v.parse().unwrap()).collect()
         })
         .collect();
     assert_eq!(rows.len(), 6);

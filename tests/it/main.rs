@@ -12,6 +12,7 @@ mod fuzz;
 mod geometry;
 mod gpu;
 mod inflation;
+mod list;
 mod loading;
 mod obstacle;
 mod pipeline;

@@ -94,6 +94,14 @@ pub fn shard_dir(out: &Path, shard: Shard) -> PathBuf {
     }
 }
 
+/// Does `dir` hold the list study's file of `spec` (always, for a sweep
+/// without one)?
+pub(crate) fn same_list(spec: &SweepSpec, dir: &Path) -> bool {
+    spec.list_text.as_ref().is_none_or(|t| {
+        std::fs::read_to_string(dir.join(super::list::LIST_FILE)).is_ok_and(|c| c == *t)
+    })
+}
+
 /// The file in an output directory that holds [`tire_hash`] of the tire
 /// its rows were computed with.
 pub const TIRE_HASH_FILE: &str = "tire.hash";
@@ -198,7 +206,7 @@ pub fn refuse_foreign(spec: &SweepSpec, dir: &Path, columns: &[String]) -> Resul
     }
     let copy = dir.join("sweep.toml");
     if let Ok(old) = std::fs::read_to_string(&copy)
-        && old != spec.text
+        && (old != spec.text || !same_list(spec, dir))
     {
         bail_input!(
             "{} holds another sweep file (and no results yet): choose another --out, or pass --force to replace it",
@@ -254,6 +262,9 @@ pub(crate) fn held(spec: &SweepSpec, shard: Shard, dir: &Path) -> Held {
         Ok(t) if t == spec.text => {}
         Ok(_) => return other("was made by a different sweep file (its sweep.toml differs)"),
         Err(_) => return other("has no sweep.toml beside it"),
+    }
+    if !same_list(spec, dir) {
+        return other("was made with another design list (its list.csv differs)");
     }
     match stored_tire_hash(dir) {
         Some(h) if tire_hash_matches(spec, &h) => {}

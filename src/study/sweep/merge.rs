@@ -46,7 +46,8 @@ pub fn merge(
     if let Some(u) = units {
         folder::check_units(&dirs[0], held, u, "merge it")?;
     }
-    let spec = super::spec::spec_from_text(&text)?.with_units(held);
+    let spec =
+        super::spec::spec_from_text(&text, super::spec::ListAt::Copy(&dirs[0]))?.with_units(held);
     let hash = folder::tire_hash(&spec);
     let f = shard_figures(dirs, &text, held, &spec, &hash)?;
     let total = spec.total();
@@ -70,6 +71,9 @@ pub fn merge(
     )?;
     write_merged(&paths, &runs, &columns, &merged, &mut tally)?;
     files.bytes(&out.join("sweep.toml"), &text)?;
+    if let Some(list) = &spec.list_text {
+        files.bytes(&out.join(super::list::LIST_FILE), list)?;
+    }
     files.bytes(&out.join(folder::TIRE_HASH_FILE), format!("{hash}\n"))?;
     files.bytes(&out.join(folder::UNITS_FILE), format!("{}\n", held.name()))?;
     // seconds: the shards' compute time added up (not the wall time of a
@@ -109,9 +113,9 @@ fn shard_figures(
     for d in dirs {
         let t = std::fs::read_to_string(d.join("sweep.toml"))
             .with_context(|| format!("{}: no sweep.toml", d.display()))?;
-        if t != text {
+        if t != text || !folder::same_list(spec, d) {
             bail_input!(
-                "{} was made by a different sweep file than {}",
+                "{} was made by a different sweep file (or design list) than {}",
                 d.display(),
                 dirs[0].display()
             );

@@ -1,13 +1,14 @@
 //! Design sweeps: sweep files, design spaces, batched parallel evaluation in
 //! stages, resumable output, shards and their merge.
 //!
-//! Imports run down this list: outputs -> spec -> space -> table -> reasons
+//! Imports run down this list: outputs -> list -> spec -> space -> table -> reasons
 //! -> tally -> front -> folder -> stages -> run -> merge, pick, refine,
 //! sensitivity (docs/architecture.md).
 
 pub mod evaluate;
 pub mod folder;
 pub mod front;
+pub mod list;
 pub mod merge;
 pub mod outputs;
 pub mod pick;
@@ -22,4 +23,4 @@ pub mod table;
 pub mod tally;
 
 pub use merge::merge;
-pub use spec::load_spec;
+pub use spec::{load_folder_spec, load_spec};

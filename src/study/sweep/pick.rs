@@ -89,7 +89,7 @@ pub(crate) struct DesignRecord {
 
 impl DesignRecord {
     pub fn read(dir: &Path, id: usize) -> Result<DesignRecord> {
-        let spec = super::spec::load_spec(&dir.join("sweep.toml"))
+        let spec = super::spec::load_folder_spec(dir)
             .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
             .with_units(super::folder::stored_units(dir)?);
         let total = spec.total();

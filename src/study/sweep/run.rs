@@ -166,9 +166,9 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     }
     if resuming {
         let old = std::fs::read_to_string(&spec_copy).unwrap_or_default();
-        if old != spec.text {
+        if old != spec.text || !folder::same_list(spec, &dir) {
             bail_input!(
-                "--resume: {} holds a different sweep file (or none); resume with that file or choose another --out",
+                "--resume: {} holds a different sweep file or design list (or none); resume with those or choose another --out",
                 spec_copy.display()
             );
         }
@@ -226,6 +226,9 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         }
     }
     output::write_atomic(&spec_copy, &spec.text)?;
+    if let Some(list) = &spec.list_text {
+        output::write_atomic(&dir.join(super::list::LIST_FILE), list)?;
+    }
     output::write_atomic(&dir.join(folder::TIRE_HASH_FILE), format!("{hash}\n"))?;
     output::write_atomic(
         &dir.join(folder::UNITS_FILE),

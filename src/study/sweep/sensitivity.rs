@@ -50,7 +50,7 @@ impl Study {
     /// Read DIR/sweep.toml and DIR/results.csv; `names` picks outputs
     /// (empty: every output of the sweep).
     pub fn read(dir: &Path, names: &[String], resamples: usize) -> Result<Study> {
-        let spec = super::spec::load_spec(&dir.join("sweep.toml"))
+        let spec = super::spec::load_folder_spec(dir)
             .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
             .with_units(super::folder::stored_units(dir)?);
         let results = Results::read(&dir.join("results.csv"))?;

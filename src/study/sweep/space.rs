@@ -19,7 +19,7 @@ impl Space {
     pub fn new(spec: &SweepSpec) -> Space {
         let n = spec.total();
         let fractions = match spec.method {
-            Method::Grid => vec![],
+            Method::Grid | Method::List => vec![],
             Method::Lhs => {
                 // one stratum per sample and axis, strata shuffled per axis,
                 // a uniform point inside each stratum
@@ -83,6 +83,8 @@ impl Space {
                 }
                 out
             }
+            // row `id` of every column
+            Method::List => spec.axes.iter().map(|a| a.grid_value(id)).collect(),
             _ => spec
                 .axes
                 .iter()

@@ -35,10 +35,18 @@ pub enum Method {
     /// Saltelli's design for Sobol indices: `samples` base rows of
     /// `axes + 2` designs each ([`crate::study::sobol`]).
     Saltelli,
+    /// The designs of a CSV file, in file order ([`super::list`]).
+    List,
 }
 
 impl Method {
-    pub const ALL: [Method; 4] = [Method::Grid, Method::Lhs, Method::Sobol, Method::Saltelli];
+    pub const ALL: [Method; 5] = [
+        Method::Grid,
+        Method::Lhs,
+        Method::Sobol,
+        Method::Saltelli,
+        Method::List,
+    ];
 
     /// The name the sweep file gives it (`[sampling] method`).
     pub fn name(self) -> &'static str {
@@ -47,6 +55,7 @@ impl Method {
             Method::Lhs => "lhs",
             Method::Sobol => "sobol",
             Method::Saltelli => "saltelli",
+            Method::List => "list",
         }
     }
 }
@@ -170,6 +179,16 @@ pub struct SweepSpec {
     /// The size in SI of each results column's unit after `design_id`
     /// (axes, then outputs): all 1 in `si`.
     pub unit_si: Vec<f64>,
+    /// A list study's file as read (the output folder keeps a copy).
+    pub list_text: Option<String>,
+}
+
+/// Where a list study's file is read: `sampling.file` beside the sweep file,
+/// or an output folder's copy ([`super::list::LIST_FILE`]).
+#[derive(Clone, Copy, Debug)]
+pub enum ListAt<'a> {
+    Beside(&'a Path),
+    Copy(&'a Path),
 }
 
 mod raw {
@@ -182,6 +201,7 @@ mod raw {
     pub struct Sweep {
         pub tire: String,
         pub load: Load,
+        #[serde(default)]
         pub axes: toml::Table,
         #[serde(default)]
         pub sampling: Sampling,
@@ -205,6 +225,8 @@ mod raw {
         pub method: Option<String>,
         pub samples: Option<i64>,
         pub seed: Option<i64>,
+        /// `method = "list"`: the CSV of designs, relative to the sweep file.
+        pub file: Option<String>,
     }
 
     #[derive(Deserialize)]
@@ -281,6 +303,11 @@ impl SweepSpec {
     /// Read and validate a sweep file's text against the tire and the
     /// output names it may use.
     pub fn from_str(text: &str, outputs: &[String]) -> Result<SweepSpec> {
+        Self::from_str_in(text, outputs, ListAt::Beside(Path::new("")))
+    }
+
+    /// [`Self::from_str`] with a list study's file read from `list`.
+    pub fn from_str_in(text: &str, outputs: &[String], list: ListAt) -> Result<SweepSpec> {
         let r: raw::Sweep = toml::from_str(text).map_err(|e| input_err!("{e}"))?;
         let tire_text = Tire::source_text(&r.tire).map_err(|e| input_err!("tire: {e}"))?;
         let base: toml::Table = tire_text
@@ -301,11 +328,39 @@ impl SweepSpec {
             (None, Some(f)) => LoadCase::Load(checked(f, Dim::Force, "load.load")?),
             _ => bail_input!("[load]: give exactly one of deflection, load"),
         };
-        let (method, samples, seed) = sampling(&r.sampling, r.axes.len())?;
-        if r.axes.is_empty() {
+        let (method, mut samples, seed) = sampling(&r.sampling, r.axes.len())?;
+        let mut axes = vec![];
+        let mut list_text = None;
+        if method == Method::List {
+            if !r.axes.is_empty() {
+                bail_input!(
+                    "[axes]: a list study takes its axes from the columns of sampling.file"
+                );
+            }
+            let (path, shown) = list_file(&r.sampling, list)?;
+            let t = std::fs::read_to_string(&path)
+                .map_err(|e| input_err!("sampling.file: cannot read {shown}: {e}"))?;
+            axes = super::list::columns(&t, &shown)?
+                .into_iter()
+                .map(|c| Axis {
+                    path: c.path,
+                    kind: c.kind,
+                    values: AxisValues::List(c.values),
+                })
+                .collect();
+            samples = axes[0].grid_len();
+            // the first design whole: a column every design gets wrong is
+            // refused now, not as a status per row
+            let first: Vec<toml::Value> = axes.iter().map(|a| a.grid_value(0)).collect();
+            let mut t0 = base.clone();
+            for (a, v) in axes.iter().zip(first) {
+                set_path(&mut t0, &a.path, v);
+            }
+            Tire::from_table(t0).map_err(|e| input_err!("{shown}, design 0 (line 2): {e}"))?;
+            list_text = Some(t);
+        } else if r.axes.is_empty() {
             bail_input!("[axes]: give at least one axis");
         }
-        let mut axes = vec![];
         for (path, v) in &r.axes {
             axes.push(parse_axis(path, v, method)?);
         }
@@ -322,7 +377,7 @@ impl SweepSpec {
                 );
             }
         }
-        for a in &axes {
+        for a in axes.iter().filter(|_| method != Method::List) {
             probe_axis(a, &base)?;
         }
         let objectives = objectives(&r.objectives, outputs)?;
@@ -344,6 +399,7 @@ impl SweepSpec {
             obstacle: r.obstacle,
             units: System::Si,
             unit_si: vec![],
+            list_text,
         }
         .with_units(System::Si))
     }
@@ -428,7 +484,17 @@ fn sampling(s: &raw::Sampling, n_axes: usize) -> Result<(Method, usize, u64)> {
                 input_err!("sampling.method: {m:?} is not one of {}", names.join(", "))
             })?,
     };
+    if s.file.is_some() != (method == Method::List) {
+        bail_input!(
+            "sampling.file: the CSV of designs of method \"list\", and only of it (method {:?})",
+            method.name()
+        );
+    }
     let samples = match (method, s.samples) {
+        (Method::Grid | Method::List, None) => 0,
+        (Method::List, Some(_)) => bail_input!(
+            "sampling.samples: a list study has a design per row of sampling.file; leave samples out"
+        ),
         (Method::Grid, _) => 0,
         (_, Some(n)) => {
             crate::model::limits::check(
@@ -693,12 +759,40 @@ fn probe_axis(axis: &Axis, base: &toml::Table) -> Result<()> {
 pub fn load_spec(path: &Path) -> Result<SweepSpec> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read sweep file {}", path.display()))?;
-    spec_from_text(&text).with_context(|| format!("sweep file {}", path.display()))
+    let beside = ListAt::Beside(path.parent().unwrap_or(Path::new("")));
+    spec_from_text(&text, beside).with_context(|| format!("sweep file {}", path.display()))
 }
 
-pub(crate) fn spec_from_text(text: &str) -> Result<SweepSpec> {
+/// The sweep of an output folder: its `sweep.toml` copy, and its copy of
+/// a list study's file.
+pub fn load_folder_spec(dir: &Path) -> Result<SweepSpec> {
+    let path = dir.join("sweep.toml");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read sweep file {}", path.display()))?;
+    spec_from_text(&text, ListAt::Copy(dir))
+        .with_context(|| format!("sweep file {}", path.display()))
+}
+
+pub(crate) fn spec_from_text(text: &str, list: ListAt) -> Result<SweepSpec> {
     let with_obstacle = text
         .parse::<toml::Table>()
         .is_ok_and(|t| t.contains_key("obstacle"));
-    SweepSpec::from_str(text, &super::outputs::output_names(with_obstacle))
+    SweepSpec::from_str_in(text, &super::outputs::output_names(with_obstacle), list)
+}
+
+/// A list study's file and its name for messages.
+fn list_file(s: &raw::Sampling, at: ListAt) -> Result<(std::path::PathBuf, String)> {
+    let file = s.file.as_deref().expect("checked by sampling()");
+    Ok(match at {
+        ListAt::Beside(dir) => {
+            let p = dir.join(file);
+            let shown = p.display().to_string();
+            (p, shown)
+        }
+        ListAt::Copy(dir) => {
+            let p = dir.join(super::list::LIST_FILE);
+            let shown = format!("{} (the copy of {file})", p.display());
+            (p, shown)
+        }
+    })
 }

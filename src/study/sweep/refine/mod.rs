@@ -93,7 +93,7 @@ pub struct RefineSummary {
 
 /// The sweep of `dir` with the nonlinear kinematics.
 fn nonlinear_spec(dir: &Path) -> Result<(SweepSpec, SweepSpec)> {
-    let spec = super::spec::load_spec(&dir.join("sweep.toml"))
+    let spec = super::spec::load_folder_spec(dir)
         .with_context(|| format!("{}: not a sweep output directory", dir.display()))?
         .with_units(super::folder::stored_units(dir)?);
     if stored_tire_hash(dir).is_none_or(|h| !tire_hash_matches(&spec, &h)) {
