@@ -11,7 +11,7 @@ use crate::model::units::Dim;
 use crate::report::columns::{self, System};
 use crate::study::sweep::spec::{Sense, SweepSpec};
 use crate::study::sweep::tally::{self, FrontRow, Tally};
-use crate::study::sweep::{folder, outputs, spec, table};
+use crate::study::sweep::{folder, spec, table};
 use rand::{RngExt, SeedableRng};
 use std::collections::HashMap;
 use std::path::Path;
@@ -66,7 +66,7 @@ fn page_columns(spec: &SweepSpec) -> (Vec<Column>, Vec<usize>) {
             categories: vec![],
         })
         .collect();
-    for n in outputs::output_names(spec.obstacle.is_some()) {
+    for n in spec.output_names() {
         let sense = spec.objectives.iter().find(|o| o.0 == n).map(|o| o.1);
         let window = spec
             .constraints

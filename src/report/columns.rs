@@ -163,6 +163,20 @@ pub fn output(si_name: &str, sys: System) -> Column {
         .unwrap_or_else(same)
 }
 
+/// An SI output name as its stem and its unit ending (`load_N` -> (`load`,
+/// `_N`)); a name without one is all stem.
+pub fn split_unit(si_name: &str) -> (&str, &str) {
+    SUFFIXES
+        .iter()
+        .find_map(|&(si, _, _)| {
+            si_name
+                .strip_suffix(si)
+                .filter(|stem| !stem.is_empty())
+                .map(|stem| (stem, &si_name[stem.len()..]))
+        })
+        .unwrap_or((si_name, ""))
+}
+
 /// The unit system a table's column names are in: `si` if a name has an
 /// SI unit ending (`load_N`), else `us` if one has a US one (`load_lbf`);
 /// None for a table without units in its names.

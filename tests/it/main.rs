@@ -13,6 +13,7 @@ mod geometry;
 mod gpu;
 mod inflation;
 mod list;
+mod load_cases;
 mod loading;
 mod obstacle;
 mod pipeline;

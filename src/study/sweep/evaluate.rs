@@ -90,20 +90,31 @@ fn with_shell<T>(
     then(&t, &s)
 }
 
-/// A loaded design's output values: the sweep's load case, the report and
-/// the obstacle traversal.
+/// A loaded design's output values: the report at each of the sweep's load
+/// cases, the inflated state, the obstacle traversal.
 pub(crate) fn design_outputs(
     spec: &SweepSpec,
     t: &Tire,
     s: &crate::solvers::nonlinear::ShellModel,
 ) -> Outcome<Vec<f64>> {
-    let r = match spec.load {
-        LoadCase::Deflection(h) => s.figures_at_deflection(h),
-        LoadCase::Load(f) => s.figures_at_load(f),
+    let mut out = vec![];
+    let mut inflation = None;
+    for (k, case) in spec.loads.iter().enumerate() {
+        let r = match *case {
+            LoadCase::Deflection(h) => s.figures_at_deflection(h),
+            LoadCase::Load(f) => s.figures_at_load(f),
+        }
+        .map_err(|e| {
+            if spec.loads.len() > 1 {
+                format!("load case {}: {e}", k + 1)
+            } else {
+                e.to_string()
+            }
+        })?;
+        out.extend(values(&r.figures));
+        inflation.get_or_insert(r.inflation);
     }
-    .map_err(|e| e.to_string())?;
-    let mut out = values(&r.figures);
-    out.extend(values(&r.inflation));
+    out.extend(values(&inflation.expect("at least one load case")));
     if let Some(ob) = &spec.obstacle {
         let traversal = crate::solvers::obstacle::sweep_outputs(ob, t, s)
             .map_err(|e| format!("obstacle: {e:#}"))?;

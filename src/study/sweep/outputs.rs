@@ -6,9 +6,24 @@ use crate::model::error::{Context, Result};
 use crate::solvers::loading::LoadFigures;
 use serde::Serialize;
 
-/// Names of the per-design outputs, in column order.
+/// Names of the per-design outputs of a sweep with one load case, in
+/// column order.
 pub fn output_names(with_obstacle: bool) -> Vec<String> {
-    let mut names = keys(&LoadFigures::default());
+    case_output_names(1, with_obstacle)
+}
+
+/// Names of the per-design outputs of a sweep with `cases` load cases: with
+/// more than one, the loaded figures once per case, each tagged by
+/// [`case_name`], then the inflation figures (and model B's) once.
+pub fn case_output_names(cases: usize, with_obstacle: bool) -> Vec<String> {
+    let loaded = keys(&LoadFigures::default());
+    let mut names: Vec<String> = if cases <= 1 {
+        loaded
+    } else {
+        (1..=cases)
+            .flat_map(|k| loaded.iter().map(move |n| case_name(n, k)))
+            .collect()
+    };
     names.extend(keys(&crate::solvers::inflation::InflationFigures::default()));
     if with_obstacle {
         names.extend(
@@ -18,6 +33,16 @@ pub fn output_names(with_obstacle: bool) -> Vec<String> {
         );
     }
     names
+}
+
+/// A loaded output's name in load case `k` (1-based) of a multi-case
+/// sweep: `_case<k>` before the unit ending, so that the name still says
+/// its unit (`load_N` -> `load_case2_N`, `vertical_stiffness_N_per_m` ->
+/// `vertical_stiffness_case2_N_per_m`, `contact_iterations` ->
+/// `contact_iterations_case2`).
+pub fn case_name(si_name: &str, k: usize) -> String {
+    let (stem, unit) = crate::report::columns::split_unit(si_name);
+    format!("{stem}_case{k}{unit}")
 }
 
 fn keys<T: Serialize>(t: &T) -> Vec<String> {

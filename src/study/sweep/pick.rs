@@ -177,11 +177,21 @@ impl DesignRecord {
         ))
     }
 
-    /// The `load` flag of the sweep's load case (SI, shortest round-trip).
+    /// The `load` flag of the sweep's load case (SI, shortest round-trip);
+    /// with several, each case's, numbered as the columns are.
     pub(crate) fn load_flag(&self) -> String {
-        match self.spec.load {
+        let flag = |c: &LoadCase| match *c {
             LoadCase::Deflection(h) => format!("--deflection \"{h} m\""),
             LoadCase::Load(f) => format!("--load \"{f} N\""),
+        };
+        match &self.spec.loads[..] {
+            [one] => flag(one),
+            many => many
+                .iter()
+                .enumerate()
+                .map(|(k, c)| format!("{} (case {})", flag(c), k + 1))
+                .collect::<Vec<_>>()
+                .join(", "),
         }
     }
 

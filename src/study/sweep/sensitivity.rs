@@ -70,7 +70,7 @@ impl Study {
             );
         }
         // by the table's names; an SI name also picks its `us` column
-        let si = super::outputs::output_names(spec.obstacle.is_some());
+        let si = spec.output_names();
         let all: Vec<String> = si
             .iter()
             .map(|n| crate::report::columns::output(n, spec.units).name)

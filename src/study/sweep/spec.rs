@@ -15,6 +15,10 @@ use std::path::Path;
 /// distinct points per dimension set).
 pub(crate) const SOBOL_MAX_SAMPLES: usize = 1 << 16;
 
+/// The most load cases a sweep takes (`[load]` with a list): each is a
+/// contact solve of every design.
+pub(crate) const MAX_LOAD_CASES: usize = 64;
+
 /// The memory an LHS plan may take (one f64 per sample and axis, plus the
 /// shuffled strata).
 pub(crate) const LHS_MAX_BYTES: usize = 2 << 30;
@@ -165,7 +169,11 @@ pub struct SweepSpec {
     pub tire_name: String,
     /// The base tire as a TOML table; axes set keys in it.
     pub base: toml::Table,
+    /// The first load case (the one of a single-case sweep).
     pub load: LoadCase,
+    /// Every load case, in the file's order (`[load]` with a list): a
+    /// design is solved at each.
+    pub loads: Vec<LoadCase>,
     pub axes: Vec<Axis>,
     pub method: Method,
     pub samples: usize,
@@ -323,10 +331,40 @@ impl SweepSpec {
             };
             crate::model::limits::check(key, key, x, &written).map_err(|e| input_err!("{e}"))
         };
-        let load = match (&r.load.deflection, &r.load.load) {
-            (Some(d), None) => LoadCase::Deflection(checked(d, Dim::Length, "load.deflection")?),
-            (None, Some(f)) => LoadCase::Load(checked(f, Dim::Force, "load.load")?),
+        // one value or a list of them: a load case each
+        let cases = |v: &toml::Value, dim: Dim, key: &str| -> Result<Vec<f64>> {
+            let Some(list) = v.as_array() else {
+                return Ok(vec![checked(v, dim, key)?]);
+            };
+            if list.is_empty() || list.len() > MAX_LOAD_CASES {
+                bail_input!(
+                    "{key}: give 1 to {MAX_LOAD_CASES} load cases, got {}",
+                    list.len()
+                );
+            }
+            list.iter()
+                .enumerate()
+                .map(|(i, x)| checked(x, dim, key).map_err(|e| input_err!("{key}[{i}]: {e}")))
+                .collect()
+        };
+        let loads: Vec<LoadCase> = match (&r.load.deflection, &r.load.load) {
+            (Some(d), None) => cases(d, Dim::Length, "load.deflection")?
+                .into_iter()
+                .map(LoadCase::Deflection)
+                .collect(),
+            (None, Some(f)) => cases(f, Dim::Force, "load.load")?
+                .into_iter()
+                .map(LoadCase::Load)
+                .collect(),
             _ => bail_input!("[load]: give exactly one of deflection, load"),
+        };
+        let load = loads[0];
+        let case_outputs;
+        let outputs = if loads.len() > 1 {
+            case_outputs = super::outputs::case_output_names(loads.len(), r.obstacle.is_some());
+            &case_outputs[..]
+        } else {
+            outputs
         };
         let (method, mut samples, seed) = sampling(&r.sampling, r.axes.len())?;
         let mut axes = vec![];
@@ -390,6 +428,7 @@ impl SweepSpec {
             tire_name: r.tire,
             base,
             load,
+            loads,
             axes,
             method,
             samples,
@@ -408,7 +447,7 @@ impl SweepSpec {
     /// [`columns::axis`] and [`columns::output`], values converted on writing.
     pub(crate) fn with_units(mut self, sys: System) -> SweepSpec {
         self.units = sys;
-        let names = crate::study::sweep::outputs::output_names(self.obstacle.is_some());
+        let names = self.output_names();
         self.unit_si = self
             .axes
             .iter()
@@ -416,6 +455,12 @@ impl SweepSpec {
             .chain(names.iter().map(|n| columns::output(n, sys).unit_si))
             .collect();
         self
+    }
+
+    /// The names of a design's outputs in column order (SI): per load case
+    /// when there are several ([`super::outputs::case_output_names`]).
+    pub fn output_names(&self) -> Vec<String> {
+        super::outputs::case_output_names(self.loads.len(), self.obstacle.is_some())
     }
 
     /// The objectives by their results-table names (the sweep file names

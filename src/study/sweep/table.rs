@@ -18,7 +18,7 @@ pub fn columns(spec: &SweepSpec) -> Vec<String> {
     let mut c = vec!["design_id".to_string()];
     c.extend(spec.axes.iter().map(|a| a.column(spec.units).name));
     c.extend(
-        super::outputs::output_names(spec.obstacle.is_some())
+        spec.output_names()
             .iter()
             .map(|n| crate::report::columns::output(n, spec.units).name),
     );
