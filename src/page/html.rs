@@ -10,11 +10,11 @@ const SCRIPT: &str = include_str!("page.js");
 /// How each figure is computed, one line each (docs/model.md sections).
 const NOTES: &[&str] = &[
     "Outputs: every column is defined in docs/model.md §9 (inflation §9.1, loading §9.2, cord loads §9.3, interply shear §9.4); obstacle columns §10.",
-    "Each design: inflation by the Ritz shell (docs/model.md §7), then pressed on a frictionless plane at the sweep's [load] case with unilateral contact (§8), in the kinematics of its tire's [model] (§4 linear, §11 nonlinear).",
+    "Each design: inflation by the Ritz shell (docs/model.md §7), then pressed on a frictionless plane at each of the sweep's [load] cases with unilateral contact (§8), in the kinematics of its tire's [model] (§4 linear, §11 nonlinear).",
     "Pareto front: the feasible designs (status ok, inside every constraint window, finite objectives) that no other feasible design beats in every objective (docs/model.md §14.1).",
     "front_rank: distance to the ideal point with each objective normalised to [0, 1] over the front; rank 1 is nearest (docs/model.md §14.1).",
     "Parallel coordinates and scatter: every design, or past the page's limit the front whole and an even random sample of the others, as the summary says (docs/model.md §14.2).",
-    "Footprint: contact pressure on the tread grid cells at the load case; midline: the carcass meridian at the patch centre (theta = 0), undeformed and loaded (docs/model.md §8.3, §9.2).",
+    "Footprint: contact pressure on the tread grid cells at the (first) load case; midline: the carcass meridian at the patch centre (theta = 0), undeformed and loaded (docs/model.md §8.3, §9.2).",
     "Sensitivity: Sobol first-order (S1) and total (ST) indices with 95 % bootstrap intervals from the Saltelli design (docs/model.md §13.5).",
     "Refine: the candidates near the linear front solved again in the nonlinear mode and the front re-ranked (docs/model.md §11.5); shift = (nonlinear - linear) / |linear|.",
 ];
