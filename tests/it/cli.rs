@@ -634,3 +634,110 @@ fn misspelt_keys_get_the_nearest_key_and_counts_ask_for_whole_numbers() {
         "plies.count: invalid type: floating point `4.5`, expected a whole number at line",
     );
 }
+
+/// No CSV a command writes holds a NaN or an infinity (issue 25: JSON was
+/// scanned, tables were not), except `crowding_distance`, infinite at the
+/// ends of each objective by definition (docs/model.md §14.1).
+#[test]
+fn every_csv_holds_finite_numbers() {
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    let tire = common::coarse_tire(dir);
+    let t = tire.to_str().unwrap();
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_string();
+    run_ok(
+        &[
+            "curve",
+            "--tire",
+            t,
+            "--steps",
+            "4",
+            "--compare",
+            "--out",
+            &p("curve.csv"),
+            "--plot",
+            &p("c.svg"),
+        ],
+        &[],
+    );
+    run_ok(
+        &[
+            "load",
+            "--tire",
+            t,
+            "--deflection",
+            "1 in",
+            "--footprint",
+            &p("footprint.csv"),
+        ],
+        &[],
+    );
+    run_ok(
+        &[
+            "obstacle",
+            "--segments",
+            "4",
+            "--out",
+            &p("history.csv"),
+            "--plot",
+            &p("h.svg"),
+        ],
+        &[],
+    );
+    std::fs::write(
+        dir.join("rig.csv"),
+        "pressure_psi,deflection_in,load_lbf,sidewall_bulge_in\n20,0.5,400,0.03\n24,1.0,1100,0.1\n",
+    )
+    .unwrap();
+    run_ok(
+        &[
+            "curve",
+            "--tire",
+            t,
+            "--measured",
+            &p("rig.csv"),
+            "--residuals",
+            &p("residuals.csv"),
+            "--out",
+            &p("curve2.csv"),
+            "--plot",
+            &p("c2.svg"),
+            "--units",
+            "us",
+        ],
+        &[],
+    );
+    let sweep = crate::sweep::fixture(dir, crate::sweep::GRID);
+    let out = dir.join("out");
+    run_ok(
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let mut scanned = 0;
+    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .chain(std::fs::read_dir(&out).unwrap())
+        .map(|e| e.unwrap().path())
+        .filter(|f| f.extension().is_some_and(|e| e == "csv") && !f.ends_with("rig.csv"))
+        .collect();
+    files.sort();
+    for f in &files {
+        for row in common::csv_file(f) {
+            for (col, v) in &row {
+                let x: Option<f64> = v.parse().ok();
+                let bad = v.eq_ignore_ascii_case("nan")
+                    || x.is_some_and(|x| !x.is_finite())
+                        && !(col == "crowding_distance" && x == Some(f64::INFINITY));
+                assert!(!bad, "{}: {col} = {v}", f.display());
+                scanned += 1;
+            }
+        }
+    }
+    assert!(files.len() >= 8, "{files:?}");
+    assert!(scanned > 1000, "{scanned}");
+}

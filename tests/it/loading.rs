@@ -464,3 +464,45 @@ fn coefficients_and_block_solves_satisfy_each_harmonic_block() {
         assert!(worst < 1e-10, "solve_blocks, k = {k}: residual {worst:e}");
     }
 }
+
+/// The solvers' work on the default tire stays what it is (issue 25: a
+/// broken preconditioner or active set would still converge, only slower).
+/// The bounds are 1.25x (Newton, active set) and 1.5x (Krylov) the counts of
+/// today's solver: regression guards on efficiency, not validation.
+#[test]
+fn iteration_counts_stay_bounded() {
+    // (deflection in, linear active-set passes, nonlinear Newton, Krylov), today
+    // 4/5/5, 25/26/27 Newton (17 of them inflation), 72/145/294 Krylov
+    for (h, active, newton, krylov) in [(0.5, 5, 31, 108), (1.0, 6, 33, 218), (1.5, 6, 34, 441)] {
+        let mut t = cooper();
+        let r = report(&t, h * 0.0254);
+        let passes = r.figures.contact_iterations;
+        assert!(
+            (1..=active).contains(&passes),
+            "{h} in: {passes} active-set passes"
+        );
+        t.model.kinematics = tiresweep::model::tire::Kinematics::Nonlinear;
+        let b = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+        let d = Design::new(&t, &b).unwrap();
+        let s = tiresweep::solvers::nonlinear::NonlinearSolver::new(&d, &b).unwrap();
+        let r = s.report(&s.at_deflection(h * 0.0254).unwrap()).unwrap();
+        let c = r
+            .nonlinear
+            .expect("the nonlinear report carries its convergence");
+        assert!(
+            c.newton_iterations >= c.steps && c.newton_iterations <= newton,
+            "{h} in: {} Newton iterations over {} steps",
+            c.newton_iterations,
+            c.steps
+        );
+        assert!(
+            (1..=krylov).contains(&c.krylov_iterations),
+            "{h} in: {} Krylov iterations",
+            c.krylov_iterations
+        );
+        assert!(
+            c.final_decrement_J <= c.tolerance_J,
+            "{h} in: not converged: {c:?}"
+        );
+    }
+}

@@ -124,6 +124,71 @@ fn resume_after_a_kill_gives_the_same_rows() {
     assert_eq!(rows(&results), rows(&full.join("results.csv")));
 }
 
+/// A kill loses at most the batch in flight: killed once three batches (32
+/// designs each on one thread) of 1,600 are written, the folder holds them
+/// and fewer rows than the sweep; the resume computes only the rest and
+/// ends with the uninterrupted run's rows (issue 25).
+#[test]
+fn a_kill_after_several_batches_keeps_them_and_resume_does_the_rest() {
+    let d = tempfile::tempdir().unwrap();
+    let big = fixture(d.path(), GRID);
+    let text = std::fs::read_to_string(&big)
+        .unwrap()
+        .replace(
+            "{ from = \"34 deg\", to = \"40 deg\", steps = 3 }",
+            "{ from = \"34 deg\", to = \"40 deg\", steps = 200 }",
+        )
+        .replace("[4, 6]", "[2, 4, 6, 8]");
+    std::fs::write(&big, text).unwrap();
+    let s = big.to_str().unwrap();
+    let (full, killed) = (d.path().join("full"), d.path().join("killed"));
+    run_ok(&["sweep", s, "--out", full.to_str().unwrap()], &[]);
+    let total = std::fs::read_to_string(full.join("results.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(total, 1600);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tiresweep"))
+        .args([
+            "sweep",
+            s,
+            "--out",
+            killed.to_str().unwrap(),
+            "--threads",
+            "1",
+        ])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let results = killed.join("results.csv");
+    let lines = || std::fs::read_to_string(&results).map_or(0, |t| t.lines().count());
+    while lines() < 1 + 3 * 32 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep ended before the kill"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // the complete rows (a kill inside a write leaves a partial last one,
+    // which the resume cuts)
+    let text = std::fs::read_to_string(&results).unwrap();
+    let kept = text.matches('\n').count() - 1;
+    assert!(kept >= 96 && kept < total, "{kept} rows of {total} kept");
+    run_ok(
+        &["sweep", s, "--out", killed.to_str().unwrap(), "--resume"],
+        &[],
+    );
+    assert_eq!(rows(&results), rows(&full.join("results.csv")));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(killed.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["designs_resumed"], kept);
+    assert_eq!(summary["designs_evaluated_this_run"], total - kept);
+}
+
 #[test]
 fn resume_refuses_a_design_id_outside_the_sweep() {
     let d = tempfile::tempdir().unwrap();

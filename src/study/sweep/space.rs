@@ -142,6 +142,45 @@ seed = 3
     }
 
     #[test]
+    fn sobol_plans_are_nets_in_range_and_scrambled_by_the_seed() {
+        // the first 2^m points of a (scrambled) Sobol sequence put exactly
+        // one point in each interval [i, i + 1) / 2^m of every dimension
+        let spec = sobol(64).unwrap();
+        let space = Space::new(&spec);
+        for d in 0..2 {
+            let mut bins = [0; 64];
+            for &u in &space.fractions[d] {
+                assert!((0.0..1.0).contains(&u));
+                bins[(u * 64.0) as usize] += 1;
+            }
+            assert!(bins.iter().all(|&b| b == 1), "dimension {d}: {bins:?}");
+        }
+        // and the values span their ranges, [from, to)
+        for id in 0..spec.total() {
+            let v = space.values(&spec, id);
+            let a = v[0].as_float().unwrap().to_degrees();
+            let g = v[1].as_float().unwrap();
+            assert!(
+                (30.0..40.0).contains(&a) && (0.5e6..2e6).contains(&g),
+                "{a} {g}"
+            );
+        }
+        // another seed, another scramble: no point in common
+        let other = SweepSpec::from_str(
+            &spec.text.replace("seed = 3", "seed = 4"),
+            &output_names(false),
+        )
+        .unwrap();
+        let o = Space::new(&other);
+        let same = (0..64)
+            .filter(|&i| o.fractions[0][i] == space.fractions[0][i])
+            .count();
+        assert_eq!(same, 0);
+        // scrambled: not the plain Sobol points (0, 1/2, 1/4, 3/4, ...)
+        assert!(space.fractions[0][0] != 0.0 && space.fractions[0][1] != 0.5);
+    }
+
+    #[test]
     fn saltelli_blocks_are_a_b_and_a_with_one_column_of_b() {
         let text = sobol(8).unwrap().text.replace("\"sobol\"", "\"saltelli\"");
         let spec = SweepSpec::from_str(&text, &output_names(false)).unwrap();
