@@ -422,3 +422,50 @@ pub struct ObstacleReport {
     #[serde(flatten)]
     pub figures: RunFigures,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::rk4;
+
+    /// A spring-mass-damper, `x'' + 2 zeta w x' + w^2 x = F/m` (the carriage's
+    /// vertical mode; docs/model.md §10.5), from rest at x = 1 with a constant
+    /// force, against its closed-form response, and RK4's fourth order.
+    #[test]
+    fn rk4_follows_a_damped_oscillator_to_fourth_order() {
+        let (w, zeta, f): (f64, f64, f64) = (2.0 * std::f64::consts::PI * 3.0, 0.1, 4.0);
+        let exact = |t: f64| {
+            let xs = f / (w * w);
+            let wd = w * (1.0 - zeta * zeta).sqrt();
+            let a = 1.0 - xs;
+            let b = zeta * w * a / wd;
+            xs + (-zeta * w * t).exp() * (a * (wd * t).cos() + b * (wd * t).sin())
+        };
+        // states 2 and 3 carry a second, undamped oscillator: all four move
+        let rhs = |_t: f64, y: &[f64; 4], _s: &mut [f64]| -> [f64; 4] {
+            [
+                y[1],
+                f - 2.0 * zeta * w * y[1] - w * w * y[0],
+                y[3],
+                -w * w * y[2],
+            ]
+        };
+        // an end where the phase error shows (at w t = 3 pi only the O(h^5)
+        // amplitude error would)
+        let end = 0.53;
+        let error = |steps: usize| {
+            let h = end / steps as f64;
+            let mut y = [1.0, 0.0, 1.0, 0.0];
+            for i in 0..steps {
+                y = rk4(rhs, i as f64 * h, &y, h, &mut []);
+            }
+            ((y[0] - exact(end)).abs(), (y[2] - (w * end).cos()).abs())
+        };
+        let (coarse, fine) = (error(500), error(1000));
+        assert!(fine.0 < 1e-9 && fine.1 < 1e-8, "{fine:?}");
+        // halving the step divides the error by 2^4
+        for (c, f) in [(coarse.0, fine.0), (coarse.1, fine.1)] {
+            let ratio = c / f;
+            assert!((14.0..18.0).contains(&ratio), "error ratio {ratio}");
+        }
+    }
+}
