@@ -9,8 +9,10 @@ use crate::model::tire::{AngleLaw, Plies, Rubber};
 #[derive(Debug, thiserror::Error)]
 pub enum LaminateError {
     #[error(
-        "plies.end_count/cord_diameter/gauge: cord volume fraction V = {v:.3} at s = {s:.4} m \
-         (cord angle {beta_deg:.1} deg) must lie in [0, 0.9]"
+        "plies.end_count, plies.cord_diameter, plies.gauge: cord volume fraction V = {v:.3} at \
+         s = {s:.4} m (cord angle {beta_deg:.1} deg) must lie in [0, 0.9] (V = n pi d^2 / 4 / \
+         gauge, the ends per width n growing from the crown's as the radius falls: \
+         carcass.crown_radius, carcass.bead_radius and plies.crown_angle set how much)"
     )]
     VolumeFraction { v: f64, s: f64, beta_deg: f64 },
 }

@@ -2,7 +2,9 @@
 //! and sweep files, generated around the embedded cooper tire with extreme,
 //! malformed and missing values. The invariants, for every input:
 //! - exit 0 with finite outputs (no NaN, no null in the JSON), or exit 2 with
-//!   an `error:` line that names a tire key, a sweep key or a flag;
+//!   an `error:` line that names a tire key, a sweep key or a flag (for an
+//!   edited tire file, one of the keys it edited, or `--deflection` for a
+//!   solve that fails there);
 //! - never a panic, never a signal;
 //! - no output file changed when the command fails;
 //! - bounded time (a run past [`TIME_LIMIT`] is a failure).
@@ -329,6 +331,17 @@ proptest! {
         let args = ["load", "--tire", "t.toml", "--deflection", "1 in", "--format", "json", "--footprint", "fp.csv"];
         let ran = run_limited(&args, dir.path());
         check_run(&ran, &args, &[(&fp, SENTINEL)])?;
+        // a refused tire names a key it edited (the flag, for a solve that
+        // fails at the deflection), not just any key (issue 25)
+        if ran.code == Some(2) {
+            let named = edits.iter().any(|(sec, key, _)| ran.stderr.contains(&format!("{sec}.{key}")));
+            prop_assert!(
+                named || ran.stderr.contains("--deflection"),
+                "names none of the edited keys {:?}: {}",
+                edits.iter().map(|e| format!("{}.{}", e.0, e.1)).collect::<Vec<_>>(),
+                ran.stderr
+            );
+        }
     }
 
     /// Flags of the single-design commands with extreme or malformed values.

@@ -256,14 +256,14 @@ fn netting_shapes_are_continuous_across_crown_angles() {
     // far below, no net closes at all
     let e = cooper_at(25.0).unwrap_err();
     assert!(
-        e.contains("no net of cords at crown angle 25.00 deg closes"),
+        e.contains("no net of cords at plies.crown_angle 25.00 deg closes"),
         "{e}"
     );
     // near 0 the shooting overflows: no range of absurd or infinite bounds
     // is offered, only what to raise
     let e = cooper_at(0.01).unwrap_err();
     assert!(
-        e.contains("no net of cords at crown angle 0.01 deg closes")
+        e.contains("no net of cords at plies.crown_angle 0.01 deg closes")
             && e.contains("raise plies.crown_angle")
             && !e.contains("lie between"),
         "{e}"

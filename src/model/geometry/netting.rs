@@ -317,33 +317,33 @@ pub(super) fn shape(
             (l, length)
         }
         NettingClosure::BeadHalfWidth(z_b) => {
-            let (rho_m, length) = shoot_max_width(
-                |rm, steps| make(rm).trace(rho_b, steps),
-                rho_b,
-                rho_c,
-                z_b,
-            )
-            .map_err(|range| {
-                // a range the shooting found only by overflowing (a crown
-                // angle near 0: the net barely turns) is no range to offer
-                let range = range.filter(|&(lo, hi): &(f64, f64)| {
-                    lo.is_finite() && hi.is_finite() && lo.abs().max(hi.abs()) <= 10.0 * rho_c
-                });
-                GeometryError::NoNettingShape(match range {
-                    Some((lo, hi)) => format!(
-                        "carcass.bead_half_width = {z_b:.4} m is not reachable from crown radius \
-                         {rho_c:.4} m at crown angle {:.2} deg to bead radius {rho_b:.4} m; \
+            let (rho_m, length) =
+                shoot_max_width(|rm, steps| make(rm).trace(rho_b, steps), rho_b, rho_c, z_b)
+                    .map_err(|range| {
+                        // a range the shooting found only by overflowing (a crown
+                        // angle near 0: the net barely turns) is no range to offer
+                        let range = range.filter(|&(lo, hi): &(f64, f64)| {
+                            lo.is_finite()
+                                && hi.is_finite()
+                                && lo.abs().max(hi.abs()) <= 10.0 * rho_c
+                        });
+                        GeometryError::NoNettingShape(match range {
+                            Some((lo, hi)) => format!(
+                                "carcass.bead_half_width = {z_b:.4} m is not reachable from \
+                         carcass.crown_radius {rho_c:.4} m at plies.crown_angle {:.2} deg to \
+                         carcass.bead_radius {rho_b:.4} m; \
                          reachable bead half-widths lie between {lo:.4} m and {hi:.4} m",
-                        beta_c.to_degrees()
-                    ),
-                    None => format!(
-                        "no net of cords at crown angle {:.2} deg closes from crown radius \
-                         {rho_c:.4} m to bead radius {rho_b:.4} m (carcass.bead_half_width = \
+                                beta_c.to_degrees()
+                            ),
+                            None => format!(
+                                "no net of cords at plies.crown_angle {:.2} deg closes from \
+                         carcass.crown_radius {rho_c:.4} m to carcass.bead_radius {rho_b:.4} m \
+                         (carcass.bead_half_width = \
                          {z_b:.4} m); raise plies.crown_angle or carcass.bead_radius",
-                        beta_c.to_degrees()
-                    ),
-                })
-            })?;
+                                beta_c.to_degrees()
+                            ),
+                        })
+                    })?;
             (make(rho_m), length)
         }
     };

@@ -50,9 +50,12 @@ impl TreadSurface {
         let mw = d.midline.max_width_point().s;
         if surface(d, mw).2 < half {
             return Err(ModelError::Contact(format!(
-                "tread.width = {:.4} m is wider than the tire section ({:.4} m at the tread surface)",
+                "tread.width = {:.4} m is wider than the tire section ({:.4} m at the tread surface, \
+                 whose shape tread.surface_radius = {:.4} m and tread.crown_thickness = {:.4} m set)",
                 d.tire.tread.width,
-                2.0 * surface(d, mw).2
+                2.0 * surface(d, mw).2,
+                d.tire.tread.surface_radius,
+                d.tire.tread.crown_thickness
             )));
         }
         // z_t rises from 0 at the crown: bisect for the shoulder
