@@ -1,6 +1,6 @@
 //! `tiresweep fit`: a tire's uncertain keys fitted to rig data.
 
-use crate::model::tire::{self, Tire};
+use crate::model::tire;
 use crate::model::units::{IN, LBF};
 use crate::report::columns::System;
 use crate::report::{output, plot};
@@ -42,8 +42,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let format = plot::ImageFormat::of("--plot", &a.plot)?;
-    let table = crate::study::sweep::pick::table_with(&a.tire, &a.set)?;
-    let start = Tire::from_table(table.clone())?;
+    let (table, start) = crate::study::sweep::pick::table_with(&a.tire, &a.set)?;
     let mut params: Vec<Parameter> = vec![];
     for spec in &a.fit {
         let p = Parameter::parse(spec, &table, &start)?;
@@ -109,23 +108,17 @@ fn summary(fit: &Fit, r: &FitReport, sys: System) -> String {
         "{:<24} {:>16} {:>16} {:>16}  95 % interval\n",
         "key", "start", "fitted", "std error"
     );
-    for (p, &x) in fit.params.iter().zip(&r.values) {
-        let f = &r.fitted[&p.key];
-        let num = |v: &serde_json::Value| v.as_f64().map(|v| p.show(v));
-        let se = num(&f["std_error"]).unwrap_or_else(|| "-".into());
-        let ci = match f["ci95"].as_array() {
-            Some(c) => format!(
-                "[{}, {}]",
-                num(&c[0]).unwrap_or_default(),
-                num(&c[1]).unwrap_or_default()
-            ),
-            None => "-".into(),
-        };
+    for (p, f) in fit.params.iter().zip(&r.fitted) {
+        let se = f.std_error.map_or_else(|| "-".into(), |v| p.show(v));
+        let ci = f.ci95.map_or_else(
+            || "-".into(),
+            |[a, b]| format!("[{}, {}]", p.show(a), p.show(b)),
+        );
         s += &format!(
             "{:<24} {:>16} {:>16} {:>16}  {ci}\n",
             p.key,
             p.show(p.start),
-            p.show(x),
+            p.show(f.value),
             se
         );
     }

@@ -306,6 +306,17 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_quantity_key_of_the_tire_file_has_a_range() {
+        // list studies and `fit` check a key's values against its range
+        for (key, kind) in crate::model::tire::KEYS {
+            if let crate::model::tire::KeyKind::Quantity(d) = kind {
+                let l = find(key).unwrap_or_else(|| panic!("{key} has no range"));
+                assert_eq!(l.dim, *d, "{key}");
+            }
+        }
+    }
+
+    #[test]
     fn every_name_is_unique_and_every_range_is_ordered() {
         let all: Vec<&Limit> = TIRE_KEYS
             .iter()

@@ -149,16 +149,13 @@ pub fn output(si_name: &str, sys: System) -> Column {
     if sys == System::Si {
         return same();
     }
+    let (stem, unit) = split_unit(si_name);
     SUFFIXES
         .iter()
-        .find_map(|&(si, us, f)| {
-            si_name
-                .strip_suffix(si)
-                .filter(|stem| !stem.is_empty())
-                .map(|stem| Column {
-                    name: format!("{stem}{us}"),
-                    unit_si: f,
-                })
+        .find(|s| s.0 == unit)
+        .map(|&(_, us, f)| Column {
+            name: format!("{stem}{us}"),
+            unit_si: f,
         })
         .unwrap_or_else(same)
 }

@@ -7,7 +7,7 @@ use tiresweep::model::basis::BasisTables;
 use tiresweep::model::tire::Tire;
 use tiresweep::study::rig::RigData;
 use tiresweep::study::rig::compare;
-use tiresweep::study::rig::fit::{Fit, FitReport, Parameter};
+use tiresweep::study::rig::fit::{Fit, FitReport, Fitted, Parameter};
 
 /// The coarse cooper tire's table with `sets` applied (SI values).
 fn table(dir: &std::path::Path, sets: &[(&str, f64)]) -> toml::Table {
@@ -60,8 +60,8 @@ fn fit(dir: &std::path::Path, rig: &RigData, ranges: &[&str]) -> FitReport {
     .unwrap()
 }
 
-fn value(r: &FitReport, key: &str, field: &str) -> serde_json::Value {
-    r.fitted[key][field].clone()
+fn fitted<'r>(r: &'r FitReport, key: &str) -> &'r Fitted {
+    r.key(key).unwrap_or_else(|| panic!("{key} not fitted"))
 }
 
 #[test]
@@ -80,7 +80,7 @@ fn recovers_changed_keys_from_clean_data() {
     assert!(r.converged, "{}", r.termination);
     assert!(r.start_rms_relative_residual > 0.03);
     for (k, t) in KEYS.iter().zip(TRUTH) {
-        let v = value(&r, k, "value").as_f64().unwrap();
+        let v = fitted(&r, k).value;
         assert!((v / t - 1.0).abs() < 0.01, "{k}: {v} against {t}");
     }
     assert!(
@@ -126,10 +126,11 @@ fn noisy_fits_land_near_the_truth_and_their_intervals_cover_it() {
         );
         assert!(r.converged, "seed {seed}: {}", r.termination);
         for (k, (key, t)) in KEYS.iter().zip(TRUTH).enumerate() {
-            let v = value(&r, key, "value").as_f64().unwrap();
+            let v = fitted(&r, key).value;
             assert!((v / t - 1.0).abs() < 0.05, "seed {seed}, {key}: {v}");
-            let ci = value(&r, key, "ci95");
-            let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+            let [lo, hi] = fitted(&r, key)
+                .ci95
+                .expect("an interior fit has an interval");
             assert!(lo < v && v < hi, "seed {seed}, {key}: {lo} {v} {hi}");
             covered[k] += usize::from(lo <= t && t <= hi);
         }
@@ -204,8 +205,8 @@ fn keys_the_data_cannot_separate_or_do_not_move_are_warned_of() {
         "{:?}",
         r.warnings
     );
-    assert!(value(&r, "plies.breaking_strength", "std_error").is_null());
-    let v = value(&r, KEYS[0], "value").as_f64().unwrap();
+    assert!(fitted(&r, "plies.breaking_strength").std_error.is_none());
+    let v = fitted(&r, KEYS[0]).value;
     assert!((v / TRUTH[0] - 1.0).abs() < 0.01, "{v}");
 }
 
@@ -287,6 +288,14 @@ fn the_fitted_tire_file_reproduces_the_rig_rows() {
         assert!(j.get(key).is_some(), "fit.json lacks {key}");
     }
     assert_eq!(j["residuals"].as_array().unwrap().len(), 20);
+    // `fitted`: an object by key, in --fit order, SI values
+    let keys: Vec<&String> = j["fitted"].as_object().unwrap().keys().collect();
+    assert_eq!(keys, KEYS);
+    for (k, t) in KEYS.iter().zip(TRUTH) {
+        let f = &j["fitted"][k];
+        assert!((f["value"].as_f64().unwrap() / t - 1.0).abs() < 1e-6, "{f}");
+        assert!(f["std_error"].is_number() && f["ci95"].as_array().is_some_and(|c| c.len() == 2));
+    }
     assert!(std::fs::read_to_string(&plot).unwrap().contains("<svg"));
     // `load` on the fitted tire gives each row's model value again
     for r in j["residuals"].as_array().unwrap().iter().step_by(3) {

@@ -185,7 +185,7 @@ fn bad_list_studies_are_refused_before_any_design_runs() {
         ),
         ("inflation.pressure\n20\n", "did you mean \"20 psi\""),
         ("plies.crown_angel_deg\n36\n", "not a tire-file key"),
-        ("plies.count\n3\n", "design 0 (line 2)"),
+        ("plies.count\n3\n", "design 0 (its first row)"),
     ] {
         let f = list_sweep(d, list);
         run_fails(&["sweep", f.to_str().unwrap(), "--out", o], needle);

@@ -55,6 +55,35 @@ pub fn rows(path: &Path) -> BTreeSet<String> {
         .collect()
 }
 
+/// Run `sweep SWEEP --out OUT --threads 1` and kill it (SIGKILL) once its
+/// results.csv has more than `lines` lines; whether it was still running.
+fn kill_sweep_after(sweep: &str, out: &Path, lines: usize) -> bool {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tiresweep"))
+        .args([
+            "sweep",
+            sweep,
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "1",
+        ])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let results = out.join("results.csv");
+    let count = || std::fs::read_to_string(&results).map_or(0, |t| t.lines().count());
+    while count() <= lines {
+        if child.try_wait().unwrap().is_some() {
+            return false;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    let running = child.try_wait().unwrap().is_none();
+    let _ = child.kill();
+    child.wait().unwrap();
+    running
+}
+
 #[test]
 fn resume_after_a_kill_gives_the_same_rows() {
     let d = tempfile::tempdir().unwrap();
@@ -97,26 +126,8 @@ fn resume_after_a_kill_gives_the_same_rows() {
     assert_eq!(summary["designs_evaluated_this_run"], 7);
     // and a real kill at a random moment, then resume
     let killed = d.path().join("killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tiresweep"))
-        .args([
-            "sweep",
-            s,
-            "--out",
-            killed.to_str().unwrap(),
-            "--threads",
-            "1",
-        ])
-        .spawn()
-        .unwrap();
+    kill_sweep_after(s, &killed, 2);
     let results = killed.join("results.csv");
-    for _ in 0..2000 {
-        if std::fs::read_to_string(&results).is_ok_and(|t| t.lines().count() > 2) {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    let _ = child.kill();
-    let _ = child.wait();
     run_ok(
         &["sweep", s, "--out", killed.to_str().unwrap(), "--resume"],
         &[],
@@ -149,29 +160,11 @@ fn a_kill_after_several_batches_keeps_them_and_resume_does_the_rest() {
         .count()
         - 1;
     assert_eq!(total, 1600);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tiresweep"))
-        .args([
-            "sweep",
-            s,
-            "--out",
-            killed.to_str().unwrap(),
-            "--threads",
-            "1",
-        ])
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    assert!(
+        kill_sweep_after(s, &killed, 3 * 32),
+        "the sweep ended before the kill"
+    );
     let results = killed.join("results.csv");
-    let lines = || std::fs::read_to_string(&results).map_or(0, |t| t.lines().count());
-    while lines() < 1 + 3 * 32 {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the sweep ended before the kill"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(1));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
     // the complete rows (a kill inside a write leaves a partial last one,
     // which the resume cuts)
     let text = std::fs::read_to_string(&results).unwrap();

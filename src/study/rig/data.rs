@@ -312,8 +312,8 @@ fn row(
     // the controlled quantity is the model's input, the other one is
     // compared; with both, `given` says which the rig controlled
     match (deflection, load, given) {
-        (Some(_), Some(_), None) | (Some(_), _, Some(Quantity::Deflection)) => {
-            r.given = Given::Deflection(deflection.unwrap_or_default());
+        (Some(h), _, None | Some(Quantity::Deflection)) => {
+            r.given = Given::Deflection(h);
             if let Some(f) = load {
                 r.measured.insert(0, (Quantity::Load, f));
             }
@@ -324,7 +324,6 @@ fn row(
                 r.measured.insert(0, (Quantity::Deflection, h));
             }
         }
-        (Some(h), None, None) => r.given = Given::Deflection(h),
         (None, None, None) => {}
         (_, _, Some(q)) => bail_input!(
             "{shown}:{line}: `given` is {}, but the row has no {0}",
@@ -345,4 +344,44 @@ fn row(
         );
     }
     Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn what_a_row_gives_decides_what_it_is_compared_on() {
+        let text = "label,pressure_psi,deflection_in,load_lbf,given,crown_growth_mm,sidewall_bulge_in\n\
+                    a,20,1.0,650,,,0.1\n\
+                    b,20,1.0,650,load,,\n\
+                    c,20,,650,,,0.1\n\
+                    d,24,,,,2.5,\n";
+        let rig = RigData::parse(text, "r.csv").unwrap();
+        let r = &rig.rows;
+        assert_eq!(r[0].given, Given::Deflection(0.0254));
+        assert_eq!(
+            r[0].measured.iter().map(|m| m.0).collect::<Vec<_>>(),
+            [Quantity::Load, Quantity::SidewallBulge]
+        );
+        assert!((r[0].measured[0].1 - 650.0 * units::LBF).abs() < 1e-9);
+        // the rig controlled the load: the deflection is compared
+        assert_eq!(r[1].given, Given::Load(650.0 * units::LBF));
+        assert_eq!(r[1].measured, [(Quantity::Deflection, 0.0254)]);
+        assert_eq!(r[2].given, Given::Load(650.0 * units::LBF));
+        assert_eq!(r[3].given, Given::Inflation);
+        assert_eq!(r[3].measured, [(Quantity::CrownGrowth, 2.5e-3)]);
+        assert_eq!((r[3].line, r[3].label.as_str()), (5, "d"));
+        assert_eq!(rig.points(), 5);
+        let e = RigData::parse(
+            "pressure_psi,deflection_in,sidewall_bulge_in,given\n20,1,0.1,load\n",
+            "r.csv",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("r.csv:2: `given` is load, but the row has no load"),
+            "{e}"
+        );
+    }
 }

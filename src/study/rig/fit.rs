@@ -301,6 +301,9 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
 /// One fitted key (SI).
 #[derive(Clone, Debug, Serialize)]
 pub struct Fitted {
+    /// The key (fit.json's name for this object).
+    #[serde(skip)]
+    pub key: String,
     pub value: f64,
     pub start: f64,
     pub bounds: [f64; 2],
@@ -327,7 +330,9 @@ pub struct FitReport {
     pub tire: String,
     pub data: String,
     pub kinematics: &'static str,
-    pub fitted: serde_json::Map<String, serde_json::Value>,
+    /// In `--fit` order; fit.json writes them as an object by key.
+    #[serde(serialize_with = "by_key")]
+    pub fitted: Vec<Fitted>,
     pub correlation: Correlation,
     pub residuals: Vec<Residual>,
     pub rms_relative_residual: f64,
@@ -339,9 +344,23 @@ pub struct FitReport {
     pub termination: String,
     pub warnings: Vec<String>,
     #[serde(skip)]
-    pub values: Vec<f64>,
-    #[serde(skip)]
     pub start_residuals: Vec<Residual>,
+}
+
+fn by_key<S: serde::Serializer>(f: &[Fitted], s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.collect_map(f.iter().map(|f| (&f.key, f)))
+}
+
+impl FitReport {
+    /// The fitted key `key`.
+    pub fn key(&self, key: &str) -> Option<&Fitted> {
+        self.fitted.iter().find(|f| f.key == key)
+    }
+
+    /// The fitted values in `--fit` order (SI).
+    pub fn values(&self) -> Vec<f64> {
+        self.fitted.iter().map(|f| f.value).collect()
+    }
 }
 
 /// A fit's set-up: the start tire (its table), the keys and the data.
@@ -388,7 +407,13 @@ impl Fit<'_> {
         let points = compare::points(&tire, &basis, self.rig)
             .map_err(|e| input_err!("at the fitted values: {e}"))?;
         let residuals = compare::residuals(self.rig, &points, mode);
-        let r0 = problem.residuals_at_y(&y);
+        // the weighted relative residuals of the solution, as the loop's
+        let r0 = DVector::from_iterator(
+            residuals.len(),
+            residuals
+                .iter()
+                .map(|r| r.weight.sqrt() * r.relative_residual),
+        );
         let j = problem.jacobian_y(&y, &r0);
         let stats = Statistics::new(&j, &r0);
         let converged = report.termination.was_successful();
@@ -400,7 +425,7 @@ impl Fit<'_> {
             ));
         }
         warnings.extend(self.warnings(&y, &stats));
-        let mut fitted = serde_json::Map::new();
+        let mut fitted = vec![];
         for (k, p) in self.params.iter().enumerate() {
             let t = student_t_975(stats.dof);
             // the Jacobian's covariance holds at an interior minimum only
@@ -413,15 +438,15 @@ impl Fit<'_> {
                 Some(s) => (Some(s), Some([x[k] - t * s, x[k] + t * s])),
                 None => (None, None),
             };
-            let f = Fitted {
+            fitted.push(Fitted {
+                key: p.key.clone(),
                 value: x[k],
                 start: p.start,
                 bounds: [p.lo, p.hi],
                 scale: if p.log { "log" } else { "linear" },
                 std_error,
                 ci95,
-            };
-            fitted.insert(p.key.clone(), serde_json::to_value(f)?);
+            });
         }
         Ok(FitReport {
             tire: start_tire.name.clone(),
@@ -437,11 +462,11 @@ impl Fit<'_> {
             residuals,
             degrees_of_freedom: stats.dof,
             iterations: problem.jacobians.load(Ordering::Relaxed),
+            // the loop's and the Jacobian's, plus the start and the solution
             evaluations: problem.evaluations.load(Ordering::Relaxed) + 2,
             converged,
             termination: termination(&report.termination),
             warnings,
-            values: x,
             start_residuals,
         })
     }
@@ -499,7 +524,7 @@ impl Fit<'_> {
     /// file wrote it in: a complete tire file that `load` reads.
     pub fn fitted_toml(&self, r: &FitReport) -> Result<String> {
         let mut t = self.table.clone();
-        for (p, &x) in self.params.iter().zip(&r.values) {
+        for (p, x) in self.params.iter().zip(r.values()) {
             let v = if p.unit.is_empty() {
                 toml::Value::Float(x)
             } else {

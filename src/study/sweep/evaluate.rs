@@ -69,7 +69,8 @@ pub(crate) fn design_report(
     cache: &Cache,
 ) -> Outcome<crate::solvers::loading::LoadReport> {
     with_shell(tire, cache, |_, s| {
-        match spec.load {
+        // the first case: the one the page draws
+        match spec.loads[0] {
             LoadCase::Deflection(h) => s.report_at_deflection(h),
             LoadCase::Load(f) => s.report_at_load(f),
         }

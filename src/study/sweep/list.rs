@@ -7,7 +7,7 @@
 use crate::model::error::Result;
 use crate::model::limits::{self, MAX_DESIGNS};
 use crate::model::tire::{self, KeyKind};
-use crate::model::units::{self, Dim};
+use crate::model::units;
 use crate::{bail_input, input_err};
 
 /// The copy of the list an output folder keeps beside `sweep.toml`: what
@@ -116,11 +116,8 @@ fn cell_value(
                     cell.to_string(),
                 ),
             };
-            if limits::find(key).is_some() {
-                limits::check(key, at, si, &written).map_err(|e| input_err!("{e}"))?;
-            } else if !si.is_finite() || (dim != Dim::Dimensionless && si < 0.0) {
-                bail_input!("{at}: {cell:?} is not a valid value");
-            }
+            // every quantity key has a range (model::limits' tests)
+            limits::check(key, at, si, &written).map_err(|e| input_err!("{e}"))?;
             toml::Value::Float(si)
         }
         KeyKind::Integer => toml::Value::Integer(

@@ -53,11 +53,12 @@ pub(crate) fn parse_set(text: &str) -> Result<(String, toml::Value)> {
 /// A tire (embedded name or file) with `--set` overrides applied to its
 /// table; a value the tire cannot take is an error naming the key.
 pub(crate) fn tire_with(name: &str, sets: &[String]) -> Result<Tire> {
-    Tire::from_table(table_with(name, sets)?).map_err(|e| input_err!("--set: {e}"))
+    Ok(table_with(name, sets)?.1)
 }
 
-/// The table of [`tire_with`], each override checked on its own.
-pub(crate) fn table_with(name: &str, sets: &[String]) -> Result<toml::Table> {
+/// The table of [`tire_with`], each override checked on its own, and the
+/// tire it resolves to.
+pub(crate) fn table_with(name: &str, sets: &[String]) -> Result<(toml::Table, Tire)> {
     let text = Tire::source_text(name).map_err(|e| input_err!("{e}"))?;
     let mut table: toml::Table = text.parse().map_err(|e| input_err!("tire {name}: {e}"))?;
     // the base tire's own errors first, unmasked by an override
@@ -70,8 +71,8 @@ pub(crate) fn table_with(name: &str, sets: &[String]) -> Result<toml::Table> {
         crate::model::values::set_path(&mut one, &key, value.clone());
         Tire::from_table(one).map_err(|e| input_err!("--set {key}={value}: {e}"))?;
     }
-    Tire::from_table(table.clone()).map_err(|e| input_err!("--set: {e}"))?;
-    Ok(table)
+    let tire = Tire::from_table(table.clone()).map_err(|e| input_err!("--set: {e}"))?;
+    Ok((table, tire))
 }
 
 /// One design of a sweep output directory.

@@ -169,8 +169,6 @@ pub struct SweepSpec {
     pub tire_name: String,
     /// The base tire as a TOML table; axes set keys in it.
     pub base: toml::Table,
-    /// The first load case (the one of a single-case sweep).
-    pub load: LoadCase,
     /// Every load case, in the file's order (`[load]` with a list): a
     /// design is solved at each.
     pub loads: Vec<LoadCase>,
@@ -314,7 +312,10 @@ impl SweepSpec {
         Self::from_str_in(text, outputs, ListAt::Beside(Path::new("")))
     }
 
-    /// [`Self::from_str`] with a list study's file read from `list`.
+    /// [`Self::from_str`] with a list study's file read from `list`. With
+    /// several load cases the names objectives and constraints may use are
+    /// the per-case ones ([`super::outputs::case_output_names`]), not
+    /// `outputs`.
     pub fn from_str_in(text: &str, outputs: &[String], list: ListAt) -> Result<SweepSpec> {
         let r: raw::Sweep = toml::from_str(text).map_err(|e| input_err!("{e}"))?;
         let tire_text = Tire::source_text(&r.tire).map_err(|e| input_err!("tire: {e}"))?;
@@ -358,7 +359,6 @@ impl SweepSpec {
                 .collect(),
             _ => bail_input!("[load]: give exactly one of deflection, load"),
         };
-        let load = loads[0];
         let case_outputs;
         let outputs = if loads.len() > 1 {
             case_outputs = super::outputs::case_output_names(loads.len(), r.obstacle.is_some());
@@ -394,7 +394,8 @@ impl SweepSpec {
             for (a, v) in axes.iter().zip(first) {
                 set_path(&mut t0, &a.path, v);
             }
-            Tire::from_table(t0).map_err(|e| input_err!("{shown}, design 0 (line 2): {e}"))?;
+            Tire::from_table(t0)
+                .map_err(|e| input_err!("{shown}, design 0 (its first row): {e}"))?;
             list_text = Some(t);
         } else if r.axes.is_empty() {
             bail_input!("[axes]: give at least one axis");
@@ -427,7 +428,6 @@ impl SweepSpec {
             text: text.to_string(),
             tire_name: r.tire,
             base,
-            load,
             loads,
             axes,
             method,
