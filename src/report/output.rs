@@ -10,35 +10,68 @@ use serde::Serialize;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// One row of a person-readable table: label, SI value, SI unit, and the
-/// customary unit shown beside it.
-/// In `us` the customary unit comes first and SI beside it.
-fn row(
-    out: &mut String,
-    sys: System,
-    label: &str,
-    si: f64,
-    dim: Dim,
-    si_unit: &str,
-    alt: Option<&str>,
-) {
-    match sys {
-        System::Si => {
-            let _ = write!(out, "  {label:<30} {si:>12.5e} {si_unit:<7}");
-            if let Some(u) = alt {
-                let _ = write!(out, " ({:.4} {u})", to_unit(si, dim, u));
-            }
-        }
-        System::Us => {
-            let u = columns::shown_unit(dim, sys);
-            let _ = write!(
-                out,
-                "  {label:<30} {:>12.5e} {u:<7} ({si:.5e} {si_unit})",
-                to_unit(si, dim, u)
-            );
-        }
+/// `x` to six significant digits, positional (`345.440`, `2.85807`,
+/// `0.832454`), in exponent form only far from 1 (below 1e-4 or from 1e9).
+fn significant(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
     }
-    out.push('\n');
+    let e = x.abs().log10().floor() as i32;
+    if (-4..9).contains(&e) {
+        format!("{x:.*}", (5 - e).max(0) as usize)
+    } else {
+        format!("{x:.5e}")
+    }
+}
+
+/// The SI units a table picks among for a value of `dim`, smallest first:
+/// the largest whose number is at least 1 is shown (engineering notation
+/// with the unit prefixes an engineer reads: 345.440 mm, 137.895 kPa,
+/// 4.88396 kN).
+fn si_ladder(dim: Dim) -> &'static [(&'static str, f64)] {
+    match dim {
+        Dim::Length => &[("mm", 1e-3), ("m", 1.0)],
+        Dim::Pressure => &[("Pa", 1.0), ("kPa", 1e3), ("MPa", 1e6), ("GPa", 1e9)],
+        Dim::Force => &[("N", 1.0), ("kN", 1e3)],
+        Dim::Stiffness => &[("N/m", 1.0), ("kN/m", 1e3)],
+        Dim::Area => &[("mm^2", 1e-6), ("cm^2", 1e-4), ("m^2", 1.0)],
+        _ => &[],
+    }
+}
+
+/// A value as a table shows it in `sys`: number and unit.
+fn reading(si: f64, dim: Dim, sys: System) -> (String, &'static str) {
+    let ladder = si_ladder(dim);
+    let (u, f) = match sys {
+        System::Si if !ladder.is_empty() => *ladder
+            .iter()
+            .rev()
+            .find(|(_, f)| si.abs() >= *f)
+            .unwrap_or(&ladder[0]),
+        System::Us if dim == Dim::Area => ("in^2", 0.0254 * 0.0254),
+        _ => {
+            let u = columns::shown_unit(dim, sys);
+            (u, to_unit(1.0, dim, u).recip())
+        }
+    };
+    (significant(si / f), u)
+}
+
+/// One row of a person-readable table: label, the value in the table's
+/// system, and beside it the value in the other system's unit `alt`.
+fn row(out: &mut String, sys: System, label: &str, si: f64, dim: Dim, alt: &str) {
+    let (v, u) = reading(si, dim, sys);
+    let other = match sys {
+        System::Si if dim == Dim::Area => significant(si / (0.0254 * 0.0254)),
+        System::Si => significant(to_unit(si, dim, alt)),
+        System::Us => reading(si, dim, System::Si).0,
+    };
+    let other_unit = match sys {
+        System::Si if dim == Dim::Area => "in^2",
+        System::Si => alt,
+        System::Us => reading(si, dim, System::Si).1,
+    };
+    let _ = writeln!(out, "  {label:<30} {v:>12} {u:<7} ({other} {other_unit})");
 }
 
 /// The short table printed by `tiresweep inflate`.
@@ -56,23 +89,14 @@ pub(crate) fn inflation_table(rep: &InflationReport, sys: System) -> String {
             Some(c) => format!(", nonlinear: {} Newton iterations", c.newton_iterations),
         }
     );
-    row(
-        &mut s,
-        sys,
-        "pressure",
-        r.pressure_Pa,
-        Dim::Pressure,
-        "Pa",
-        Some("psi"),
-    );
+    row(&mut s, sys, "pressure", r.pressure_Pa, Dim::Pressure, "psi");
     row(
         &mut s,
         sys,
         "crown radius",
         r.crown_radius_m,
         Dim::Length,
-        "m",
-        Some("in"),
+        "in",
     );
     row(
         &mut s,
@@ -80,8 +104,7 @@ pub(crate) fn inflation_table(rep: &InflationReport, sys: System) -> String {
         "max-width radius",
         r.rho_max_width_m,
         Dim::Length,
-        "m",
-        Some("in"),
+        "in",
     );
     row(
         &mut s,
@@ -89,8 +112,7 @@ pub(crate) fn inflation_table(rep: &InflationReport, sys: System) -> String {
         "crown growth",
         r.crown_growth_m,
         Dim::Length,
-        "m",
-        Some("mm"),
+        "in",
     );
     row(
         &mut s,
@@ -98,8 +120,7 @@ pub(crate) fn inflation_table(rep: &InflationReport, sys: System) -> String {
         "section width growth",
         r.section_width_growth_m,
         Dim::Length,
-        "m",
-        Some("mm"),
+        "in",
     );
     // membrane forces per length share the unit of a stiffness
     for (label, v) in [
@@ -107,7 +128,7 @@ pub(crate) fn inflation_table(rep: &InflationReport, sys: System) -> String {
         ("crown N_theta", r.crown_N_theta_N_per_m),
         ("bead N_s", r.bead_N_s_N_per_m),
     ] {
-        row(&mut s, sys, label, v, Dim::Stiffness, "N/m", Some("lbf/in"));
+        row(&mut s, sys, label, v, Dim::Stiffness, "lbf/in");
     }
     row(
         &mut s,
@@ -115,8 +136,7 @@ pub(crate) fn inflation_table(rep: &InflationReport, sys: System) -> String {
         "bead tension",
         r.bead_tension_N,
         Dim::Force,
-        "N",
-        Some("lbf"),
+        "lbf",
     );
     row(
         &mut s,
@@ -124,8 +144,7 @@ pub(crate) fn inflation_table(rep: &InflationReport, sys: System) -> String {
         "crown cord tension",
         r.crown_cord_tension_N,
         Dim::Force,
-        "N",
-        Some("lbf"),
+        "lbf",
     );
     s
 }
@@ -163,27 +182,17 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "pressure",
         rep.inflation.pressure_Pa,
         Dim::Pressure,
-        "Pa",
-        Some("psi"),
+        "psi",
     );
-    row(
-        &mut s,
-        sys,
-        "deflection",
-        r.deflection_m,
-        Dim::Length,
-        "m",
-        Some("in"),
-    );
-    row(&mut s, sys, "load", r.load_N, Dim::Force, "N", Some("lbf"));
+    row(&mut s, sys, "deflection", r.deflection_m, Dim::Length, "in");
+    row(&mut s, sys, "load", r.load_N, Dim::Force, "lbf");
     row(
         &mut s,
         sys,
         "vertical stiffness",
         r.vertical_stiffness_N_per_m,
         Dim::Stiffness,
-        "N/m",
-        Some("lbf/in"),
+        "lbf/in",
     );
     row(
         &mut s,
@@ -191,8 +200,7 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "patch half-length",
         r.patch_half_length_m,
         Dim::Length,
-        "m",
-        Some("in"),
+        "in",
     );
     row(
         &mut s,
@@ -200,30 +208,23 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "patch width",
         r.patch_width_m,
         Dim::Length,
-        "m",
-        Some("in"),
+        "in",
     );
-    let in2 = r.contact_area_m2 / 0.0254f64.powi(2);
-    let _ = match sys {
-        System::Si => writeln!(
-            s,
-            "  {:<30} {:>12.5e} m^2     ({in2:.3} in^2)",
-            "contact area", r.contact_area_m2
-        ),
-        System::Us => writeln!(
-            s,
-            "  {:<30} {in2:>12.5e} in^2    ({:.5e} m^2)",
-            "contact area", r.contact_area_m2
-        ),
-    };
+    row(
+        &mut s,
+        sys,
+        "contact area",
+        r.contact_area_m2,
+        Dim::Area,
+        "in2",
+    );
     row(
         &mut s,
         sys,
         "mean contact pressure",
         r.mean_contact_pressure_Pa,
         Dim::Pressure,
-        "Pa",
-        Some("psi"),
+        "psi",
     );
     row(
         &mut s,
@@ -231,8 +232,7 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "max contact pressure",
         r.max_contact_pressure_Pa,
         Dim::Pressure,
-        "Pa",
-        Some("psi"),
+        "psi",
     );
     let _ = writeln!(
         s,
@@ -245,8 +245,7 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "crown deflection",
         r.crown_deflection_m,
         Dim::Length,
-        "m",
-        Some("in"),
+        "in",
     );
     row(
         &mut s,
@@ -254,29 +253,53 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "sidewall bulge",
         r.sidewall_bulge_m,
         Dim::Length,
-        "m",
-        Some("in"),
+        "in",
     );
+    // the crown band first: the overall peak sits at the clamped bead edge
+    // of the Ritz basis (docs/model.md §9.2), a modelling artefact
+    for (zone, t, safety) in [
+        (
+            "crown band",
+            r.max_cord_tension_crown_N,
+            r.cord_safety_factor_crown,
+        ),
+        (
+            "sidewall",
+            r.max_cord_tension_sidewall_N,
+            r.cord_safety_factor_sidewall,
+        ),
+        (
+            "bead zone",
+            r.max_cord_tension_bead_N,
+            r.cord_safety_factor_bead,
+        ),
+    ] {
+        row(
+            &mut s,
+            sys,
+            &format!("cord tension, {zone}"),
+            t,
+            Dim::Force,
+            "lbf",
+        );
+        if let Some(f) = safety {
+            let _ = writeln!(s, "  {:<30} {:>12}", "  safety factor", significant(f));
+        }
+    }
+    let (at, unit) = reading(r.max_cord_tension_s_m, Dim::Length, sys);
     row(
         &mut s,
         sys,
-        "max cord tension",
+        "max cord tension, anywhere",
         r.max_cord_tension_N,
         Dim::Force,
-        "N",
-        Some("lbf"),
+        "lbf",
     );
     let _ = writeln!(
         s,
-        "  {:<30} ply {} at s = {:.4} {}, theta = {:.1} deg",
+        "  {:<30} ply {} at s = {at} {unit}, theta = {:.1} deg",
         "  (where)",
         r.max_cord_tension_ply,
-        to_unit(
-            r.max_cord_tension_s_m,
-            Dim::Length,
-            columns::shown_unit(Dim::Length, sys)
-        ),
-        columns::shown_unit(Dim::Length, sys),
         r.max_cord_tension_theta_rad.to_degrees()
     );
     row(
@@ -285,8 +308,7 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "max interply shear",
         r.max_interply_shear_Pa,
         Dim::Pressure,
-        "Pa",
-        Some("psi"),
+        "psi",
     );
     s
 }
@@ -532,6 +554,12 @@ pub(crate) struct CurveRow {
     /// The inflation pressure (`curve --measured` draws one curve per
     /// pressure of its data).
     pub pressure_Pa: f64,
+    /// The cord tension by zone (the overall peak, above, is the bead
+    /// clamp's in most designs): appended, so earlier columns keep their
+    /// places.
+    pub max_cord_tension_crown_N: f64,
+    pub max_cord_tension_sidewall_N: f64,
+    pub max_cord_tension_bead_N: f64,
 }
 
 impl CurveRow {
@@ -550,6 +578,9 @@ impl CurveRow {
             max_cord_tension_N: f.max_cord_tension_N,
             kinematics: r.kinematics,
             pressure_Pa: r.inflation.pressure_Pa,
+            max_cord_tension_crown_N: f.max_cord_tension_crown_N,
+            max_cord_tension_sidewall_N: f.max_cord_tension_sidewall_N,
+            max_cord_tension_bead_N: f.max_cord_tension_bead_N,
         }
     }
 }
@@ -611,8 +642,7 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
         "segment spring K",
         r.K_N_per_m,
         Dim::Stiffness,
-        "N/m",
-        Some("lbf/in"),
+        "lbf/in",
     );
     row(
         &mut s,
@@ -620,8 +650,7 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
         "static load",
         r.static_load_N,
         Dim::Force,
-        "N",
-        Some("lbf"),
+        "lbf",
     );
     row(
         &mut s,
@@ -629,8 +658,7 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
         "static deflection",
         f.static_deflection_m,
         Dim::Length,
-        "m",
-        Some("in"),
+        "in",
     );
     row(
         &mut s,
@@ -638,8 +666,7 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
         "peak propelling force fx",
         f.peak_fx_N,
         Dim::Force,
-        "N",
-        Some("lbf"),
+        "lbf",
     );
     row(
         &mut s,
@@ -647,8 +674,7 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
         "peak restraining force fx",
         f.min_fx_N,
         Dim::Force,
-        "N",
-        Some("lbf"),
+        "lbf",
     );
     row(
         &mut s,
@@ -656,27 +682,10 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
         "peak vertical force fz",
         f.peak_fz_N,
         Dim::Force,
-        "N",
-        Some("lbf"),
+        "lbf",
     );
-    row(
-        &mut s,
-        sys,
-        "highest axle z",
-        f.peak_z_m,
-        Dim::Length,
-        "m",
-        Some("in"),
-    );
-    row(
-        &mut s,
-        sys,
-        "lowest axle z",
-        f.min_z_m,
-        Dim::Length,
-        "m",
-        Some("in"),
-    );
+    row(&mut s, sys, "highest axle z", f.peak_z_m, Dim::Length, "in");
+    row(&mut s, sys, "lowest axle z", f.min_z_m, Dim::Length, "in");
     let _ = writeln!(
         s,
         "  {:<30} {:>12.4} s",
@@ -693,6 +702,63 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tables_read_in_engineering_units_with_six_digits() {
+        for (si, dim, sys, want) in [
+            (0.345_44, Dim::Length, System::Si, ("345.440", "mm")),
+            (2.858_07e-3, Dim::Length, System::Si, ("2.85807", "mm")),
+            (-8.324_54e-4, Dim::Length, System::Si, ("-0.832454", "mm")),
+            (1.5, Dim::Length, System::Si, ("1.50000", "m")),
+            (137_895.0, Dim::Pressure, System::Si, ("137.895", "kPa")),
+            (2.5e9, Dim::Pressure, System::Si, ("2.50000", "GPa")),
+            (4_883.96, Dim::Force, System::Si, ("4.88396", "kN")),
+            (23.948_1, Dim::Force, System::Si, ("23.9481", "N")),
+            (316_009.0, Dim::Stiffness, System::Si, ("316.009", "kN/m")),
+            (0.022_320_2, Dim::Area, System::Si, ("223.202", "cm^2")),
+            (0.0254, Dim::Length, System::Us, ("1.00000", "in")),
+            (
+                4_448.221_615_260_5,
+                Dim::Force,
+                System::Us,
+                ("1000.00", "lbf"),
+            ),
+            (
+                0.0254 * 0.0254 * 34.5,
+                Dim::Area,
+                System::Us,
+                ("34.5000", "in^2"),
+            ),
+            (0.0, Dim::Force, System::Si, ("0", "N")),
+            (1.0e-9, Dim::Length, System::Si, ("1.00000e-6", "mm")),
+        ] {
+            let (v, u) = reading(si, dim, sys);
+            assert_eq!((v.as_str(), u), want, "{si} {dim:?}");
+        }
+        let mut s = String::new();
+        row(
+            &mut s,
+            System::Si,
+            "load",
+            4_448.221_615_260_5,
+            Dim::Force,
+            "lbf",
+        );
+        assert_eq!(
+            s,
+            format!("  {:<30} {:>12} kN      (1000.00 lbf)\n", "load", "4.44822")
+        );
+        s.clear();
+        row(
+            &mut s,
+            System::Us,
+            "load",
+            4_448.221_615_260_5,
+            Dim::Force,
+            "lbf",
+        );
+        assert!(s.ends_with("1000.00 lbf     (4.44822 kN)\n"), "{s}");
+    }
 
     fn names(dir: &Path) -> Vec<String> {
         let mut v: Vec<String> = std::fs::read_dir(dir)

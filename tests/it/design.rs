@@ -93,8 +93,12 @@ fn safety_factor_is_the_breaking_strength_over_the_zone_tension() {
             plain.cord_safety_factor_sidewall,
             plain.cord_safety_factor_bead
         ],
-        [0.0; 3]
+        [None; 3]
     );
+    // absent from the JSON report, not a 0 that reads as "failed"
+    let json = serde_json::to_value(&plain).unwrap();
+    assert!(json.get("cord_safety_factor_crown").is_none(), "{json}");
+    assert!(json.get("max_cord_tension_crown_N").is_some());
     let text = tiresweep::model::tire::Tire::source_text("cooper-8.00-14")
         .unwrap()
         .replace("[plies]\n", "[plies]\nbreaking_strength = \"250 N\"\n");
@@ -106,13 +110,16 @@ fn safety_factor_is_the_breaking_strength_over_the_zone_tension() {
     assert_eq!(r.max_cord_tension_bead_N, plain.max_cord_tension_bead_N);
     assert_eq!(
         r.cord_safety_factor_crown,
-        250.0 / r.max_cord_tension_crown_N
+        Some(250.0 / r.max_cord_tension_crown_N)
     );
     assert_eq!(
         r.cord_safety_factor_sidewall,
-        250.0 / r.max_cord_tension_sidewall_N
+        Some(250.0 / r.max_cord_tension_sidewall_N)
     );
-    assert_eq!(r.cord_safety_factor_bead, 250.0 / r.max_cord_tension_bead_N);
+    assert_eq!(
+        r.cord_safety_factor_bead,
+        Some(250.0 / r.max_cord_tension_bead_N)
+    );
     // lbf is a force too
     let t = Tire::from_toml_str(&text.replace("\"250 N\"", "\"50 lbf\"")).unwrap();
     assert!((t.plies.breaking_strength.unwrap() - 50.0 * 4.4482216152605).abs() < 1e-9);
@@ -129,6 +136,70 @@ fn safety_factor_is_the_breaking_strength_over_the_zone_tension() {
             .unwrap_err()
             .to_string();
         assert!(e.contains(msg), "{bad}: {e}");
+    }
+}
+
+/// The printed table headlines the crown band (the overall peak is the bead
+/// clamp's), shows a factor only with a strength, and `curve.csv` carries
+/// the zones too.
+#[test]
+fn tables_headline_the_crown_band() {
+    let text = |args: &[&str]| String::from_utf8(run_ok(args, &[]).stdout).unwrap();
+    let plain = text(&["load", "--deflection", "1 in", "--tire", "cooper-8.00-14"]);
+    let strong = text(&[
+        "load",
+        "--deflection",
+        "1 in",
+        "--tire",
+        "cooper-8.00-14",
+        "--set",
+        "plies.breaking_strength=250 N",
+    ]);
+    let labels = |t: &str| -> Vec<String> {
+        t.lines()
+            .filter(|l| l.contains("cord tension") || l.contains("safety factor"))
+            .map(|l| l[..32].trim().to_string())
+            .collect()
+    };
+    let zones = [
+        "cord tension, crown band",
+        "cord tension, sidewall",
+        "cord tension, bead zone",
+        "max cord tension, anywhere",
+    ];
+    assert_eq!(labels(&plain), zones);
+    let mut with = labels(&strong);
+    with.retain(|l| l != "safety factor");
+    assert_eq!(with, zones);
+    assert_eq!(labels(&strong).len(), 7);
+    // engineering units: 12.4 N in the crown band, 4.88 kN carried
+    assert!(
+        plain.contains("  cord tension, crown band            12.4499 N "),
+        "{plain}"
+    );
+    assert!(plain.contains("4.88396 kN"), "{plain}");
+    let d = tempfile::tempdir().unwrap();
+    let csv = d.path().join("c.csv");
+    let svg = d.path().join("c.svg");
+    run_ok(
+        &[
+            "curve",
+            "--tire",
+            "cooper-8.00-14",
+            "--steps",
+            "2",
+            "--out",
+            csv.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let rows = common::csv_file(&csv);
+    for r in &rows {
+        let t = |z: &str| -> f64 { r[&format!("max_cord_tension_{z}")].parse().unwrap() };
+        let zones = [t("crown_N"), t("sidewall_N"), t("bead_N")];
+        assert_eq!(t("N"), zones.iter().copied().fold(0.0, f64::max), "{r:?}");
     }
 }
 
@@ -242,6 +313,13 @@ fn an_exported_design_reproduces_its_row_under_load() {
     for (c, v) in header.iter().zip(&row).skip(4) {
         if *c == "status" {
             assert_eq!(*v, "ok");
+            continue;
+        }
+        if v.is_empty() {
+            // a figure this design lacks (no breaking strength): absent
+            assert!(c.starts_with("cord_safety_factor"), "{c} empty");
+            assert!(j.get(*c).is_none(), "{c}: {}", j[*c]);
+            compared += 1;
             continue;
         }
         let a: f64 = v.parse().unwrap();
@@ -403,4 +481,41 @@ fn a_sweep_axis_sets_the_breaking_strength_and_its_factors() {
             );
         }
     }
+    // without a strength: empty cells (a failed design's are empty too)
+    std::fs::write(
+        &file,
+        "tire = \"cooper-8.00-14\"\n[load]\ndeflection = \"1 in\"\n[axes]\n\"plies.crown_angle\" = [\"34 deg\", \"38 deg\"]\n[sampling]\nmethod = \"grid\"\n[objectives]\nmax_cord_tension_crown_N = \"min\"\n",
+    )
+    .unwrap();
+    let plain = tmp.path().join("plain");
+    common::sweep_ok(&file, &plain);
+    let rows = common::csv_file(&plain.join("results.csv"));
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        assert_eq!(r["status"], "ok");
+        for z in ["crown", "sidewall", "bead"] {
+            assert_eq!(r[&format!("cord_safety_factor_{z}")], "", "{z}");
+            assert!(
+                r[&format!("max_cord_tension_{z}_N")]
+                    .parse::<f64>()
+                    .unwrap()
+                    > 0.0
+            );
+        }
+    }
+    // and a sweep that asks for a factor no design can have is refused
+    let text = std::fs::read_to_string(&file).unwrap().replace(
+        "max_cord_tension_crown_N = \"min\"",
+        "cord_safety_factor_crown = \"max\"",
+    );
+    std::fs::write(&file, text).unwrap();
+    common::run_fails(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            tmp.path().join("x").to_str().unwrap(),
+        ],
+        "objectives.cord_safety_factor_crown: tire cooper-8.00-14 gives no plies.breaking_strength",
+    );
 }

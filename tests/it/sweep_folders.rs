@@ -1026,7 +1026,7 @@ fn the_front_carries_its_crowding_distance_and_the_summary_its_hypervolume() {
     assert_eq!(&head[head.len() - 2..], ["front_rank", "crowding_distance"]);
     let col = |n: &str| head.iter().position(|h| h == n).unwrap();
     let (t, h, c) = (
-        col("max_cord_tension_N"),
+        col("max_cord_tension_crown_N"),
         col("deflection_m"),
         col("crowding_distance"),
     );
@@ -1086,7 +1086,7 @@ fn the_front_carries_its_crowding_distance_and_the_summary_its_hypervolume() {
     let rh: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
     let rc = |n: &str| rh.iter().position(|h| h == n).unwrap();
     let (rt, rdf, rs, rsh) = (
-        rc("max_cord_tension_N"),
+        rc("max_cord_tension_crown_N"),
         rc("deflection_m"),
         rc("status"),
         rc("max_interply_shear_Pa"),

@@ -280,16 +280,33 @@ pub struct LoadFigures {
     pub max_cord_tension_crown_N: f64,
     pub max_cord_tension_sidewall_N: f64,
     pub max_cord_tension_bead_N: f64,
-    /// `plies.breaking_strength` over the zone's maximum; 0 when the key is
-    /// not set (no strength given, no margin claimed).
-    pub cord_safety_factor_crown: f64,
-    pub cord_safety_factor_sidewall: f64,
-    pub cord_safety_factor_bead: f64,
+    /// `plies.breaking_strength` over the zone's maximum; none when the key
+    /// is not set (no strength given, no margin claimed): absent from JSON,
+    /// an empty cell in a table, never a 0 that reads as "failed".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cord_safety_factor_crown: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cord_safety_factor_sidewall: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cord_safety_factor_bead: Option<f64>,
     /// Total interply shear stress magnitude, largest over the interfaces.
     pub max_interply_shear_Pa: f64,
     pub contact_iterations: usize,
     /// Minimised potential of the loading increment (A9.4).
     pub potential_energy_J: f64,
+}
+
+impl LoadFigures {
+    /// Figures with every optional field present: their serialized keys
+    /// are the names of every output column.
+    pub fn every_key() -> LoadFigures {
+        LoadFigures {
+            cord_safety_factor_crown: Some(0.0),
+            cord_safety_factor_sidewall: Some(0.0),
+            cord_safety_factor_bead: Some(0.0),
+            ..LoadFigures::default()
+        }
+    }
 }
 
 /// The midline at theta = 0, undeformed and deformed (inflation plus loading).
@@ -490,10 +507,8 @@ impl LoadSolver<'_> {
             midline.z_deformed_m.push(p.z + u * cp + w * sp);
         }
         let (cord, zones, shear) = self.cord_loads(x)?;
-        let safety = |t: f64| match tire.plies.breaking_strength {
-            Some(b) if t > 0.0 => b / t,
-            _ => 0.0,
-        };
+        // a zone without cord tension has no finite margin: infinite
+        let safety = |t: f64| tire.plies.breaking_strength.map(|b| b / t.max(0.0));
         let load = c.load;
         Ok(LoadReport {
             tire: tire.name.clone(),

@@ -100,6 +100,7 @@ pub(crate) fn design_outputs(
 ) -> Outcome<Vec<f64>> {
     let mut out = vec![];
     let mut inflation = None;
+    let (loaded, inflated) = super::outputs::figure_names();
     for (k, case) in spec.loads.iter().enumerate() {
         let r = match *case {
             LoadCase::Deflection(h) => s.figures_at_deflection(h),
@@ -112,10 +113,13 @@ pub(crate) fn design_outputs(
                 e.to_string()
             }
         })?;
-        out.extend(values(&r.figures));
+        out.extend(values(&r.figures, loaded));
         inflation.get_or_insert(r.inflation);
     }
-    out.extend(values(&inflation.expect("at least one load case")));
+    out.extend(values(
+        &inflation.expect("at least one load case"),
+        inflated,
+    ));
     if let Some(ob) = &spec.obstacle {
         let traversal = crate::solvers::obstacle::sweep_outputs(ob, t, s)
             .map_err(|e| format!("obstacle: {e:#}"))?;

@@ -16,15 +16,15 @@ pub fn output_names(with_obstacle: bool) -> Vec<String> {
 /// more than one, the loaded figures once per case, each tagged by
 /// [`case_name`], then the inflation figures (and model B's) once.
 pub fn case_output_names(cases: usize, with_obstacle: bool) -> Vec<String> {
-    let loaded = keys(&LoadFigures::default());
+    let (loaded, inflated) = figure_names();
     let mut names: Vec<String> = if cases <= 1 {
-        loaded
+        loaded.clone()
     } else {
         (1..=cases)
             .flat_map(|k| loaded.iter().map(move |n| case_name(n, k)))
             .collect()
     };
-    names.extend(keys(&crate::solvers::inflation::InflationFigures::default()));
+    names.extend(inflated.iter().cloned());
     if with_obstacle {
         names.extend(
             crate::solvers::obstacle::SWEEP_OUTPUTS
@@ -52,13 +52,30 @@ fn keys<T: Serialize>(t: &T) -> Vec<String> {
     }
 }
 
-pub(super) fn values<T: Serialize>(t: &T) -> Vec<f64> {
+/// The figures' values in the column order of `names` (as [`keys`] of a
+/// value with every field); a field left out (a safety factor without a
+/// strength) is NaN, which the table writes as an empty cell.
+pub(super) fn values<T: Serialize>(t: &T, names: &[String]) -> Vec<f64> {
     match serde_json::to_value(t).expect("plain struct") {
-        serde_json::Value::Object(m) => {
-            m.values().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect()
-        }
+        serde_json::Value::Object(m) => names
+            .iter()
+            .map(|n| m.get(n).and_then(|v| v.as_f64()).unwrap_or(f64::NAN))
+            .collect(),
         _ => unreachable!("figures serialize to objects"),
     }
+}
+
+/// The names of the loaded figures and of the inflation figures, in
+/// column order (one load case).
+pub(super) fn figure_names() -> &'static (Vec<String>, Vec<String>) {
+    static NAMES: std::sync::LazyLock<(Vec<String>, Vec<String>)> =
+        std::sync::LazyLock::new(|| {
+            (
+                keys(&LoadFigures::every_key()),
+                keys(&crate::solvers::inflation::InflationFigures::default()),
+            )
+        });
+    &NAMES
 }
 
 /// The index of column `name`.

@@ -421,6 +421,25 @@ impl SweepSpec {
         }
         let objectives = objectives(&r.objectives, outputs)?;
         let constraints = constraints(&r.constraints, outputs)?;
+        // no strength, no safety factor: every design's cell would be empty
+        let strength = base
+            .get("plies")
+            .and_then(|p| p.get("breaking_strength"))
+            .is_some()
+            || axes.iter().any(|a| a.path == "plies.breaking_strength");
+        let wanted = objectives.iter().map(|(n, _)| ("objectives", n));
+        if let Some((section, name)) = wanted
+            .chain(constraints.iter().map(|c| ("constraints", &c.name)))
+            .find(|(_, n)| n.starts_with("cord_safety_factor"))
+            .filter(|_| !strength)
+        {
+            bail_input!(
+                "{section}.{name}: tire {} gives no plies.breaking_strength, so no design has a \
+                 safety factor: set it in the tire file or make it an axis (\"plies.breaking_strength\" \
+                 = [\"250 N\", \"300 N\"])",
+                r.tire
+            );
+        }
         if let Some(ob) = &r.obstacle {
             crate::solvers::obstacle::SweepObstacle::from_table(ob)?;
         }

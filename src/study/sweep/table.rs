@@ -26,8 +26,12 @@ pub fn columns(spec: &SweepSpec) -> Vec<String> {
     c
 }
 
-/// A value of results column `k` (after `design_id`) as written.
+/// A value of results column `k` (after `design_id`) as written; NaN (a
+/// figure the design does not have) is an empty cell, as a failed row's.
 fn field(spec: &SweepSpec, k: usize, si: f64) -> String {
+    if si.is_nan() {
+        return String::new();
+    }
     let f = spec.unit_si.get(k).copied().unwrap_or(1.0);
     crate::report::columns::shortest(if f == 1.0 { si } else { si / f })
 }
