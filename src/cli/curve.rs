@@ -156,13 +156,23 @@ pub fn run(a: Args) -> Result<()> {
         files.csv_in(&residuals, &shown, units)?;
     }
     files.csv_in(&out, &rows, units)?;
+    // the kinematics named, so that a single nonlinear curve does not pass
+    // for a linear one
+    let kinematics = modes
+        .iter()
+        .map(|m| m.name())
+        .collect::<Vec<_>>()
+        .join(" and ");
     let title = match &rig {
         None => format!(
-            "{} at {:.1} psi: load-deflection",
+            "{} at {:.1} psi: load-deflection, model A {kinematics}",
             t.name,
             units::to_unit(t.pressure, Dim::Pressure, "psi")
         ),
-        Some(r) => format!("{}: load-deflection against {}", t.name, r.path),
+        Some(r) => format!(
+            "{}: load-deflection, model A {kinematics}, against {}",
+            t.name, r.path
+        ),
     };
     files.write::<crate::model::error::Error>(&plot_path, |tmp| {
         plot::curves(

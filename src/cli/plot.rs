@@ -72,8 +72,12 @@ fn scatter_plot(
     let mut files = output::Outputs::new();
     files.stage(out)?;
     let mut cols = plot::read_columns(results, &wanted)?;
-    // angles drawn in degrees, as labelled
-    let factors: Vec<f64> = wanted.iter().map(|w| plot::drawn_factor(w.1)).collect();
+    // angles in degrees, pressures with a prefix, as labelled
+    let (factors, labels): (Vec<f64>, Vec<String>) = wanted
+        .iter()
+        .enumerate()
+        .map(|(k, w)| plot::drawn(w.1, cols.rows.iter().map(|r| r[k])))
+        .unzip();
     for r in &mut cols.rows {
         for (v, f) in r.iter_mut().zip(&factors) {
             *v *= f;
@@ -124,11 +128,12 @@ fn scatter_plot(
     };
     let s = plot::Scatter {
         title,
-        labels: wanted.iter().map(|w| plot::label(w.1)).collect(),
+        labels,
         points,
         colour: color.map(|_| 2),
         notes,
         pairs: false,
+        highlight: None,
     };
     files.write::<crate::model::error::Error>(out, |tmp| plot::scatter(tmp, format, &s))?;
     files.commit()?;

@@ -286,16 +286,37 @@ fn pareto_plot_greys_the_infeasible_and_labels_axes_with_units() {
     let s = std::fs::read_to_string(out.join("pareto.svg")).unwrap();
     let c = circles(&s);
     let grey = c.iter().filter(|c| c.3 == hex(GREY)).count();
-    // the main view and three pairwise views, and one legend mark
-    assert_eq!(grey, 4 * infeasible + 1);
-    let rings = c.iter().filter(|c| c.4 == "#000000").count();
-    assert_eq!(rings, 4 * front + 1);
+    // the main view and the two pairwise views it does not show, and one
+    // legend mark
+    assert_eq!(grey, 3 * infeasible + 1);
+    // front marks are ringed (r 5); front_rank 1 gets a wider ring (r 9) in
+    // each view and in the legend
+    let rings = c.iter().filter(|c| c.4 == "#000000" && c.2 == 5.0).count();
+    assert_eq!(rings, 3 * front + 1);
+    let wide: Vec<&Dot> = c.iter().filter(|c| c.2 == 9.0).collect();
+    assert_eq!(wide.len(), 4, "{wide:?}");
+    // each around a front mark, but the legend's
+    let on_marks = wide
+        .iter()
+        .filter(|w| {
+            c.iter()
+                .any(|m| m.2 == 5.0 && m.4 == "#000000" && m.0 == w.0 && m.1 == w.1)
+        })
+        .count();
+    assert_eq!(on_marks, 3, "{wide:?}");
     let t = texts(&s);
-    // axis labels: the main view (first two) and the pairwise views
+    let rank1 = column(&out.join("pareto.csv"), "design_id")[0];
+    assert!(
+        t.iter()
+            .any(|t| t.2 == format!("front_rank 1: design {rank1}")),
+        "{rank1}"
+    );
+    // axis labels: the main view (first two) and the pairwise views (0, 2)
+    // and (1, 2): the main view's pair is not repeated; pressures in kPa
     for (l, n) in [
-        ("max cord tension (N)", 3),
-        ("load (N)", 3),
-        ("max contact pressure (Pa)", 2),
+        ("max cord tension (N)", 2),
+        ("load (N)", 2),
+        ("max contact pressure (kPa)", 2),
     ] {
         assert_eq!(t.iter().filter(|t| t.2 == l).count(), n, "{l}");
     }
@@ -305,13 +326,18 @@ fn pareto_plot_greys_the_infeasible_and_labels_axes_with_units() {
     );
     // the colour bar's title: quantity over unit
     assert!(t.iter().any(|t| t.2 == "max contact pressure"));
-    assert!(t.iter().any(|t| t.2 == "(Pa)"));
+    assert!(t.iter().any(|t| t.2 == "(kPa)"));
+    // its ticks read in kPa: at most 4 digits
+    for (v, _) in bar_labels(&s, "(kPa)") {
+        assert!(v.abs() < 1e4, "{v}");
+    }
     // the legend lies outside the main view (right of x = 820, above the
-    // pairwise views at y = 600): there only its 3 marks and 1 ring
+    // pairwise views at y = 600): there only its 3 marks, the front's ring
+    // and front_rank 1's
     let legend = t.iter().find(|t| t.2.starts_with("infeasible (")).unwrap();
     assert!(legend.0 > 820.0 && legend.1 < 600.0, "{legend:?}");
     let beside = c.iter().filter(|c| c.0 > 820.0 && c.1 < 600.0).count();
-    assert_eq!(beside, 4);
+    assert_eq!(beside, 5);
 
     // pareto --plot draws the same picture from the results (no constraint
     // there: every ok design is feasible)
@@ -478,4 +504,273 @@ fn plot_errors_name_the_flag_and_list_the_numeric_columns() {
         "--front: expected the senses",
     );
     assert!(!svg.exists());
+}
+
+/// px per unit along an axis from its numeric tick labels: the labels that
+/// share a coordinate (`across`: the x labels share a y), fitted by their
+/// two extremes.
+fn px_per_unit(t: &[(f64, f64, String)], keep: impl Fn(f64, f64) -> bool, across: bool) -> f64 {
+    let mut by_line: std::collections::BTreeMap<i64, Vec<(f64, f64)>> = Default::default();
+    for (x, y, s) in t.iter().filter(|t| keep(t.0, t.1)) {
+        if let Ok(v) = s.parse::<f64>() {
+            let (line, at) = if across { (*y, *x) } else { (*x, *y) };
+            by_line
+                .entry(line.round() as i64)
+                .or_default()
+                .push((v, at));
+        }
+    }
+    let ticks = by_line.into_values().max_by_key(|v| v.len()).unwrap();
+    assert!(ticks.len() >= 3, "{ticks:?}");
+    let lo = ticks.iter().min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+    let hi = ticks.iter().max_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+    ((hi.1 - lo.1) / (hi.0 - lo.0)).abs()
+}
+
+/// Footprint and midline keep their shapes: one inch is as many pixels
+/// along as across (issue: 72 px/in across, 38 along).
+#[test]
+fn footprint_and_midline_are_drawn_to_equal_scales() {
+    let d = tempfile::tempdir().unwrap();
+    let svg = d.path().join("l.svg");
+    run_ok(
+        &[
+            "load",
+            "--deflection",
+            "1 in",
+            "--plot",
+            svg.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let s = std::fs::read_to_string(&svg).unwrap();
+    let t = texts(&s);
+    // the map left of x = 590, the midline right of x = 700
+    for (name, keep) in [
+        (
+            "footprint",
+            Box::new(|x: f64, _| x < 590.0) as Box<dyn Fn(f64, f64) -> bool>,
+        ),
+        ("midline", Box::new(|x: f64, _| x > 700.0)),
+    ] {
+        let along = px_per_unit(&t, &keep, true);
+        let across = px_per_unit(&t, &keep, false);
+        assert!(
+            (along / across - 1.0).abs() < 0.02,
+            "{name}: {along} px/in across the page, {across} down"
+        );
+    }
+}
+
+/// Model B's history: four panels (the vertical force too), every force
+/// axis with labels on both sides of 0, and no line out of its frame (a
+/// thick line's mitred corner at a jump spiked past the frame in the PNG).
+#[test]
+fn history_labels_its_forces_and_keeps_lines_in_their_frames() {
+    let d = tempfile::tempdir().unwrap();
+    let (svg, png) = (d.path().join("h.svg"), d.path().join("h.png"));
+    for p in [&svg, &png] {
+        run_ok(
+            &[
+                "obstacle",
+                "--out",
+                d.path().join("h.csv").to_str().unwrap(),
+                "--plot",
+                p.to_str().unwrap(),
+            ],
+            &[],
+        );
+    }
+    let s = std::fs::read_to_string(&svg).unwrap();
+    let t = texts(&s);
+    for l in [
+        "horizontal force on the axle fx (lbf)",
+        "vertical force on the axle fz (lbf)",
+    ] {
+        assert!(t.iter().any(|t| t.2 == l), "{l}");
+    }
+    // the fx panel (the third of four below the 30 px title): its y labels
+    let (top, h) = (30.0, (980.0 - 30.0) / 4.0);
+    let fx: Vec<f64> = t
+        .iter()
+        .filter(|t| t.0 < 80.0 && t.1 > top + 2.0 * h && t.1 < top + 3.0 * h)
+        .filter_map(|t| t.2.parse().ok())
+        .collect();
+    assert!(fx.len() >= 4, "{fx:?}");
+    assert!(
+        fx.iter().any(|&v| v < -100.0) && fx.iter().any(|&v| v > 100.0),
+        "{fx:?}"
+    );
+    // the PNG: no blue line pixel in the gaps between the panels' frames
+    let img = image::load_from_memory(&std::fs::read(&png).unwrap())
+        .unwrap()
+        .to_rgb8();
+    for k in 0..4 {
+        // a panel's plotting area: 10 px margin above, 10 + 38 below
+        let frame_top = (top + k as f64 * h + 10.0) as u32;
+        for y in (frame_top.saturating_sub(10)..frame_top.saturating_sub(1)).filter(|&y| y > 30) {
+            for x in 80..890 {
+                assert_ne!(
+                    img.get_pixel(x, y).0,
+                    [0, 0, 255],
+                    "panel {k}: line at ({x}, {y})"
+                );
+            }
+        }
+    }
+}
+
+/// A few whole values (`plies.count`) get a colour each and swatches, not a
+/// continuous bar.
+#[test]
+fn a_count_colours_the_points_by_discrete_colours() {
+    let d = tempfile::tempdir().unwrap();
+    let out = sweep(d.path(), "g", "");
+    let svg = d.path().join("c.svg");
+    run_ok(
+        &[
+            "plot",
+            out.join("results.csv").to_str().unwrap(),
+            "--x",
+            "plies.crown_angle",
+            "--y",
+            "load_N",
+            "--color",
+            "plies.count",
+            "--out",
+            svg.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let s = std::fs::read_to_string(&svg).unwrap();
+    let fills: std::collections::BTreeSet<String> = circles(&s)
+        .into_iter()
+        .filter(|c| c.2 == 4.0)
+        .map(|c| c.3)
+        .collect();
+    // 4 and 6 plies: two colours (the legend's mark is one of them)
+    assert_eq!(fills.len(), 2, "{fills:?}");
+    let t = texts(&s);
+    let swatches: Vec<&str> = t
+        .iter()
+        .filter(|t| t.0 > 820.0 && (t.2 == "4" || t.2 == "6"))
+        .map(|t| t.2.as_str())
+        .collect();
+    assert_eq!(swatches, ["4", "6"]);
+    // no gradient: a continuous bar is 120 strips
+    assert!(
+        s.matches("<rect").count() < 60,
+        "{}",
+        s.matches("<rect").count()
+    );
+}
+
+/// A Sobol index outside [0, 1] is noise: its cell flags it and prints the
+/// interval, never the value; one inside prints value and interval.
+#[test]
+fn an_index_outside_the_unit_interval_is_flagged_with_its_interval() {
+    use tiresweep::report::plot::{IndexTable, Interval, indices};
+    let d = tempfile::tempdir().unwrap();
+    let svg = d.path().join("s.svg");
+    let i = |value, low, high| Interval { value, low, high };
+    let t = IndexTable {
+        title: "t".into(),
+        axes: vec!["plies count".into(), "inflation pressure (Pa)".into()],
+        outputs: vec![(
+            "max cord tension sidewall (N)".into(),
+            vec![
+                [i(7.58, -2.1, 15.3), i(0.4, 0.3, 0.5)],
+                [i(-0.02, -0.05, 0.01), i(1.0, 0.9, 1.1)],
+            ],
+        )],
+        notes: vec![],
+    };
+    indices(&svg, &t).unwrap();
+    let s = std::fs::read_to_string(&svg).unwrap();
+    let body: Vec<String> = texts(&s).into_iter().map(|t| t.2).collect();
+    for want in [
+        "S1 noise [-2.10, 15.30]",
+        "ST 0.40 [0.30, 0.50]",
+        "S1 noise [-0.05, 0.01]",
+        "ST 1.00 [0.90, 1.10]",
+        "plies count",
+        "max cord tension sidewall (N)",
+    ] {
+        assert!(body.iter().any(|b| b == want), "{want}: {body:?}");
+    }
+    assert!(!s.contains("7.58"));
+}
+
+/// refine's picture: infeasible candidates drawn grey and counted; with
+/// nothing solved, a sentence instead of empty 0-1 axes.
+#[test]
+fn refine_plot_draws_infeasible_candidates_and_says_when_none_solved() {
+    use tiresweep::report::plot::{ImageFormat, Move, moves};
+    let d = tempfile::tempdir().unwrap();
+    let svg = d.path().join("r.svg");
+    let labels = ["a (N)".to_string(), "b (N)".to_string()];
+    let m = |x: f64, front, infeasible| Move {
+        from: (x, x),
+        to: (x + 0.1, x),
+        front,
+        infeasible,
+    };
+    let all = [
+        m(1.0, false, true),
+        m(2.0, false, true),
+        m(3.0, true, false),
+    ];
+    moves(&svg, ImageFormat::Svg, "t", &labels, &all).unwrap();
+    let s = std::fs::read_to_string(&svg).unwrap();
+    let body: Vec<String> = texts(&s).into_iter().map(|t| t.2).collect();
+    for want in [
+        "linear (3)",
+        "nonlinear, infeasible (2)",
+        "nonlinear front (1)",
+    ] {
+        assert!(body.iter().any(|b| b == want), "{want}: {body:?}");
+    }
+    let grey = circles(&s).iter().filter(|c| c.3 == hex(GREY)).count();
+    assert_eq!(grey, 2 + 1, "two candidates and the legend");
+    moves(&svg, ImageFormat::Svg, "t", &labels, &[]).unwrap();
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.contains("every solve failed"));
+    assert!(!s.contains("linear (0)") && circles(&s).is_empty());
+}
+
+/// A single nonlinear curve names its kinematics in title and legend.
+#[test]
+fn a_single_nonlinear_curve_names_its_kinematics() {
+    let d = tempfile::tempdir().unwrap();
+    let tire = common::coarse_tire(d.path());
+    let svg = d.path().join("c.svg");
+    run_ok(
+        &[
+            "curve",
+            "--tire",
+            tire.to_str().unwrap(),
+            "--set",
+            "model.kinematics=nonlinear",
+            "--steps",
+            "3",
+            "--out",
+            d.path().join("c.csv").to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let body: Vec<String> = texts(&std::fs::read_to_string(&svg).unwrap())
+        .into_iter()
+        .map(|t| t.2)
+        .collect();
+    assert!(
+        body.iter()
+            .any(|b| b.ends_with("load-deflection, model A nonlinear")),
+        "{body:?}"
+    );
+    assert!(
+        body.iter().any(|b| b.starts_with("model A, nonlinear, ")),
+        "{body:?}"
+    );
 }

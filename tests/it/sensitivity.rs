@@ -143,7 +143,24 @@ fn saltelli_sweep_gives_indices_that_match_what_drives_each_output() {
         assert!(sum <= 1.1, "{o}: sum S1 {sum}");
     }
     let svg = std::fs::read_to_string(out.join("sensitivity.svg")).unwrap();
-    assert!(svg.starts_with("<svg") && svg.contains("crown_N_s_N_per_m (256 rows)"));
+    // one picture: a row per output and a column per axis, read as labels
+    assert!(svg.starts_with("<svg") && svg.contains("Sobol indices of"));
+    assert!(svg.contains("crown N s (N/m)") && svg.contains("plies crown angle (deg)"));
+    assert!(svg.contains("256 of 256 base rows used"));
+    assert!(!svg.contains("crown_N_s_N_per_m"));
+    // every cell prints its indices as in the CSV, or flags one outside
+    // [0, 1] as noise with its interval, never as a value
+    for ((o, a), v) in &t {
+        let label = |x: f64| format!("{x:.2}");
+        for (name, (e, lo, hi)) in [("S1", (v[0], v[1], v[2])), ("ST", (v[3], v[4], v[5]))] {
+            let want = if (0.0..=1.0).contains(&e) {
+                format!("{name} {} [{}, {}]", label(e), label(lo), label(hi))
+            } else {
+                format!("{name} noise [{}, {}]", label(lo), label(hi))
+            };
+            assert!(svg.contains(&want), "{o} {a}: {want}");
+        }
+    }
 
     // one output by name; a failed design drops its base row
     let csv = out.join("results.csv");

@@ -92,8 +92,39 @@ macro_rules! render {
 }
 pub(super) use render;
 
-pub(super) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+/// An axis on our own tick values ([`axis_ticks`]): plotters' choice skips
+/// the 2.5 step, so a range of -438 to 401 got a single label, "0".
+/// (plotters' `WithKeyPoints` over an f64 range loses its label formatter.)
+pub(super) struct Axis {
+    inner: RangedCoordf64,
+    bold: Vec<f64>,
+    light: Vec<f64>,
+}
+
+impl Ranged for Axis {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(v, limit)
+    }
+    fn key_points<H: plotters::coord::ranged1d::KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            self.light.clone()
+        } else {
+            self.bold.clone()
+        }
+    }
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+}
+
+pub(super) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
 pub(super) type Area<DB> = DrawingArea<DB, Shift>;
+
+/// Pixels the chart of [`xy_chart`] gives its labels and margins, across
+/// and down: what is left of the area is the plotting area.
+const CHART_FRAME: (u32, u32) = (70 + 2 * 10, 38 + 2 * 10);
 
 /// An x-y chart on `area` with a caption (none if empty), ranges and
 /// labelled axes, its mesh drawn.
@@ -105,13 +136,28 @@ pub(super) fn xy_chart<'a, DB: DrawingBackend>(
     x_desc: &str,
     y_desc: &str,
 ) -> Result<Chart<'a, DB>> {
-    // labels about 90 px apart, with no more decimals than the range needs
+    // labels about 90 px apart across and 40 px down
     let (w, h) = area.dim_in_pixel();
     let (nx, ny) = (
         (w as usize / 90).clamp(3, 10),
-        (h as usize / 50).clamp(3, 10),
+        (h as usize / 40).clamp(3, 10),
     );
     let (xs, ys) = (x.end - x.start, y.end - y.start);
+    let keyed = |r: std::ops::Range<f64>, n: usize| {
+        let t = axis_ticks(r.start, r.end, n);
+        let half = t.get(1).map_or(0.0, |b| (b - t[0]) / 2.0);
+        let light: Vec<f64> = t
+            .iter()
+            .map(|v| v - half)
+            .chain(t.last().map(|v| v + half))
+            .filter(|v| r.contains(v))
+            .collect();
+        Axis {
+            inner: r.into(),
+            bold: t,
+            light,
+        }
+    };
     let mut b = ChartBuilder::on(area);
     if !caption.is_empty() {
         b.caption(caption, ("sans-serif", 16));
@@ -120,12 +166,10 @@ pub(super) fn xy_chart<'a, DB: DrawingBackend>(
         .margin(10)
         .x_label_area_size(38)
         .y_label_area_size(70)
-        .build_cartesian_2d(x, y)
+        .build_cartesian_2d(keyed(x, nx), keyed(y, ny))
         .map_err(err)?;
     chart
         .configure_mesh()
-        .x_labels(nx)
-        .y_labels(ny)
         .x_label_formatter(&|v| tick_label(*v, xs))
         .y_label_formatter(&|v| tick_label(*v, ys))
         .x_desc(x_desc)
@@ -133,6 +177,53 @@ pub(super) fn xy_chart<'a, DB: DrawingBackend>(
         .draw()
         .map_err(err)?;
     Ok(chart)
+}
+
+/// [`xy_chart`] with one length per pixel across and down, so that shapes
+/// are not distorted (a footprint, a midline): the ranges are widened
+/// about their centres until both scales match.
+pub(super) fn equal_chart<'a, DB: DrawingBackend>(
+    area: &'a Area<DB>,
+    caption: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<Chart<'a, DB>> {
+    let (w, h) = area.dim_in_pixel();
+    // the caption takes its font's height plus the chart margin
+    let caption_px = if caption.is_empty() { 0 } else { 16 + 10 };
+    let pw = w.saturating_sub(CHART_FRAME.0).max(1) as f64;
+    let ph = h.saturating_sub(CHART_FRAME.1 + caption_px).max(1) as f64;
+    let per_px = ((x.end - x.start) / pw).max((y.end - y.start) / ph);
+    let around = |r: std::ops::Range<f64>, px: f64| {
+        let c = 0.5 * (r.start + r.end);
+        (c - 0.5 * per_px * px)..(c + 0.5 * per_px * px)
+    };
+    xy_chart(area, caption, around(x, pw), around(y, ph), x_desc, y_desc)
+}
+
+/// Axis tick values: the multiples of a 1-2-2.5-5 step inside `lo..hi`,
+/// the finest step that gives at most `most` of them (at least 2 where
+/// the range allows).
+pub(super) fn axis_ticks(lo: f64, hi: f64, most: usize) -> Vec<f64> {
+    let span = hi - lo;
+    if !(span > 0.0 && span.is_finite()) {
+        return vec![lo];
+    }
+    let most = most.max(2);
+    let mut p = 10f64.powf((span / most as f64).log10().floor() - 1.0);
+    loop {
+        for m in [1.0, 2.0, 2.5, 5.0] {
+            let step = m * p;
+            let (a, b) = ((lo / step).ceil() as i64, (hi / step).floor() as i64);
+            if b - a < most as i64 {
+                // -0 printed as 0
+                return (a..=b).map(|k| k as f64 * step + 0.0).collect();
+            }
+        }
+        p *= 10.0;
+    }
 }
 
 /// A readable axis label from a column name: the unit suffix in brackets,
@@ -201,6 +292,32 @@ pub(super) fn si_unit(d: Dim) -> Option<&'static str> {
     })
 }
 
+/// How a column is drawn: the factor from its values to the drawn ones
+/// and its axis label. Angles are drawn in degrees ([`drawn_factor`]); SI
+/// pressures and stiffnesses with the prefix that suits the largest value
+/// (484 kPa, not 484000 Pa; 3.4 GPa for a cord modulus).
+pub fn drawn(column: &str, values: impl Iterator<Item = f64>) -> (f64, String) {
+    let (f, l) = (drawn_factor(column), label(column));
+    let big = values
+        .map(f64::abs)
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
+    for (unit, prefixes) in [
+        (
+            "(Pa)",
+            &[("(GPa)", 1e9), ("(MPa)", 1e6), ("(kPa)", 1e3)][..],
+        ),
+        ("(N/m)", &[("(kN/m)", 1e3)][..]),
+    ] {
+        if let Some(stem) = l.strip_suffix(unit) {
+            if let Some((u, k)) = prefixes.iter().find(|(_, k)| big >= *k) {
+                return (f / k, format!("{stem}{u}"));
+            }
+        }
+    }
+    (f, l)
+}
+
 /// The factor from a column's values to the drawn ones: angles are drawn
 /// in degrees in both unit systems (an SI `_rad` column, an angle tire key
 /// such as `plies.crown_angle`), everything else as written.
@@ -227,7 +344,25 @@ pub struct ColourScale {
     pub title: String,
     /// How the ends were chosen (printed under the bar).
     pub note: Vec<String>,
+    /// A few whole values (`plies.count`): one distinct colour each, shown
+    /// as swatches, not as a continuous bar.
+    pub levels: Option<Vec<f64>>,
 }
+
+/// The colours of [`ColourScale::levels`] (the Tableau 10 palette, which
+/// stays distinct for readers with the common colour deficiencies).
+const LEVEL_COLOURS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+    RGBColor(214, 39, 40),
+];
 
 impl ColourScale {
     /// Where `v` sits on the scale, clamped to [0, 1].
@@ -241,7 +376,13 @@ impl ColourScale {
     }
 
     pub fn colour(&self, v: f64) -> RGBColor {
-        ViridisRGB::get_color(self.fraction(v))
+        match &self.levels {
+            Some(l) => {
+                let i = l.iter().position(|x| *x == v).unwrap_or(0);
+                LEVEL_COLOURS[i % LEVEL_COLOURS.len()]
+            }
+            None => ViridisRGB::get_color(self.fraction(v)),
+        }
     }
 
     /// From the smallest to the largest of `values` (a point if all agree).
@@ -261,7 +402,22 @@ impl ColourScale {
             hi,
             title,
             note,
+            levels: None,
         }
+    }
+
+    /// [`Self::spanning`], or distinct colours when the values are at most
+    /// [`LEVEL_COLOURS`] whole numbers (a count, a switch).
+    pub(super) fn of_values(title: String, values: &[f64], note: Vec<String>) -> Self {
+        let mut levels: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+        levels.sort_by(f64::total_cmp);
+        levels.dedup();
+        let whole = levels.iter().all(|v| v.fract() == 0.0);
+        let mut s = Self::spanning(title, values.iter().copied(), note);
+        if whole && !levels.is_empty() && levels.len() <= LEVEL_COLOURS.len() {
+            s.levels = Some(levels);
+        }
+        s
     }
 }
 
@@ -317,6 +473,7 @@ impl PressureScale {
                 hi: (units::to_unit(hi, Dim::Pressure, u) * 1e9).round() / 1e9,
                 title: format!("contact pressure ({u})"),
                 note: vec!["fixed by".into(), format!("--pressure-scale {}", self.text)],
+                levels: None,
             },
             None => ColourScale {
                 lo: 0.0,
@@ -327,6 +484,7 @@ impl PressureScale {
                     "(fix it with".into(),
                     "--pressure-scale)".into(),
                 ],
+                levels: None,
             },
         }
     }
@@ -395,6 +553,23 @@ pub(super) fn colour_bar<DB: DrawingBackend>(area: &Area<DB>, s: &ColourScale) -
             font.clone(),
         ))
         .map_err(err)?;
+    }
+    if let Some(levels) = &s.levels {
+        for (i, v) in levels.iter().enumerate() {
+            let y = top + 22 * i as i32;
+            area.draw(&Rectangle::new(
+                [(x0, y), (x1, y + 14)],
+                s.colour(*v).filled(),
+            ))
+            .map_err(err)?;
+            area.draw(&Text::new(
+                tick_label(*v, 1.0),
+                (x1 + 7, y + 2),
+                ("sans-serif", 12).into_font(),
+            ))
+            .map_err(err)?;
+        }
+        return Ok(());
     }
     let n = 120;
     for i in 0..n {

@@ -97,7 +97,8 @@ fn draw_curves<DB: DrawingBackend>(
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
         }
     }
-    if series.len() > 1 {
+    // a single curve too: its legend names its kinematics
+    if !series.is_empty() {
         draw_legend(&mut chart)?;
     }
     Ok(())
@@ -110,6 +111,8 @@ pub struct Move {
     pub to: (f64, f64),
     /// On the front of the second evaluation.
     pub front: bool,
+    /// Outside a constraint in the second evaluation.
+    pub infeasible: bool,
 }
 
 /// How far each design moved: a grey line from its first position (hollow
@@ -135,6 +138,22 @@ fn draw_moves<DB: DrawingBackend>(
     head.draw(&Text::new(title.to_string(), (16, 10), ("sans-serif", 15)))
         .map_err(err)?;
     let (main, side) = body.split_horizontally(860);
+    if m.is_empty() {
+        // no axes to draw: say why instead of an empty 0-1 frame
+        let style = ("sans-serif", 15)
+            .into_font()
+            .into_text_style(&main)
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        let (w, h) = main.dim_in_pixel();
+        main.draw(&Text::new(
+            "no candidate has nonlinear objectives to draw: every solve failed (see the status \
+             column of pareto-nonlinear.csv)",
+            (w as i32 / 2 + 120, h as i32 / 2),
+            style,
+        ))
+        .map_err(err)?;
+        return Ok(());
+    }
     let ((x0, x1), (y0, y1)) = padded_bounds(m.iter().flat_map(|v| [v.from, v.to]));
     let mut chart = xy_chart(&main, "", x0..x1, y0..y1, &labels[0], &labels[1])?;
     chart
@@ -149,12 +168,17 @@ fn draw_moves<DB: DrawingBackend>(
                 .map(|v| Circle::new(v.from, 3, GREY.stroke_width(1))),
         )
         .map_err(err)?;
-    for front in [false, true] {
-        let k = if front { Mark::Front } else { Mark::Dominated };
+    let kind = |v: &Move| match (v.infeasible, v.front) {
+        (true, _) => Mark::Infeasible,
+        (false, true) => Mark::Front,
+        (false, false) => Mark::Dominated,
+    };
+    for k in [Mark::Infeasible, Mark::Dominated, Mark::Front] {
+        let front = k == Mark::Front;
         chart
             .draw_series(
                 m.iter()
-                    .filter(|v| v.front == front)
+                    .filter(|v| kind(v) == k)
                     .map(|v| Circle::new(v.to, k.radius(), k.fixed_colour().filled())),
             )
             .map_err(err)?;
@@ -172,14 +196,21 @@ fn draw_moves<DB: DrawingBackend>(
         .into_font()
         .into_text_style(&side)
         .pos(Pos::new(HPos::Left, VPos::Center));
-    let on = m.iter().filter(|v| v.front).count();
-    let rows: [(Option<Mark>, String); 3] = [
+    let count = |k: Mark| m.iter().filter(|v| kind(v) == k).count();
+    let rows: [(Option<Mark>, String); 4] = [
         (None, format!("linear ({})", m.len())),
         (
-            Some(Mark::Dominated),
-            format!("nonlinear, dominated ({})", m.len() - on),
+            Some(Mark::Infeasible),
+            format!("nonlinear, infeasible ({})", count(Mark::Infeasible)),
         ),
-        (Some(Mark::Front), format!("nonlinear front ({on})")),
+        (
+            Some(Mark::Dominated),
+            format!("nonlinear, dominated ({})", count(Mark::Dominated)),
+        ),
+        (
+            Some(Mark::Front),
+            format!("nonlinear front ({})", count(Mark::Front)),
+        ),
     ];
     for (n, (k, text)) in rows.into_iter().enumerate() {
         let y = 16 + 20 * n as i32;
@@ -196,14 +227,14 @@ fn draw_moves<DB: DrawingBackend>(
 }
 
 /// The seed's Fig. 17 quantities against time: obstacle height under the
-/// axle, vertical axle displacement, horizontal force.
+/// axle, vertical axle displacement, horizontal and vertical force.
 pub fn history(
     path: &Path,
     format: ImageFormat,
     r: &crate::solvers::obstacle::ObstacleReport,
     run: &crate::solvers::obstacle::Run,
 ) -> Result<()> {
-    render!(path, format, (900, 760), draw_history(r, run))
+    render!(path, format, (900, 980), draw_history(r, run))
 }
 
 fn draw_history<DB: DrawingBackend>(
@@ -211,6 +242,7 @@ fn draw_history<DB: DrawingBackend>(
     r: &crate::solvers::obstacle::ObstacleReport,
     run: &crate::solvers::obstacle::Run,
 ) -> Result<()> {
+    const LBF: f64 = 4.448_221_615_260_5;
     let (title, body) = root.split_vertically(30);
     title
         .draw(&Text::new(
@@ -219,17 +251,16 @@ fn draw_history<DB: DrawingBackend>(
                 r.tire,
                 r.obstacle,
                 r.speed_m_per_s / 0.3048,
-                r.static_load_N / 4.448_221_615_260_5,
+                r.static_load_N / LBF,
                 r.segments
             ),
             (20, 8),
             ("sans-serif", 16),
         ))
         .map_err(err)?;
-    let panels = body.split_evenly((3, 1));
     let h = &run.history;
     let t: Vec<f64> = h.iter().map(|s| s.t).collect();
-    let series: [(&str, Vec<f64>); 3] = [
+    let series: [(&str, Vec<f64>); 4] = [
         (
             "obstacle height under the axle (in)",
             h.iter().map(|s| s.ground / 0.0254).collect(),
@@ -240,21 +271,45 @@ fn draw_history<DB: DrawingBackend>(
         ),
         (
             "horizontal force on the axle fx (lbf)",
-            h.iter().map(|s| s.fx / 4.448_221_615_260_5).collect(),
+            h.iter().map(|s| s.fx / LBF).collect(),
+        ),
+        (
+            "vertical force on the axle fz (lbf)",
+            h.iter().map(|s| s.fz / LBF).collect(),
         ),
     ];
+    let panels = body.split_evenly((series.len(), 1));
     let t1 = t.last().copied().unwrap_or(1.0).max(1e-6);
     for (area, (name, v)) in panels.iter().zip(series.iter()) {
         let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let pad = ((hi - lo).abs() * 0.08).max(1e-3);
         let mut chart = xy_chart(area, "", 0.0..t1, (lo - pad)..(hi + pad), "time (s)", name)?;
-        chart
-            .draw_series(LineSeries::new(
-                t.iter().cloned().zip(v.iter().cloned()),
-                BLUE.stroke_width(2),
-            ))
-            .map_err(err)?;
+        // a segment leaving contact is a jump: drawn thin, the pieces
+        // between thick (a thick line's mitred corner at a jump spikes
+        // far past the value, out of the frame)
+        let jump = 0.05 * (hi - lo);
+        let points: Vec<(f64, f64)> = t.iter().cloned().zip(v.iter().cloned()).collect();
+        let mut start = 0;
+        for i in 1..=points.len() {
+            if i == points.len() || (points[i].1 - points[i - 1].1).abs() > jump {
+                chart
+                    .draw_series(LineSeries::new(
+                        points[start..i].iter().copied(),
+                        BLUE.stroke_width(2),
+                    ))
+                    .map_err(err)?;
+                if i < points.len() {
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(
+                            vec![points[i - 1], points[i]],
+                            BLUE.stroke_width(1),
+                        )))
+                        .map_err(err)?;
+                }
+                start = i;
+            }
+        }
     }
     Ok(())
 }

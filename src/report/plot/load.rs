@@ -39,7 +39,7 @@ fn draw_load<DB: DrawingBackend>(
         r.figures.deflection_m / in_,
         units::to_unit(p_max, Dim::Pressure, unit)
     );
-    let mut chart = xy_chart(
+    let mut chart = equal_chart(
         &map,
         &caption,
         -xr..xr,
@@ -68,7 +68,7 @@ fn draw_load<DB: DrawingBackend>(
         .fold(f64::NEG_INFINITY, f64::max)
         + 0.5;
     let zw = z0.iter().chain(&z1).map(|z| z.abs()).fold(0.0, f64::max) + 0.5;
-    let mut chart = xy_chart(
+    let mut chart = equal_chart(
         &right,
         "midline at the patch centre",
         -zw..zw,

@@ -71,6 +71,9 @@ pub struct Scatter {
     pub notes: Vec<String>,
     /// Add the pairwise views of the first three columns below the main one.
     pub pairs: bool,
+    /// A point to ring and name (the front's `front_rank` 1): its index in
+    /// `points` and its legend text.
+    pub highlight: Option<(usize, String)>,
 }
 
 impl Scatter {
@@ -86,9 +89,10 @@ impl Scatter {
         } else {
             "the points"
         };
-        Some(ColourScale::spanning(
+        let values: Vec<f64> = values.collect();
+        Some(ColourScale::of_values(
             self.labels[c].clone(),
-            values,
+            &values,
             vec![format!("range of {whose}")],
         ))
     }
@@ -142,6 +146,12 @@ fn draw_scatter<DB: DrawingBackend>(root: &Area<DB>, s: &Scatter, pairs: bool) -
             .map_err(err)?;
         y += 20;
     }
+    if let Some((_, text)) = &s.highlight {
+        draw_highlight(&side, (20, y))?;
+        side.draw(&Text::new(text.clone(), (36, y), style.clone()))
+            .map_err(err)?;
+        y += 20;
+    }
     for line in &s.notes {
         side.draw(&Text::new(line.clone(), (12, y), style.clone()))
             .map_err(err)?;
@@ -152,8 +162,9 @@ fn draw_scatter<DB: DrawingBackend>(root: &Area<DB>, s: &Scatter, pairs: bool) -
         colour_bar(&rest, c)?;
     }
     if pairs {
-        let panels = bottom.split_evenly((1, 3));
-        for (area, (i, j)) in panels.iter().zip([(0, 1), (0, 2), (1, 2)]) {
+        // the views the main one (0 against 1) does not show
+        let panels = bottom.split_evenly((1, 2));
+        for (area, (i, j)) in panels.iter().zip([(0, 2), (1, 2)]) {
             scatter_panel(area, s, i, j, cs.as_ref())?;
         }
     }
@@ -176,7 +187,14 @@ pub(super) fn draw_mark<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Columns `i` (x) and `j` (y) of every point, by mark, the front on top.
+/// The ring around a highlighted point.
+fn draw_highlight<DB: DrawingBackend>(area: &Area<DB>, at: (i32, i32)) -> Result<()> {
+    area.draw(&Circle::new(at, 9, BLACK.stroke_width(2)))
+        .map_err(err)
+}
+
+/// Columns `i` (x) and `j` (y) of every point, by mark, the front on top,
+/// the highlighted point ringed.
 fn scatter_panel<DB: DrawingBackend>(
     area: &Area<DB>,
     s: &Scatter,
@@ -210,6 +228,18 @@ fn scatter_panel<DB: DrawingBackend>(
                     pts.iter()
                         .map(|p| Circle::new((p.0[i], p.0[j]), k.radius(), BLACK.stroke_width(1))),
                 )
+                .map_err(err)?;
+        }
+    }
+    if let Some((k, _)) = &s.highlight {
+        let p = &s.points[*k].0;
+        if p[i].is_finite() && p[j].is_finite() {
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (p[i], p[j]),
+                    9,
+                    BLACK.stroke_width(2),
+                )))
                 .map_err(err)?;
         }
     }

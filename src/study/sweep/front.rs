@@ -21,11 +21,17 @@ pub(crate) fn plot_front(
 ) -> Result<()> {
     let format = plot::ImageFormat::of("--plot", path)?;
     let d = objectives.len().min(3);
-    // angles drawn in degrees, as labelled
-    let f: Vec<f64> = objectives[..d]
+    // angles in degrees, pressures with a prefix, as labelled
+    let all = || pic.infeasible.iter().chain(&pic.feasible);
+    let (f, labels): (Vec<f64>, Vec<String>) = objectives[..d]
         .iter()
-        .map(|o| plot::drawn_factor(&o.0))
-        .collect();
+        .enumerate()
+        .map(|(k, o)| {
+            let front = pic.front.iter().map(move |r| r.values[k]);
+            let cloud = all().map(move |p| [p.0, p.1, p.2][k]);
+            plot::drawn(&o.0, front.chain(cloud))
+        })
+        .unzip();
     let coords = |p: &(f64, f64, f64)| {
         [p.0, p.1, p.2][..d]
             .iter()
@@ -67,21 +73,25 @@ pub(crate) fn plot_front(
         "Pareto front: {}",
         objectives.iter().map(sense).collect::<Vec<_>>().join(", ")
     );
+    let first = points.len();
+    let highlight = pic
+        .front
+        .iter()
+        .position(|r| r.rank == 1)
+        .map(|k| (first - pic.front.len() + k, pic.front[k].id))
+        .map(|(k, id)| (k, format!("front_rank 1: design {id}")));
     let mut notes = vec![];
     if pic.failed > 0 {
         notes.push(format!("{} failed (not drawn)", pic.failed));
     }
     let s = plot::Scatter {
         title,
-        labels: objectives
-            .iter()
-            .take(3)
-            .map(|o| plot::label(&o.0))
-            .collect(),
+        labels,
         points,
         colour: (d >= 3).then_some(2),
         notes,
         pairs: d >= 3,
+        highlight,
     };
     files.write::<crate::model::error::Error>(path, |tmp| plot::scatter(tmp, format, &s))
 }

@@ -4,10 +4,10 @@
 
 use super::spec::{Method, SweepSpec};
 use super::table::Results;
-use crate::model::error::{Context, Error, Result};
+use crate::model::error::{Context, Result};
+use crate::report::plot;
 use crate::study::sobol::{self, Indices, Row};
 use crate::{bail_input, input_err};
-use plotters::prelude::*;
 use serde::Serialize;
 use std::path::Path;
 
@@ -180,91 +180,45 @@ impl Study {
         out
     }
 
-    /// Bar chart: one panel per output, S1 and ST per axis with their
-    /// intervals.
+    /// The picture: a cell per output and axis with S1 and ST and their
+    /// intervals ([`plot::indices`]).
     pub fn plot(&self, path: &Path) -> Result<()> {
-        let err = |e: &dyn std::fmt::Display| Error::Plot(e.to_string());
-        let cols = 3usize;
-        let n = self.outputs.len().max(1);
-        let nrows = n.div_ceil(cols);
-        let (w, h) = (420u32, 260u32);
-        crate::report::plot::fonts();
-        let root = SVGBackend::new(path, (w * cols as u32, h * nrows as u32)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let panels = root.split_evenly((nrows, cols));
-        let d = self.axes.len();
-        let short: Vec<&str> = self
-            .axes
-            .iter()
-            .map(|a| a.rsplit('.').next().unwrap_or(a))
-            .collect();
-        for ((name, ix), area) in self.outputs.iter().zip(&panels) {
-            let top = ix
-                .first
-                .iter()
-                .chain(&ix.total)
-                .map(|e| e.high)
-                .fold(1.0, f64::max);
-            let bottom = ix.first.iter().map(|e| e.low).fold(0.0, f64::min).max(-0.5);
-            let mut chart = ChartBuilder::on(area)
-                .caption(format!("{name} ({} rows)", ix.rows), ("sans-serif", 14))
-                .margin(8)
-                .x_label_area_size(30)
-                .y_label_area_size(40)
-                // headroom above the bars for the legend
-                .build_cartesian_2d(-0.5..(d as f64 - 0.5), bottom..top * 1.4)
-                .map_err(|e| err(&e))?;
-            chart
-                .configure_mesh()
-                .disable_x_mesh()
-                .x_labels(d.max(2))
-                .x_label_formatter(&|x| {
-                    let i = x.round();
-                    if (x - i).abs() < 1e-9 && i >= 0.0 && (i as usize) < d {
-                        short[i as usize].to_string()
-                    } else {
-                        String::new()
-                    }
-                })
-                .y_desc("Sobol index")
-                .draw()
-                .map_err(|e| err(&e))?;
-            for (k, (est, colour, label)) in [
-                (&ix.first, BLUE.mix(0.7), "S1 (first order)"),
-                (&ix.total, RED.mix(0.5), "ST (total)"),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                let dx = if k == 0 { -0.2 } else { 0.2 };
-                chart
-                    .draw_series(est.iter().enumerate().map(|(i, e)| {
-                        let x = i as f64 + dx;
-                        Rectangle::new([(x - 0.18, 0.0), (x + 0.18, e.value)], colour.filled())
-                    }))
-                    .map_err(|e| err(&e))?
-                    .label(label)
-                    .legend(move |(x, y)| {
-                        Rectangle::new([(x, y - 4), (x + 10, y + 4)], colour.filled())
-                    });
-                chart
-                    .draw_series(est.iter().enumerate().map(|(i, e)| {
-                        let x = i as f64 + dx;
-                        PathElement::new(vec![(x, e.low), (x, e.high)], BLACK)
-                    }))
-                    .map_err(|e| err(&e))?;
-            }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 11))
-                .draw()
-                .map_err(|e| err(&e))?;
+        let interval = |e: &sobol::Estimate| plot::Interval {
+            value: e.value,
+            low: e.low,
+            high: e.high,
+        };
+        let rows = self.outputs.first().map_or(0, |o| o.1.rows);
+        let mut notes = vec![format!(
+            "{rows} of {} base rows used; intervals: {:.0} % bootstrap",
+            self.base_rows,
+            100.0 * CONFIDENCE
+        )];
+        if !self.constant.is_empty() {
+            notes.push(format!(
+                "constant over the rows (no indices): {}",
+                self.constant.join(", ")
+            ));
         }
-        root.present().map_err(|e| err(&e))?;
-        Ok(())
+        let t = plot::IndexTable {
+            title: format!("Sobol indices of {} outputs", self.outputs.len()),
+            axes: self.axes.iter().map(|a| plot::label(a)).collect(),
+            outputs: self
+                .outputs
+                .iter()
+                .map(|(name, ix)| {
+                    let cells = ix
+                        .first
+                        .iter()
+                        .zip(&ix.total)
+                        .map(|(f, t)| [interval(f), interval(t)])
+                        .collect();
+                    (plot::label(name), cells)
+                })
+                .collect(),
+            notes,
+        };
+        plot::indices(path, &t)
     }
 }
 

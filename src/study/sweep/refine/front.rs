@@ -137,12 +137,14 @@ pub(super) fn write_front(
         Ok(())
     })?;
     if senses.len() >= 2 {
+        // solved designs, feasible or not (a failed solve has no values)
         let moves: Vec<plot::Move> = (0..cands.len())
-            .filter(|&i| state[i].1 == "ok")
+            .filter(|&i| state[i].0[..2].iter().all(|v| v.is_finite()))
             .map(|i| plot::Move {
                 from: (cands[i].linear[0], cands[i].linear[1]),
                 to: (state[i].0[0], state[i].0[1]),
                 front: rank.contains_key(&i),
+                infeasible: state[i].1.starts_with("infeasible"),
             })
             .collect();
         let labels = [plot::label(&objectives[0].0), plot::label(&objectives[1].0)];
