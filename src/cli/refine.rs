@@ -4,7 +4,6 @@ use super::args::Workers;
 use crate::model::limits;
 use crate::study::sweep;
 use anyhow::Result;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -45,7 +44,7 @@ pub fn run(a: Args) -> Result<()> {
         threads,
         shard,
         force,
-        progress: std::io::stderr().is_terminal(),
+        progress: true,
         assembler: workers.assembler()?,
     })?;
     if s.complete {

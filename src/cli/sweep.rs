@@ -6,7 +6,6 @@ use crate::report::columns::System;
 use crate::study::sweep;
 use crate::study::sweep::run::RunOptions;
 use anyhow::Result;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -69,7 +68,7 @@ pub fn run(a: Args) -> Result<()> {
         shard,
         resume,
         force,
-        progress: std::io::stderr().is_terminal(),
+        progress: true,
         assembler: workers.assembler()?,
         batch_size: None,
     };

@@ -345,3 +345,49 @@ fn curve_compare_holds_both_modes_and_the_linear_one_unchanged() {
     assert!((ratio(0) - 1.0).abs() < 0.02, "{}", ratio(0));
     assert!(ratio(2) < 0.9, "{}", ratio(2));
 }
+
+/// Off a terminal (a log, CI) a sweep and a refine still report progress,
+/// a line per interval (`TIRESWEEP_PROGRESS_SECONDS`; 0: every design but
+/// the last), with the counts and a time left.
+#[test]
+fn sweep_and_refine_log_progress_off_a_terminal() {
+    let d = tempfile::tempdir().unwrap();
+    let file = crate::sweep::fixture(d.path(), crate::sweep::GRID);
+    let out = d.path().join("o");
+    let every = [("TIRESWEEP_PROGRESS_SECONDS", "0")];
+    let o = run_ok(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &every,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("progress: "))
+        .collect();
+    assert_eq!(lines.len(), 11, "{err}");
+    assert!(
+        lines[0].starts_with("progress: 1 of 12 designs (8 %), "),
+        "{err}"
+    );
+    assert!(lines[10].contains("11 of 12 designs") && lines[10].ends_with(" s left"));
+    let o = run_ok(&["refine", out.to_str().unwrap(), "--margin", "1"], &every);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("progress: 1 of "), "{err}");
+    // the default interval (10 s) says nothing in a run this short
+    let o = run_ok(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--force",
+        ],
+        &[],
+    );
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("progress: "));
+}

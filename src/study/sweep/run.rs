@@ -32,7 +32,8 @@ pub struct RunOptions {
     pub resume: bool,
     /// Replace the results in `out` (of this or another sweep).
     pub force: bool,
-    /// Show a progress bar (only drawn on a terminal).
+    /// Show progress on standard error ([`Progress`]: a bar on a terminal,
+    /// a line every 10 s elsewhere).
     pub progress: bool,
     /// The assembly backend ([`super::stages::assembler_for`]).
     pub assembler: Box<dyn Assembler>,
@@ -132,17 +133,88 @@ pub fn pool(threads: Option<usize>) -> Result<(usize, rayon::ThreadPool)> {
     Ok((threads, pool))
 }
 
-/// The progress bar of `len` designs on standard error (hidden unless `show`).
-pub(crate) fn progress_bar(show: bool, len: usize) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
+/// How often progress is logged where standard error is not a terminal,
+/// in seconds; `TIRESWEEP_PROGRESS_SECONDS` sets another interval.
+const LOG_EVERY: f64 = 10.0;
+
+/// Progress of `len` designs on standard error: a bar on a terminal;
+/// elsewhere (a log file, CI, a pipe) a line every [`LOG_EVERY`], so that a
+/// long nonlinear sweep or refine is never silent. Nothing unless `show`.
+pub(crate) struct Progress {
+    bar: ProgressBar,
+    log: Option<std::sync::Mutex<Log>>,
+}
+
+struct Log {
+    start: Instant,
+    last: Instant,
+    every: std::time::Duration,
+    done: u64,
+    len: u64,
+}
+
+impl Progress {
+    pub fn new(show: bool, len: usize) -> Progress {
+        use std::io::IsTerminal;
+        let terminal = show && std::io::stderr().is_terminal();
+        let bar = if terminal {
+            let b = ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::stderr());
+            b.set_style(
+                ProgressStyle::with_template("{bar:40} {pos}/{len} designs  {per_sec}  eta {eta}")
+                    .expect("template"),
+            );
+            b
+        } else {
+            ProgressBar::hidden()
+        };
+        let now = Instant::now();
+        let log = (show && !terminal).then(|| {
+            let every = std::env::var("TIRESWEEP_PROGRESS_SECONDS")
+                .ok()
+                .and_then(|v| v.parse::<f64>().ok())
+                .filter(|v| v.is_finite() && *v >= 0.0)
+                .unwrap_or(LOG_EVERY);
+            std::sync::Mutex::new(Log {
+                start: now,
+                last: now,
+                every: std::time::Duration::from_secs_f64(every),
+                done: 0,
+                len: len as u64,
+            })
+        });
+        Progress { bar, log }
     }
-    let b = ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::stderr());
-    b.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} designs  {per_sec}  eta {eta}")
-            .expect("template"),
-    );
-    b
+
+    /// One design done.
+    pub fn inc(&self) {
+        self.bar.inc(1);
+        let Some(log) = &self.log else { return };
+        let mut l = log.lock().unwrap_or_else(|e| e.into_inner());
+        l.done += 1;
+        if l.last.elapsed() >= l.every && l.done < l.len {
+            l.last = Instant::now();
+            let rate = l.done as f64 / l.start.elapsed().as_secs_f64();
+            crate::note!(
+                "progress: {} of {} designs ({:.0} %), {rate:.1} designs/s, about {:.0} s left",
+                l.done,
+                l.len,
+                100.0 * l.done as f64 / l.len as f64,
+                (l.len - l.done) as f64 / rate
+            );
+        }
+    }
+
+    /// `n` more designs to do.
+    pub fn inc_length(&self, n: u64) {
+        self.bar.inc_length(n);
+        if let Some(log) = &self.log {
+            log.lock().unwrap_or_else(|e| e.into_inner()).len += n;
+        }
+    }
+
+    pub fn finish(&self) {
+        self.bar.finish();
+    }
 }
 
 /// Run (or resume) a sweep. Everything is checked before a file is
@@ -244,7 +316,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         file.set_len(0)?;
         writeln!(file, "{}", table::header_line(&columns))?;
     }
-    let bar = progress_bar(opts.progress, todo.len());
+    let bar = Progress::new(opts.progress, todo.len());
     // batches of 32 designs per thread on the CPU (enough to keep the cores
     // busy), larger for a device; rows written in id order after each batch;
     // a kill loses at most the batches in flight (two when overlapped)
@@ -253,7 +325,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         .batch_size
         .unwrap_or_else(|| batch_size(asm, threads))
         .max(1);
-    let tick = || bar.inc(1);
+    let tick = || bar.inc();
     let pipeline = Pipeline::new(spec, &space, &cache, asm, &pool, &tick);
     let mut retry_reasons = vec![];
     let mut retried = 0;
@@ -271,7 +343,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         }
         // a stop asked for as the last batch ends has nothing left to stop
         if crate::model::error::stop_requested() && kept < in_shard {
-            bar.finish_and_clear();
+            bar.finish();
             return Err(crate::model::error::Error::Interrupted(format!(
                 "{kept} of the {in_shard} designs are in {}; run the same command with --resume to finish",
                 results_path.display()
@@ -279,7 +351,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         }
         Ok(())
     })?;
-    bar.finish_and_clear();
+    bar.finish();
     drop(file);
     let (_, tally) = tally::scan(
         &results_path,

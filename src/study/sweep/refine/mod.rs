@@ -248,8 +248,8 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
         writeln!(file, "{}", table::header_line(&columns))?;
     }
     let (threads, pool) = super::run::pool(opts.threads)?;
-    let bar = super::run::progress_bar(opts.progress, todo.len());
-    let tick = || bar.inc(1);
+    let bar = super::run::Progress::new(opts.progress, todo.len());
+    let tick = || bar.inc();
     let space = Space::new(&nl);
     let cache = Cache::default();
     let asm = opts.assembler.as_ref();
@@ -265,7 +265,7 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
             file.flush()?;
             kept += solved.len();
             if crate::model::error::stop_requested() && kept < ids.len() {
-                bar.finish_and_clear();
+                bar.finish();
                 return Err(crate::model::error::Error::Interrupted(format!(
                     "{} of the {in_shard} candidates are re-solved in {}; run the same command to finish",
                     in_shard - todo.len() + kept,
@@ -288,7 +288,7 @@ pub fn refine(opts: &RefineOptions) -> Result<RefineSummary> {
         Rounds::default()
     };
     let evaluated = todo.len() + later.evaluated;
-    bar.finish_and_clear();
+    bar.finish();
     drop(file);
     let seconds = start.elapsed().as_secs_f64();
     let mut s = RefineSummary {
