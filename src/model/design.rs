@@ -18,6 +18,9 @@ pub enum ModelError {
         "{stage}: the stiffness matrix is not positive definite (unstable design or bad input)"
     )]
     NotPositiveDefinite { stage: &'static str },
+    /// Not positive definite, with the design's likely cause named.
+    #[error("{0}")]
+    Unstable(String),
     #[error("{0}")]
     Contact(String),
     /// The nonlinear mode's Newton iteration failed; the message carries its

@@ -615,6 +615,16 @@ fn misspelt_keys_get_the_nearest_key_and_counts_ask_for_whole_numbers() {
         &["inflate", "--tire", typo.to_str().unwrap()],
         "; did you mean tread.crown_thickness?",
     );
+    // a misspelt section is a section, not a key of itself
+    let section = write("section.toml", text.replace("[tread]", "[Tread]"));
+    run_fails(
+        &["inflate", "--tire", section.to_str().unwrap()],
+        "[Tread]: unknown section at line",
+    );
+    run_fails(
+        &["inflate", "--tire", section.to_str().unwrap()],
+        "; did you mean [tread]?",
+    );
     let far = write(
         "far.toml",
         text.replace(

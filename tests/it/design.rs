@@ -406,7 +406,11 @@ fn set_overrides_are_checked_like_sweep_axes() {
     for (set, msg) in [
         (
             "plies.crown_angel=38 deg",
-            "--set: \"plies.crown_angel\" is not a tire-file key; keys are: carcass.profile",
+            "--set: \"plies.crown_angel\" is not a tire-file key (did you mean \"plies.crown_angle\"?); keys are: carcass.profile",
+        ),
+        (
+            "plies.zzz=1",
+            "--set: \"plies.zzz\" is not a tire-file key; keys are: carcass.profile",
         ),
         ("plies.count=3", "plies.count: must be an even number >= 2"),
         (

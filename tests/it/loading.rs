@@ -506,3 +506,53 @@ fn iteration_counts_stay_bounded() {
         );
     }
 }
+
+/// A shell in hoop compression after inflation (a constant angle law at a
+/// low crown angle) is unstable under its prestress: the error names the
+/// crown angle and the law, and without the prestress term it solves.
+#[test]
+fn an_unstable_inflated_shell_names_the_crown_angle_and_the_law() {
+    for (angle, shown) in [("1e-6 deg", "1.0e-6"), ("10 deg", "10.00")] {
+        let a = format!("plies.crown_angle={angle}");
+        crate::common::run_fails(
+            &[
+                "load",
+                "--deflection",
+                "1 in",
+                "--set",
+                &a,
+                "--set",
+                "plies.angle_law=constant",
+            ],
+            "the inflated shell is in compression (a membrane force of -",
+        );
+        crate::common::run_fails(
+            &[
+                "load",
+                "--deflection",
+                "1 in",
+                "--set",
+                &a,
+                "--set",
+                "plies.angle_law=constant",
+            ],
+            &format!(
+                "with plies.angle_law = \"constant\" at plies.crown_angle = {shown} deg: raise plies.crown_angle or use the pantograph law"
+            ),
+        );
+    }
+    crate::common::run_ok(
+        &[
+            "load",
+            "--deflection",
+            "1 in",
+            "--set",
+            "plies.crown_angle=10 deg",
+            "--set",
+            "plies.angle_law=constant",
+            "--set",
+            "model.prestress=false",
+        ],
+        &[],
+    );
+}

@@ -72,7 +72,13 @@ fn staged_equals_reference(spec: &SweepSpec, opts: &RunOptions) -> (Summary, usi
                 assert_eq!(row[status], "ok", "design {id}");
                 assert_eq!(values.len(), status - first_output);
                 for (k, v) in values.iter().enumerate() {
-                    let got: f64 = row[first_output + k].parse().unwrap();
+                    // a figure the design lacks is an empty cell
+                    let cell = &row[first_output + k];
+                    let got: f64 = if cell.is_empty() {
+                        f64::NAN
+                    } else {
+                        cell.parse().unwrap()
+                    };
                     let name = &columns[first_output + k];
                     if v.is_nan() {
                         assert!(got.is_nan(), "design {id} {name}: {got} vs NaN");

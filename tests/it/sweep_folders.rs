@@ -79,30 +79,52 @@ fn resume_and_merge_refuse_an_edited_tire() {
         ],
         "differs from the one",
     );
+    // merge reads the shards' copies of the tire they ran: the edit of the
+    // original does not matter to it
     let merged = d.path().join("merged");
-    run_fails(
-        &[
-            "merge",
-            s0.to_str().unwrap(),
-            s1.to_str().unwrap(),
-            "--out",
-            merged.to_str().unwrap(),
-        ],
-        "computed with another tire",
+    let merge = [
+        "merge",
+        s0.to_str().unwrap(),
+        s1.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ];
+    run_ok(&merge, &[]);
+    assert_eq!(
+        std::fs::read_to_string(merged.join("tire.toml")).unwrap(),
+        text
     );
-    assert!(!merged.exists());
-    // restored, both go through
-    std::fs::write(&tire, &text).unwrap();
+    std::fs::remove_dir_all(&merged).unwrap();
+    // a shard run again with the edited tire was computed with another one
     run_ok(
         &[
-            "merge",
-            s0.to_str().unwrap(),
-            s1.to_str().unwrap(),
+            "sweep",
+            s,
             "--out",
-            merged.to_str().unwrap(),
+            sh.to_str().unwrap(),
+            "--shard",
+            "1/2",
+            "--force",
         ],
         &[],
     );
+    run_fails(&merge, "computed with another tire");
+    assert!(!merged.exists());
+    // restored and run again, both go through
+    std::fs::write(&tire, &text).unwrap();
+    run_ok(
+        &[
+            "sweep",
+            s,
+            "--out",
+            sh.to_str().unwrap(),
+            "--shard",
+            "1/2",
+            "--force",
+        ],
+        &[],
+    );
+    run_ok(&merge, &[]);
 }
 
 #[test]
@@ -1145,4 +1167,65 @@ fn the_front_carries_its_crowding_distance_and_the_summary_its_hypervolume() {
         *levels.values().max().unwrap()
     );
     assert!(*levels.values().max().unwrap() >= 3);
+}
+
+/// A tire path in a sweep file is read from the sweep file's folder, and
+/// the output folder keeps a copy, so that `design`, `refine` and
+/// `--resume` find the tire the sweep ran from any folder, even once the
+/// file has moved.
+#[test]
+fn a_tire_path_is_relative_to_the_sweep_file_and_the_folder_keeps_it() {
+    let d = tempfile::tempdir().unwrap();
+    let file = crate::sweep::fixture(d.path(), crate::sweep::GRID);
+    // the fixture names the tire by its absolute path: make it relative
+    let text = std::fs::read_to_string(&file).unwrap();
+    let abs = d.path().join("coarse.toml");
+    std::fs::write(&file, text.replace(abs.to_str().unwrap(), "coarse.toml")).unwrap();
+    // the tests run in the package root, where no coarse.toml is
+    assert!(!std::path::Path::new("coarse.toml").exists());
+    let out = d.path().join("o");
+    run_ok(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--no-report",
+        ],
+        &[],
+    );
+    let copy = std::fs::read_to_string(out.join("tire.toml")).unwrap();
+    assert_eq!(copy, std::fs::read_to_string(&abs).unwrap());
+    std::fs::remove_file(&abs).unwrap();
+    let o = out.to_str().unwrap();
+    run_ok(&["design", o, "--id", "3"], &[]);
+    run_ok(&["refine", o, "--margin", "0"], &[]);
+    // the sweep file itself no longer finds it: the message says where it looked
+    run_fails(
+        &["sweep", file.to_str().unwrap(), "--out", o, "--resume"],
+        &format!(
+            "tire: tire file \"coarse.toml\" not found beside the sweep file (in {})",
+            d.path().display()
+        ),
+    );
+    // an embedded tire has no copy; --force removes the old one
+    std::fs::write(
+        &file,
+        std::fs::read_to_string(&file)
+            .unwrap()
+            .replace("\"coarse.toml\"", "\"cooper-8.00-14\""),
+    )
+    .unwrap();
+    run_ok(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            o,
+            "--force",
+            "--no-report",
+        ],
+        &[],
+    );
+    assert!(!out.join("tire.toml").exists());
 }

@@ -146,11 +146,11 @@ fn us_tables_put_the_customary_unit_first_and_angles_in_degrees() {
     let text = String::from_utf8(out.stdout).unwrap();
     let line = text.lines().find(|l| l.contains("deflection ")).unwrap();
     assert!(
-        line.contains("1.00000e0 in") && line.contains("(2.54000e-2 m)"),
+        line.contains(" 1.00000 in ") && line.contains("(25.4000 mm)"),
         "{line}"
     );
     let line = text.lines().find(|l| l.contains("pressure  ")).unwrap();
-    assert!(line.contains("2.00000e1 psi"), "{line}");
+    assert!(line.contains(" 20.0000 psi "), "{line}");
     assert!(text.contains("theta = ") && text.contains(" deg"), "{text}");
 }
 
@@ -289,7 +289,8 @@ fn a_us_sweep_is_the_si_sweep_in_us_columns() {
         ));
         // outputs: each the SI value converted by the one mapping
         for ((h, x), y) in hs.iter().zip(r).zip(q).skip(3) {
-            if h == "status" {
+            // status, and figures the design lacks (empty in both)
+            if h == "status" || x.is_empty() {
                 assert_eq!(x, y);
                 continue;
             }

@@ -59,6 +59,22 @@ pub(crate) fn key_kind(path: &str) -> Option<KeyKind> {
     KEYS.iter().find(|(k, _)| *k == path).map(|k| k.1)
 }
 
+/// Why `path` is refused as a tire-file key (a sweep axis, `--set`): the
+/// nearest key when it looks like a typo, then every key.
+pub(crate) fn unknown_key(path: &str) -> String {
+    let keys: Vec<&str> = KEYS.iter().map(|k| k.0).collect();
+    let near = keys
+        .iter()
+        .map(|k| (strsim::levenshtein(path, k), *k))
+        .filter(|&(d, _)| d <= 2)
+        .min_by_key(|&(d, _)| d);
+    let hint = near.map_or(String::new(), |(_, k)| format!(" (did you mean {k:?}?)"));
+    format!(
+        "{path:?} is not a tire-file key{hint}; keys are: {}",
+        keys.join(", ")
+    )
+}
+
 /// A tire file that could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum TireError {

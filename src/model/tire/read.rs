@@ -190,8 +190,13 @@ impl Tire {
         Self::resolve(raw)
     }
     /// The TOML text of an embedded tire or the contents of a tire file.
+    /// The text of the embedded tire `name`, if it is one.
+    pub fn embedded_text(name: &str) -> Option<&'static str> {
+        EMBEDDED.iter().find(|(n, _)| *n == name).map(|e| e.1)
+    }
+
     pub fn source_text(name_or_path: &str) -> Result<String, TireError> {
-        if let Some((_, text)) = EMBEDDED.iter().find(|(n, _)| *n == name_or_path) {
+        if let Some(text) = Self::embedded_text(name_or_path) {
             return Ok(text.to_string());
         }
         let path = std::path::Path::new(name_or_path);
@@ -457,7 +462,15 @@ fn syntax_error(text: &str, e: &toml::de::Error) -> TireError {
         None => key.to_string(),
     };
     let m = e.message();
-    let named = if m.starts_with("unknown field") {
+    let named = if m.starts_with("unknown field") && line_text.starts_with('[') {
+        // the span is a section header: the section is unknown
+        let key = text[span.clone()].trim().trim_matches('"');
+        let mut s = format!("[{key}]: unknown section at line {line}");
+        if let Some(near) = nearest_key(key, m) {
+            s += &format!("; did you mean [{near}]?");
+        }
+        s
+    } else if m.starts_with("unknown field") {
         let key = text[span.clone()].trim().trim_matches('"');
         let mut s = format!("{}: unknown key at line {line}", path(key));
         if let Some(near) = nearest_key(key, m) {

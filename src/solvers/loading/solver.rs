@@ -72,7 +72,8 @@ impl<'a> LoadSolver<'a> {
             .collect::<Result<Vec<_>, _>>()?;
         let points: Vec<_> = s_at.iter().map(|&s| design.midline.point(s)).collect();
         let compliance =
-            Compliance::new(m, tire.model.harmonics, &points, design.midline.half_length)?;
+            Compliance::new(m, tire.model.harmonics, &points, design.midline.half_length)
+                .map_err(|e| unstable(e, design, &inflation))?;
         let inflated = InflationFigures::new(design, &inflation)?;
         Ok(LoadSolver {
             inflated,
@@ -357,4 +358,40 @@ impl<'a> LoadSolver<'a> {
     pub fn coefficients(&self, c: &Contact) -> Vec<Vec<f64>> {
         self.compliance.coefficients(&c.forces, &c.grid.tf)
     }
+}
+
+/// A loaded stiffness that is not positive definite on an inflated shell
+/// in compression: the initial-stress (prestress) term of the compressed
+/// membrane makes it so, a buckling of the inflated shape (a constant angle
+/// law at a low crown angle, whose cords cannot hold the pressure as a net
+/// does, 10 deg on the cooper tire). The error names the keys behind it.
+fn unstable(e: ModelError, design: &Design, inflation: &Inflation) -> ModelError {
+    let ModelError::NotPositiveDefinite { stage } = e else {
+        return e;
+    };
+    let tire = &design.tire;
+    let least = inflation
+        .n0
+        .iter()
+        .flat_map(|n| n.iter().copied())
+        .fold(f64::INFINITY, f64::min);
+    if !(tire.model.prestress && least < 0.0) {
+        return e;
+    }
+    let (law, or) = match tire.plies.angle_law {
+        crate::model::tire::AngleLaw::Constant => ("constant", " or use the pantograph law"),
+        crate::model::tire::AngleLaw::Pantograph => ("pantograph", ""),
+    };
+    let deg = tire.plies.crown_angle.to_degrees();
+    let deg = if deg >= 0.01 {
+        format!("{deg:.2}")
+    } else {
+        format!("{deg:.1e}")
+    };
+    ModelError::Unstable(format!(
+        "{stage}: the stiffness matrix is not positive definite: the inflated shell is in \
+         compression (a membrane force of {least:.0} N/m), which its prestress turns into an \
+         instability; with plies.angle_law = \"{law}\" at plies.crown_angle = {deg} deg: raise \
+         plies.crown_angle{or} (model.prestress = false drops the term)"
+    ))
 }

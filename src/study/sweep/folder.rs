@@ -106,6 +106,9 @@ pub(crate) fn same_list(spec: &SweepSpec, dir: &Path) -> bool {
 /// its rows were computed with.
 pub const TIRE_HASH_FILE: &str = "tire.hash";
 
+/// The folder's copy of a sweep's tire file (none for an embedded tire).
+pub const TIRE_FILE: &str = "tire.toml";
+
 /// The hash of the sweep's resolved tire ([`Tire::hash`]). An edit of the
 /// tire file a sweep names changes it even when the sweep file does not.
 pub fn tire_hash(spec: &SweepSpec) -> String {
@@ -230,6 +233,9 @@ pub const REPLACED_BY_FORCE: &[&str] = &[
     "pareto-nonlinear.svg",
     "report.html",
     "levels.csv",
+    // the old sweep's copies: the new one writes its own, if it has them
+    TIRE_FILE,
+    super::list::LIST_FILE,
 ];
 
 /// The folders of an output directory that `--force` removes with them

@@ -46,8 +46,8 @@ pub fn merge(
     if let Some(u) = units {
         folder::check_units(&dirs[0], held, u, "merge it")?;
     }
-    let spec =
-        super::spec::spec_from_text(&text, super::spec::ListAt::Copy(&dirs[0]))?.with_units(held);
+    let spec = super::spec::spec_from_text(&text, super::spec::SourcesAt::Copy(&dirs[0]))?
+        .with_units(held);
     let hash = folder::tire_hash(&spec);
     let f = shard_figures(dirs, &text, held, &spec, &hash)?;
     let total = spec.total();
@@ -73,6 +73,9 @@ pub fn merge(
     files.bytes(&out.join("sweep.toml"), &text)?;
     if let Some(list) = &spec.list_text {
         files.bytes(&out.join(super::list::LIST_FILE), list)?;
+    }
+    if let Some(tire) = &spec.tire_text {
+        files.bytes(&out.join(folder::TIRE_FILE), tire)?;
     }
     files.bytes(&out.join(folder::TIRE_HASH_FILE), format!("{hash}\n"))?;
     files.bytes(&out.join(folder::UNITS_FILE), format!("{}\n", held.name()))?;

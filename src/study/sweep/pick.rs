@@ -19,13 +19,8 @@ pub(crate) fn parse_set(text: &str) -> Result<(String, toml::Value)> {
         .split_once('=')
         .ok_or_else(|| input_err!("--set: expected key.path=value, got {text:?}"))?;
     let key = key.trim();
-    let kind = tire::key_kind(key).ok_or_else(|| {
-        let keys: Vec<&str> = tire::KEYS.iter().map(|k| k.0).collect();
-        input_err!(
-            "--set: {key:?} is not a tire-file key; keys are: {}",
-            keys.join(", ")
-        )
-    })?;
+    let kind =
+        tire::key_kind(key).ok_or_else(|| input_err!("--set: {}", tire::unknown_key(key)))?;
     // quotes a shell left in ("\"38 deg\"") are the TOML string's
     let v = value.trim();
     let v = v

@@ -301,6 +301,9 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     if let Some(list) = &spec.list_text {
         output::write_atomic(&dir.join(super::list::LIST_FILE), list)?;
     }
+    if let Some(tire) = &spec.tire_text {
+        output::write_atomic(&dir.join(folder::TIRE_FILE), tire)?;
+    }
     output::write_atomic(&dir.join(folder::TIRE_HASH_FILE), format!("{hash}\n"))?;
     output::write_atomic(
         &dir.join(folder::UNITS_FILE),

@@ -187,12 +187,18 @@ pub struct SweepSpec {
     pub unit_si: Vec<f64>,
     /// A list study's file as read (the output folder keeps a copy).
     pub list_text: Option<String>,
+    /// The tire file as read; None for an embedded tire (the output folder
+    /// keeps a copy).
+    pub tire_text: Option<String>,
 }
 
-/// Where a list study's file is read: `sampling.file` beside the sweep file,
-/// or an output folder's copy ([`super::list::LIST_FILE`]).
+/// Where a sweep's own files are read: its tire file (`tire`, a path) and
+/// a list study's `sampling.file`, relative to the sweep file's folder
+/// (`Beside`), or an output folder's copies of them (`Copy`:
+/// [`super::folder::TIRE_FILE`], [`super::list::LIST_FILE`]), so that a
+/// folder finds its tire from anywhere and holds the one it ran.
 #[derive(Clone, Copy, Debug)]
-pub enum ListAt<'a> {
+pub enum SourcesAt<'a> {
     Beside(&'a Path),
     Copy(&'a Path),
 }
@@ -309,16 +315,16 @@ impl SweepSpec {
     /// Read and validate a sweep file's text against the tire and the
     /// output names it may use.
     pub fn from_str(text: &str, outputs: &[String]) -> Result<SweepSpec> {
-        Self::from_str_in(text, outputs, ListAt::Beside(Path::new("")))
+        Self::from_str_in(text, outputs, SourcesAt::Beside(Path::new("")))
     }
 
     /// [`Self::from_str`] with a list study's file read from `list`. With
     /// several load cases the names objectives and constraints may use are
     /// the per-case ones ([`super::outputs::case_output_names`]), not
     /// `outputs`.
-    pub fn from_str_in(text: &str, outputs: &[String], list: ListAt) -> Result<SweepSpec> {
+    pub fn from_str_in(text: &str, outputs: &[String], list: SourcesAt) -> Result<SweepSpec> {
         let r: raw::Sweep = toml::from_str(text).map_err(|e| input_err!("{e}"))?;
-        let tire_text = Tire::source_text(&r.tire).map_err(|e| input_err!("tire: {e}"))?;
+        let (tire_text, from_file) = tire_source(&r.tire, list)?;
         let base: toml::Table = tire_text
             .parse()
             .map_err(|e| input_err!("tire {}: {e}", r.tire))?;
@@ -458,6 +464,7 @@ impl SweepSpec {
             units: System::Si,
             unit_si: vec![],
             list_text,
+            tire_text: from_file.then_some(tire_text),
         }
         .with_units(System::Si))
     }
@@ -703,13 +710,8 @@ fn constraints(r: &toml::Table, outputs: &[String]) -> Result<Vec<Constraint>> {
 }
 
 fn parse_axis(path: &str, v: &toml::Value, method: Method) -> Result<Axis> {
-    let kind = tire::key_kind(path).ok_or_else(|| {
-        let keys: Vec<&str> = tire::KEYS.iter().map(|k| k.0).collect();
-        input_err!(
-            "axes: {path:?} is not a tire-file key; keys are: {}",
-            keys.join(", ")
-        )
-    })?;
+    let kind =
+        tire::key_kind(path).ok_or_else(|| input_err!("axes: {}", tire::unknown_key(path)))?;
     let key = format!("axes.{path:?}");
     let values = match v {
         toml::Value::Array(list) => {
@@ -823,7 +825,7 @@ fn probe_axis(axis: &Axis, base: &toml::Table) -> Result<()> {
 pub fn load_spec(path: &Path) -> Result<SweepSpec> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read sweep file {}", path.display()))?;
-    let beside = ListAt::Beside(path.parent().unwrap_or(Path::new("")));
+    let beside = SourcesAt::Beside(path.parent().unwrap_or(Path::new("")));
     spec_from_text(&text, beside).with_context(|| format!("sweep file {}", path.display()))
 }
 
@@ -833,27 +835,58 @@ pub fn load_folder_spec(dir: &Path) -> Result<SweepSpec> {
     let path = dir.join("sweep.toml");
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("cannot read sweep file {}", path.display()))?;
-    spec_from_text(&text, ListAt::Copy(dir))
+    spec_from_text(&text, SourcesAt::Copy(dir))
         .with_context(|| format!("sweep file {}", path.display()))
 }
 
-pub(crate) fn spec_from_text(text: &str, list: ListAt) -> Result<SweepSpec> {
+pub(crate) fn spec_from_text(text: &str, list: SourcesAt) -> Result<SweepSpec> {
     let with_obstacle = text
         .parse::<toml::Table>()
         .is_ok_and(|t| t.contains_key("obstacle"));
     SweepSpec::from_str_in(text, &super::outputs::output_names(with_obstacle), list)
 }
 
+/// The text of the sweep's tire and whether it came from a file: an
+/// embedded tire by name; a file path relative to the sweep file's folder
+/// (else, as earlier versions read it, from the current folder); in an
+/// output folder its copy (else, in a folder made before copies were kept,
+/// the path as given).
+fn tire_source(tire: &str, at: SourcesAt) -> Result<(String, bool)> {
+    if let Some(text) = Tire::embedded_text(tire) {
+        return Ok((text.to_string(), false));
+    }
+    let candidate = match at {
+        SourcesAt::Beside(dir) if Path::new(tire).is_relative() => dir.join(tire),
+        SourcesAt::Beside(_) => Path::new(tire).to_path_buf(),
+        SourcesAt::Copy(dir) => dir.join(super::folder::TIRE_FILE),
+    };
+    let path = if candidate.is_file() {
+        candidate
+    } else {
+        Path::new(tire).to_path_buf()
+    };
+    let text = Tire::source_text(&path.to_string_lossy()).map_err(|e| match at {
+        SourcesAt::Beside(dir) if Path::new(tire).is_relative() && !dir.as_os_str().is_empty() => {
+            input_err!(
+                "tire: tire file {tire:?} not found beside the sweep file (in {}) nor in the current folder",
+                dir.display()
+            )
+        }
+        _ => input_err!("tire: {e}"),
+    })?;
+    Ok((text, true))
+}
+
 /// A list study's file and its name for messages.
-fn list_file(s: &raw::Sampling, at: ListAt) -> Result<(std::path::PathBuf, String)> {
+fn list_file(s: &raw::Sampling, at: SourcesAt) -> Result<(std::path::PathBuf, String)> {
     let file = s.file.as_deref().expect("checked by sampling()");
     Ok(match at {
-        ListAt::Beside(dir) => {
+        SourcesAt::Beside(dir) => {
             let p = dir.join(file);
             let shown = p.display().to_string();
             (p, shown)
         }
-        ListAt::Copy(dir) => {
+        SourcesAt::Copy(dir) => {
             let p = dir.join(super::list::LIST_FILE);
             let shown = format!("{} (the copy of {file})", p.display());
             (p, shown)
