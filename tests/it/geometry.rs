@@ -60,19 +60,35 @@ fn load_and_growth(t: &Tire) -> (f64, f64) {
     (s.at_deflection(IN).unwrap().load, growth)
 }
 
+/// (load, contact area) at 1 in.
+fn load_and_area(t: &Tire) -> (f64, f64) {
+    let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+    let d = Design::new(t, &basis).unwrap();
+    let s = LoadSolver::new(&d, &basis).unwrap();
+    let r = s.report(&s.at_deflection(IN).unwrap()).unwrap().figures;
+    (r.load_N, r.contact_area_m2)
+}
+
+/// Exact samples (17 digits) are interpolated, by the default precision
+/// the digits give, to the shape's load and area within 0.2 %; samples
+/// rounded to 0.01 in are smoothed (0.005 in) to within 2 %.
 #[test]
 fn digitised_table_profiles_give_the_load_of_the_exact_shape() {
-    let (exact, _) = load_and_growth(&Tire::load("cooper-8.00-14").unwrap());
+    let (load, area) = load_and_area(&Tire::load("cooper-8.00-14").unwrap());
     for n in [11, 41, 200] {
-        for digits in [None, Some(2)] {
+        for (digits, within) in [(None, 0.002), (Some(2), 0.02)] {
             let (rho, z) = sampled(n, digits);
             let t = Tire::from_toml_str(&table_text(&rho, &z, "")).unwrap();
-            let (f, _) = load_and_growth(&t);
-            eprintln!("{n} points, {digits:?} digits: {f:.1} N vs {exact:.1} N");
-            assert!(
-                (f / exact - 1.0).abs() < 0.02,
-                "{n} points rounded to {digits:?} decimals: {f} N vs {exact} N"
+            let (f, a) = load_and_area(&t);
+            eprintln!(
+                "{n} points, {digits:?} digits: {f:.1} N vs {load:.1} N, area {a:.6} vs {area:.6}"
             );
+            for (what, got, want) in [("load", f, load), ("area", a, area)] {
+                assert!(
+                    (got / want - 1.0).abs() < within,
+                    "{n} points rounded to {digits:?} decimals: {what} {got} vs {want}"
+                );
+            }
         }
     }
 }
@@ -352,4 +368,65 @@ fn every_tire_key_has_a_plausible_range() {
     for (name, _) in tiresweep::model::tire::EMBEDDED {
         Tire::load(name).unwrap();
     }
+}
+
+/// 11 points of the default midline joined by straight lines and sampled
+/// at 200 points along them (exact digits): each segment's points lie on
+/// its chord.
+fn polyline_table() -> (String, String) {
+    let m = Midline::of_tire(&Tire::load("cooper-8.00-14").unwrap()).unwrap();
+    let corners: Vec<MidlinePoint> = (0..11)
+        .map(|i| m.point(m.half_length * i as f64 / 10.0))
+        .collect();
+    let (mut rho, mut z) = (vec![], vec![]);
+    for k in 0..200 {
+        let f = 10.0 * k as f64 / 199.0;
+        let i = (f.floor() as usize).min(9);
+        let u = f - i as f64;
+        let (a, b) = (&corners[i], &corners[i + 1]);
+        rho.push(a.rho + u * (b.rho - a.rho));
+        z.push(a.z + u * (b.z - a.z));
+    }
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    (list(&rho), list(&z))
+}
+
+/// A digitisation by line segments is refused, naming its corners and the
+/// point precision that smooths them; with that precision it gives the
+/// load of the shape it samples. Exact samples of a smooth midline are
+/// interpolated (the default precision comes from the digits written) and
+/// give its load to 0.2 %, rounded ones are smoothed to 2 %.
+#[test]
+fn a_polyline_table_is_refused_and_written_digits_set_the_precision() {
+    let (rho, z) = polyline_table();
+    let e = tire_error(&table_text(&rho, &z, ""));
+    assert!(
+        e.starts_with(
+            "carcass.rho: the table runs straight between sharp turns at points 19-20, 39-40,"
+        ),
+        "{e}"
+    );
+    let p = e.split("carcass.point_precision = \"").nth(1).unwrap();
+    let p = p.split('"').next().unwrap().to_string();
+    let (exact, _) = load_and_growth(&Tire::load("cooper-8.00-14").unwrap());
+    let t =
+        Tire::from_toml_str(&table_text(&rho, &z, &format!("point_precision = \"{p}\""))).unwrap();
+    let (f, _) = load_and_growth(&t);
+    // rounded, not recovered: 5,409 N against 4,884 N measured (and 24,790
+    // N through the corners unsmoothed)
+    eprintln!("polyline at {p}: {f:.1} N vs {exact:.1} N");
+    assert!((f / exact - 1.0).abs() < 0.15, "{f} vs {exact}");
+    assert!(
+        e.contains("Give the 11 points the segments join instead"),
+        "{e}"
+    );
+    // the 11 points themselves, exact: interpolated, the load of the shape
+    let (rho, z) = sampled(11, None);
+    let (f, _) = load_and_growth(&Tire::from_toml_str(&table_text(&rho, &z, "")).unwrap());
+    assert!((f / exact - 1.0).abs() < 0.002, "{f} vs {exact}");
 }

@@ -123,6 +123,58 @@ fn written(q: &Q) -> String {
     }
 }
 
+/// The resolution of a length as written, in metres: a unit of its last
+/// digit (`"13.60 in"`: 0.01 in; `0.3454`: 1e-4 m; `3.4544e-1`: 1e-5 m);
+/// none for a zero, which says nothing of the digits kept.
+fn resolution(q: &Q) -> Option<f64> {
+    // the number's text and the size in metres of one of its units
+    let (number, unit) = match q {
+        Q::Num(v) => (format!("{v:e}"), 1.0),
+        Q::Str(s) => {
+            let t = s.trim();
+            let end = t
+                .find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))
+                .unwrap_or(t.len());
+            let n = &t[..end];
+            let x: f64 = n.parse().ok()?;
+            let si = units::parse(t, Dim::Length).ok()?;
+            (n.to_string(), si / x)
+        }
+    };
+    let (mantissa, exp) = match number.split_once(['e', 'E']) {
+        Some((m, e)) => (m, e.parse::<i32>().ok()?),
+        None => (number.as_str(), 0),
+    };
+    if mantissa
+        .trim_start_matches(['+', '-'])
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        return None;
+    }
+    let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
+    Some(10f64.powi(exp - decimals) * unit.abs())
+}
+
+/// The point precision of a table that states none: half a unit of the
+/// last digit of its most finely written point (a drawing digitised to
+/// 0.01 in: 0.005 in), so that points rounded to that digit are smoothed
+/// and exact ones (17 significant digits) are interpolated: below 1 nm,
+/// far under any tire's tolerance, the table is taken as exact. At most
+/// the precision's plausible range (whole inches would be 0.5 in).
+fn written_precision<'q>(points: impl Iterator<Item = &'q Q>) -> f64 {
+    let finest = points.filter_map(resolution).fold(f64::INFINITY, f64::min);
+    let p = 0.5 * finest;
+    if !p.is_finite() {
+        DEFAULT_POINT_PRECISION
+    } else if p < 1e-9 {
+        0.0
+    } else {
+        let most = crate::model::limits::find("carcass.point_precision").map_or(p, |l| l.max);
+        p.min(most)
+    }
+}
+
 /// Check an SI value against the plausible range `name` of
 /// [`crate::model::limits::TIRE_KEYS`], reported under `key`.
 fn in_range(name: &str, key: &str, v: f64, written: &str) -> Result<f64, TireError> {
@@ -573,7 +625,78 @@ fn table_shape(rho: &[f64], z: &[f64], precision: f64) -> Result<(), TireError> 
             ));
         }
     }
-    Ok(())
+    kinks(rho, z, precision)
+}
+
+/// A curve digitised as line segments (a few points joined by straight
+/// lines, then sampled finely) is no sample of a smooth midline: a spline
+/// through it keeps every corner as a curvature spike (11 points of the
+/// default midline so joined and sampled at 200 gave 24,790 N at 1 in
+/// against 4,882 N). Straight runs, exact to rounding, between sharp turns
+/// are refused unless the precision covers the arc each segment cuts off
+/// (its sagitta, turn x run / 8), which the smoothing then absorbs.
+fn kinks(rho: &[f64], z: &[f64], precision: f64) -> Result<(), TireError> {
+    // a smooth midline sampled at the most points a table takes still turns
+    // by 1e-4 rad a point; rounding leaves a straight run at 1e-12
+    const STRAIGHT: f64 = 1e-7;
+    let n = rho.len();
+    let chord = |i: usize| (rho[i + 1] - rho[i]).hypot(z[i + 1] - z[i]);
+    let turn = |i: usize| {
+        let (dr, dz) = (rho[i] - rho[i - 1], z[i] - z[i - 1]);
+        let (dr2, dz2) = (rho[i + 1] - rho[i], z[i + 1] - z[i]);
+        (dr * dz2 - dz * dr2).atan2(dr * dr2 + dz * dz2).abs()
+    };
+    let turns: Vec<f64> = (1..n - 1).map(turn).collect();
+    let straight = turns.iter().filter(|&&t| t < STRAIGHT).count();
+    // a corner between two samples turns at both: one corner, its points
+    // first to last
+    let mut corners: Vec<(usize, usize)> = vec![];
+    for i in (1..n - 1).filter(|&i| turns[i - 1] >= STRAIGHT) {
+        match corners.last_mut() {
+            Some(c) if c.1 + 1 == i => c.1 = i,
+            _ => corners.push((i, i)),
+        }
+    }
+    if corners.len() < 2 || 2 * straight < n - 2 {
+        return Ok(());
+    }
+    // the arc length from point a to point b
+    let run = |a: usize, b: usize| (a..b).map(chord).sum::<f64>();
+    let mut sagitta: f64 = 0.0;
+    for (k, &(a, b)) in corners.iter().enumerate() {
+        let before = run(if k == 0 { 0 } else { corners[k - 1].1 }, a);
+        let after = run(b, corners.get(k + 1).map_or(n - 1, |c| c.0));
+        let angle: f64 = turns[a - 1..b].iter().sum();
+        sagitta = sagitta.max(angle * 0.5 * (before + after) / 8.0);
+    }
+    if precision >= sagitta {
+        return Ok(());
+    }
+    let shown: Vec<String> = corners
+        .iter()
+        .take(8)
+        .map(|&(a, b)| {
+            if a == b {
+                a.to_string()
+            } else {
+                format!("{a}-{b}")
+            }
+        })
+        .collect();
+    let more = if corners.len() > 8 { ", ..." } else { "" };
+    Err(key_err(
+        "carcass.rho",
+        format!(
+            "the table runs straight between sharp turns at points {}{more} (a curve digitised \
+             as line segments): a spline through it keeps every corner as a curvature spike. \
+             Give the {} points the segments join instead (the ends and the corners); \
+             carcass.point_precision = \"{:.3} in\" (the arc a segment cuts off) lets the \
+             spline round the corners, but only roughly",
+            shown.join(", "),
+            corners.len() + 2,
+            (sagitta / 0.0254 * 1000.0).ceil() / 1000.0
+        ),
+    ))
 }
 
 fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
@@ -677,7 +800,7 @@ fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
                 ));
             }
             let precision = match &c.point_precision {
-                None => DEFAULT_POINT_PRECISION,
+                None => written_precision(c.rho.iter().chain(&c.z).flatten()),
                 Some(q) => {
                     let v = quantity(q, "carcass.point_precision", Dim::Length)?;
                     in_range(
@@ -695,5 +818,45 @@ fn resolve_profile(c: &raw::Carcass) -> Result<Profile, TireError> {
             "carcass.profile",
             format!("{other:?} is not one of \"netting\", \"table\""),
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_tables_default_precision_is_half_its_last_digit() {
+        let s = |t: &str| Q::Str(t.into());
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b;
+        for (q, want) in [
+            (s("13.60 in"), Some(0.01 * 0.0254)),
+            (s("13.6 in"), Some(0.1 * 0.0254)),
+            (s("345 mm"), Some(1e-3)),
+            (s("1.5e1 mm"), Some(1e-3)),
+            (s("0 in"), None),
+            (Q::Num(0.3454), Some(1e-4)),
+            (Q::Num(3.4544e-1), Some(1e-5)),
+            (Q::Num(0.0), None),
+        ] {
+            match (resolution(&q), want) {
+                (Some(r), Some(w)) => assert!(close(r, w), "{}: {r} vs {w}", written(&q)),
+                (r, w) => assert_eq!(r, w, "{}", written(&q)),
+            }
+        }
+        // the finest point sets it; exact digits interpolate; none: 0.005 in
+        let pts = [s("13.6 in"), s("13.55 in"), Q::Num(0.0)];
+        assert!(close(written_precision(pts.iter()), 0.005 * 0.0254));
+        let exact = [
+            Q::Num(0.345_440_000_000_000_03),
+            Q::Num(0.123_456_789_012_345_67),
+        ];
+        assert_eq!(written_precision(exact.iter()), 0.0);
+        assert_eq!(
+            written_precision([Q::Num(0.0)].iter()),
+            DEFAULT_POINT_PRECISION
+        );
+        // whole inches are capped at the plausible range (5 mm)
+        assert_eq!(written_precision([s("14 in")].iter()), 5e-3);
     }
 }

@@ -64,7 +64,8 @@ pub(crate) fn table_with(name: &str, sets: &[String]) -> Result<(toml::Table, Ti
         // checked one by one, as a sweep checks each axis
         let mut one: toml::Table = text.parse().expect("parsed above");
         crate::model::values::set_path(&mut one, &key, value.clone());
-        Tire::from_table(one).map_err(|e| input_err!("--set {key}={value}: {e}"))?;
+        // the override as written (38, not the float 38.0)
+        Tire::from_table(one).map_err(|e| input_err!("--set {}: {e}", s.trim()))?;
     }
     let tire = Tire::from_table(table.clone()).map_err(|e| input_err!("--set: {e}"))?;
     Ok((table, tire))
