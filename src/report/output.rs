@@ -40,7 +40,7 @@ fn si_ladder(dim: Dim) -> &'static [(&'static str, f64)] {
 }
 
 /// A value as a table shows it in `sys`: number and unit.
-fn reading(si: f64, dim: Dim, sys: System) -> (String, &'static str) {
+pub(crate) fn reading(si: f64, dim: Dim, sys: System) -> (String, &'static str) {
     let ladder = si_ladder(dim);
     let (u, f) = match sys {
         System::Si if !ladder.is_empty() => *ladder

@@ -276,8 +276,9 @@ fn an_exported_design_reproduces_its_row_under_load() {
     // the outputs as in the row
     let lc = header.iter().position(|c| *c == "load_N").unwrap();
     assert!(
-        text.lines()
-            .any(|l| l.trim_start().starts_with("load_N ") && l.ends_with(row[lc])),
+        text.lines().any(|l| l.trim_start().starts_with("load_N ")
+            && l.split_whitespace().nth(1) == Some(row[lc])
+            && l.ends_with(" kN)")),
         "{text}"
     );
     // the exported file writes the axis values in the units the sweep

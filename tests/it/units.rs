@@ -332,7 +332,10 @@ fn a_us_sweep_is_the_si_sweep_in_us_columns() {
         .lines()
         .find(|l| l.trim_start().starts_with("load_lbf "))
         .unwrap();
-    assert!(load.ends_with(&ru[1][hu.iter().position(|c| c == "load_lbf").unwrap()]));
+    // as written, then read in the sweep's units
+    let want = ru[1][hu.iter().position(|c| c == "load_lbf").unwrap()].as_str();
+    assert_eq!(load.split_whitespace().nth(1), Some(want), "{load}");
+    assert!(load.ends_with(" lbf)"), "{load}");
     assert!(text.contains("32 deg"), "{text}");
     // pareto on the us table by its own names, or by SI names with --units us
     let p1 = d.path().join("p1.csv");

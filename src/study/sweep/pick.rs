@@ -283,6 +283,22 @@ impl DesignRecord {
                     let deg = units::to_unit(x, Dim::Angle, "deg");
                     let _ = writeln!(s, "  {c:<36} {v} ({} deg)", readable(deg));
                 }
+                // a figure the design lacks: say why it is empty
+                _ if v.is_empty() && c.starts_with("cord_safety_factor") => {
+                    let _ = writeln!(s, "  {c:<36} (none: no plies.breaking_strength)");
+                }
+                // dimensioned: beside the value as written, one a person reads
+                (_, Ok(x)) if columns::column_unit(c).0 != Dim::Dimensionless => {
+                    let (dim, unit) = columns::column_unit(c);
+                    let si = x / units::to_unit(1.0, dim, unit);
+                    let sys = if dim.units()[0].0 == unit {
+                        columns::System::Si
+                    } else {
+                        columns::System::Us
+                    };
+                    let (r, u) = crate::report::output::reading(si, dim, sys);
+                    let _ = writeln!(s, "  {c:<36} {v} ({r} {u})");
+                }
                 _ => {
                     let _ = writeln!(s, "  {c:<36} {v}");
                 }
