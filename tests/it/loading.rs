@@ -514,32 +514,23 @@ fn iteration_counts_stay_bounded() {
 fn an_unstable_inflated_shell_names_the_crown_angle_and_the_law() {
     for (angle, shown) in [("1e-6 deg", "1.0e-6"), ("10 deg", "10.00")] {
         let a = format!("plies.crown_angle={angle}");
-        crate::common::run_fails(
-            &[
-                "load",
-                "--deflection",
-                "1 in",
-                "--set",
-                &a,
-                "--set",
-                "plies.angle_law=constant",
-            ],
-            "the inflated shell is in compression (a membrane force of -",
-        );
-        crate::common::run_fails(
-            &[
-                "load",
-                "--deflection",
-                "1 in",
-                "--set",
-                &a,
-                "--set",
-                "plies.angle_law=constant",
-            ],
-            &format!(
+        let args = [
+            "load",
+            "--deflection",
+            "1 in",
+            "--set",
+            &a,
+            "--set",
+            "plies.angle_law=constant",
+        ];
+        for needle in [
+            "the inflated shell is in compression (a membrane force of -".to_string(),
+            format!(
                 "with plies.angle_law = \"constant\" at plies.crown_angle = {shown} deg: raise plies.crown_angle or use the pantograph law"
             ),
-        );
+        ] {
+            crate::common::run_fails(&args, &needle);
+        }
     }
     crate::common::run_ok(
         &[

@@ -848,7 +848,7 @@ mod tests {
         let pts = [s("13.6 in"), s("13.55 in"), Q::Num(0.0)];
         assert!(close(written_precision(pts.iter()), 0.005 * 0.0254));
         let exact = [
-            Q::Num(0.345_440_000_000_000_03),
+            Q::Num(0.345_440_000_000_000_1),
             Q::Num(0.123_456_789_012_345_67),
         ];
         assert_eq!(written_precision(exact.iter()), 0.0);
