@@ -273,6 +273,37 @@ mod tests {
         assert!(close(parse("2in", Dim::Length).unwrap(), 0.0508));
     }
 
+    /// Every customary factor against its legal definition, written out
+    /// here and not taken from the table under test: the international inch
+    /// and pound (1959), standard gravity (CGPM 1901), so 1 lbf = 0.45359237
+    /// kg x 9.80665 m/s^2; the mile is 5280 ft, the hour 3600 s.
+    #[test]
+    fn customary_units_are_their_definitions() {
+        let (inch, lbm, g) = (0.0254, 0.453_592_37, 9.806_65);
+        let lbf = lbm * g;
+        let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * b.abs();
+        for (text, dim, si) in [
+            ("1 in", Dim::Length, inch),
+            ("1 ft", Dim::Length, 12.0 * inch),
+            ("1 lbf", Dim::Force, lbf),
+            ("1 lb", Dim::Force, lbf),
+            ("1 psi", Dim::Pressure, lbf / (inch * inch)),
+            ("1 ksi", Dim::Pressure, 1e3 * lbf / (inch * inch)),
+            ("1 lbf/in", Dim::Stiffness, lbf / inch),
+            ("1 ft/s", Dim::Speed, 12.0 * inch),
+            ("1 mph", Dim::Speed, 5280.0 * 12.0 * inch / 3600.0),
+            ("1 km/h", Dim::Speed, 1000.0 / 3600.0),
+            ("1 lbm", Dim::Mass, lbm),
+            ("1 in2", Dim::Area, inch * inch),
+            ("1 /in", Dim::PerLength, 1.0 / inch),
+            ("1 deg", Dim::Angle, std::f64::consts::PI / 180.0),
+        ] {
+            let got = parse(text, dim).unwrap();
+            assert!(close(got, si), "{text}: {got} vs {si}");
+        }
+        assert!(close(LBF, lbf) && IN == inch);
+    }
+
     #[test]
     fn rejects_wrong_or_garbled_units() {
         assert!(parse("3.4 GPz", Dim::Pressure).is_err());

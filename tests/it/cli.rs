@@ -515,11 +515,16 @@ fn nonlinear_load_has_every_linear_key_and_carries_less() {
         assert!(c[k].as_u64().unwrap() >= 1, "{k}");
     }
     assert!(c["final_decrement_J"].as_f64().unwrap() <= c["tolerance_J"].as_f64().unwrap());
+    // inside the finite-element peer's band (tests/data/fe-peer.toml) at
+    // 1 in, and at the README's 25 % below (measured 25.4 %)
     let ratio = nl["load_N"].as_f64().unwrap() / lin["load_N"].as_f64().unwrap();
+    let band = common::peer("loading", "nonlinear_load_below_tangent");
+    let below = |k: usize| band[k].as_float().unwrap();
     assert!(
-        (0.65..0.8).contains(&ratio),
+        (1.0 - below(1)..1.0 - below(0)).contains(&ratio),
         "nonlinear / linear load {ratio}"
     );
+    assert_eq!(((1.0 - ratio) * 100.0).round(), 25.0, "{ratio}");
     // the deflection is the one asked for, the patch is longer than the
     // linear one's (a softer tire)
     assert!((nl["deflection_m"].as_f64().unwrap() - 0.0254).abs() < 1e-12);
@@ -541,7 +546,9 @@ fn nonlinear_load_has_every_linear_key_and_carries_less() {
     assert!((h / 0.0254 - 1.0).abs() < 1e-6, "deflection {h}");
 }
 
-/// Nonlinear inflation through the CLI: the crown grows about 0.064 in.
+/// Nonlinear inflation through the CLI: the crown grows as the
+/// finite-element peer's (tests/data/fe-peer.toml), within the README's
+/// 0.2 %, and the linear tangent's within 2 % of the peer's linear figure.
 #[test]
 fn nonlinear_inflate_reports_the_nonlinear_growth() {
     let v = json_of(&[
@@ -553,7 +560,13 @@ fn nonlinear_inflate_reports_the_nonlinear_growth() {
     ]);
     assert_eq!(v["kinematics"], "nonlinear");
     let g = v["crown_growth_m"].as_f64().unwrap() / 0.0254;
-    assert!((g / 0.064 - 1.0).abs() < 0.05, "{g} in");
+    let peer = |k: &str| common::peer("inflation", k).as_float().unwrap();
+    let want = peer("crown_growth_nonlinear_in");
+    assert!((g / want - 1.0).abs() < 0.002, "{g} in against {want} in");
+    let lin = json_of(&["inflate", "--format", "json"]);
+    let g = lin["crown_growth_m"].as_f64().unwrap() / 0.0254;
+    let want = peer("crown_growth_linear_in");
+    assert!((g / want - 1.0).abs() < 0.02, "{g} in against {want} in");
     assert!(v["nonlinear"]["newton_iterations"].as_u64().unwrap() >= 4);
 }
 

@@ -104,3 +104,11 @@ pub fn csv_rows(text: &str) -> Vec<std::collections::BTreeMap<String, String>> {
 pub fn csv_file(path: &std::path::Path) -> Vec<std::collections::BTreeMap<String, String>> {
     csv_rows(&std::fs::read_to_string(path).unwrap())
 }
+
+/// The finite-element peer's published figures (tests/data/fe-peer.toml):
+/// `peer("inflation", "crown_growth_nonlinear_in")`.
+pub fn peer(section: &str, key: &str) -> toml::Value {
+    let text = include_str!("../data/fe-peer.toml");
+    let t: toml::Table = text.parse().expect("fe-peer.toml is TOML");
+    t[section][key].clone()
+}

@@ -69,6 +69,21 @@ fn crown_band_maximum_is_the_inflated_crown_cord_tension_at_a_small_deflection()
         let inf = tiresweep::solvers::inflation::inflate(&d, &basis).unwrap();
         InflationReport::new(&d, &inf).unwrap().figures
     };
+    // against netting theory, written out here (docs/model.md §2.2): at the
+    // crown the meridional force is p (rho_c^2 - rho_m^2) / (2 rho_c) and
+    // the P plies' cords, e per width at angle beta, carry it as
+    // N_s = P e t sin^2 beta; the shell's rubber takes a little of it
+    // (measured: mean cord tension 8.209 N against 8.313 N, 1.3 %)
+    let p = 20.0 * 0.453_592_37 * 9.806_65 / (IN * IN);
+    let (rho_c, rho_m) = (13.6 * IN, inflated.rho_max_width_m);
+    let n_s = p * (rho_c * rho_c - rho_m * rho_m) / (2.0 * rho_c);
+    let netting = n_s / (4.0 * (23.0 / IN) * 36f64.to_radians().sin().powi(2));
+    let mean = inflated.crown_cord_tension_N;
+    assert!(
+        mean < netting && mean > 0.98 * netting,
+        "{mean} N against netting {netting} N"
+    );
+    assert!((inflated.crown_N_s_N_per_m / n_s - 1.0).abs() < 2e-3);
     // 0.01 in: the loading adds next to nothing; measured 8.644 N against 8.629 N
     let r = report(&t, 0.01 * IN).figures;
     let ratio = r.max_cord_tension_crown_N / inflated.crown_cord_tension_max_N;

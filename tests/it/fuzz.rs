@@ -23,6 +23,9 @@ use std::time::{Duration, Instant};
 /// input here, the finest discretisation the ranges allow, takes a few).
 const TIME_LIMIT: Duration = Duration::from_secs(120);
 
+/// The seeds of earlier failures, replayed before new cases (checked in).
+const REGRESSIONS: &str = "tests/it/fuzz.proptest-regressions";
+
 /// Cases per property when `PROPTEST_CASES` is not set.
 const DEFAULT_CASES: u32 = 24;
 
@@ -33,8 +36,12 @@ fn config() -> Config {
         .unwrap_or(DEFAULT_CASES);
     Config {
         cases,
-        // the binary is the unit under test: no forking, no persistence files
-        failure_persistence: None,
+        // a failure's seed is written to the checked-in regressions file and
+        // replayed first on every later run, so that a failure in CI replays
+        // on any machine (the tests run in the package root)
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(REGRESSIONS),
+        )),
         ..Config::default()
     }
 }
@@ -394,7 +401,10 @@ proptest! {
         let ran = run_limited(&args, dir.path());
         check_run(&ran, &args, &[])?;
         let results = dir.path().join("o/results.csv");
-        if ran.code == Some(2) {
+        // a sweep that ran but in which every design failed exits 2 and
+        // keeps its rows (each with its reason); a refused one writes none
+        let all_failed = ran.stderr.contains("designs failed (reasons above");
+        if ran.code == Some(2) && !all_failed {
             prop_assert!(!results.exists(), "a refused sweep left {}: {}", results.display(), ran.stderr);
         } else {
             // every row is ok or carries its own error; the ids are distinct
@@ -404,6 +414,12 @@ proptest! {
             unique.sort();
             unique.dedup();
             prop_assert_eq!(unique.len(), ids.len(), "repeated design ids: {}", sweep);
+            if all_failed {
+                prop_assert!(
+                    text.lines().skip(1).all(|l| !l.ends_with(",ok")),
+                    "exit 2 for all failed, but a row is ok: {}", sweep
+                );
+            }
         }
     }
 }

@@ -163,13 +163,15 @@ fn rigid_modes_on(m: &Midline, tol: f64) {
 
 /// A9.2: stage-1 membrane forces match axial equilibrium,
 /// N_s = p (rho^2 - rho_m^2) / (2 rho cos(phi)), N_th = rho/cos(phi) (p - N_s/r1),
-/// within 2 % over the middle 60 % of the meridian.
-fn check_membrane_equilibrium(t: &Tire) {
+/// within 2 % over the middle 60 % of the meridian; the largest deviations
+/// of N_s and N_th, in per cent to 0.01 (docs/model.md §13.5 quotes them).
+fn check_membrane_equilibrium(t: &Tire) -> [f64; 2] {
     let (d, inf) = solve(t);
     let p = t.pressure;
     let rm = d.midline.rho_max_width;
     let l = d.midline.half_length;
     let mut checked = 0;
+    let mut worst = [0.0f64; 2];
     for i in 0..=60 {
         let s = 0.6 * l * i as f64 / 60.0;
         let st = inf.station(&d, s).unwrap();
@@ -192,19 +194,27 @@ fn check_membrane_equilibrium(t: &Tire) {
             "{}: N_th {nt_h} vs {nt} at s = {s:.4}",
             t.name
         );
+        worst = [
+            worst[0].max((ns_h / ns - 1.0).abs()),
+            worst[1].max((nt_h / nt - 1.0).abs()),
+        ];
         checked += 1;
     }
     assert!(checked > 30);
+    worst.map(|w| (w * 1e4).round() / 100.0)
 }
 
 #[test]
 fn membrane_forces_match_axial_equilibrium_on_the_cooper_tire() {
-    check_membrane_equilibrium(&Tire::load("cooper-8.00-14").unwrap());
+    // as quoted (this program's earlier values: a regression guard)
+    let w = check_membrane_equilibrium(&Tire::load("cooper-8.00-14").unwrap());
+    assert_eq!(w, [0.43, 0.80]);
 }
 
 #[test]
 fn membrane_forces_match_axial_equilibrium_on_a_table_profile() {
-    check_membrane_equilibrium(&table_tire());
+    let w = check_membrane_equilibrium(&table_tire());
+    assert_eq!(w, [0.48, 1.11]);
 }
 
 /// A9.3: netting theory worked case (p = 20 psi, rho_c = 14 in, rho_m = 11 in,
@@ -265,7 +275,8 @@ fn netting_worked_case() {
     assert!((r.figures.rho_max_width_m / IN - 11.0).abs() < 1e-6);
 }
 
-/// Doubling the meridional terms moves the crown growth by under 1 %.
+/// Doubling the meridional terms moves the crown growth by under 0.001 %,
+/// as docs/model.md §13.5 quotes.
 #[test]
 fn crown_growth_converges_under_doubling_n() {
     let mut t = Tire::load("cooper-8.00-14").unwrap();
@@ -280,6 +291,6 @@ fn crown_growth_converges_under_doubling_n() {
     t.model.meridional_terms *= 2;
     t.model.quadrature_points *= 2;
     let fine = growth(&t);
-    assert!((base / fine - 1.0).abs() < 0.01, "{base} vs {fine}");
+    assert!((base / fine - 1.0).abs() < 1e-5, "{base} vs {fine}");
     assert!(base > 0.0);
 }

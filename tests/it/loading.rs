@@ -93,6 +93,22 @@ fn pressure_stiffening() {
     let (a, b) = (load(10.0, true), load(30.0, true));
     assert!(b.load_N / a.load_N > 1.5, "{} -> {}", a.load_N, b.load_N);
     let (c, d) = (load(10.0, false), load(30.0, false));
+    // the figures of docs/model.md §13.5 (A9.5) to the lbf they are quoted
+    // in: this program's own earlier values, a regression guard
+    let lbf =
+        |f: &tiresweep::solvers::loading::LoadFigures| (f.load_N / 4.448_221_615_260_5).round();
+    let middle = |prestress| lbf(&load(20.0, prestress));
+    assert_eq!(
+        [
+            lbf(&a),
+            middle(true),
+            lbf(&b),
+            lbf(&c),
+            middle(false),
+            lbf(&d)
+        ],
+        [751.0, 1098.0, 1393.0, 304.0, 297.0, 290.0]
+    );
     assert!(
         (d.load_N / c.load_N - 1.0).abs() < 0.1,
         "{} -> {}",
@@ -228,7 +244,9 @@ fn seed_mode_gives_a_rectangular_patch() {
     });
 }
 
-/// A9.6: doubling N and K moves the load and the patch length by under 1 %.
+/// A9.6: doubling N and K moves the load and the patch length by under 1 %
+/// (the limit), by the 0.07 % and 0.55 % docs/model.md §13.5 and the README
+/// quote (to their last digit: a regression guard of the convergence).
 #[test]
 fn load_and_patch_converge_under_doubling() {
     let t = cooper();
@@ -249,6 +267,14 @@ fn load_and_patch_converge_under_doubling() {
         "{} {}",
         base.patch_length_m,
         f.patch_length_m
+    );
+    let pct = |a: f64, b: f64| (100.0 * (a / b - 1.0).abs() * 100.0).round() / 100.0;
+    assert_eq!(
+        [
+            pct(f.load_N, base.load_N),
+            pct(f.patch_length_m, base.patch_length_m)
+        ],
+        [0.07, 0.55]
     );
 }
 

@@ -25,17 +25,7 @@ fn json(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
-#[test]
-fn unit_factors_are_their_definitions() {
-    // the inch is 25.4 mm; the pound-force is 0.45359237 kg x 9.80665 m/s2
-    assert_eq!(tiresweep::model::units::IN, 0.0254);
-    assert_eq!(tiresweep::model::units::LBF, 0.453_592_37 * 9.806_65);
-    assert_eq!(IN, tiresweep::model::units::IN);
-    assert_eq!(LBF, tiresweep::model::units::LBF);
-    let psi =
-        tiresweep::model::units::parse("1 psi", tiresweep::model::units::Dim::Pressure).unwrap();
-    assert!((psi - 6894.757293168361).abs() < 1e-9, "{psi}");
-}
+// the unit factors against their definitions: units::tests in src/model/units.rs
 
 /// README "A worked session": the main sweep's printed ending and design
 /// 107's figures; "Kinematics": the default tire at 1 in in both modes.
@@ -130,6 +120,22 @@ fn the_worked_session_and_the_kinematics_figures_are_as_quoted() {
         0.0641,
         1e-4,
     );
+    // "Kinematics": the nonlinear load 10 % (0.5 in), 25 % (1 in) and 40 %
+    // (1.5 in) below the tangent's; at 1 in inside the finite-element peer's
+    // 20-35 % (tests/data/fe-peer.toml; at 0.5 in this model is stiffer)
+    for (h, below) in [("0.5 in", 10.0), ("1.0 in", 25.0), ("1.5 in", 40.0)] {
+        let load = |extra: &[&str]| {
+            let args = [&["load", "--deflection", h, "--format", "json"][..], extra].concat();
+            f(&json(&args), "load_N")
+        };
+        let (l, n) = (load(&[]), load(&["--set", "model.kinematics=nonlinear"]));
+        as_quoted(
+            &format!("nonlinear shortfall at {h}"),
+            100.0 * (1.0 - n / l),
+            below,
+            1.0,
+        );
+    }
     refined_as_quoted(&out);
 }
 

@@ -341,10 +341,17 @@ fn cooper_inflation_matches_the_nonlinear_peer() {
     let nl = super::solve::inflate(&d, &b).unwrap();
     let rep = super::figures::inflation_report(&d, &nl).unwrap();
     let rn = &rep.figures;
+    // the peer's published figure (tests/data/fe-peer.toml), at 0.2 %
+    let peer: toml::Table = include_str!("../../../tests/data/fe-peer.toml")
+        .parse()
+        .unwrap();
+    let want = peer["inflation"]["crown_growth_nonlinear_in"]
+        .as_float()
+        .unwrap();
     let growth = rn.crown_growth_m / 0.0254;
     assert!(
-        (growth / 0.064 - 1.0).abs() < 0.05,
-        "crown growth {growth} in"
+        (growth / want - 1.0).abs() < 0.002,
+        "crown growth {growth} in against {want} in"
     );
     assert!(
         rl.crown_growth_m / rn.crown_growth_m > 1.6,
