@@ -215,3 +215,65 @@ fn model_b_at_the_seeds_conditions_is_as_quoted() {
         0.01,
     );
 }
+
+/// README "Rig data and fitting": the seed's Cooper bulge fitted by the
+/// crown angle (30-45 deg, linear): it ends at the bound, 45 deg, with a
+/// bulge of 0.079 / 0.298 in and 1273 lbf at 1 in (this program's earlier
+/// figures: a regression guard; the measured bulge is the seed's).
+#[test]
+fn the_seed_bulge_fit_is_as_quoted() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |n: &str| d.path().join(n).to_str().unwrap().to_string();
+    std::fs::write(
+        p("bulge.csv"),
+        "pressure_psi,deflection_in,sidewall_bulge_in\n20,0.5,0.16\n20,1.0,0.33\n",
+    )
+    .unwrap();
+    run_ok(
+        &[
+            "fit",
+            "--data",
+            &p("bulge.csv"),
+            "--fit",
+            "plies.crown_angle=30 deg:45 deg",
+            "--out",
+            &p("fitted.toml"),
+            "--report",
+            &p("fit.json"),
+            "--plot",
+            &p("fit.svg"),
+        ],
+        &[],
+    );
+    let j = json(&[
+        "load",
+        "--tire",
+        &p("fitted.toml"),
+        "--deflection",
+        "1 in",
+        "--format",
+        "json",
+    ]);
+    as_quoted(
+        "fitted load",
+        j["load_N"].as_f64().unwrap() / LBF,
+        1273.0,
+        1.0,
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p("fit.json")).unwrap()).unwrap();
+    let angle = r["fitted"]["plies.crown_angle"]["value"]
+        .as_f64()
+        .unwrap()
+        .to_degrees();
+    as_quoted("fitted crown angle", angle, 45.0, 0.1);
+    let bulge: Vec<f64> = r["residuals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["model"].as_f64().unwrap() / IN)
+        .collect();
+    assert_eq!(bulge.len(), 2);
+    as_quoted("bulge at 0.5 in", bulge[0], 0.079, 1e-3);
+    as_quoted("bulge at 1.0 in", bulge[1], 0.298, 1e-3);
+}
