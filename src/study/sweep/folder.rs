@@ -106,8 +106,7 @@ pub(crate) fn same_list(spec: &SweepSpec, dir: &Path) -> bool {
 /// its rows were computed with.
 pub const TIRE_HASH_FILE: &str = "tire.hash";
 
-/// The folder's copy of a sweep's tire file (none for an embedded tire).
-pub const TIRE_FILE: &str = "tire.toml";
+pub use super::spec::TIRE_FILE;
 
 /// The hash of the sweep's resolved tire ([`Tire::hash`]). An edit of the
 /// tire file a sweep names changes it even when the sweep file does not.

@@ -192,10 +192,14 @@ pub struct SweepSpec {
     pub tire_text: Option<String>,
 }
 
+/// An output folder's copy of a sweep's tire file (none for an embedded
+/// tire).
+pub const TIRE_FILE: &str = "tire.toml";
+
 /// Where a sweep's own files are read: its tire file (`tire`, a path) and
 /// a list study's `sampling.file`, relative to the sweep file's folder
 /// (`Beside`), or an output folder's copies of them (`Copy`:
-/// [`super::folder::TIRE_FILE`], [`super::list::LIST_FILE`]), so that a
+/// [`TIRE_FILE`], [`super::list::LIST_FILE`]), so that a
 /// folder finds its tire from anywhere and holds the one it ran.
 #[derive(Clone, Copy, Debug)]
 pub enum SourcesAt<'a> {
@@ -858,7 +862,7 @@ fn tire_source(tire: &str, at: SourcesAt) -> Result<(String, bool)> {
     let candidate = match at {
         SourcesAt::Beside(dir) if Path::new(tire).is_relative() => dir.join(tire),
         SourcesAt::Beside(_) => Path::new(tire).to_path_buf(),
-        SourcesAt::Copy(dir) => dir.join(super::folder::TIRE_FILE),
+        SourcesAt::Copy(dir) => dir.join(TIRE_FILE),
     };
     let path = if candidate.is_file() {
         candidate
