@@ -59,6 +59,17 @@ fn the_worked_session_and_the_kinematics_figures_are_as_quoted() {
         assert!(err.contains(line), "{line:?} not in {err}");
     }
     let rows = csv_file(&out.join("results.csv"));
+    // "Outputs", cord tension by zone: the bead zone holds the overall
+    // maximum in 202 of the 216 designs, the crown band in the other 14
+    let holds = |zone: &str| {
+        rows.iter()
+            .filter(|r| r[&format!("max_cord_tension_{zone}_N")] == r["max_cord_tension_N"])
+            .count()
+    };
+    assert_eq!(
+        (holds("bead"), holds("crown"), holds("sidewall")),
+        (202, 14, 0)
+    );
     let r = &rows[107];
     let num = |k: &str| r[k].parse::<f64>().unwrap();
     // 38 deg, 4 plies, 36 psi; 15.7 N, 7,235 N, 484 kPa (70 psi)
@@ -184,6 +195,18 @@ fn refined_as_quoted(out: &Path) {
     let (lo, hi) = shifts("load_N");
     as_quoted("largest load loss", -lo, 29.0, 1.0);
     as_quoted("smallest load loss", -hi, 9.0, 1.0);
+    // median 25 % (216 candidates: the mean of the middle two)
+    let mut loss: Vec<f64> = rows
+        .iter()
+        .map(|r| {
+            let a: f64 = r["load_N_linear"].parse().unwrap();
+            let b: f64 = r["load_N_nonlinear"].parse().unwrap();
+            100.0 * (1.0 - b / a)
+        })
+        .collect();
+    loss.sort_by(f64::total_cmp);
+    let m = loss.len() / 2;
+    as_quoted("median load loss", 0.5 * (loss[m - 1] + loss[m]), 25.0, 1.0);
     let (lo, hi) = shifts("max_cord_tension_crown_N");
     as_quoted("tension shift, low", lo, -3.0, 1.0);
     as_quoted("tension shift, high", hi, 24.0, 1.0);
