@@ -58,20 +58,15 @@ pub(crate) fn reading(si: f64, dim: Dim, sys: System) -> (String, &'static str) 
 }
 
 /// One row of a person-readable table: label, the value in the table's
-/// system, and beside it the value in the other system's unit `alt`.
-fn row(out: &mut String, sys: System, label: &str, si: f64, dim: Dim, alt: &str) {
-    let (v, u) = reading(si, dim, sys);
+/// system, and beside it the value in the other system.
+fn row(out: &mut String, sys: System, label: &str, si: f64, dim: Dim) {
     let other = match sys {
-        System::Si if dim == Dim::Area => significant(si / (0.0254 * 0.0254)),
-        System::Si => significant(to_unit(si, dim, alt)),
-        System::Us => reading(si, dim, System::Si).0,
+        System::Si => System::Us,
+        System::Us => System::Si,
     };
-    let other_unit = match sys {
-        System::Si if dim == Dim::Area => "in^2",
-        System::Si => alt,
-        System::Us => reading(si, dim, System::Si).1,
-    };
-    let _ = writeln!(out, "  {label:<30} {v:>12} {u:<7} ({other} {other_unit})");
+    let (v, u) = reading(si, dim, sys);
+    let (o, ou) = reading(si, dim, other);
+    let _ = writeln!(out, "  {label:<30} {v:>12} {u:<7} ({o} {ou})");
 }
 
 /// The short table printed by `tiresweep inflate`.
@@ -89,38 +84,22 @@ pub(crate) fn inflation_table(rep: &InflationReport, sys: System) -> String {
             Some(c) => format!(", nonlinear: {} Newton iterations", c.newton_iterations),
         }
     );
-    row(&mut s, sys, "pressure", r.pressure_Pa, Dim::Pressure, "psi");
-    row(
-        &mut s,
-        sys,
-        "crown radius",
-        r.crown_radius_m,
-        Dim::Length,
-        "in",
-    );
+    row(&mut s, sys, "pressure", r.pressure_Pa, Dim::Pressure);
+    row(&mut s, sys, "crown radius", r.crown_radius_m, Dim::Length);
     row(
         &mut s,
         sys,
         "max-width radius",
         r.rho_max_width_m,
         Dim::Length,
-        "in",
     );
-    row(
-        &mut s,
-        sys,
-        "crown growth",
-        r.crown_growth_m,
-        Dim::Length,
-        "in",
-    );
+    row(&mut s, sys, "crown growth", r.crown_growth_m, Dim::Length);
     row(
         &mut s,
         sys,
         "section width growth",
         r.section_width_growth_m,
         Dim::Length,
-        "in",
     );
     // membrane forces per length share the unit of a stiffness
     for (label, v) in [
@@ -128,23 +107,15 @@ pub(crate) fn inflation_table(rep: &InflationReport, sys: System) -> String {
         ("crown N_theta", r.crown_N_theta_N_per_m),
         ("bead N_s", r.bead_N_s_N_per_m),
     ] {
-        row(&mut s, sys, label, v, Dim::Stiffness, "lbf/in");
+        row(&mut s, sys, label, v, Dim::Stiffness);
     }
-    row(
-        &mut s,
-        sys,
-        "bead tension",
-        r.bead_tension_N,
-        Dim::Force,
-        "lbf",
-    );
+    row(&mut s, sys, "bead tension", r.bead_tension_N, Dim::Force);
     row(
         &mut s,
         sys,
         "crown cord tension",
         r.crown_cord_tension_N,
         Dim::Force,
-        "lbf",
     );
     s
 }
@@ -182,17 +153,15 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "pressure",
         rep.inflation.pressure_Pa,
         Dim::Pressure,
-        "psi",
     );
-    row(&mut s, sys, "deflection", r.deflection_m, Dim::Length, "in");
-    row(&mut s, sys, "load", r.load_N, Dim::Force, "lbf");
+    row(&mut s, sys, "deflection", r.deflection_m, Dim::Length);
+    row(&mut s, sys, "load", r.load_N, Dim::Force);
     row(
         &mut s,
         sys,
         "vertical stiffness",
         r.vertical_stiffness_N_per_m,
         Dim::Stiffness,
-        "lbf/in",
     );
     row(
         &mut s,
@@ -200,31 +169,15 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "patch half-length",
         r.patch_half_length_m,
         Dim::Length,
-        "in",
     );
-    row(
-        &mut s,
-        sys,
-        "patch width",
-        r.patch_width_m,
-        Dim::Length,
-        "in",
-    );
-    row(
-        &mut s,
-        sys,
-        "contact area",
-        r.contact_area_m2,
-        Dim::Area,
-        "in2",
-    );
+    row(&mut s, sys, "patch width", r.patch_width_m, Dim::Length);
+    row(&mut s, sys, "contact area", r.contact_area_m2, Dim::Area);
     row(
         &mut s,
         sys,
         "mean contact pressure",
         r.mean_contact_pressure_Pa,
         Dim::Pressure,
-        "psi",
     );
     row(
         &mut s,
@@ -232,7 +185,6 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "max contact pressure",
         r.max_contact_pressure_Pa,
         Dim::Pressure,
-        "psi",
     );
     let _ = writeln!(
         s,
@@ -245,7 +197,6 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "crown deflection",
         r.crown_deflection_m,
         Dim::Length,
-        "in",
     );
     row(
         &mut s,
@@ -253,7 +204,6 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "sidewall bulge",
         r.sidewall_bulge_m,
         Dim::Length,
-        "in",
     );
     // the crown band first: the overall peak sits at the clamped bead edge
     // of the Ritz basis (docs/model.md §9.2), a modelling artefact
@@ -274,14 +224,7 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
             r.cord_safety_factor_bead,
         ),
     ] {
-        row(
-            &mut s,
-            sys,
-            &format!("cord tension, {zone}"),
-            t,
-            Dim::Force,
-            "lbf",
-        );
+        row(&mut s, sys, &format!("cord tension, {zone}"), t, Dim::Force);
         if let Some(f) = safety {
             let _ = writeln!(s, "  {:<30} {:>12}", "  safety factor", significant(f));
         }
@@ -293,7 +236,6 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "max cord tension, anywhere",
         r.max_cord_tension_N,
         Dim::Force,
-        "lbf",
     );
     let _ = writeln!(
         s,
@@ -308,7 +250,6 @@ pub(crate) fn load_table(rep: &LoadReport, sys: System) -> String {
         "max interply shear",
         r.max_interply_shear_Pa,
         Dim::Pressure,
-        "psi",
     );
     s
 }
@@ -636,29 +577,14 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
         r.active_half_angle_rad.to_degrees(),
         r.calibration
     );
-    row(
-        &mut s,
-        sys,
-        "segment spring K",
-        r.K_N_per_m,
-        Dim::Stiffness,
-        "lbf/in",
-    );
-    row(
-        &mut s,
-        sys,
-        "static load",
-        r.static_load_N,
-        Dim::Force,
-        "lbf",
-    );
+    row(&mut s, sys, "segment spring K", r.K_N_per_m, Dim::Stiffness);
+    row(&mut s, sys, "static load", r.static_load_N, Dim::Force);
     row(
         &mut s,
         sys,
         "static deflection",
         f.static_deflection_m,
         Dim::Length,
-        "in",
     );
     row(
         &mut s,
@@ -666,7 +592,6 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
         "peak propelling force fx",
         f.peak_fx_N,
         Dim::Force,
-        "lbf",
     );
     row(
         &mut s,
@@ -674,7 +599,6 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
         "peak restraining force fx",
         f.min_fx_N,
         Dim::Force,
-        "lbf",
     );
     row(
         &mut s,
@@ -682,10 +606,9 @@ pub(crate) fn obstacle_table(r: &crate::solvers::obstacle::ObstacleReport, sys: 
         "peak vertical force fz",
         f.peak_fz_N,
         Dim::Force,
-        "lbf",
     );
-    row(&mut s, sys, "highest axle z", f.peak_z_m, Dim::Length, "in");
-    row(&mut s, sys, "lowest axle z", f.min_z_m, Dim::Length, "in");
+    row(&mut s, sys, "highest axle z", f.peak_z_m, Dim::Length);
+    row(&mut s, sys, "lowest axle z", f.min_z_m, Dim::Length);
     let _ = writeln!(
         s,
         "  {:<30} {:>12.4} s",
@@ -736,27 +659,13 @@ mod tests {
             assert_eq!((v.as_str(), u), want, "{si} {dim:?}");
         }
         let mut s = String::new();
-        row(
-            &mut s,
-            System::Si,
-            "load",
-            4_448.221_615_260_5,
-            Dim::Force,
-            "lbf",
-        );
+        row(&mut s, System::Si, "load", 4_448.221_615_260_5, Dim::Force);
         assert_eq!(
             s,
             format!("  {:<30} {:>12} kN      (1000.00 lbf)\n", "load", "4.44822")
         );
         s.clear();
-        row(
-            &mut s,
-            System::Us,
-            "load",
-            4_448.221_615_260_5,
-            Dim::Force,
-            "lbf",
-        );
+        row(&mut s, System::Us, "load", 4_448.221_615_260_5, Dim::Force);
         assert!(s.ends_with("1000.00 lbf     (4.44822 kN)\n"), "{s}");
     }
 
