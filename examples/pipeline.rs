@@ -87,14 +87,14 @@ fn main() {
             batches * b,
             1e3 * times.prepare / n,
             1e3 * times.assemble / n,
-            1e3 * times.solve / n,
+            1e3 * (times.inflate + times.solve) / n,
             n / wall
         );
         assert_eq!(failed, 0, "designs failed in the benchmark");
     }
     // the whole pipeline as a sweep runs it (batches of 32 per thread), with
     // and without two batches in flight, alternated against machine noise
-    let batch = tiresweep::study::sweep::run::batch_size(assembler.as_ref(), threads);
+    let batch = tiresweep::study::sweep::run::batch_size(assembler.kind(), threads);
     let ids: Vec<usize> = (0..8 * batch).map(|i| i % total).collect();
     let mut rate = [vec![], vec![]];
     for _ in 0..3 {

@@ -11,6 +11,8 @@
 
 use crate::model::basis::BasisTables;
 use crate::model::energy::{self, EnergyTerms, HarmonicMatrices, NodeTable, Scope};
+use crate::solvers::contact::compliance::BlockFactors;
+use faer::Mat;
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -20,6 +22,27 @@ pub struct AssemblyJob<'a> {
     pub nodes: &'a NodeTable,
     pub terms: EnergyTerms<'a>,
     pub scope: Scope,
+}
+
+/// One design's stage-2 assembly for a backend that also factors its
+/// harmonic blocks (docs/model.md §8.3), with what the factoring needs: the
+/// design's harmonics and the `[alpha beta]` load vectors of its tread
+/// stations ([`crate::solvers::contact::compliance::load_matrix`]).
+#[derive(Clone, Copy, Debug)]
+pub struct FactorJob<'a> {
+    pub assembly: AssemblyJob<'a>,
+    pub harmonics: usize,
+    pub load: &'a Mat<f64>,
+}
+
+/// The names of the stages a backend can run on its device
+/// (`summary.json` `device_stages`).
+pub mod stage {
+    /// Both assemblies (docs/model.md §6).
+    pub const ASSEMBLE: &str = "assemble";
+    /// The stage-2 harmonic blocks factored and the s-blocks formed where
+    /// they were assembled (docs/model.md §8.3).
+    pub const FACTOR: &str = "factor";
 }
 
 /// A backend failure (lost device, out of memory, validation): the batch
@@ -61,6 +84,29 @@ pub trait Assembler: Send + Sync {
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
     ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError>;
+    /// The stages this backend runs on its device ([`stage`]); none for
+    /// the CPU, whose work is all host work.
+    fn device_stages(&self) -> &'static [&'static str] {
+        &[]
+    }
+    /// Each job assembled and its blocks factored, in job order: on the
+    /// device, only the factors coming back, for a backend whose
+    /// [`Assembler::device_stages`] include [`stage::FACTOR`]. By default
+    /// (the CPU) this backend's matrices and [`BlockFactors::of`], the
+    /// reference the device's are tested against; a sweep on the CPU
+    /// backend factors in stage 2 instead, with its vector lanes.
+    fn factor_batch(
+        &self,
+        basis: &BasisTables,
+        jobs: &[FactorJob<'_>],
+    ) -> Result<Vec<BlockFactors>, AssemblyError> {
+        let assembly: Vec<AssemblyJob> = jobs.iter().map(|j| j.assembly).collect();
+        let m = self.assemble_batch(basis, &assembly)?;
+        Ok(m.iter()
+            .zip(jobs)
+            .map(|(m, j)| BlockFactors::of(m, j.harmonics, j.load))
+            .collect())
+    }
 }
 
 /// The CPU reference backend: [`energy::assemble`] for each job, rayon over

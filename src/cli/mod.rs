@@ -75,7 +75,15 @@ pub enum Command {
 /// Run the command (each in its own module, one function per command).
 pub fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        Command::GpuInfo => output::print(&crate::backend::gpu::adapters_report())?,
+        Command::GpuInfo => {
+            // the batch a sweep hands the device (run::batch_size)
+            let threads = rayon::current_num_threads();
+            let batch = crate::study::sweep::run::batch_size(crate::backend::Kind::Gpu, threads);
+            let text = crate::backend::gpu::adapters_report();
+            output::print(&format!(
+                "{text}sweep batch on the GPU backend: {batch} designs (at least 1024, 32 per thread; {threads} threads)\n"
+            ))?
+        }
         Command::Tires => info::tires()?,
         Command::Inflate(a) => inflate::run(a)?,
         Command::Load(a) => load::run(a)?,

@@ -160,3 +160,53 @@ fn nonlinear_solve(t: &Tire, h: f64, repeat: usize) -> Result<String> {
     );
     Ok(out)
 }
+
+/// One staged sweep (all of `spec`'s designs, into `opts.out`), timed by
+/// stage as summary.json's `stage_seconds` has it: where a backend spends
+/// a sweep, the device stages included (`bench --backend`).
+pub(crate) fn sweep_stages(
+    spec: &crate::study::sweep::spec::SweepSpec,
+    name: &str,
+    opts: &crate::study::sweep::run::RunOptions,
+) -> Result<String> {
+    let s = crate::study::sweep::run::run(spec, opts)?;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "sweep {name}: {} designs ({} ok) on backend {} ({}), {} threads, batches of {}",
+        s.designs_evaluated_this_run, s.designs_ok, s.backend, s.adapter, s.threads, s.batch_size
+    );
+    let _ = writeln!(
+        out,
+        "  {:.1} designs/s ({:.3} s wall)",
+        s.designs_per_second, s.seconds
+    );
+    let host = |st: &str| s.stage_seconds[st]["host"].as_f64().unwrap_or(0.0);
+    let names = ["prepare", "assemble", "inflate", "solve"];
+    let total: f64 = names.iter().map(|n| host(n)).sum();
+    for n in names {
+        let what = match n {
+            "prepare" => "tire, midline, laminate, node tables",
+            "assemble" if s.device_stages.is_empty() => "both assemblies",
+            "assemble" => "both assemblies, and stage 2 factored where assembled",
+            "inflate" => "stage 1 (inflation)",
+            _ => "stage 2 (compliance, contact, report)",
+        };
+        let _ = writeln!(
+            out,
+            "  {n:<9} {:>9.3} s {:>5.1} %  {what}",
+            host(n),
+            100.0 * host(n) / total.max(1e-12)
+        );
+    }
+    let stages = match s.device_stages.is_empty() {
+        true => "none".to_string(),
+        false => s.device_stages.join(", "),
+    };
+    let _ = writeln!(
+        out,
+        "  on the device: {stages}; designs finished on the CPU: {}",
+        s.designs_finished_on_cpu
+    );
+    Ok(out)
+}

@@ -367,3 +367,166 @@ fn chunked_batch_keeps_job_order() {
         assert!(relative_difference(g, &c) < 1e-11);
     }
 }
+
+/// The factor stage, kernel by kernel against the CPU's `Compliance::new`
+/// from the CPU's matrices: the s-blocks (through the cell compliance over
+/// a grid), `L^-1 [alpha beta]` and L (through the carcass coefficients of
+/// a set of forces) and L alone (block solves), over designs that differ
+/// in plies, angles, pressure, harmonics and station count, in one batch of
+/// several shapes and chunks; and a block that is not positive definite is
+/// the CPU's error.
+#[test]
+#[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
+fn factor_stage_matches_cpu_compliance() {
+    use tiresweep::backend::assembly::FactorJob;
+    use tiresweep::solvers::contact::compliance::{BlockFactors, Compliance, load_matrix};
+    use tiresweep::solvers::loading::stage2_terms;
+    if gpu().is_none() {
+        return;
+    }
+    let own = GpuAssembler::new(true).unwrap().with_chunk_limit(5);
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let (n, q) = (6, 20);
+    let basis = BasisTables::new(n, q);
+    let mut built = vec![];
+    while built.len() < 13 {
+        let Some(mut t) = random_tire(&mut rng, n, q) else {
+            continue;
+        };
+        t.model.harmonics = [4, 9, 16][built.len() % 3];
+        let (Ok(d), ms) = (Design::new(&t, &basis), 3 + built.len() % 2) else {
+            continue;
+        };
+        let Ok(inf) = inflation::inflate(&d, &basis) else {
+            continue;
+        };
+        let l = d.midline.half_length;
+        let points: Vec<_> = (0..ms)
+            .map(|i| d.midline.point(0.4 * l * i as f64 / ms as f64))
+            .collect();
+        let load = load_matrix(n, &points, l);
+        built.push((d, inf, points, load));
+    }
+    let jobs: Vec<FactorJob> = built
+        .iter()
+        .map(|(d, inf, _, load)| FactorJob {
+            assembly: AssemblyJob {
+                nodes: &d.nodes,
+                terms: stage2_terms(d, inf),
+                scope: Scope::All,
+            },
+            harmonics: d.tire.model.harmonics,
+            load,
+        })
+        .collect();
+    let got = own.factor_batch(&basis, &jobs).unwrap();
+    let rel = |a: &[f64], b: &[f64]| {
+        let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let diff = a
+            .iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        diff / scale
+    };
+    let mut worst = [0.0f64; 3];
+    let mut entries = [0.0f64; 3];
+    for ((d, inf, points, load), f) in built.iter().zip(&got) {
+        let k = d.tire.model.harmonics;
+        let m = energy::assemble(&basis, &d.nodes, &stage2_terms(d, inf), Scope::All);
+        // entry by entry against the CPU's reference of the same kernels
+        let r = BlockFactors::of(&m, k, load);
+        assert_eq!(f.bad, r.bad);
+        for (w, (a, b)) in entries
+            .iter_mut()
+            .zip([(&f.l, &r.l), (&f.z, &r.z), (&f.s, &r.s)])
+        {
+            *w = w.max(rel(a, b));
+        }
+        let cpu = Compliance::new(&m, k, points, d.midline.half_length).unwrap();
+        let dev = Compliance::from_factors(n, k, load.clone(), f).unwrap();
+        let ms = points.len();
+        let cells = |c: &Compliance| {
+            let m = c.cells(ms - 1, 7, 0.05);
+            (0..m.ncols())
+                .flat_map(|j| (0..m.nrows()).map(move |i| (i, j)))
+                .map(|(i, j)| m[(i, j)])
+                .collect::<Vec<_>>()
+        };
+        let tf: Vec<(Vec<f64>, Vec<f64>)> = (0..7)
+            .map(|j| {
+                let th = (j as f64 + 0.5) * 0.05;
+                let c = (0..=k)
+                    .map(|kk| th.cos() * (kk as f64 * th).cos())
+                    .collect();
+                let s = (0..=k)
+                    .map(|kk| th.sin() * (kk as f64 * th).sin())
+                    .collect();
+                (c, s)
+            })
+            .collect();
+        let forces: Vec<(usize, usize, f64)> = (0..9)
+            .map(|i| (i % ms, (3 * i) % 7, 100.0 + i as f64))
+            .collect();
+        let coef = |c: &Compliance| c.coefficients(&forces, &tf).concat();
+        let r: Vec<f64> = (0..(k + 1) * 3 * n)
+            .map(|i| ((i * 7919) % 13) as f64 - 6.0)
+            .collect();
+        let r: Vec<f64> = r
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                if i % (3 * n) >= 2 * n && i < 3 * n {
+                    0.0
+                } else {
+                    *v
+                }
+            })
+            .collect();
+        for (w, x) in worst.iter_mut().zip([
+            rel(&cells(&dev), &cells(&cpu)),
+            rel(&coef(&dev), &coef(&cpu)),
+            rel(&dev.solve_blocks(&r), &cpu.solve_blocks(&r)),
+        ]) {
+            *w = w.max(x);
+        }
+    }
+    eprintln!(
+        "factor stage vs CPU: L {:.2e}, z {:.2e}, S {:.2e}; cells {:.2e}, coefficients {:.2e}, block solves {:.2e}",
+        entries[0], entries[1], entries[2], worst[0], worst[1], worst[2]
+    );
+    assert!(
+        entries.iter().chain(&worst).all(|&w| w < 1e-10),
+        "{entries:?} {worst:?}"
+    );
+    // a negative stiffness (a pressure far past the shell's buckling) fails
+    // as the CPU fails, by its flag
+    let mut bad = jobs[0];
+    let (d, inf, _, _) = &built[0];
+    let mut n0 = inf.n0.clone();
+    n0.iter_mut()
+        .for_each(|v| *v = [-1e9 * v[0].abs().max(1.0), -1e9 * v[1].abs().max(1.0)]);
+    bad.assembly.terms = EnergyTerms {
+        prestress: Some(&n0),
+        pressure_v2: d.tire.pressure,
+    };
+    let f = own.factor_batch(&basis, &[bad]).unwrap().pop().unwrap();
+    let e = Compliance::from_factors(n, d.tire.model.harmonics, bad.load.clone(), &f)
+        .err()
+        .expect("not positive definite");
+    let m = energy::assemble(&basis, &d.nodes, &bad.assembly.terms, Scope::All);
+    let cpu = Compliance::new(
+        &m,
+        d.tire.model.harmonics,
+        &built[0].2,
+        d.midline.half_length,
+    )
+    .err()
+    .unwrap();
+    assert_eq!(e.to_string(), cpu.to_string());
+    // the buffers that held it hold nothing of it next time: the same
+    // batch again gives the same bits
+    let again = own.factor_batch(&basis, &jobs).unwrap();
+    for (a, b) in again.iter().zip(&got) {
+        assert!(a.l == b.l && a.z == b.z && a.s == b.s && a.bad == b.bad);
+    }
+}

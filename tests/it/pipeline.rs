@@ -7,9 +7,10 @@ use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use tiresweep::backend::Backend;
-use tiresweep::backend::assembly::{self, Assembler, AssemblyError, AssemblyJob};
+use tiresweep::backend::assembly::{self, Assembler, AssemblyError, AssemblyJob, FactorJob};
 use tiresweep::model::basis::BasisTables;
 use tiresweep::model::energy::HarmonicMatrices;
+use tiresweep::solvers::contact::compliance::BlockFactors;
 use tiresweep::study::sweep::evaluate::{self, Cache};
 use tiresweep::study::sweep::folder::{self, Shard};
 use tiresweep::study::sweep::outputs;
@@ -51,6 +52,12 @@ fn options(
 /// per-design reference [`evaluate::evaluate`]: outputs to 1e-12 relative, the
 /// status text exactly. Returns the summary and the number of ok rows.
 fn staged_equals_reference(spec: &SweepSpec, opts: &RunOptions) -> (Summary, usize) {
+    staged_near_reference(spec, opts, 0.0)
+}
+
+/// [`staged_equals_reference`] with outputs within `tol` relative (0: to
+/// the bit): for a backend that computes some stage its own way.
+fn staged_near_reference(spec: &SweepSpec, opts: &RunOptions, tol: f64) -> (Summary, usize) {
     let summary = run::run(spec, opts).unwrap();
     let dir = folder::shard_dir(&opts.out, opts.shard);
     let results = Results::read(&dir.join("results.csv")).unwrap();
@@ -82,10 +89,16 @@ fn staged_equals_reference(spec: &SweepSpec, opts: &RunOptions) -> (Summary, usi
                     let name = &columns[first_output + k];
                     if v.is_nan() {
                         assert!(got.is_nan(), "design {id} {name}: {got} vs NaN");
-                    } else {
+                    } else if tol == 0.0 {
                         // to the bit: a design's row depends on it alone
                         assert!(
                             got.to_bits() == v.to_bits(),
+                            "design {id} {name}: staged {got} vs reference {v}"
+                        );
+                    } else {
+                        let rel = (got - v).abs() / v.abs().max(1e-300);
+                        assert!(
+                            got == *v || rel <= tol,
                             "design {id} {name}: staged {got} vs reference {v}"
                         );
                     }
@@ -253,6 +266,104 @@ fn backend_failures_are_retried_on_the_cpu_and_counted() {
     assert_eq!(json["adapter"], "flaky test device");
 }
 
+/// A backend that factors on its "device" (the CPU reference of the
+/// factor kernels, `BlockFactors::of`) whose n-th factor call errs, panics,
+/// returns too few factor sets or NaN factors (by `modes[n]`).
+struct FlakyFactors {
+    modes: Vec<&'static str>,
+    calls: AtomicUsize,
+}
+
+impl Assembler for FlakyFactors {
+    fn kind(&self) -> tiresweep::backend::Kind {
+        tiresweep::backend::Kind::Gpu
+    }
+    fn device(&self) -> String {
+        "flaky factoring device".into()
+    }
+    fn assemble_batch(
+        &self,
+        basis: &BasisTables,
+        jobs: &[AssemblyJob<'_>],
+    ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError> {
+        assembly::Cpu.assemble_batch(basis, jobs)
+    }
+    fn device_stages(&self) -> &'static [&'static str] {
+        &[assembly::stage::ASSEMBLE, assembly::stage::FACTOR]
+    }
+    fn factor_batch(
+        &self,
+        basis: &BasisTables,
+        jobs: &[FactorJob<'_>],
+    ) -> Result<Vec<BlockFactors>, AssemblyError> {
+        let n = self.calls.fetch_add(1, Ordering::SeqCst);
+        let mut f = assembly::Cpu.factor_batch(basis, jobs)?;
+        match self.modes.get(n).copied().unwrap_or("ok") {
+            "error" => Err(AssemblyError {
+                backend: "gpu".into(),
+                message: "device lost".into(),
+            }),
+            "panic" => panic!("shader validation failed"),
+            "short" => {
+                f.pop();
+                Ok(f)
+            }
+            "nan" => {
+                f[1].z[3] = f64::NAN;
+                Ok(f)
+            }
+            _ => Ok(f),
+        }
+    }
+}
+
+/// The factor stage's seam: designs factored on the "device" give the
+/// per-design path's rows to round-off; a factor call that fails in any way
+/// leaves its designs to be factored on the CPU, counted in
+/// `designs_finished_on_cpu` and named in the reasons, and `device_stages`
+/// says what ran there.
+#[test]
+fn factor_failures_are_finished_on_the_cpu_and_counted() {
+    let d = tempfile::tempdir().unwrap();
+    let spec = coarse(d.path(), r#"{ from = "34 deg", to = "40 deg", steps = 5 }"#);
+    // 20 designs in batches of 4: five batches, one factor call each
+    let flaky = FlakyFactors {
+        modes: vec!["ok", "error", "panic", "short", "nan"],
+        calls: AtomicUsize::new(0),
+    };
+    let opts = options(&d.path().join("o"), Shard::ALL, Box::new(flaky), Some(4));
+    let (s, ok) = staged_near_reference(&spec, &opts, 1e-9);
+    assert_eq!((ok, s.designs_failed), (20, 0));
+    assert_eq!(s.device_stages, ["assemble", "factor"]);
+    assert_eq!(
+        (s.batches_retried_on_cpu, s.designs_finished_on_cpu),
+        (4, 16)
+    );
+    let reasons = s.retry_reasons.join("\n");
+    for needle in [
+        "stage-2 assembly and factoring of designs 4..=7: gpu backend: device lost; factored on the CPU",
+        "of designs 8..=11: gpu backend panicked: shader validation failed",
+        "of designs 12..=15: gpu backend returned 3 factor sets for 4 designs",
+        "of designs 16..=19: gpu backend: the factors of design 1 of the batch have the wrong shape or are not finite",
+    ] {
+        assert!(reasons.contains(needle), "{needle:?} not in\n{reasons}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(opts.out.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["designs_finished_on_cpu"], 16);
+    assert_eq!(
+        json["device_stages"],
+        serde_json::json!(["assemble", "factor"])
+    );
+    for st in ["prepare", "assemble", "inflate", "solve"] {
+        assert!(
+            json["stage_seconds"][st]["host"].as_f64().unwrap() >= 0.0,
+            "{json}"
+        );
+    }
+}
+
 /// The adapter to run the GPU tests on: any with f64, a software one
 /// included (named through WGPU_ADAPTER_NAME, as a user would). None, with a
 /// visible message, when there is none, unless TIRESWEEP_REQUIRE_GPU=1.
@@ -303,9 +414,11 @@ fn backend_choice_follows_the_adapters_found() {
     assert_eq!((a.kind().name(), a.device()), ("cpu", "cpu".to_string()));
 }
 
-/// End to end through the binary: every output column of a sweep agrees
-/// between `--backend cpu` and `--backend gpu` to 1e-9 relative, and
-/// summary.json names the backend and adapter used.
+/// End to end through the binary, on each shipped sweep (deflection
+/// control, load control, model B): every output column agrees between
+/// `--backend cpu` and `--backend gpu` to 1e-9 relative, the status and the
+/// discrete columns exactly, and summary.json names the backend, the
+/// adapter and the stages that ran on the device, none finished on the CPU.
 #[test]
 #[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
 fn gpu_and_cpu_sweeps_agree_in_every_column() {
@@ -313,54 +426,115 @@ fn gpu_and_cpu_sweeps_agree_in_every_column() {
         return;
     };
     let d = tempfile::tempdir().unwrap();
-    let sweep = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps/lhs-cord-rubber.toml");
-    let mut tables = vec![];
-    for backend in ["cpu", "gpu"] {
-        let out = d.path().join(backend);
-        common::run_ok(
-            &[
-                "sweep",
-                sweep,
-                "--out",
-                out.to_str().unwrap(),
-                "--backend",
-                backend,
-                "--shard",
-                "0/4",
-            ],
-            &[("WGPU_ADAPTER_NAME", adapter.as_str())],
-        );
-        let out = out.join("shard-0-of-4");
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-                .unwrap();
-        assert_eq!(json["backend"], backend);
-        assert_eq!(json["batches_retried_on_cpu"], 0, "{json}");
-        if backend == "gpu" {
-            assert_eq!(json["adapter"], adapter.as_str());
+    let (mut worst, mut cells) = (0.0f64, 0);
+    for (name, shard) in [
+        ("lhs-cord-rubber", "0/4"),
+        ("cord-angle-plies", "1/4"),
+        ("obstacle-harshness", "0/3"),
+    ] {
+        let sweep = format!("{}/sweeps/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let mut tables = vec![];
+        for backend in ["cpu", "gpu"] {
+            let out = d.path().join(format!("{name}-{backend}"));
+            common::run_ok(
+                &[
+                    "sweep",
+                    &sweep,
+                    "--out",
+                    out.to_str().unwrap(),
+                    "--backend",
+                    backend,
+                    "--shard",
+                    shard,
+                ],
+                &[("WGPU_ADAPTER_NAME", adapter.as_str())],
+            );
+            let (i, n) = shard.split_once('/').unwrap();
+            let out = out.join(format!("shard-{i}-of-{n}"));
+            let json: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                    .unwrap();
+            assert_eq!(json["backend"], backend);
+            assert_eq!(json["batches_retried_on_cpu"], 0, "{json}");
+            assert_eq!(json["designs_finished_on_cpu"], 0, "{json}");
+            let stages = match backend {
+                "gpu" => serde_json::json!(["assemble", "factor"]),
+                _ => serde_json::json!([]),
+            };
+            assert_eq!(json["device_stages"], stages, "{name}");
+            if backend == "gpu" {
+                assert_eq!(json["adapter"], adapter.as_str());
+            }
+            tables.push(Results::read(&out.join("results.csv")).unwrap());
         }
-        tables.push(Results::read(&out.join("results.csv")).unwrap());
-    }
-    let (cpu, gpu) = (&tables[0], &tables[1]);
-    assert_eq!(cpu.columns, gpu.columns);
-    assert_eq!(cpu.rows.len(), gpu.rows.len());
-    let mut worst = 0.0f64;
-    for (a, b) in cpu.rows.iter().zip(&gpu.rows) {
-        for ((name, x), y) in cpu.columns.iter().zip(a).zip(b) {
-            match (x.parse::<f64>(), y.parse::<f64>()) {
-                (Ok(x), Ok(y)) if x.is_finite() => {
-                    let rel = (x - y).abs() / x.abs().max(1e-300);
-                    let rel = if x == y { 0.0 } else { rel };
-                    assert!(rel <= 1e-9, "{name}: cpu {x} vs gpu {y}");
-                    worst = worst.max(rel);
+        let (cpu, gpu) = (&tables[0], &tables[1]);
+        assert_eq!(cpu.columns, gpu.columns);
+        assert_eq!(cpu.rows.len(), gpu.rows.len());
+        for (a, b) in cpu.rows.iter().zip(&gpu.rows) {
+            for ((col, x), y) in cpu.columns.iter().zip(a).zip(b) {
+                match (x.parse::<f64>(), y.parse::<f64>()) {
+                    (Ok(x), Ok(y)) if x.is_finite() => {
+                        let rel = (x - y).abs() / x.abs().max(1e-300);
+                        let rel = if x == y { 0.0 } else { rel };
+                        assert!(rel <= 1e-9, "{name} {col}: cpu {x} vs gpu {y}");
+                        worst = worst.max(rel);
+                        cells += 1;
+                    }
+                    _ => assert_eq!(x, y, "{name} {col}"),
                 }
-                _ => assert_eq!(x, y, "{name}"),
             }
         }
     }
-    eprintln!(
-        "largest relative difference cpu vs gpu over {} designs x {} columns: {worst:.2e}",
-        cpu.rows.len(),
-        cpu.columns.len()
+    eprintln!("largest relative difference cpu vs gpu over {cells} values: {worst:.2e}");
+}
+
+/// `benches/device.sh`, the benchmark a GPU machine runs, runs here on the
+/// software device (a shard of the shipped sweeps, a small generated one)
+/// and gives its table: a row per sweep, the factor stage on the device,
+/// nothing finished on the CPU, the backends within 1e-9 and no discrete
+/// mismatch. So the script is ready for the first GPU machine it meets.
+#[test]
+#[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
+fn device_benchmark_runs_and_reports_parity() {
+    let Some(adapter) = test_adapter() else {
+        return;
+    };
+    let d = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new("sh")
+        .arg("benches/device.sh")
+        .arg(env!("CARGO_BIN_EXE_tiresweep"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("DEVICE_DESIGNS", "24")
+        .env("DEVICE_SHARD", "0/16")
+        .env("WGPU_ADAPTER_NAME", &adapter)
+        .env("OUT", d.path())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
     );
+    let table = std::fs::read_to_string(d.path().join("device-table.md")).unwrap();
+    assert!(table.contains(&adapter), "{table}");
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| sweep"))
+        .map(|l| l.split('|').map(str::trim).collect())
+        .collect();
+    let names: Vec<&str> = rows.iter().map(|r| r[1]).collect();
+    assert_eq!(
+        names,
+        ["cord-angle-plies", "lhs-cord-rubber", "generated"],
+        "{table}"
+    );
+    for r in &rows {
+        assert_eq!(r[7], "[assemble,factor]", "{table}");
+        assert_eq!(r[8], "0", "{table}");
+        let worst: f64 = r[9].parse().unwrap();
+        assert!(worst <= 1e-9, "{table}");
+        assert_eq!(r[10], "0", "{table}");
+    }
+    assert_eq!(rows[2][2], "24", "{table}");
 }

@@ -40,6 +40,7 @@ pub struct AdapterSummary {
     pub max_buffer_size: u64,
     pub max_compute_workgroups_per_dimension: u32,
     pub max_compute_invocations_per_workgroup: u32,
+    pub max_compute_workgroup_storage_size: u32,
 }
 
 impl AdapterSummary {
@@ -65,6 +66,7 @@ impl AdapterSummary {
             max_buffer_size: limits.max_buffer_size,
             max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
             max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
+            max_compute_workgroup_storage_size: limits.max_compute_workgroup_storage_size,
         }
     }
 
@@ -222,6 +224,19 @@ pub fn selected_adapter(allow_software: bool) -> Result<AdapterSummary, GpuError
     Ok(all[i].clone())
 }
 
+/// The model `gpu-info` sizes a submission for: the default N, nodes,
+/// harmonics and tread stations (the cells and the two observers).
+fn chunk_example() -> [usize; 4] {
+    use crate::model::tire::ModelOptions as M;
+    let n = M::DEFAULT_N;
+    [
+        n,
+        M::default_quadrature(n),
+        M::DEFAULT_K,
+        M::DEFAULT_TREAD_S + 2,
+    ]
+}
+
 /// The text of `tiresweep gpu-info`: each adapter, its f64 support and
 /// limits, and which one the GPU backend would use.
 pub fn adapters_report() -> String {
@@ -268,6 +283,20 @@ pub fn adapters_report() -> String {
             "  max invocations per workgroup {}",
             a.max_compute_invocations_per_workgroup
         );
+        let _ = writeln!(
+            out,
+            "  max workgroup storage         {} KiB",
+            a.max_compute_workgroup_storage_size >> 10
+        );
+        // the kernels use 64 invocations per workgroup and no workgroup
+        // storage; the bound buffers size the chunks
+        let bind = a.max_storage_buffer_binding_size.min(a.max_buffer_size);
+        let [n, nq, k, ms] = chunk_example();
+        let _ = writeln!(
+            out,
+            "  designs per submission        {} (N = {n}, {nq} nodes, K = {k}, {ms} stations)",
+            super::factor::chunk_designs(bind, n, nq, k, ms)
+        );
     }
     let used = match choose(&all, wanted_name().as_deref(), false) {
         Ok(i) => format!("adapter {i}, {}", all[i].label()),
@@ -287,8 +316,24 @@ pub fn adapters_report() -> String {
 mod tests {
     use super::*;
 
-    /// Every shader of the crate, (file name, source), for validation.
-    const SHADERS: &[(&str, &str)] = &[("assemble.wgsl", crate::backend::gpu::assemble::SOURCE)];
+    /// Every shader of the crate: file name, source, the entry points its
+    /// wrapper dispatches (in order) and the structs the wrapper uploads
+    /// (WGSL name, Rust size in bytes, Rust field count).
+    type Layouts = &'static [(&'static str, usize, usize)];
+    const SHADERS: &[(&str, &str, &[&str], Layouts)] = &[
+        (
+            "assemble.wgsl",
+            super::super::assemble::SOURCE,
+            &["integrands", "products"],
+            super::super::assemble::LAYOUTS,
+        ),
+        (
+            "factor.wgsl",
+            super::super::factor::SOURCE,
+            &["blocks", "factor", "forward", "dots"],
+            super::super::factor::LAYOUTS,
+        ),
+    ];
 
     #[test]
     fn a_gpu_device_node_is_what_makes_auto_probe() {
@@ -319,7 +364,7 @@ mod tests {
     fn shaders_validate_with_f64() {
         use naga::valid::{Capabilities, ValidationFlags, Validator};
         assert!(!SHADERS.is_empty());
-        for (name, source) in SHADERS {
+        for &(name, source, wanted, layouts) in SHADERS {
             let module = naga::front::wgsl::parse_str(source)
                 .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
             Validator::new(ValidationFlags::all(), Capabilities::FLOAT64)
@@ -331,7 +376,24 @@ mod tests {
                 .iter()
                 .map(|e| e.name.as_str())
                 .collect();
-            assert_eq!(entries, ["integrands", "products"], "{name}");
+            assert_eq!(entries, wanted, "{name}");
+            // the structs the host writes: WGSL's layout is the Rust one
+            for &(ty, size, fields) in layouts {
+                let found = module
+                    .types
+                    .iter()
+                    .find_map(|(_, t)| match (&t.name, &t.inner) {
+                        (Some(n), naga::TypeInner::Struct { members, span }) if n == ty => {
+                            Some((*span as usize, members.len()))
+                        }
+                        _ => None,
+                    });
+                assert_eq!(
+                    found,
+                    Some((size, fields)),
+                    "{name}: struct {ty} (size, fields)"
+                );
+            }
             // and without f64 the same shader is refused: it really is f64
             assert!(
                 Validator::new(ValidationFlags::all(), Capabilities::empty())
@@ -354,6 +416,7 @@ mod tests {
             max_buffer_size: 1 << 28,
             max_compute_workgroups_per_dimension: 65535,
             max_compute_invocations_per_workgroup: 256,
+            max_compute_workgroup_storage_size: 16384,
         }
     }
 

@@ -9,9 +9,11 @@
 //! when a chunk needs more.
 
 use super::adapter::{AdapterSummary, GpuError};
-use crate::backend::assembly::{Assembler, AssemblyError, AssemblyJob};
+use super::factor::Factorer;
+use crate::backend::assembly::{Assembler, AssemblyError, AssemblyJob, FactorJob, stage};
 use crate::model::basis::BasisTables;
 use crate::model::energy::{self, HarmonicMatrices, Scope};
+use crate::solvers::contact::compliance::BlockFactors;
 use bytemuck::{Pod, Zeroable};
 use faer::Mat;
 use std::sync::{Arc, Mutex};
@@ -79,6 +81,16 @@ struct NodeRow {
     n0_th: f64,
 }
 
+/// The structs uploaded to the shader: WGSL name, Rust size, field count
+/// (checked against the WGSL source by a test).
+#[cfg(test)]
+pub(crate) const LAYOUTS: &[(&str, usize, usize)] = &[
+    ("Params", std::mem::size_of::<Params>(), 4),
+    ("BasisRow", std::mem::size_of::<BasisRow>(), 8),
+    ("DesignHead", std::mem::size_of::<DesignHead>(), 4),
+    ("NodeRow", std::mem::size_of::<NodeRow>(), 16),
+];
+
 // The WGSL layouts: every member f64 or u32, structs padded to 8 bytes.
 const _: () = assert!(std::mem::size_of::<Params>() == 16);
 const _: () = assert!(std::mem::size_of::<BasisRow>() == 64);
@@ -95,8 +107,25 @@ fn out_per_design(n: usize) -> usize {
     25 * n * n
 }
 
+/// Most designs per assembly chunk for N terms and nq nodes when no buffer
+/// may exceed `bind` bytes (at least one).
+pub(super) fn capacity(bind: u64, n: usize, nq: usize) -> usize {
+    let per_scratch = (scratch_per_node(n) * nq * 8) as u64;
+    let per_out = (out_per_design(n) * 8) as u64;
+    let per_nodes = (nq * std::mem::size_of::<NodeRow>()) as u64;
+    let cap = [
+        bind.min(SCRATCH_BUDGET) / per_scratch.max(1),
+        bind / per_out.max(1),
+        bind / per_nodes.max(1),
+    ]
+    .into_iter()
+    .min()
+    .unwrap_or(0);
+    cap.max(1) as usize
+}
+
 /// Buffers sized for a chunk of `designs` designs with N terms and nq nodes.
-struct Buffers {
+pub(super) struct Buffers {
     designs: usize,
     terms: usize,
     nq: usize,
@@ -106,7 +135,8 @@ struct Buffers {
     nodes: wgpu::Buffer,
     /// Only the bind group uses it; held with the others.
     _scratch: wgpu::Buffer,
-    out: wgpu::Buffer,
+    /// The product matrices, which the factor stage reads on the device.
+    pub(super) out: wgpu::Buffer,
     staging: wgpu::Buffer,
     bind: wgpu::BindGroup,
 }
@@ -114,17 +144,19 @@ struct Buffers {
 /// The GPU assembly backend: one device, its pipelines and reusable buffers.
 pub struct GpuAssembler {
     adapter: AdapterSummary,
-    device: wgpu::Device,
-    queue: wgpu::Queue,
+    pub(super) device: wgpu::Device,
+    pub(super) queue: wgpu::Queue,
     layout: wgpu::BindGroupLayout,
     integrands: wgpu::ComputePipeline,
     products: wgpu::ComputePipeline,
-    buffers: Mutex<Option<Buffers>>,
+    pub(super) buffers: Mutex<Option<Buffers>>,
+    /// The factor stage's pipelines and buffers (`shaders/factor.wgsl`).
+    pub(super) factorer: Factorer,
     /// Set by the device-lost callback and the uncaptured-error handler.
     failure: Arc<Mutex<Option<String>>>,
-    limits: wgpu::Limits,
+    pub(super) limits: wgpu::Limits,
     /// Most designs per chunk, below what the limits allow (tests).
-    max_chunk: usize,
+    pub(super) max_chunk: usize,
 }
 
 impl std::fmt::Debug for GpuAssembler {
@@ -135,7 +167,7 @@ impl std::fmt::Debug for GpuAssembler {
     }
 }
 
-fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+pub(super) fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -236,6 +268,7 @@ impl GpuAssembler {
         };
         let integrands = pipeline("integrands");
         let products = pipeline("products");
+        let factorer = Factorer::new(&device);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(device_error(format!("shader pipelines: {e}")));
         }
@@ -247,6 +280,7 @@ impl GpuAssembler {
             integrands,
             products,
             buffers: Mutex::new(None),
+            factorer,
             failure,
             limits,
             max_chunk: usize::MAX,
@@ -274,23 +308,12 @@ impl GpuAssembler {
     }
 
     /// Most designs per chunk for N terms and nq nodes within the limits.
-    fn chunk_capacity(&self, n: usize, nq: usize) -> usize {
+    pub(super) fn chunk_capacity(&self, n: usize, nq: usize) -> usize {
         let bind = self
             .limits
             .max_storage_buffer_binding_size
             .min(self.limits.max_buffer_size);
-        let per_scratch = (scratch_per_node(n) * nq * 8) as u64;
-        let per_out = (out_per_design(n) * 8) as u64;
-        let per_nodes = (nq * std::mem::size_of::<NodeRow>()) as u64;
-        let cap = [
-            bind.min(SCRATCH_BUDGET) / per_scratch,
-            bind / per_out,
-            bind / per_nodes,
-        ]
-        .into_iter()
-        .min()
-        .unwrap_or(0);
-        (cap.max(1) as usize).min(self.max_chunk)
+        capacity(bind, n, nq).min(self.max_chunk)
     }
 
     fn buffers(&self, designs: usize, terms: usize, nq: usize) -> Buffers {
@@ -345,20 +368,76 @@ impl GpuAssembler {
         }
     }
 
-    fn failure(&self) -> Option<String> {
+    pub(super) fn failure(&self) -> Option<String> {
         self.failure
             .lock()
             .unwrap_or_else(|p| p.into_inner())
             .clone()
     }
 
-    /// One chunk of jobs (at most the capacity) through both dispatches.
+    /// One chunk of jobs (at most the capacity) through both dispatches,
+    /// the products read back.
     fn run_chunk(
         &self,
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
         slot: &mut Option<Buffers>,
     ) -> Result<Vec<HarmonicMatrices>, String> {
+        let n = basis.terms;
+        let mut enc = self.encode_assembly(basis, jobs, slot)?;
+        let b = slot.as_ref().expect("encode_assembly made the buffers");
+        let out_bytes = (jobs.len() * out_per_design(n) * 8) as u64;
+        enc.copy_buffer_to_buffer(&b.out, 0, &b.staging, 0, out_bytes);
+        self.queue.submit([enc.finish()]);
+        let values: Vec<f64> =
+            bytemuck::pod_collect_to_vec(&self.read_back(&b.staging, out_bytes)?);
+        let per = out_per_design(n);
+        Ok(jobs
+            .iter()
+            .enumerate()
+            .map(|(d, j)| scatter(n, j.scope, &values[d * per..(d + 1) * per]))
+            .collect())
+    }
+
+    /// Wait for the device and copy the first `bytes` of a mappable buffer.
+    pub(super) fn read_back(&self, staging: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>, String> {
+        let slice = staging.slice(..bytes);
+        let mapped: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> =
+            Arc::new(Mutex::new(None));
+        {
+            let m = mapped.clone();
+            slice.map_async(wgpu::MapMode::Read, move |r| {
+                *m.lock().unwrap_or_else(|p| p.into_inner()) = Some(r);
+            });
+        }
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| format!("waiting for the device: {e}"))?;
+        if let Some(f) = self.failure() {
+            return Err(f);
+        }
+        match mapped.lock().unwrap_or_else(|p| p.into_inner()).take() {
+            Some(Ok(())) => {}
+            Some(Err(e)) => return Err(format!("reading the results back: {e}")),
+            None => return Err("the results were never mapped".into()),
+        }
+        let bytes = slice
+            .get_mapped_range()
+            .map_err(|e| format!("reading the results back: {e}"))?
+            .to_vec();
+        staging.unmap();
+        Ok(bytes)
+    }
+
+    /// Upload one chunk of jobs and record both assembly dispatches: when
+    /// the encoder's work is done, the chunk's product matrices are in the
+    /// `out` buffer of `slot` (made or grown here).
+    pub(super) fn encode_assembly(
+        &self,
+        basis: &BasisTables,
+        jobs: &[AssemblyJob<'_>],
+        slot: &mut Option<Buffers>,
+    ) -> Result<wgpu::CommandEncoder, String> {
         let (n, nq) = (basis.terms, basis.points());
         let fits = slot
             .as_ref()
@@ -433,19 +512,8 @@ impl GpuAssembler {
         q.write_buffer(&b.basis, 0, bytemuck::cast_slice(&rows));
         q.write_buffer(&b.heads, 0, bytemuck::cast_slice(&heads));
         q.write_buffer(&b.nodes, 0, bytemuck::cast_slice(&nodes));
-        let maxdim = self.limits.max_compute_workgroups_per_dimension.max(1);
-        let grid = |threads: usize| -> Result<(u32, u32), String> {
-            let groups = threads.div_ceil(WORKGROUP as usize) as u64;
-            let x = groups.min(maxdim as u64);
-            let y = groups.div_ceil(x.max(1));
-            if y > maxdim as u64 {
-                return Err(format!("{threads} threads exceed the dispatch limits"));
-            }
-            Ok((x as u32, y.max(1) as u32))
-        };
-        let g1 = grid(jobs.len() * nq * 3 * n)?;
-        let g2 = grid(jobs.len() * out_per_design(n))?;
-        let out_bytes = (jobs.len() * out_per_design(n) * 8) as u64;
+        let g1 = self.grid(jobs.len() * nq * 3 * n)?;
+        let g2 = self.grid(jobs.len() * out_per_design(n))?;
         let mut enc = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -461,41 +529,87 @@ impl GpuAssembler {
             pass.set_bind_group(0, &b.bind, &[]);
             pass.dispatch_workgroups(x, y, 1);
         }
-        enc.copy_buffer_to_buffer(&b.out, 0, &b.staging, 0, out_bytes);
-        q.submit([enc.finish()]);
-        let slice = b.staging.slice(..out_bytes);
-        let mapped: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> =
-            Arc::new(Mutex::new(None));
-        {
-            let m = mapped.clone();
-            slice.map_async(wgpu::MapMode::Read, move |r| {
-                *m.lock().unwrap_or_else(|p| p.into_inner()) = Some(r);
-            });
+        Ok(enc)
+    }
+
+    /// The 2-D grid of 64-thread workgroups that covers `threads` threads
+    /// within the dispatch limits (the shaders linearise it).
+    pub(super) fn grid(&self, threads: usize) -> Result<(u32, u32), String> {
+        let maxdim = self.limits.max_compute_workgroups_per_dimension.max(1) as u64;
+        let groups = threads.div_ceil(WORKGROUP as usize) as u64;
+        let x = groups.min(maxdim);
+        let y = groups.div_ceil(x.max(1));
+        if y > maxdim {
+            return Err(format!("{threads} threads exceed the dispatch limits"));
         }
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| format!("waiting for the device: {e}"))?;
-        if let Some(f) = self.failure() {
-            return Err(f);
+        Ok((x as u32, y.max(1) as u32))
+    }
+
+    /// `run` over the chunks of `len` jobs of at most `cap` each, every
+    /// chunk inside error scopes (a validation, memory or internal error,
+    /// or a panic in wgpu, fails the batch with the chunk named; the
+    /// buffers are dropped then, fresh ones are made next time).
+    pub(super) fn chunked<R>(
+        &self,
+        len: usize,
+        cap: usize,
+        fail: impl Fn(String, String) -> AssemblyError,
+        mut run: impl FnMut(std::ops::Range<usize>) -> Result<Vec<R>, String>,
+    ) -> Result<Vec<R>, AssemblyError> {
+        let mut out = Vec::with_capacity(len);
+        let cap = cap.max(1);
+        for start in (0..len).step_by(cap) {
+            let range = start..(start + cap).min(len);
+            let what = format!("jobs {}..{}", range.start, range.end);
+            let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+            let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);
+            // wgpu reports some misuse by panicking: keep it an error
+            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(range)))
+                .unwrap_or_else(|p| {
+                    let msg = p
+                        .downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                        .unwrap_or_else(|| "panic in wgpu".into());
+                    Err(msg)
+                });
+            let scoped = [internal, validation, oom]
+                .into_iter()
+                .filter_map(|s| pollster::block_on(s.pop()))
+                .map(|e| match e {
+                    wgpu::Error::OutOfMemory { .. } => "out of device memory".to_string(),
+                    e => e.to_string(),
+                })
+                .next();
+            if let Some(e) = scoped {
+                self.drop_buffers();
+                return Err(fail(what, e));
+            }
+            let m = result.map_err(|e| {
+                self.drop_buffers();
+                fail(what.clone(), e)
+            })?;
+            out.extend(m);
         }
-        match mapped.lock().unwrap_or_else(|p| p.into_inner()).take() {
-            Some(Ok(())) => {}
-            Some(Err(e)) => return Err(format!("reading the results back: {e}")),
-            None => return Err("the results were never mapped".into()),
+        Ok(out)
+    }
+
+    /// Forget the buffers (they may be what failed).
+    fn drop_buffers(&self) {
+        *self.buffers.lock().unwrap_or_else(|p| p.into_inner()) = None;
+        self.factorer.forget_buffers();
+    }
+
+    /// The error of a batch of `jobs` designs on this adapter.
+    pub(super) fn batch_error(&self, jobs: usize, what: String, message: String) -> AssemblyError {
+        AssemblyError {
+            backend: "gpu".into(),
+            message: format!(
+                "{} ({}), batch of {jobs} designs, {what}: {message}",
+                self.adapter.name, self.adapter.backend
+            ),
         }
-        let values: Vec<f64> = {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| format!("reading the results back: {e}"))?;
-            bytemuck::pod_collect_to_vec(&view)
-        };
-        b.staging.unmap();
-        let per = out_per_design(n);
-        Ok(jobs
-            .iter()
-            .enumerate()
-            .map(|(d, j)| scatter(n, j.scope, &values[d * per..(d + 1) * per]))
-            .collect())
     }
 }
 
@@ -552,7 +666,7 @@ fn scatter(n: usize, scope: Scope, m: &[f64]) -> HarmonicMatrices {
 
 /// The inputs the shader indexes, checked so that a bad job is an error,
 /// not an out-of-bounds read.
-fn check_job(basis: &BasisTables, j: &AssemblyJob<'_>) -> Result<(), String> {
+pub(super) fn check_job(basis: &BasisTables, j: &AssemblyJob<'_>) -> Result<(), String> {
     let nq = basis.points();
     if j.nodes.points.len() != nq || j.nodes.laminates.len() != nq {
         return Err(format!(
@@ -583,15 +697,7 @@ impl Assembler for GpuAssembler {
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
     ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError> {
-        let fail = |what: String, message: String| AssemblyError {
-            backend: "gpu".into(),
-            message: format!(
-                "{} ({}), batch of {} designs, {what}: {message}",
-                self.adapter.name,
-                self.adapter.backend,
-                jobs.len()
-            ),
-        };
+        let fail = |what, message| self.batch_error(jobs.len(), what, message);
         for (i, j) in jobs.iter().enumerate() {
             check_job(basis, j).map_err(|m| fail(format!("job {i}"), m))?;
         }
@@ -606,45 +712,23 @@ impl Assembler for GpuAssembler {
         if let Some(f) = self.failure() {
             return Err(fail("before the first dispatch".into(), f));
         }
-        let mut slot = self.buffers.lock().unwrap_or_else(|p| p.into_inner());
         let cap = self.chunk_capacity(n, nq);
-        let mut out = Vec::with_capacity(jobs.len());
-        for (c, chunk) in jobs.chunks(cap).enumerate() {
-            let what = format!("jobs {}..{}", c * cap, c * cap + chunk.len());
-            let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-            let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);
-            // wgpu reports some misuse by panicking: keep it an error
-            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                self.run_chunk(basis, chunk, &mut slot)
-            }))
-            .unwrap_or_else(|p| {
-                let msg = p
-                    .downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                    .unwrap_or_else(|| "panic in wgpu".into());
-                Err(msg)
-            });
-            let scoped = [internal, validation, oom]
-                .into_iter()
-                .filter_map(|s| pollster::block_on(s.pop()))
-                .map(|e| match e {
-                    wgpu::Error::OutOfMemory { .. } => "out of device memory".to_string(),
-                    e => e.to_string(),
-                })
-                .next();
-            if let Some(e) = scoped {
-                // the buffers may be the culprit: make fresh ones next time
-                *slot = None;
-                return Err(fail(what, e));
-            }
-            let m = result.map_err(|e| {
-                *slot = None;
-                fail(what.clone(), e)
-            })?;
-            out.extend(m.into_iter().map(Arc::new));
-        }
-        Ok(out)
+        self.chunked(jobs.len(), cap, fail, |range| {
+            let mut slot = self.buffers.lock().unwrap_or_else(|p| p.into_inner());
+            let m = self.run_chunk(basis, &jobs[range], &mut slot)?;
+            Ok(m.into_iter().map(Arc::new).collect())
+        })
+    }
+
+    fn device_stages(&self) -> &'static [&'static str] {
+        &[stage::ASSEMBLE, stage::FACTOR]
+    }
+
+    fn factor_batch(
+        &self,
+        basis: &BasisTables,
+        jobs: &[FactorJob<'_>],
+    ) -> Result<Vec<BlockFactors>, AssemblyError> {
+        super::factor::factor_batch(self, basis, jobs)
     }
 }

@@ -15,6 +15,7 @@
 
 mod adapter;
 pub mod assemble;
+mod factor;
 
 pub(crate) use adapter::auto_should_probe;
 pub use adapter::{AdapterSummary, GpuError, adapters, adapters_report, selected_adapter};

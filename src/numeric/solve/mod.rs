@@ -112,6 +112,13 @@ impl Cholesky {
         }
     }
 
+    /// A factor computed elsewhere (a device's): `l` lower triangular with
+    /// a positive diagonal.
+    pub(crate) fn from_lower(l: Mat<f64>) -> Cholesky {
+        let n = l.nrows();
+        Cholesky { l: Arc::new(l), n }
+    }
+
     /// The factor of `[A11 A21^T; A21 A22]` where this is the factor of a
     /// matrix whose leading `keep` x `keep` block is A11: that block of L is
     /// kept, `L21 = A21 L11^-T` and `L22 L22^T = A22 - L21 L21^T` are

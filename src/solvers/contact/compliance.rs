@@ -70,6 +70,106 @@ impl Drop for Batch {
     }
 }
 
+/// The `[alpha beta]` load vectors of the tread stations (3N x 2ms): the
+/// tread displacement's dependence on the carcass coefficients (module notes).
+pub fn load_matrix(n: usize, stations: &[MidlinePoint], half_length: f64) -> Mat<f64> {
+    let ms = stations.len();
+    let xi: Vec<f64> = stations
+        .iter()
+        .map(|p| (p.s / half_length).clamp(0.0, 1.0))
+        .collect();
+    let b = BasisTables::at(n, xi, vec![1.0; ms]);
+    let mut load = Mat::<f64>::zeros(3 * n, 2 * ms);
+    for (i, p) in stations.iter().enumerate() {
+        let (sp, cp) = p.phi.sin_cos();
+        for j in 0..n {
+            load[(energy::U * n + j, i)] = -sp * b.u[i * n + j];
+            load[(energy::W * n + j, i)] = cp * b.w[i * n + j];
+            load[(energy::V * n + j, ms + i)] = -b.v[i * n + j];
+        }
+    }
+    load
+}
+
+/// What a device computes of a [`Compliance`] (`shaders/factor.wgsl`), flat,
+/// one slot per harmonic k = 0..=K with nd = 3N (2N for k = 0), zeros
+/// wherever k = 0 has nothing (its v rows, its beta columns):
+/// `l`: `L_k` packed by rows, lower triangle, `tri(3N)` per slot;
+/// `z`: `L_k^-1 [alpha beta]`, 3N x 2ms column-major per slot (k = 0: rows
+/// below 2N of the first ms columns); `s`: `z_k^T z_k`, 2ms x 2ms row-major
+/// per slot (k = 0: its alpha-alpha block); `bad`: a pivot was not > 0
+/// (that slot's values are then meaningless).
+pub struct BlockFactors {
+    pub l: Vec<f64>,
+    pub z: Vec<f64>,
+    pub s: Vec<f64>,
+    pub bad: Vec<bool>,
+}
+
+impl BlockFactors {
+    /// The factors from the matrices on the CPU, straight from their
+    /// definitions (dense, a harmonic at a time): the reference a device's
+    /// are tested against, and what a backend without a device gives.
+    pub fn of(m: &HarmonicMatrices, harmonics: usize, load: &Mat<f64>) -> BlockFactors {
+        let (n, ms, nk) = (m.terms, load.ncols() / 2, harmonics + 1);
+        let nd = 3 * n;
+        let (per_l, per_z, per_s) = (lanes::tri(nd), 2 * ms * nd, 4 * ms * ms);
+        let mut f = BlockFactors {
+            l: vec![0.0; nk * per_l],
+            z: vec![0.0; nk * per_z],
+            s: vec![0.0; nk * per_s],
+            bad: vec![false; nk],
+        };
+        for k in 0..nk {
+            // k = 0: the (u, w) rows and the alpha columns only
+            let (a, rows, cols) = match k {
+                0 => (m.block0(), 2 * n, ms),
+                _ => (m.block(k), nd, 2 * ms),
+            };
+            let Ok(c) = Cholesky::factor(a) else {
+                f.bad[k] = true;
+                continue;
+            };
+            let l = c.l();
+            for i in 0..rows {
+                for j in 0..=i {
+                    f.l[k * per_l + lanes::tri(i) + j] = l[(i, j)];
+                }
+            }
+            let mut z = load.submatrix(0, 0, rows, cols).to_owned();
+            solve_lower_triangular_in_place(l, z.as_mut(), Par::Seq);
+            let s = product(z.transpose(), z.as_ref());
+            crate::numeric::simd::settle();
+            for c in 0..cols {
+                for r in 0..rows {
+                    f.z[k * per_z + c * nd + r] = z[(r, c)];
+                }
+                for c2 in 0..cols {
+                    f.s[k * per_s + c * 2 * ms + c2] = s[(c, c2)];
+                }
+            }
+        }
+        f
+    }
+
+    /// Whether these are factors a compliance can be made of (or refused
+    /// by, a pivot being flagged): the sizes of N terms, K harmonics and ms
+    /// stations, and, when no pivot is flagged, every value finite.
+    pub fn usable(&self, n: usize, harmonics: usize, ms: usize) -> bool {
+        let nk = harmonics + 1;
+        let shaped = self.l.len() == nk * lanes::tri(3 * n)
+            && self.z.len() == nk * 6 * n * ms
+            && self.s.len() == nk * 4 * ms * ms
+            && self.bad.len() == nk;
+        let finite = || {
+            [&self.l, &self.z, &self.s]
+                .iter()
+                .all(|v| v.iter().all(|x| x.is_finite()))
+        };
+        shaped && (self.bad.iter().any(|&b| b) || finite())
+    }
+}
+
 /// cos(theta) cos(k theta) and sin(theta) sin(k theta) for k = 0..=K.
 pub(crate) fn theta_factors(theta: f64, harmonics: usize) -> (Vec<f64>, Vec<f64>) {
     let (st, ct) = theta.sin_cos();
@@ -91,20 +191,7 @@ impl Compliance {
     ) -> Result<Compliance, ModelError> {
         let n = m.terms;
         let ms = stations.len();
-        let xi: Vec<f64> = stations
-            .iter()
-            .map(|p| (p.s / half_length).clamp(0.0, 1.0))
-            .collect();
-        let b = BasisTables::at(n, xi, vec![1.0; ms]);
-        let mut load = Mat::<f64>::zeros(3 * n, 2 * ms);
-        for (i, p) in stations.iter().enumerate() {
-            let (sp, cp) = p.phi.sin_cos();
-            for j in 0..n {
-                load[(energy::U * n + j, i)] = -sp * b.u[i * n + j];
-                load[(energy::W * n + j, i)] = cp * b.w[i * n + j];
-                load[(energy::V * n + j, ms + i)] = -b.v[i * n + j];
-            }
-        }
+        let load = load_matrix(n, stations, half_length);
         let nk = harmonics + 1;
         let mut batches = Vec::with_capacity(harmonics.div_ceil(LANES));
         let mut s_blocks = vec![vec![0.0; ms * ms * nk]; 4];
@@ -174,6 +261,94 @@ impl Compliance {
                 z,
             });
         }
+        let [s_aa, s_ab, s_ba, s_bb]: [Vec<f64>; 4] = s_blocks.try_into().expect("four blocks");
+        Ok(Compliance {
+            terms: n,
+            harmonics,
+            ms,
+            load,
+            factor0,
+            z0,
+            batches,
+            s_aa,
+            s_ab,
+            s_ba,
+            s_bb,
+        })
+    }
+
+    /// The compliance from a device's factors of the blocks (as
+    /// [`Compliance::new`] computes them from the matrices, to round-off),
+    /// `load` being [`load_matrix`] of its stations.
+    pub fn from_factors(
+        n: usize,
+        harmonics: usize,
+        load: Mat<f64>,
+        f: &BlockFactors,
+    ) -> Result<Compliance, ModelError> {
+        let (nd, ms, nk) = (3 * n, load.ncols() / 2, harmonics + 1);
+        assert!(f.usable(n, harmonics, ms), "block factors of another shape");
+        if f.bad[0] {
+            return Err(ModelError::NotPositiveDefinite {
+                stage: "loading, k = 0",
+            });
+        }
+        if f.bad.iter().any(|&b| b) {
+            return Err(ModelError::NotPositiveDefinite {
+                stage: "loading (a harmonic block)",
+            });
+        }
+        let (per_l, per_z, per_s) = (lanes::tri(nd), 2 * ms * nd, 4 * ms * ms);
+        let factor0 = Cholesky::from_lower(Mat::from_fn(2 * n, 2 * n, |i, j| {
+            if j <= i { f.l[lanes::tri(i) + j] } else { 0.0 }
+        }));
+        let z0 = Mat::from_fn(2 * n, ms, |i, c| f.z[c * nd + i]);
+        let mut s_blocks = vec![vec![0.0; ms * ms * nk]; 4];
+        let at = |i: usize, i2: usize, k: usize| (i * ms + i2) * nk + k;
+        for k in 0..nk {
+            let s = &f.s[k * per_s..(k + 1) * per_s];
+            for i in 0..ms {
+                for i2 in 0..ms {
+                    s_blocks[0][at(i, i2, k)] = s[i * 2 * ms + i2];
+                    if k > 0 {
+                        s_blocks[1][at(i, i2, k)] = s[i * 2 * ms + ms + i2];
+                        s_blocks[2][at(i, i2, k)] = s[(ms + i) * 2 * ms + i2];
+                        s_blocks[3][at(i, i2, k)] = s[(ms + i) * 2 * ms + ms + i2];
+                    }
+                }
+            }
+        }
+        // the lanes past a batch's end as the CPU leaves them: identity
+        // factors and the loads themselves
+        let ks: Vec<usize> = (1..nk).collect();
+        let batches = ks
+            .chunks(LANES)
+            .map(|batch| {
+                let lane = |l: usize| batch.get(l).copied();
+                let mut l = lanes::take(0);
+                let entries = (0..nd).flat_map(|i| (0..=i).map(move |j| (i, j)));
+                l.extend(entries.map(|(i, j)| {
+                    let e = lanes::tri(i) + j;
+                    std::array::from_fn(|ln| match lane(ln) {
+                        Some(k) => f.l[k * per_l + e],
+                        None => f64::from(u8::from(i == j)),
+                    })
+                }));
+                let mut z = lanes::take(0);
+                z.extend((0..per_z).map(|e| {
+                    std::array::from_fn(|ln| match lane(ln) {
+                        Some(k) => f.z[k * per_z + e],
+                        None => load[(e % nd, e / nd)],
+                    })
+                }));
+                Batch {
+                    first: batch[0],
+                    count: batch.len(),
+                    l,
+                    z,
+                }
+            })
+            .collect();
         let [s_aa, s_ab, s_ba, s_bb]: [Vec<f64>; 4] = s_blocks.try_into().expect("four blocks");
         Ok(Compliance {
             terms: n,

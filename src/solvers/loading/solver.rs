@@ -5,6 +5,7 @@
 use crate::model::basis::BasisTables;
 use crate::model::design::{Design, ModelError};
 use crate::model::energy::{self, EnergyTerms};
+use crate::model::geometry::MidlinePoint;
 use crate::model::tire::ContactMode;
 use crate::solvers::contact::compliance::Compliance;
 use crate::solvers::contact::{self, Contact, Grid, Mode, TreadStation, TreadSurface};
@@ -25,6 +26,39 @@ pub struct LoadSolver<'a> {
     /// The contact systems of the grids solved on so far, by half-angle
     /// (bits): a load-controlled solve comes back to the same grids.
     systems: std::sync::Mutex<Vec<(u64, std::sync::Arc<contact::System>)>>,
+}
+
+/// The tread of an inflated design: its surface and its s-stations (crown
+/// observer, cell centres, shoulder observer) with their midline points,
+/// where the compliance is formed.
+pub struct Tread {
+    pub surface: TreadSurface,
+    pub stations: Vec<TreadStation>,
+    pub points: Vec<MidlinePoint>,
+    /// The cells' width in s.
+    pub ds: f64,
+}
+
+impl Tread {
+    pub fn new(design: &Design, inflation: &Inflation) -> Result<Tread, ModelError> {
+        let surface = TreadSurface::new(design, inflation)?;
+        let ns = design.tire.model.tread_cells_s;
+        let ds = surface.shoulder_s / ns as f64;
+        let mut s_at = vec![0.0];
+        s_at.extend((0..ns).map(|i| (i as f64 + 0.5) * ds));
+        s_at.push(surface.shoulder_s);
+        let stations = s_at
+            .iter()
+            .map(|&s| surface.station(design, inflation, s))
+            .collect::<Result<Vec<_>, _>>()?;
+        let points = s_at.iter().map(|&s| design.midline.point(s)).collect();
+        Ok(Tread {
+            surface,
+            stations,
+            points,
+            ds,
+        })
+    }
 }
 
 /// Contact systems kept per design (one grid is ~300 kB).
@@ -59,22 +93,33 @@ impl<'a> LoadSolver<'a> {
         inflation: Inflation,
         m: &energy::HarmonicMatrices,
     ) -> Result<LoadSolver<'a>, ModelError> {
-        let tire = &design.tire;
-        let surface = TreadSurface::new(design, &inflation)?;
-        let ns = tire.model.tread_cells_s;
-        let ds = surface.shoulder_s / ns as f64;
-        let mut s_at = vec![0.0];
-        s_at.extend((0..ns).map(|i| (i as f64 + 0.5) * ds));
-        s_at.push(surface.shoulder_s);
-        let stations = s_at
-            .iter()
-            .map(|&s| surface.station(design, &inflation, s))
-            .collect::<Result<Vec<_>, _>>()?;
-        let points: Vec<_> = s_at.iter().map(|&s| design.midline.point(s)).collect();
-        let compliance =
-            Compliance::new(m, tire.model.harmonics, &points, design.midline.half_length)
-                .map_err(|e| unstable(e, design, &inflation))?;
+        let tread = Tread::new(design, &inflation)?;
+        let compliance = Compliance::new(
+            m,
+            design.tire.model.harmonics,
+            &tread.points,
+            design.midline.half_length,
+        );
+        Self::with_compliance(design, inflation, tread, compliance)
+    }
+
+    /// From the inflated state, its [`Tread`] and the compliance of its
+    /// stations however it was computed (from the matrices, or by a device
+    /// that factored the blocks where it assembled them).
+    pub(crate) fn with_compliance(
+        design: &'a Design,
+        inflation: Inflation,
+        tread: Tread,
+        compliance: Result<Compliance, ModelError>,
+    ) -> Result<LoadSolver<'a>, ModelError> {
+        let compliance = compliance.map_err(|e| unstable(e, design, &inflation))?;
         let inflated = InflationFigures::new(design, &inflation)?;
+        let Tread {
+            surface,
+            stations,
+            ds,
+            ..
+        } = tread;
         Ok(LoadSolver {
             inflated,
             design,

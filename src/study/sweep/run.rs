@@ -9,11 +9,11 @@ use super::front;
 use super::reasons;
 use super::space::Space;
 use super::spec::{Sense, SweepSpec};
-use super::stages::Pipeline;
+use super::stages::{Pipeline, StageTimes};
 use super::table;
 use super::tally::{self, Tally};
 use crate::backend::Kind;
-use crate::backend::assembly::Assembler;
+use crate::backend::assembly::{Assembler, stage};
 use crate::model::error::{Context, Result};
 use crate::model::tire::Tire;
 use crate::report::output;
@@ -67,6 +67,17 @@ pub struct Summary {
     pub batches_retried_on_cpu: usize,
     /// Why, for the first few of them.
     pub retry_reasons: Vec<String>,
+    /// The stages that ran on the device (`assemble`, `factor`); none on the
+    /// CPU backend.
+    pub device_stages: Vec<&'static str>,
+    /// Designs whose device work was redone on the CPU (their batch's call
+    /// failed); each counts once.
+    pub designs_finished_on_cpu: usize,
+    /// Wall seconds per stage, summed over batches: `host` the time the
+    /// stage took as the host saw it (a device stage's includes the
+    /// transfers and the wait); `device` from the adapter's timestamps,
+    /// null where they were not measured.
+    pub stage_seconds: serde_json::Map<String, serde_json::Value>,
     /// Designs per batch.
     pub batch_size: usize,
     pub threads: usize,
@@ -116,8 +127,8 @@ const MAX_RETRY_REASONS: usize = 10;
 
 /// Designs per batch: 32 per thread for the CPU backend, at least 1024 for a
 /// device (its fixed cost per call is amortised over the batch).
-pub fn batch_size(asm: &dyn Assembler, threads: usize) -> usize {
-    if asm.kind() == Kind::Cpu {
+pub fn batch_size(kind: Kind, threads: usize) -> usize {
+    if kind == Kind::Cpu {
         32 * threads
     } else {
         (32 * threads).max(1024)
@@ -326,12 +337,13 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     let asm = opts.assembler.as_ref();
     let batch = opts
         .batch_size
-        .unwrap_or_else(|| batch_size(asm, threads))
+        .unwrap_or_else(|| batch_size(asm.kind(), threads))
         .max(1);
     let tick = || bar.inc();
     let pipeline = Pipeline::new(spec, &space, &cache, asm, &pool, &tick);
     let mut retry_reasons = vec![];
     let mut retried = 0;
+    let (mut on_cpu, mut factored, mut times) = (0, 0, StageTimes::default());
     let mut kept = in_shard - todo.len();
     pipeline.run(todo.chunks(batch), |solved| {
         for r in pipeline.rows(&solved, columns.len()) {
@@ -339,6 +351,9 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         }
         file.flush()?;
         kept += solved.len();
+        on_cpu += solved.finished_on_cpu();
+        factored += solved.factored_on_device;
+        times += solved.times;
         if !solved.retries.is_empty() {
             retried += 1;
             retry_reasons.extend(solved.retries);
@@ -381,10 +396,36 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
             adapter: asm.device(),
             batches_retried_on_cpu: retried,
             retry_reasons,
+            // the factor stage ran only if some design was factored there
+            device_stages: asm
+                .device_stages()
+                .iter()
+                .copied()
+                .filter(|&st| st != stage::FACTOR || factored > 0)
+                .collect(),
+            designs_finished_on_cpu: on_cpu,
+            stage_seconds: stage_seconds(&times),
             batch_size: batch,
             ..Summary::of(spec, &spec_copy, counts)
         },
     )
+}
+
+/// summary.json's `stage_seconds`: each stage's host seconds (device
+/// seconds are not measured yet: null).
+fn stage_seconds(t: &StageTimes) -> serde_json::Map<String, serde_json::Value> {
+    [
+        ("prepare", t.prepare),
+        ("assemble", t.assemble),
+        ("inflate", t.inflate),
+        ("solve", t.solve),
+    ]
+    .into_iter()
+    .map(|(name, host)| {
+        let v = serde_json::json!({ "host": host, "device": null });
+        (name.to_string(), v)
+    })
+    .collect()
 }
 
 impl Summary {
@@ -413,6 +454,9 @@ impl Summary {
             adapter: "cpu".into(),
             batches_retried_on_cpu: 0,
             retry_reasons: vec![],
+            device_stages: vec![],
+            designs_finished_on_cpu: 0,
+            stage_seconds: serde_json::Map::new(),
             batch_size: 0,
             threads: 0,
             meridional_terms: tire.model.meridional_terms,

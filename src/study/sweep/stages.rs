@@ -26,14 +26,16 @@ use super::space::Space;
 use super::spec::SweepSpec;
 use super::table;
 use crate::backend::Kind;
-use crate::backend::assembly::{self, Assembler, AssemblyError, AssemblyJob};
+use crate::backend::assembly::{self, Assembler, AssemblyError, AssemblyJob, FactorJob, stage};
 use crate::model::basis::BasisTables;
 use crate::model::design::Design;
+use crate::model::design::ModelError;
 use crate::model::energy::{HarmonicMatrices, Scope};
 use crate::model::error::Result;
 use crate::model::tire::{Kinematics, Tire};
+use crate::solvers::contact::compliance::{BlockFactors, Compliance, load_matrix};
 use crate::solvers::inflation::{self, Inflation};
-use crate::solvers::loading::{self, LoadSolver};
+use crate::solvers::loading::{self, LoadSolver, Tread};
 use crate::solvers::nonlinear::{self, NonlinearSolver, ShellModel};
 use rayon::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -44,7 +46,11 @@ use std::time::Instant;
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageTimes {
     pub prepare: f64,
+    /// Both assemblies, and the device's stage-2 assembly with factoring.
     pub assemble: f64,
+    /// Stage 1 (inflation).
+    pub inflate: f64,
+    /// Stage 2 (compliance, contact, report, obstacle).
     pub solve: f64,
 }
 
@@ -52,6 +58,7 @@ impl std::ops::AddAssign for StageTimes {
     fn add_assign(&mut self, o: StageTimes) {
         self.prepare += o.prepare;
         self.assemble += o.assemble;
+        self.inflate += o.inflate;
         self.solve += o.solve;
     }
 }
@@ -64,6 +71,10 @@ pub struct Stage<T> {
     pub items: Vec<Outcome<T>>,
     /// Backend failures of this batch, each retried on the CPU.
     pub retries: Vec<String>,
+    /// Per design: its device work was redone on the CPU (a retry).
+    pub on_cpu: Vec<bool>,
+    /// Designs whose blocks were factored on the device.
+    pub factored_on_device: usize,
     pub times: StageTimes,
 }
 
@@ -97,10 +108,25 @@ impl InflatedDesign {
     }
 }
 
-/// An inflated design with its stage-2 matrices ([`loading::stage2_terms`]).
+/// An inflated design with its stage-2 stiffness ([`loading::stage2_terms`]).
 pub struct Stage2Ready {
     pub inflated: InflatedDesign,
-    pub matrices: Arc<HarmonicMatrices>,
+    pub stiffness: Stiffness,
+}
+
+/// A design's stage-2 stiffness as stage 2 receives it.
+pub enum Stiffness {
+    /// The matrices (the CPU backend, the nonlinear mode, a retry).
+    Matrices(Arc<HarmonicMatrices>),
+    /// The blocks factored on a device, with the tread they were factored for.
+    Factored(Box<Factored>),
+}
+
+/// A linear design's compliance from the device's factors (or the error of
+/// a block that was not positive definite), and its tread.
+pub struct Factored {
+    pub tread: Tread,
+    pub compliance: std::result::Result<Compliance, ModelError>,
 }
 
 pub(crate) type PreparedBatch = Stage<PreparedDesign>;
@@ -125,8 +151,15 @@ impl<T> Stage<T> {
             values: self.values,
             items,
             retries: self.retries,
+            on_cpu: self.on_cpu,
+            factored_on_device: self.factored_on_device,
             times: self.times,
         }
+    }
+
+    /// The designs whose device work was redone on the CPU.
+    pub fn finished_on_cpu(&self) -> usize {
+        self.on_cpu.iter().filter(|&&b| b).count()
     }
 }
 
@@ -185,24 +218,12 @@ fn per_design<T: Send, U: Send>(
     stage: &'static str,
     f: impl Fn(T) -> Outcome<U> + Sync,
 ) -> Stage<U> {
-    let Stage {
-        ids,
-        values,
-        items,
-        retries,
-        times,
-    } = s;
-    let items = items
+    let mut s = s;
+    let items = std::mem::take(&mut s.items)
         .into_par_iter()
         .map(|it| it.and_then(|x| contained(stage, || f(x))))
         .collect();
-    Stage {
-        ids,
-        values,
-        items,
-        retries,
-        times,
-    }
+    s.with(items)
 }
 
 /// Stage 0: the designs of `ids` from the sweep's base tire and axes.
@@ -216,6 +237,8 @@ pub fn prepare(spec: &SweepSpec, space: &Space, cache: &Cache, ids: &[usize]) ->
     Stage {
         ids: ids.to_vec(),
         values,
+        on_cpu: vec![false; ids.len()],
+        factored_on_device: 0,
         items,
         retries: vec![],
         times: StageTimes {
@@ -293,27 +316,23 @@ fn assemble<T: Send, U: Send>(
     pool: &rayon::ThreadPool,
     mut s: Stage<T>,
     stage: &'static str,
-    job: impl Fn(&T) -> (&Arc<BasisTables>, AssemblyJob<'_>) + Sync,
-    join: impl Fn(T, Arc<HarmonicMatrices>) -> U + Sync,
+    job: impl Fn(&T) -> Option<(&Arc<BasisTables>, AssemblyJob<'_>)> + Sync,
+    join: impl Fn(T, Option<Arc<HarmonicMatrices>>) -> U + Sync,
 ) -> Stage<U> {
     let t0 = Instant::now();
     let mut matrices: Vec<Option<Outcome<Arc<HarmonicMatrices>>>> =
         s.items.iter().map(|_| None).collect();
-    // groups of designs sharing one basis table (one group in most sweeps)
-    let mut groups: Vec<(Arc<BasisTables>, Vec<usize>)> = vec![];
-    for (i, it) in s.items.iter().enumerate() {
-        if let Ok(x) = it {
-            let b = job(x).0;
-            match groups.iter_mut().find(|g| Arc::ptr_eq(&g.0, b)) {
-                Some(g) => g.1.push(i),
-                None => groups.push((b.clone(), vec![i])),
-            }
-        }
-    }
+    // groups of designs sharing one basis table (one group in most sweeps);
+    // a design without a job is joined without matrices
+    let groups = by_basis(&s.items, |x| job(x).map(|j| j.0));
     for (basis, members) in &groups {
         let jobs: Vec<AssemblyJob> = members
             .iter()
-            .map(|&i| job(s.items[i].as_ref().expect("ok items only")).1)
+            .map(|&i| {
+                job(s.items[i].as_ref().expect("ok items only"))
+                    .expect("a job")
+                    .1
+            })
             .collect();
         let got = match try_backend(asm, pool, basis, &jobs) {
             Ok(v) => v.into_iter().map(Ok).collect(),
@@ -322,6 +341,7 @@ fn assemble<T: Send, U: Send>(
                 s.retries.push(format!(
                     "{stage} of designs {first}..={last}: {why}; retried on the CPU"
                 ));
+                members.iter().for_each(|&i| s.on_cpu[i] = true);
                 let one = |j: &AssemblyJob| {
                     contained(stage, || {
                         let mut v = assembly::Cpu
@@ -342,12 +362,29 @@ fn assemble<T: Send, U: Send>(
         .zip(matrices)
         .map(|(it, m)| {
             let x = it?;
-            let m = m.expect("every ok design was assembled")?;
-            Ok(join(x, m))
+            Ok(join(x, m.transpose()?))
         })
         .collect();
     s.times.assemble += t0.elapsed().as_secs_f64();
     s.with(items)
+}
+
+/// The ok items of a batch that `basis_of` gives a basis table, grouped by
+/// that table (item indices, in order).
+fn by_basis<T>(
+    items: &[Outcome<T>],
+    basis_of: impl Fn(&T) -> Option<&Arc<BasisTables>>,
+) -> Vec<(Arc<BasisTables>, Vec<usize>)> {
+    let mut groups: Vec<(Arc<BasisTables>, Vec<usize>)> = vec![];
+    for (i, it) in items.iter().enumerate() {
+        if let Some(b) = it.as_ref().ok().and_then(&basis_of) {
+            match groups.iter_mut().find(|g| Arc::ptr_eq(&g.0, b)) {
+                Some(g) => g.1.push(i),
+                None => groups.push((b.clone(), vec![i])),
+            }
+        }
+    }
+    groups
 }
 
 /// Stage-1 assembly ([`inflation::STAGE1_TERMS`], k = 0 only) of a batch.
@@ -362,16 +399,19 @@ pub(crate) fn assemble_stage1(
         s,
         "stage-1 assembly",
         |p: &PreparedDesign| {
-            (
+            Some((
                 &p.basis,
                 AssemblyJob {
                     nodes: &p.design.nodes,
                     terms: inflation::STAGE1_TERMS,
                     scope: Scope::Axisymmetric,
                 },
-            )
+            ))
         },
-        |prepared, matrices| Stage1Ready { prepared, matrices },
+        |prepared, matrices| Stage1Ready {
+            prepared,
+            matrices: matrices.expect("every design has a stage-1 job"),
+        },
     )
 }
 
@@ -395,34 +435,188 @@ pub(crate) fn solve_stage1(s: Stage1Batch) -> InflatedBatch {
             nonlinear,
         })
     });
-    out.times.solve += t0.elapsed().as_secs_f64();
+    out.times.inflate += t0.elapsed().as_secs_f64();
     out
 }
 
 /// Stage-2 assembly of a batch, each design with its own prestress
-/// ([`loading::stage2_terms`]), every harmonic.
+/// ([`loading::stage2_terms`]), every harmonic. On a backend that factors
+/// on its device, the linear designs' blocks are factored there too
+/// ([`factor_on_device`]); the other designs get their matrices.
 pub(crate) fn assemble_stage2(
     asm: &dyn Assembler,
     pool: &rayon::ThreadPool,
     s: InflatedBatch,
 ) -> Stage2Batch {
+    let s = if asm.device_stages().contains(&stage::FACTOR) {
+        factor_on_device(asm, pool, s)
+    } else {
+        let mut s = s;
+        let items = std::mem::take(&mut s.items);
+        s.with(items.into_iter().map(|it| it.map(|d| (d, None))).collect())
+    };
+    // what the device factored needs no matrices
     assemble(
         asm,
         pool,
         s,
         "stage-2 assembly",
-        |d: &InflatedDesign| {
-            (
-                &d.prepared.basis,
-                AssemblyJob {
-                    nodes: &d.prepared.design.nodes,
-                    terms: loading::stage2_terms(&d.prepared.design, d.prestress()),
-                    scope: Scope::All,
-                },
-            )
+        |(d, done): &(InflatedDesign, Option<Stiffness>)| {
+            done.is_none().then(|| {
+                (
+                    &d.prepared.basis,
+                    AssemblyJob {
+                        nodes: &d.prepared.design.nodes,
+                        terms: loading::stage2_terms(&d.prepared.design, d.prestress()),
+                        scope: Scope::All,
+                    },
+                )
+            })
         },
-        |inflated, matrices| Stage2Ready { inflated, matrices },
+        |(inflated, done), matrices| Stage2Ready {
+            inflated,
+            stiffness: done.unwrap_or_else(|| {
+                Stiffness::Matrices(matrices.expect("a design without factors was assembled"))
+            }),
+        },
     )
+}
+
+/// A linear design's tread and the `[alpha beta]` load vectors of its
+/// stations, what the device factors for.
+type TreadLoads = (Tread, faer::Mat<f64>);
+
+/// The linear designs of a batch assembled and factored on the device:
+/// each one's [`Tread`] first (CPU), then one device call per basis table
+/// with the stations' load vectors; only the factors come back. A failed
+/// call (an error, a panic, factors of the wrong shape or not finite) leaves
+/// its designs to be assembled as any other, their blocks factored on the
+/// CPU, counted in [`Stage::on_cpu`].
+fn factor_on_device(
+    asm: &dyn Assembler,
+    pool: &rayon::ThreadPool,
+    s: InflatedBatch,
+) -> Stage<(InflatedDesign, Option<Stiffness>)> {
+    let t0 = Instant::now();
+    // the tread and its load vectors, where the compliance is formed: the
+    // same steps and messages as LoadSolver::with_matrices
+    let mut s = pool.install(|| {
+        per_design(s, "loading", |d: InflatedDesign| {
+            if d.nonlinear.is_some() {
+                return Ok((d, None));
+            }
+            let design = &d.prepared.design;
+            let tread = Tread::new(design, &d.inflation).map_err(|e| e.to_string())?;
+            let load = load_matrix(
+                design.tire.model.meridional_terms,
+                &tread.points,
+                design.midline.half_length,
+            );
+            Ok((d, Some((tread, load))))
+        })
+    });
+    let groups = by_basis(&s.items, |(d, t)| t.as_ref().map(|_| &d.prepared.basis));
+    let mut factors: Vec<Option<BlockFactors>> = s.items.iter().map(|_| None).collect();
+    for (basis, members) in &groups {
+        let jobs: Vec<FactorJob> = members
+            .iter()
+            .map(|&i| {
+                let (d, t) = s.items[i].as_ref().expect("ok items only");
+                let design = &d.prepared.design;
+                FactorJob {
+                    assembly: AssemblyJob {
+                        nodes: &design.nodes,
+                        terms: loading::stage2_terms(design, d.prestress()),
+                        scope: Scope::All,
+                    },
+                    harmonics: design.tire.model.harmonics,
+                    load: &t.as_ref().expect("a linear design").1,
+                }
+            })
+            .collect();
+        match try_factor(asm, basis, &jobs) {
+            Ok(got) => {
+                for (&i, f) in members.iter().zip(got) {
+                    factors[i] = Some(f);
+                }
+            }
+            Err(why) => {
+                let (first, last) = (s.ids[members[0]], s.ids[*members.last().expect("a member")]);
+                s.retries.push(format!(
+                    "stage-2 assembly and factoring of designs {first}..={last}: {why}; factored on the CPU"
+                ));
+                members.iter().for_each(|&i| s.on_cpu[i] = true);
+            }
+        }
+    }
+    let items: Vec<_> = pool.install(|| {
+        std::mem::take(&mut s.items)
+            .into_par_iter()
+            .zip(factors)
+            .map(|(it, f)| contained("loading", || factored(it, f)))
+            .collect()
+    });
+    s.factored_on_device += items
+        .iter()
+        .filter(|it| matches!(it, Ok((_, Some(_)))))
+        .count();
+    s.times.assemble += t0.elapsed().as_secs_f64();
+    s.with(items)
+}
+
+/// A linear design's compliance from its device factors (a design without
+/// them is left to be assembled).
+fn factored(
+    it: Outcome<(InflatedDesign, Option<TreadLoads>)>,
+    f: Option<BlockFactors>,
+) -> Outcome<(InflatedDesign, Option<Stiffness>)> {
+    let (d, tread) = it?;
+    let done = match (tread, f) {
+        (Some((tread, load)), Some(f)) => {
+            let design = &d.prepared.design;
+            let compliance = Compliance::from_factors(
+                design.tire.model.meridional_terms,
+                design.tire.model.harmonics,
+                load,
+                &f,
+            );
+            Some(Stiffness::Factored(Box::new(Factored {
+                tread,
+                compliance,
+            })))
+        }
+        _ => None,
+    };
+    Ok((d, done))
+}
+
+/// The device's factors for `jobs`, or why the call failed.
+fn try_factor(
+    asm: &dyn Assembler,
+    basis: &BasisTables,
+    jobs: &[FactorJob<'_>],
+) -> std::result::Result<Vec<BlockFactors>, String> {
+    let name = asm.kind().name();
+    match catch_unwind(AssertUnwindSafe(|| asm.factor_batch(basis, jobs))) {
+        Err(p) => Err(format!("{name} backend panicked: {}", panic_text(p))),
+        Ok(Err(AssemblyError { backend, message })) => Err(format!("{backend} backend: {message}")),
+        Ok(Ok(v)) if v.len() != jobs.len() => Err(format!(
+            "{name} backend returned {} factor sets for {} designs",
+            v.len(),
+            jobs.len()
+        )),
+        Ok(Ok(v)) => {
+            let usable = |(f, j): (&BlockFactors, &FactorJob)| {
+                f.usable(basis.terms, j.harmonics, j.load.ncols() / 2)
+            };
+            match v.iter().zip(jobs).position(|p| !usable(p)) {
+                Some(i) => Err(format!(
+                    "{name} backend: the factors of design {i} of the batch have the wrong shape or are not finite"
+                )),
+                None => Ok(v),
+            }
+        }
+    }
 }
 
 /// Stage 2 of every design (compliance, contact at the sweep's load case,
@@ -444,20 +638,27 @@ pub(crate) fn solve_stage2(
         } = r.inflated;
         // either mode from the batch's stage-2 matrices (the nonlinear
         // one's are about its own inflated state)
-        let model = match nonlinear {
-            None => LoadSolver::with_matrices(&prepared.design, inflation, &r.matrices)
-                .map(ShellModel::Linear),
-            Some(nl) => {
-                NonlinearSolver::with_matrices(&prepared.design, &prepared.basis, nl, &r.matrices)
+        let design = &prepared.design;
+        let model = match (nonlinear, r.stiffness) {
+            (None, Stiffness::Matrices(m)) => {
+                LoadSolver::with_matrices(design, inflation, &m).map(ShellModel::Linear)
+            }
+            (None, Stiffness::Factored(f)) => {
+                let Factored { tread, compliance } = *f;
+                LoadSolver::with_compliance(design, inflation, tread, compliance)
+                    .map(ShellModel::Linear)
+            }
+            (Some(nl), Stiffness::Matrices(m)) => {
+                NonlinearSolver::with_matrices(design, &prepared.basis, nl, &m)
                     .map(|s| ShellModel::Nonlinear(Box::new(s)))
+            }
+            (Some(_), Stiffness::Factored(_)) => {
+                unreachable!("only linear designs are factored on a device")
             }
         };
         let out = model
             .map_err(|e| DesignError::Failed(e.to_string()))
-            .and_then(|solver| {
-                drop(r.matrices);
-                design_outputs(spec, &prepared.design.tire, &solver)
-            });
+            .and_then(|solver| design_outputs(spec, &design.tire, &solver));
         tick();
         out
     });
@@ -584,6 +785,8 @@ mod tests {
         Stage {
             ids: (0..items.len()).collect(),
             values: items.iter().map(|_| vec![]).collect(),
+            on_cpu: vec![false; items.len()],
+            factored_on_device: 0,
             items,
             retries: vec![],
             times: StageTimes::default(),
