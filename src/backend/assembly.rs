@@ -89,6 +89,12 @@ pub trait Assembler: Send + Sync {
     fn device_stages(&self) -> &'static [&'static str] {
         &[]
     }
+    /// Device seconds so far per device stage, from the adapter's
+    /// timestamps: empty where they are not measured (the CPU, an adapter
+    /// without timestamp queries).
+    fn device_seconds(&self) -> Vec<(&'static str, f64)> {
+        vec![]
+    }
     /// Each job assembled and its blocks factored, in job order: on the
     /// device, only the factors coming back, for a backend whose
     /// [`Assembler::device_stages`] include [`stage::FACTOR`]. By default

@@ -181,20 +181,27 @@ pub(crate) fn sweep_stages(
         "  {:.1} designs/s ({:.3} s wall)",
         s.designs_per_second, s.seconds
     );
-    let host = |st: &str| s.stage_seconds[st]["host"].as_f64().unwrap_or(0.0);
-    let names = ["prepare", "assemble", "inflate", "solve"];
+    let seconds = |st: &str, on: &str| s.stage_seconds[st][on].as_f64();
+    let host = |st: &str| seconds(st, "host").unwrap_or(0.0);
+    let names = ["prepare", "assemble", "inflate", "factor", "solve"];
     let total: f64 = names.iter().map(|n| host(n)).sum();
-    for n in names {
+    let _ = writeln!(out, "  stage       host s  share  device s");
+    let factored = s.device_stages.contains(&"factor");
+    for n in names.into_iter().filter(|&n| n != "factor" || factored) {
         let what = match n {
             "prepare" => "tire, midline, laminate, node tables",
-            "assemble" if s.device_stages.is_empty() => "both assemblies",
-            "assemble" => "both assemblies, and stage 2 factored where assembled",
+            "assemble" => "the assemblies of what is not factored on a device",
             "inflate" => "stage 1 (inflation)",
+            "factor" => "stage 2 assembled and factored on the device, and its tread",
             _ => "stage 2 (compliance, contact, report)",
+        };
+        let device = match seconds(n, "device") {
+            Some(d) => format!("{d:>9.3}"),
+            None => format!("{:>9}", "-"),
         };
         let _ = writeln!(
             out,
-            "  {n:<9} {:>9.3} s {:>5.1} %  {what}",
+            "  {n:<9} {:>9.3} {:>5.1} % {device}  {what}",
             host(n),
             100.0 * host(n) / total.max(1e-12)
         );

@@ -462,6 +462,19 @@ fn gpu_and_cpu_sweeps_agree_in_every_column() {
                 _ => serde_json::json!([]),
             };
             assert_eq!(json["device_stages"], stages, "{name}");
+            // host seconds for every stage; device seconds for the device
+            // stages, llvmpipe having timestamp queries
+            let seconds = &json["stage_seconds"];
+            for st in ["prepare", "assemble", "inflate", "factor", "solve"] {
+                assert!(seconds[st]["host"].as_f64().unwrap() >= 0.0, "{json}");
+                let device = &seconds[st]["device"];
+                match (backend, st) {
+                    ("gpu", "assemble" | "factor") => {
+                        assert!(device.as_f64().unwrap() > 0.0, "{json}")
+                    }
+                    _ => assert!(device.is_null(), "{json}"),
+                }
+            }
             if backend == "gpu" {
                 assert_eq!(json["adapter"], adapter.as_str());
             }

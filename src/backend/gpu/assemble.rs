@@ -10,6 +10,7 @@
 
 use super::adapter::{AdapterSummary, GpuError};
 use super::factor::Factorer;
+use super::timing::Timer;
 use crate::backend::assembly::{Assembler, AssemblyError, AssemblyJob, FactorJob, stage};
 use crate::model::basis::BasisTables;
 use crate::model::energy::{self, HarmonicMatrices, Scope};
@@ -152,6 +153,10 @@ pub struct GpuAssembler {
     pub(super) buffers: Mutex<Option<Buffers>>,
     /// The factor stage's pipelines and buffers (`shaders/factor.wgsl`).
     pub(super) factorer: Factorer,
+    /// Timestamps of the passes, where the adapter has them.
+    pub(super) timer: Mutex<Option<Timer>>,
+    /// Device seconds so far: assembly passes, factor passes.
+    pub(super) device_seconds: Mutex<[f64; 2]>,
     /// Set by the device-lost callback and the uncaptured-error handler.
     failure: Arc<Mutex<Option<String>>>,
     pub(super) limits: wgpu::Limits,
@@ -202,7 +207,9 @@ impl GpuAssembler {
         let limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("tiresweep assembly"),
-            required_features: wgpu::Features::SHADER_F64,
+            // timestamps where the adapter has them (summary.json's device seconds)
+            required_features: wgpu::Features::SHADER_F64
+                | (adapter.features() & wgpu::Features::TIMESTAMP_QUERY),
             required_limits: limits.clone(),
             ..Default::default()
         }))
@@ -269,6 +276,7 @@ impl GpuAssembler {
         let integrands = pipeline("integrands");
         let products = pipeline("products");
         let factorer = Factorer::new(&device);
+        let timer = Timer::new(&device, &queue);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(device_error(format!("shader pipelines: {e}")));
         }
@@ -281,6 +289,8 @@ impl GpuAssembler {
             products,
             buffers: Mutex::new(None),
             factorer,
+            timer: Mutex::new(timer),
+            device_seconds: Mutex::new([0.0; 2]),
             failure,
             limits,
             max_chunk: usize::MAX,
@@ -384,19 +394,38 @@ impl GpuAssembler {
         slot: &mut Option<Buffers>,
     ) -> Result<Vec<HarmonicMatrices>, String> {
         let n = basis.terms;
-        let mut enc = self.encode_assembly(basis, jobs, slot)?;
+        let timer = self.timer.lock().unwrap_or_else(|p| p.into_inner());
+        let mut enc = self.encode_assembly(basis, jobs, slot, timer.as_ref())?;
         let b = slot.as_ref().expect("encode_assembly made the buffers");
         let out_bytes = (jobs.len() * out_per_design(n) * 8) as u64;
         enc.copy_buffer_to_buffer(&b.out, 0, &b.staging, 0, out_bytes);
+        if let Some(t) = timer.as_ref() {
+            t.resolve(&mut enc, 2);
+        }
         self.queue.submit([enc.finish()]);
         let values: Vec<f64> =
             bytemuck::pod_collect_to_vec(&self.read_back(&b.staging, out_bytes)?);
+        self.add_device_seconds(timer.as_ref(), 2, 2);
         let per = out_per_design(n);
         Ok(jobs
             .iter()
             .enumerate()
             .map(|(d, j)| scatter(n, j.scope, &values[d * per..(d + 1) * per]))
             .collect())
+    }
+
+    /// Add the device time of a finished submission's passes: the first
+    /// `assembly` of its `passes` to the assembly, the rest to factoring.
+    pub(super) fn add_device_seconds(&self, timer: Option<&Timer>, passes: u32, assembly: usize) {
+        if let Some(secs) = timer.and_then(|t| t.seconds(&self.device, passes)) {
+            let mut d = self
+                .device_seconds
+                .lock()
+                .unwrap_or_else(|p| p.into_inner());
+            for (i, s) in secs.iter().enumerate() {
+                d[usize::from(i >= assembly)] += s;
+            }
+        }
     }
 
     /// Wait for the device and copy the first `bytes` of a mappable buffer.
@@ -437,6 +466,7 @@ impl GpuAssembler {
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
         slot: &mut Option<Buffers>,
+        timer: Option<&Timer>,
     ) -> Result<wgpu::CommandEncoder, String> {
         let (n, nq) = (basis.terms, basis.points());
         let fits = slot
@@ -520,10 +550,13 @@ impl GpuAssembler {
                 label: Some("assemble"),
             });
         // two passes: the products read what the integrands wrote
-        for (pipeline, (x, y)) in [(&self.integrands, g1), (&self.products, g2)] {
+        for (i, (pipeline, (x, y))) in [(&self.integrands, g1), (&self.products, g2)]
+            .into_iter()
+            .enumerate()
+        {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("assemble"),
-                timestamp_writes: None,
+                timestamp_writes: timer.and_then(|t| t.writes(i as u32)),
             });
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &b.bind, &[]);
@@ -722,6 +755,22 @@ impl Assembler for GpuAssembler {
 
     fn device_stages(&self) -> &'static [&'static str] {
         &[stage::ASSEMBLE, stage::FACTOR]
+    }
+
+    fn device_seconds(&self) -> Vec<(&'static str, f64)> {
+        if self
+            .timer
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .is_none()
+        {
+            return vec![];
+        }
+        let d = *self
+            .device_seconds
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        vec![(stage::ASSEMBLE, d[0]), (stage::FACTOR, d[1])]
     }
 
     fn factor_batch(

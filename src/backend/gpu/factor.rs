@@ -272,7 +272,8 @@ fn run_chunk(
 ) -> Result<Vec<BlockFactors>, String> {
     let assembly: Vec<AssemblyJob> = jobs.iter().map(|j| j.assembly).collect();
     let mut aslot = gpu.buffers.lock().unwrap_or_else(|p| p.into_inner());
-    let mut enc = gpu.encode_assembly(basis, &assembly, &mut aslot)?;
+    let timer = gpu.timer.lock().unwrap_or_else(|p| p.into_inner());
+    let mut enc = gpu.encode_assembly(basis, &assembly, &mut aslot, timer.as_ref())?;
     let products = &aslot
         .as_ref()
         .expect("encode_assembly made the buffers")
@@ -337,10 +338,11 @@ fn run_chunk(
         (&f.forward, gpu.grid(slots * 2 * ms)?),
         (&f.dots, gpu.grid(slots * 4 * ms * ms)?),
     ];
-    for (pipeline, (x, y)) in passes {
+    for (i, (pipeline, (x, y))) in passes.into_iter().enumerate() {
+        // passes 0 and 1 are the assembly's
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("factor"),
-            timestamp_writes: None,
+            timestamp_writes: timer.as_ref().and_then(|t| t.writes(2 + i as u32)),
         });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &bind, &[]);
@@ -358,8 +360,12 @@ fn run_chunk(
         enc.copy_buffer_to_buffer(src, 0, &b.staging, at, bytes as u64);
         at += bytes as u64;
     }
+    if let Some(t) = timer.as_ref() {
+        t.resolve(&mut enc, 6);
+    }
     gpu.queue.submit([enc.finish()]);
     let bytes = gpu.read_back(&b.staging, at)?;
+    gpu.add_device_seconds(timer.as_ref(), 6, 2);
     let (lb, rest) = bytes.split_at(d * l * 8);
     let (zb, rest) = rest.split_at(d * z * 8);
     let (sbb, flags) = rest.split_at(d * s * 8);

@@ -16,6 +16,7 @@
 mod adapter;
 pub mod assemble;
 mod factor;
+mod timing;
 
 pub(crate) use adapter::auto_should_probe;
 pub use adapter::{AdapterSummary, GpuError, adapters, adapters_report, selected_adapter};

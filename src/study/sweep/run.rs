@@ -404,25 +404,31 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
                 .filter(|&st| st != stage::FACTOR || factored > 0)
                 .collect(),
             designs_finished_on_cpu: on_cpu,
-            stage_seconds: stage_seconds(&times),
+            stage_seconds: stage_seconds(&times, &asm.device_seconds()),
             batch_size: batch,
             ..Summary::of(spec, &spec_copy, counts)
         },
     )
 }
 
-/// summary.json's `stage_seconds`: each stage's host seconds (device
-/// seconds are not measured yet: null).
-fn stage_seconds(t: &StageTimes) -> serde_json::Map<String, serde_json::Value> {
+/// summary.json's `stage_seconds`: each stage's host seconds, and the
+/// device seconds of the device stages where the adapter measures them
+/// (null otherwise).
+fn stage_seconds(
+    t: &StageTimes,
+    device: &[(&'static str, f64)],
+) -> serde_json::Map<String, serde_json::Value> {
     [
         ("prepare", t.prepare),
         ("assemble", t.assemble),
         ("inflate", t.inflate),
+        (stage::FACTOR, t.factor),
         ("solve", t.solve),
     ]
     .into_iter()
     .map(|(name, host)| {
-        let v = serde_json::json!({ "host": host, "device": null });
+        let on_device = device.iter().find(|d| d.0 == name).map(|d| d.1);
+        let v = serde_json::json!({ "host": host, "device": on_device });
         (name.to_string(), v)
     })
     .collect()

@@ -46,10 +46,13 @@ use std::time::Instant;
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageTimes {
     pub prepare: f64,
-    /// Both assemblies, and the device's stage-2 assembly with factoring.
+    /// Both assemblies (the designs not factored on a device).
     pub assemble: f64,
     /// Stage 1 (inflation).
     pub inflate: f64,
+    /// The device's stage-2 assembly with factoring, the treads it needs
+    /// and the compliances made of its factors.
+    pub factor: f64,
     /// Stage 2 (compliance, contact, report, obstacle).
     pub solve: f64,
 }
@@ -59,6 +62,7 @@ impl std::ops::AddAssign for StageTimes {
         self.prepare += o.prepare;
         self.assemble += o.assemble;
         self.inflate += o.inflate;
+        self.factor += o.factor;
         self.solve += o.solve;
     }
 }
@@ -560,7 +564,7 @@ fn factor_on_device(
         .iter()
         .filter(|it| matches!(it, Ok((_, Some(_)))))
         .count();
-    s.times.assemble += t0.elapsed().as_secs_f64();
+    s.times.factor += t0.elapsed().as_secs_f64();
     s.with(items)
 }
 
