@@ -187,7 +187,7 @@ fn gpu_matches_cpu_over_random_designs() {
         for (g, j) in got.iter().zip(&jobs) {
             let c = energy::assemble(&basis, j.nodes, &j.terms, j.scope);
             let r = relative_difference(g, &c);
-            assert!(r < 1e-11, "N {n} Q {q}: relative difference {r:e}");
+            assert!(r < 1e-14, "N {n} Q {q}: relative difference {r:e}");
             worst = worst.max(r);
             count += 1;
         }
@@ -227,7 +227,7 @@ fn buffers_are_reused_across_batch_sizes_and_bases() {
             let c = energy::assemble(&basis, &d.nodes, &STAGE1_TERMS, Scope::All);
             assert_eq!(got.len(), size);
             for g in &got {
-                assert!(relative_difference(g, &c) < 1e-11);
+                assert!(relative_difference(g, &c) < 1e-14);
             }
         }
         assert!(gpu.assemble_batch(&basis, &[]).unwrap().is_empty());
@@ -364,7 +364,7 @@ fn chunked_batch_keeps_job_order() {
     assert_eq!(got.len(), 23);
     for (g, j) in got.iter().zip(&jobs) {
         let c = energy::assemble(&basis, j.nodes, &j.terms, j.scope);
-        assert!(relative_difference(g, &c) < 1e-11);
+        assert!(relative_difference(g, &c) < 1e-14);
     }
 }
 
@@ -495,7 +495,7 @@ fn factor_stage_matches_cpu_compliance() {
         entries[0], entries[1], entries[2], worst[0], worst[1], worst[2]
     );
     assert!(
-        entries.iter().chain(&worst).all(|&w| w < 1e-10),
+        entries.iter().chain(&worst).all(|&w| w < 1e-12),
         "{entries:?} {worst:?}"
     );
     // a negative stiffness (a pressure far past the shell's buckling) fails

@@ -181,7 +181,8 @@ fn unilateral_contact_is_consistent() {
         // load control
         let target = 1000.0 * 4.4482216152605;
         let by_load = s.at_load(target).unwrap();
-        assert!((by_load.load / target - 1.0).abs() < 1e-8);
+        // the search stops within 1e-9 of the target (README: `--load`)
+        assert!((by_load.load / target - 1.0).abs() < 1e-9);
         assert!(by_load.height > 0.5 * IN && by_load.height < 2.0 * IN);
     });
 }

@@ -210,24 +210,35 @@ impl Assembler for Flaky {
         jobs: &[AssemblyJob<'_>],
     ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError> {
         let n = self.calls.fetch_add(1, Ordering::SeqCst);
-        let mut m = assembly::Cpu.assemble_batch(basis, jobs)?;
-        match self.modes.get(n).copied().unwrap_or("ok") {
-            "error" => Err(AssemblyError {
+        let m = assembly::Cpu.assemble_batch(basis, jobs)?;
+        spoiled(self.modes.get(n), m, |m| {
+            Arc::make_mut(&mut m[0]).p[2][(1, 1)] = f64::NAN
+        })
+    }
+}
+
+/// A backend's result as `mode` spoils it: an error, a panic, one item
+/// short, or `nan` applied; anything else (or none) leaves it as it is.
+fn spoiled<T>(
+    mode: Option<&&str>,
+    mut v: Vec<T>,
+    nan: impl FnOnce(&mut Vec<T>),
+) -> Result<Vec<T>, AssemblyError> {
+    match mode.copied().unwrap_or("ok") {
+        "error" => {
+            return Err(AssemblyError {
                 backend: "gpu".into(),
                 message: "device lost".into(),
-            }),
-            "panic" => panic!("shader validation failed"),
-            "short" => {
-                m.pop();
-                Ok(m)
-            }
-            "nan" => {
-                Arc::make_mut(&mut m[0]).p[2][(1, 1)] = f64::NAN;
-                Ok(m)
-            }
-            _ => Ok(m),
+            });
         }
+        "panic" => panic!("shader validation failed"),
+        "short" => {
+            v.pop();
+        }
+        "nan" => nan(&mut v),
+        _ => {}
     }
+    Ok(v)
 }
 
 #[test]
@@ -297,23 +308,8 @@ impl Assembler for FlakyFactors {
         jobs: &[FactorJob<'_>],
     ) -> Result<Vec<BlockFactors>, AssemblyError> {
         let n = self.calls.fetch_add(1, Ordering::SeqCst);
-        let mut f = assembly::Cpu.factor_batch(basis, jobs)?;
-        match self.modes.get(n).copied().unwrap_or("ok") {
-            "error" => Err(AssemblyError {
-                backend: "gpu".into(),
-                message: "device lost".into(),
-            }),
-            "panic" => panic!("shader validation failed"),
-            "short" => {
-                f.pop();
-                Ok(f)
-            }
-            "nan" => {
-                f[1].z[3] = f64::NAN;
-                Ok(f)
-            }
-            _ => Ok(f),
-        }
+        let f = assembly::Cpu.factor_batch(basis, jobs)?;
+        spoiled(self.modes.get(n), f, |f| f[1].z[3] = f64::NAN)
     }
 }
 

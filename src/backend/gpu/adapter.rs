@@ -71,6 +71,14 @@ impl AdapterSummary {
     }
 
     /// "name (backend, device type)"
+    /// The error of this adapter's device failing to open.
+    pub(super) fn device_error(&self, message: String) -> GpuError {
+        GpuError::Device {
+            adapter: self.label(),
+            message,
+        }
+    }
+
     pub fn label(&self) -> String {
         format!("{} ({}, {})", self.name, self.backend, self.device_type)
     }
@@ -224,22 +232,9 @@ pub fn selected_adapter(allow_software: bool) -> Result<AdapterSummary, GpuError
     Ok(all[i].clone())
 }
 
-/// The model `gpu-info` sizes a submission for: the default N, nodes,
-/// harmonics and tread stations (the cells and the two observers).
-fn chunk_example() -> [usize; 4] {
-    use crate::model::tire::ModelOptions as M;
-    let n = M::DEFAULT_N;
-    [
-        n,
-        M::default_quadrature(n),
-        M::DEFAULT_K,
-        M::DEFAULT_TREAD_S + 2,
-    ]
-}
-
 /// The text of `tiresweep gpu-info`: each adapter, its f64 support and
 /// limits, and which one the GPU backend would use.
-pub fn adapters_report() -> String {
+pub(super) fn report(extra: &dyn Fn(&AdapterSummary) -> String) -> String {
     let all = adapters();
     let mut out = String::new();
     let _ = writeln!(out, "backends searched: {}", backends_text());
@@ -288,15 +283,7 @@ pub fn adapters_report() -> String {
             "  max workgroup storage         {} KiB",
             a.max_compute_workgroup_storage_size >> 10
         );
-        // the kernels use 64 invocations per workgroup and no workgroup
-        // storage; the bound buffers size the chunks
-        let bind = a.max_storage_buffer_binding_size.min(a.max_buffer_size);
-        let [n, nq, k, ms] = chunk_example();
-        let _ = writeln!(
-            out,
-            "  designs per submission        {} (N = {n}, {nq} nodes, K = {k}, {ms} stations)",
-            super::factor::chunk_designs(bind, n, nq, k, ms)
-        );
+        out.push_str(&extra(a));
     }
     let used = match choose(&all, wanted_name().as_deref(), false) {
         Ok(i) => format!("adapter {i}, {}", all[i].label()),
@@ -315,25 +302,6 @@ pub fn adapters_report() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Every shader of the crate: file name, source, the entry points its
-    /// wrapper dispatches (in order) and the structs the wrapper uploads
-    /// (WGSL name, Rust size in bytes, Rust field count).
-    type Layouts = &'static [(&'static str, usize, usize)];
-    const SHADERS: &[(&str, &str, &[&str], Layouts)] = &[
-        (
-            "assemble.wgsl",
-            super::super::assemble::SOURCE,
-            &["integrands", "products"],
-            super::super::assemble::LAYOUTS,
-        ),
-        (
-            "factor.wgsl",
-            super::super::factor::SOURCE,
-            &["blocks", "factor", "forward", "dots"],
-            super::super::factor::LAYOUTS,
-        ),
-    ];
 
     #[test]
     fn a_gpu_device_node_is_what_makes_auto_probe() {
@@ -356,51 +324,6 @@ mod tests {
             std::fs::remove_file(dev.join(node)).unwrap();
         }
         std::fs::remove_dir_all(&dev).unwrap();
-    }
-
-    /// Every shader parses and validates with f64, on any machine (no
-    /// device involved): a broken shader fails `cargo test` everywhere.
-    #[test]
-    fn shaders_validate_with_f64() {
-        use naga::valid::{Capabilities, ValidationFlags, Validator};
-        assert!(!SHADERS.is_empty());
-        for &(name, source, wanted, layouts) in SHADERS {
-            let module = naga::front::wgsl::parse_str(source)
-                .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
-            Validator::new(ValidationFlags::all(), Capabilities::FLOAT64)
-                .validate(&module)
-                .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
-            // the entry points the wrapper dispatches
-            let entries: Vec<&str> = module
-                .entry_points
-                .iter()
-                .map(|e| e.name.as_str())
-                .collect();
-            assert_eq!(entries, wanted, "{name}");
-            // the structs the host writes: WGSL's layout is the Rust one
-            for &(ty, size, fields) in layouts {
-                let found = module
-                    .types
-                    .iter()
-                    .find_map(|(_, t)| match (&t.name, &t.inner) {
-                        (Some(n), naga::TypeInner::Struct { members, span }) if n == ty => {
-                            Some((*span as usize, members.len()))
-                        }
-                        _ => None,
-                    });
-                assert_eq!(
-                    found,
-                    Some((size, fields)),
-                    "{name}: struct {ty} (size, fields)"
-                );
-            }
-            // and without f64 the same shader is refused: it really is f64
-            assert!(
-                Validator::new(ValidationFlags::all(), Capabilities::empty())
-                    .validate(&module)
-                    .is_err()
-            );
-        }
     }
 
     fn adapter(name: &str, device_type: &str, f64: bool) -> AdapterSummary {

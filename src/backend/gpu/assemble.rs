@@ -8,13 +8,11 @@
 //! device, pipelines and buffers are created once and reused; buffers grow
 //! when a chunk needs more.
 
-use super::adapter::{AdapterSummary, GpuError};
-use super::factor::Factorer;
+use super::context::Context;
 use super::timing::Timer;
-use crate::backend::assembly::{Assembler, AssemblyError, AssemblyJob, FactorJob, stage};
+use crate::backend::assembly::{AssemblyError, AssemblyJob};
 use crate::model::basis::BasisTables;
 use crate::model::energy::{self, HarmonicMatrices, Scope};
-use crate::solvers::contact::compliance::BlockFactors;
 use bytemuck::{Pod, Zeroable};
 use faer::Mat;
 use std::sync::{Arc, Mutex};
@@ -22,7 +20,6 @@ use std::sync::{Arc, Mutex};
 /// The shader source.
 pub(crate) const SOURCE: &str = include_str!("../../../shaders/assemble.wgsl");
 
-const WORKGROUP: u32 = 64;
 /// Upper bound on the scratch buffer of one chunk (G and CG of every node).
 const SCRATCH_BUDGET: u64 = 512 << 20;
 
@@ -142,227 +139,63 @@ pub(super) struct Buffers {
     bind: wgpu::BindGroup,
 }
 
-/// The GPU assembly backend: one device, its pipelines and reusable buffers.
-pub struct GpuAssembler {
-    adapter: AdapterSummary,
-    pub(super) device: wgpu::Device,
-    pub(super) queue: wgpu::Queue,
+/// The assembly kernels: their pipelines and reusable buffers.
+pub(super) struct Assembly {
     layout: wgpu::BindGroupLayout,
     integrands: wgpu::ComputePipeline,
     products: wgpu::ComputePipeline,
     pub(super) buffers: Mutex<Option<Buffers>>,
-    /// The factor stage's pipelines and buffers (`shaders/factor.wgsl`).
-    pub(super) factorer: Factorer,
-    /// Timestamps of the passes, where the adapter has them.
-    pub(super) timer: Mutex<Option<Timer>>,
-    /// Device seconds so far: assembly passes, factor passes.
-    pub(super) device_seconds: Mutex<[f64; 2]>,
-    /// Set by the device-lost callback and the uncaptured-error handler.
-    failure: Arc<Mutex<Option<String>>>,
-    pub(super) limits: wgpu::Limits,
-    /// Most designs per chunk, below what the limits allow (tests).
-    pub(super) max_chunk: usize,
 }
 
-impl std::fmt::Debug for GpuAssembler {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("GpuAssembler")
-            .field("adapter", &self.adapter.label())
-            .finish()
-    }
-}
-
-pub(super) fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-impl GpuAssembler {
-    /// Open the device of the adapter chosen by the rules of [`super`]
-    /// (`allow_software` admits software adapters, for tests), compile the
-    /// pipelines. Errors say why no adapter fits or the device failed.
-    pub fn new(allow_software: bool) -> Result<GpuAssembler, GpuError> {
-        let instance = super::adapter::instance();
-        let adapters = super::adapter::enumerate(&instance);
-        let summaries: Vec<AdapterSummary> = adapters.iter().map(AdapterSummary::of).collect();
-        let i = super::adapter::choose(
-            &summaries,
-            super::adapter::wanted_name().as_deref(),
-            allow_software,
-        )?;
-        let (adapter, summary) = (&adapters[i], summaries[i].clone());
-        let device_error = |message: String| GpuError::Device {
-            adapter: summary.label(),
-            message,
-        };
-        // the adapter's own limits: large storage bindings mean large chunks
-        let limits = adapter.limits();
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("tiresweep assembly"),
-            // timestamps where the adapter has them (summary.json's device seconds)
-            required_features: wgpu::Features::SHADER_F64
-                | (adapter.features() & wgpu::Features::TIMESTAMP_QUERY),
-            required_limits: limits.clone(),
-            ..Default::default()
-        }))
-        .map_err(|e| device_error(e.to_string()))?;
-        let failure: Arc<Mutex<Option<String>>> = Arc::new(Mutex::new(None));
-        {
-            let f = failure.clone();
-            device.set_device_lost_callback(move |reason, message| {
-                let mut g = f.lock().unwrap_or_else(|p| p.into_inner());
-                let why = if message.is_empty() {
-                    String::new()
-                } else {
-                    format!(": {message}")
-                };
-                g.get_or_insert(format!("device lost ({reason:?}){why}"));
-            });
-            let f = failure.clone();
-            // wgpu's default handler panics; record the error instead
-            device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-                let mut g = f.lock().unwrap_or_else(|p| p.into_inner());
-                g.get_or_insert(format!("device error: {e}"));
-            }));
-        }
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("assemble.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(SOURCE.into()),
-        });
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("assemble"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                storage_entry(1, true),
-                storage_entry(2, true),
-                storage_entry(3, true),
-                storage_entry(4, false),
-                storage_entry(5, false),
-            ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("assemble"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = |entry: &str| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        };
-        let integrands = pipeline("integrands");
-        let products = pipeline("products");
-        let factorer = Factorer::new(&device);
-        let timer = Timer::new(&device, &queue);
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(device_error(format!("shader pipelines: {e}")));
-        }
-        Ok(GpuAssembler {
-            adapter: summary,
-            device,
-            queue,
+impl Assembly {
+    /// Compile the pipelines (inside the caller's validation scope).
+    pub(super) fn new(ctx: &Context) -> Assembly {
+        let (layout, mut p) = ctx.pipelines(
+            "assemble.wgsl",
+            SOURCE,
+            &[true, true, true, false, false],
+            &["integrands", "products"],
+        );
+        let products = p.pop().expect("two pipelines");
+        let integrands = p.pop().expect("two pipelines");
+        Assembly {
             layout,
             integrands,
             products,
             buffers: Mutex::new(None),
-            factorer,
-            timer: Mutex::new(timer),
-            device_seconds: Mutex::new([0.0; 2]),
-            failure,
-            limits,
-            max_chunk: usize::MAX,
-        })
+        }
     }
 
-    /// The adapter in use.
-    pub fn adapter(&self) -> &AdapterSummary {
-        &self.adapter
-    }
-
-    /// At most `designs` designs per chunk (tests of the chunked path; the
-    /// device limits set the chunk size otherwise).
-    #[doc(hidden)]
-    pub fn with_chunk_limit(mut self, designs: usize) -> GpuAssembler {
-        self.max_chunk = designs.max(1);
-        self
-    }
-
-    /// Destroy the device (tests of the failure path): every later batch
-    /// fails with an [`AssemblyError`].
-    #[doc(hidden)]
-    pub fn destroy_device(&self) {
-        self.device.destroy();
+    /// Drop the buffers (after a failure: they may be its cause).
+    pub(super) fn forget_buffers(&self) {
+        *self.buffers.lock().unwrap_or_else(|p| p.into_inner()) = None;
     }
 
     /// Most designs per chunk for N terms and nq nodes within the limits.
-    pub(super) fn chunk_capacity(&self, n: usize, nq: usize) -> usize {
-        let bind = self
-            .limits
-            .max_storage_buffer_binding_size
-            .min(self.limits.max_buffer_size);
-        capacity(bind, n, nq).min(self.max_chunk)
+    pub(super) fn chunk_capacity(ctx: &Context, n: usize, nq: usize) -> usize {
+        capacity(ctx.bind_limit(), n, nq).min(ctx.max_chunk)
     }
 
-    fn buffers(&self, designs: usize, terms: usize, nq: usize) -> Buffers {
-        let d = &self.device;
-        let buf = |label: &str, size: usize, usage: wgpu::BufferUsages| {
-            d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: (size.max(1) as u64).next_multiple_of(8),
-                usage,
-                mapped_at_creation: false,
-            })
-        };
+    fn buffers(&self, ctx: &Context, designs: usize, terms: usize, nq: usize) -> Buffers {
         use wgpu::BufferUsages as U;
         let store = U::STORAGE | U::COPY_DST;
-        let params = buf("params", 16, U::UNIFORM | U::COPY_DST);
-        let basis = buf("basis", nq * terms * 64, store);
-        let heads = buf("heads", designs * 24, store);
-        let nodes = buf("nodes", designs * nq * 128, store);
-        let scratch = buf(
+        let params = ctx.buffer("params", 16, U::UNIFORM | U::COPY_DST);
+        let basis = ctx.buffer("basis", nq * terms * 64, store);
+        let heads = ctx.buffer("heads", designs * 24, store);
+        let nodes = ctx.buffer("nodes", designs * nq * 128, store);
+        let scratch = ctx.buffer(
             "scratch",
             designs * nq * scratch_per_node(terms) * 8,
             U::STORAGE,
         );
         let out_bytes = designs * out_per_design(terms) * 8;
-        let out = buf("out", out_bytes, U::STORAGE | U::COPY_SRC);
-        let staging = buf("staging", out_bytes, U::MAP_READ | U::COPY_DST);
-        let entries: Vec<wgpu::BindGroupEntry> = [&params, &basis, &heads, &nodes, &scratch, &out]
-            .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: b.as_entire_binding(),
-            })
-            .collect();
-        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("assemble"),
-            layout: &self.layout,
-            entries: &entries,
-        });
+        let out = ctx.buffer("out", out_bytes, U::STORAGE | U::COPY_SRC);
+        let staging = ctx.buffer("staging", out_bytes, U::MAP_READ | U::COPY_DST);
+        let bind = ctx.bind(
+            "assemble",
+            &self.layout,
+            &[&params, &basis, &heads, &nodes, &scratch, &out],
+        );
         Buffers {
             designs,
             terms,
@@ -378,34 +211,58 @@ impl GpuAssembler {
         }
     }
 
-    pub(super) fn failure(&self) -> Option<String> {
-        self.failure
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .clone()
+    /// Every job's matrices, in job order, in chunks within the limits.
+    pub(super) fn assemble_batch(
+        &self,
+        ctx: &Context,
+        basis: &BasisTables,
+        jobs: &[AssemblyJob<'_>],
+        forget: &dyn Fn(),
+    ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError> {
+        let fail = |what, message| ctx.batch_error(jobs.len(), what, message);
+        for (i, j) in jobs.iter().enumerate() {
+            check_job(basis, j).map_err(|m| fail(format!("job {i}"), m))?;
+        }
+        let (n, nq) = (basis.terms, basis.points());
+        if n == 0 || nq == 0 || jobs.is_empty() {
+            // nothing for a device to do: the matrices are empty or zero
+            return Ok(jobs
+                .iter()
+                .map(|j| Arc::new(energy::assemble(basis, j.nodes, &j.terms, j.scope)))
+                .collect());
+        }
+        if let Some(f) = ctx.failure() {
+            return Err(fail("before the first dispatch".into(), f));
+        }
+        let cap = Self::chunk_capacity(ctx, n, nq);
+        ctx.chunked(jobs.len(), cap, fail, forget, |range| {
+            let mut slot = self.buffers.lock().unwrap_or_else(|p| p.into_inner());
+            let m = self.run_chunk(ctx, basis, &jobs[range], &mut slot)?;
+            Ok(m.into_iter().map(Arc::new).collect())
+        })
     }
 
     /// One chunk of jobs (at most the capacity) through both dispatches,
     /// the products read back.
     fn run_chunk(
         &self,
+        ctx: &Context,
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
         slot: &mut Option<Buffers>,
     ) -> Result<Vec<HarmonicMatrices>, String> {
         let n = basis.terms;
-        let timer = self.timer.lock().unwrap_or_else(|p| p.into_inner());
-        let mut enc = self.encode_assembly(basis, jobs, slot, timer.as_ref())?;
-        let b = slot.as_ref().expect("encode_assembly made the buffers");
+        let timer = ctx.timer.lock().unwrap_or_else(|p| p.into_inner());
+        let mut enc = self.encode(ctx, basis, jobs, slot, timer.as_ref())?;
+        let b = slot.as_ref().expect("encode made the buffers");
         let out_bytes = (jobs.len() * out_per_design(n) * 8) as u64;
         enc.copy_buffer_to_buffer(&b.out, 0, &b.staging, 0, out_bytes);
         if let Some(t) = timer.as_ref() {
             t.resolve(&mut enc, 2);
         }
-        self.queue.submit([enc.finish()]);
-        let values: Vec<f64> =
-            bytemuck::pod_collect_to_vec(&self.read_back(&b.staging, out_bytes)?);
-        self.add_device_seconds(timer.as_ref(), 2, 2);
+        ctx.queue.submit([enc.finish()]);
+        let values: Vec<f64> = bytemuck::pod_collect_to_vec(&ctx.read_back(&b.staging, out_bytes)?);
+        ctx.add_device_seconds(timer.as_ref(), 2, 2);
         let per = out_per_design(n);
         Ok(jobs
             .iter()
@@ -414,55 +271,13 @@ impl GpuAssembler {
             .collect())
     }
 
-    /// Add the device time of a finished submission's passes: the first
-    /// `assembly` of its `passes` to the assembly, the rest to factoring.
-    pub(super) fn add_device_seconds(&self, timer: Option<&Timer>, passes: u32, assembly: usize) {
-        if let Some(secs) = timer.and_then(|t| t.seconds(&self.device, passes)) {
-            let mut d = self
-                .device_seconds
-                .lock()
-                .unwrap_or_else(|p| p.into_inner());
-            for (i, s) in secs.iter().enumerate() {
-                d[usize::from(i >= assembly)] += s;
-            }
-        }
-    }
-
-    /// Wait for the device and copy the first `bytes` of a mappable buffer.
-    pub(super) fn read_back(&self, staging: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>, String> {
-        let slice = staging.slice(..bytes);
-        let mapped: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> =
-            Arc::new(Mutex::new(None));
-        {
-            let m = mapped.clone();
-            slice.map_async(wgpu::MapMode::Read, move |r| {
-                *m.lock().unwrap_or_else(|p| p.into_inner()) = Some(r);
-            });
-        }
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| format!("waiting for the device: {e}"))?;
-        if let Some(f) = self.failure() {
-            return Err(f);
-        }
-        match mapped.lock().unwrap_or_else(|p| p.into_inner()).take() {
-            Some(Ok(())) => {}
-            Some(Err(e)) => return Err(format!("reading the results back: {e}")),
-            None => return Err("the results were never mapped".into()),
-        }
-        let bytes = slice
-            .get_mapped_range()
-            .map_err(|e| format!("reading the results back: {e}"))?
-            .to_vec();
-        staging.unmap();
-        Ok(bytes)
-    }
-
-    /// Upload one chunk of jobs and record both assembly dispatches: when
-    /// the encoder's work is done, the chunk's product matrices are in the
-    /// `out` buffer of `slot` (made or grown here).
-    pub(super) fn encode_assembly(
+    /// Upload one chunk of jobs and record both assembly dispatches (timed
+    /// in the timer's slots 0 and 1): when the encoder's work is done, the
+    /// chunk's product matrices are in the `out` buffer of `slot` (made or
+    /// grown here).
+    pub(super) fn encode(
         &self,
+        ctx: &Context,
         basis: &BasisTables,
         jobs: &[AssemblyJob<'_>],
         slot: &mut Option<Buffers>,
@@ -473,11 +288,11 @@ impl GpuAssembler {
             .as_ref()
             .is_some_and(|b| b.terms == n && b.nq == nq && b.designs >= jobs.len());
         if !fits {
-            let cap = self.chunk_capacity(n, nq);
+            let cap = Self::chunk_capacity(ctx, n, nq);
             // grow in steps, so that many small batches do not reallocate
             let want = jobs.len().next_power_of_two().min(cap).max(jobs.len());
             *slot = None;
-            *slot = Some(self.buffers(want, n, nq));
+            *slot = Some(self.buffers(ctx, want, n, nq));
         }
         let b = slot.as_ref().expect("buffers were just made");
         // uploads
@@ -537,112 +352,22 @@ impl GpuAssembler {
             terms: n as u32,
             _pad: 0,
         };
-        let q = &self.queue;
+        let q = &ctx.queue;
         q.write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
         q.write_buffer(&b.basis, 0, bytemuck::cast_slice(&rows));
         q.write_buffer(&b.heads, 0, bytemuck::cast_slice(&heads));
         q.write_buffer(&b.nodes, 0, bytemuck::cast_slice(&nodes));
-        let g1 = self.grid(jobs.len() * nq * 3 * n)?;
-        let g2 = self.grid(jobs.len() * out_per_design(n))?;
-        let mut enc = self
+        let g1 = ctx.grid(jobs.len() * nq * 3 * n)?;
+        let g2 = ctx.grid(jobs.len() * out_per_design(n))?;
+        let mut enc = ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("assemble"),
             });
         // two passes: the products read what the integrands wrote
-        for (i, (pipeline, (x, y))) in [(&self.integrands, g1), (&self.products, g2)]
-            .into_iter()
-            .enumerate()
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("assemble"),
-                timestamp_writes: timer.and_then(|t| t.writes(i as u32)),
-            });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &b.bind, &[]);
-            pass.dispatch_workgroups(x, y, 1);
-        }
+        let passes = [(&self.integrands, g1), (&self.products, g2)];
+        ctx.passes(&mut enc, &b.bind, &passes, timer, 0);
         Ok(enc)
-    }
-
-    /// The 2-D grid of 64-thread workgroups that covers `threads` threads
-    /// within the dispatch limits (the shaders linearise it).
-    pub(super) fn grid(&self, threads: usize) -> Result<(u32, u32), String> {
-        let maxdim = self.limits.max_compute_workgroups_per_dimension.max(1) as u64;
-        let groups = threads.div_ceil(WORKGROUP as usize) as u64;
-        let x = groups.min(maxdim);
-        let y = groups.div_ceil(x.max(1));
-        if y > maxdim {
-            return Err(format!("{threads} threads exceed the dispatch limits"));
-        }
-        Ok((x as u32, y.max(1) as u32))
-    }
-
-    /// `run` over the chunks of `len` jobs of at most `cap` each, every
-    /// chunk inside error scopes (a validation, memory or internal error,
-    /// or a panic in wgpu, fails the batch with the chunk named; the
-    /// buffers are dropped then, fresh ones are made next time).
-    pub(super) fn chunked<R>(
-        &self,
-        len: usize,
-        cap: usize,
-        fail: impl Fn(String, String) -> AssemblyError,
-        mut run: impl FnMut(std::ops::Range<usize>) -> Result<Vec<R>, String>,
-    ) -> Result<Vec<R>, AssemblyError> {
-        let mut out = Vec::with_capacity(len);
-        let cap = cap.max(1);
-        for start in (0..len).step_by(cap) {
-            let range = start..(start + cap).min(len);
-            let what = format!("jobs {}..{}", range.start, range.end);
-            let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-            let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);
-            // wgpu reports some misuse by panicking: keep it an error
-            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(range)))
-                .unwrap_or_else(|p| {
-                    let msg = p
-                        .downcast_ref::<String>()
-                        .cloned()
-                        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                        .unwrap_or_else(|| "panic in wgpu".into());
-                    Err(msg)
-                });
-            let scoped = [internal, validation, oom]
-                .into_iter()
-                .filter_map(|s| pollster::block_on(s.pop()))
-                .map(|e| match e {
-                    wgpu::Error::OutOfMemory { .. } => "out of device memory".to_string(),
-                    e => e.to_string(),
-                })
-                .next();
-            if let Some(e) = scoped {
-                self.drop_buffers();
-                return Err(fail(what, e));
-            }
-            let m = result.map_err(|e| {
-                self.drop_buffers();
-                fail(what.clone(), e)
-            })?;
-            out.extend(m);
-        }
-        Ok(out)
-    }
-
-    /// Forget the buffers (they may be what failed).
-    fn drop_buffers(&self) {
-        *self.buffers.lock().unwrap_or_else(|p| p.into_inner()) = None;
-        self.factorer.forget_buffers();
-    }
-
-    /// The error of a batch of `jobs` designs on this adapter.
-    pub(super) fn batch_error(&self, jobs: usize, what: String, message: String) -> AssemblyError {
-        AssemblyError {
-            backend: "gpu".into(),
-            message: format!(
-                "{} ({}), batch of {jobs} designs, {what}: {message}",
-                self.adapter.name, self.adapter.backend
-            ),
-        }
     }
 }
 
@@ -714,70 +439,4 @@ pub(super) fn check_job(basis: &BasisTables, j: &AssemblyJob<'_>) -> Result<(), 
         return Err(format!("prestress has {} nodes, not {nq}", n0.len()));
     }
     Ok(())
-}
-
-impl Assembler for GpuAssembler {
-    fn kind(&self) -> crate::backend::assembly::Kind {
-        crate::backend::assembly::Kind::Gpu
-    }
-
-    fn device(&self) -> String {
-        self.adapter.name.clone()
-    }
-
-    fn assemble_batch(
-        &self,
-        basis: &BasisTables,
-        jobs: &[AssemblyJob<'_>],
-    ) -> Result<Vec<Arc<HarmonicMatrices>>, AssemblyError> {
-        let fail = |what, message| self.batch_error(jobs.len(), what, message);
-        for (i, j) in jobs.iter().enumerate() {
-            check_job(basis, j).map_err(|m| fail(format!("job {i}"), m))?;
-        }
-        let (n, nq) = (basis.terms, basis.points());
-        if n == 0 || nq == 0 || jobs.is_empty() {
-            // nothing for a device to do: the matrices are empty or zero
-            return Ok(jobs
-                .iter()
-                .map(|j| Arc::new(energy::assemble(basis, j.nodes, &j.terms, j.scope)))
-                .collect());
-        }
-        if let Some(f) = self.failure() {
-            return Err(fail("before the first dispatch".into(), f));
-        }
-        let cap = self.chunk_capacity(n, nq);
-        self.chunked(jobs.len(), cap, fail, |range| {
-            let mut slot = self.buffers.lock().unwrap_or_else(|p| p.into_inner());
-            let m = self.run_chunk(basis, &jobs[range], &mut slot)?;
-            Ok(m.into_iter().map(Arc::new).collect())
-        })
-    }
-
-    fn device_stages(&self) -> &'static [&'static str] {
-        &[stage::ASSEMBLE, stage::FACTOR]
-    }
-
-    fn device_seconds(&self) -> Vec<(&'static str, f64)> {
-        if self
-            .timer
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .is_none()
-        {
-            return vec![];
-        }
-        let d = *self
-            .device_seconds
-            .lock()
-            .unwrap_or_else(|p| p.into_inner());
-        vec![(stage::ASSEMBLE, d[0]), (stage::FACTOR, d[1])]
-    }
-
-    fn factor_batch(
-        &self,
-        basis: &BasisTables,
-        jobs: &[FactorJob<'_>],
-    ) -> Result<Vec<BlockFactors>, AssemblyError> {
-        super::factor::factor_batch(self, basis, jobs)
-    }
 }

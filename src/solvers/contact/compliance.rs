@@ -261,11 +261,27 @@ impl Compliance {
                 z,
             });
         }
+        Ok(Compliance::of_parts(
+            n, harmonics, load, factor0, z0, batches, s_blocks,
+        ))
+    }
+
+    /// The compliance of its parts; `s_blocks` alpha-alpha, alpha-beta,
+    /// beta-alpha, beta-beta.
+    fn of_parts(
+        n: usize,
+        harmonics: usize,
+        load: Mat<f64>,
+        factor0: Cholesky,
+        z0: Mat<f64>,
+        batches: Vec<Batch>,
+        s_blocks: Vec<Vec<f64>>,
+    ) -> Compliance {
         let [s_aa, s_ab, s_ba, s_bb]: [Vec<f64>; 4] = s_blocks.try_into().expect("four blocks");
-        Ok(Compliance {
+        Compliance {
             terms: n,
             harmonics,
-            ms,
+            ms: load.ncols() / 2,
             load,
             factor0,
             z0,
@@ -274,7 +290,7 @@ impl Compliance {
             s_ab,
             s_ba,
             s_bb,
-        })
+        }
     }
 
     /// The compliance from a device's factors of the blocks (as
@@ -349,20 +365,9 @@ impl Compliance {
                 }
             })
             .collect();
-        let [s_aa, s_ab, s_ba, s_bb]: [Vec<f64>; 4] = s_blocks.try_into().expect("four blocks");
-        Ok(Compliance {
-            terms: n,
-            harmonics,
-            ms,
-            load,
-            factor0,
-            z0,
-            batches,
-            s_aa,
-            s_ab,
-            s_ba,
-            s_bb,
-        })
+        Ok(Compliance::of_parts(
+            n, harmonics, load, factor0, z0, batches, s_blocks,
+        ))
     }
 
     /// theta factors of a set of angles as a (2 (K+1)) x m matrix, rows
