@@ -1,5 +1,5 @@
 #!/bin/sh
-# The device benchmark (docs/performance.md "GPU"): the CPU and GPU backends
+# The device benchmark (docs/performance.md, "GPU backend"): the CPU and GPU backends
 # on one machine, the README sweep, a load-controlled sweep and a generated
 # sweep of 16,384 designs, with the per-stage split and the parity of the
 # two backends' results. Prints one table and writes it to
@@ -13,8 +13,10 @@
 # Knobs: DEVICE_DESIGNS (generated sweep size, default 16384),
 # DEVICE_SHARD (e.g. 0/8: a shard of the shipped sweeps, for a dry run on a
 # software device), WGPU_ADAPTER_NAME (which adapter, as for `sweep`).
-# Needs only sh, awk and the binary; runs in about a minute on a 16-core
-# host with an H100 (CPU runs included), well under the 5 minutes allowed.
+# Needs only sh, awk and the binary. Estimated (not yet measured) at about
+# a minute on a 16-core host with an H100, CPU runs included: the CPU
+# backend's ~12k designs/s and the GPU path's host bound, about the same,
+# over 16,384 + 216 + 64 designs, twice; under the 5 minutes allowed.
 set -eu
 if [ "${1:-}" = "--prepare" ]; then
   cargo build --release
@@ -80,7 +82,7 @@ parity() {
   "$BIN" gpu-info | sed 's/^/    /'
   echo "    host: $(nproc) cores, $(uname -m)"
   echo
-  echo "| sweep | designs | cpu designs/s | gpu designs/s | gpu/cpu | gpu prepare / assemble+factor / inflate / solve s | device stages | finished on CPU | worst rel. diff | discrete mismatches |"
+  echo "| sweep | designs | cpu designs/s | gpu designs/s | gpu/cpu | gpu host s: prepare / assemble / inflate / factor / solve | device stages | finished on CPU | worst rel. diff | discrete mismatches |"
   echo "|---|---|---|---|---|---|---|---|---|---|"
 } >"$D/table"
 for sweep in sweeps/cord-angle-plies.toml sweeps/lhs-cord-rubber.toml "$D/generated.toml"; do
@@ -97,7 +99,7 @@ for sweep in sweeps/cord-angle-plies.toml sweeps/lhs-cord-rubber.toml "$D/genera
   rc=$(field "$sc/summary.json" designs_per_second)
   rg=$(field "$sg/summary.json" designs_per_second)
   n=$(field "$sg/summary.json" designs_evaluated_this_run)
-  split=$(for st in prepare assemble inflate solve; do printf '%.3f ' "$(stage "$sg/summary.json" "$st")"; done)
+  split=$(for st in prepare assemble inflate factor solve; do printf '%.3f ' "$(stage "$sg/summary.json" "$st")"; done)
   stages=$(awk '/"device_stages"/ {f = 1} f {print} f && /\]/ {exit}' "$sg/summary.json" | tr -d ' \n"' | sed 's/device_stages://; s/,$//')
   oncpu=$(field "$sg/summary.json" designs_finished_on_cpu)
   set -- $(parity "$sc/results.csv" "$sg/results.csv")

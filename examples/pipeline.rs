@@ -66,7 +66,7 @@ fn main() {
         assembler.kind().name(),
         assembler.device()
     );
-    println!("| batch | designs | prepare | assemble | solve | designs/s |");
+    println!("| batch | designs | prepare | assemble (and factor) | solve | designs/s |");
     println!("|---|---|---|---|---|---|");
     for &b in &sizes {
         // at least 256 designs per size (a few batches for the small ones)
@@ -86,7 +86,7 @@ fn main() {
             "| {b} | {} | {:.3} | {:.3} | {:.3} | {:.0} |",
             batches * b,
             1e3 * times.prepare / n,
-            1e3 * times.assemble / n,
+            1e3 * (times.assemble + times.factor) / n,
             1e3 * (times.inflate + times.solve) / n,
             n / wall
         );

@@ -8,24 +8,41 @@ use anyhow::Result;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    #[arg(long, default_value = tire::DEFAULT_TIRE)]
+    // the single solve's flags say nothing to a timed sweep: refused with
+    // --backend rather than ignored
+    #[arg(long, default_value = tire::DEFAULT_TIRE, conflicts_with = "backend")]
     tire: String,
-    #[arg(long, default_value = "1.0 in", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value = "1.0 in",
+        allow_hyphen_values = true,
+        conflicts_with = "backend"
+    )]
     deflection: String,
-    #[arg(long, default_value = "30", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value = "30",
+        allow_hyphen_values = true,
+        conflicts_with = "backend"
+    )]
     repeat: String,
     /// Override a tire-file key: --set plies.crown_angle="38 deg" (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    #[arg(
+        long = "set",
+        value_name = "KEY=VALUE",
+        allow_hyphen_values = true,
+        conflicts_with = "backend"
+    )]
     set: Vec<String>,
     /// Time a whole staged sweep on this backend instead, stage by stage
     /// (the README sweep unless --sweep).
     #[arg(long, value_enum)]
     backend: Option<crate::backend::Backend>,
-    /// The sweep file to time (with --backend; implies --backend auto).
-    #[arg(long)]
+    /// The sweep file to time (needs --backend).
+    #[arg(long, requires = "backend")]
     sweep: Option<std::path::PathBuf>,
-    /// Worker threads of the timed sweep (default: all cores).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Worker threads of the timed sweep (needs --backend; default: all cores).
+    #[arg(long, allow_hyphen_values = true, requires = "backend")]
     threads: Option<String>,
 }
 
@@ -42,12 +59,8 @@ pub fn run(a: Args) -> Result<()> {
         sweep,
         threads,
     } = a;
-    if backend.is_some() || sweep.is_some() {
-        return sweep_stages(
-            backend.unwrap_or(crate::backend::Backend::Auto),
-            sweep,
-            threads,
-        );
+    if let Some(backend) = backend {
+        return sweep_stages(backend, sweep, threads);
     }
     let h = quantity("--deflection", &deflection, Dim::Length)?;
     let repeat = count("--repeat", &repeat)?;

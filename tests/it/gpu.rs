@@ -187,7 +187,9 @@ fn gpu_matches_cpu_over_random_designs() {
         for (g, j) in got.iter().zip(&jobs) {
             let c = energy::assemble(&basis, j.nodes, &j.terms, j.scope);
             let r = relative_difference(g, &c);
-            assert!(r < 1e-14, "N {n} Q {q}: relative difference {r:e}");
+            // llvmpipe: 4.6e-16; a driver that fuses multiply-adds may reach
+            // the a-priori bound of a 48-node, 8-term sum, about 1e-13
+            assert!(r < 1e-13, "N {n} Q {q}: relative difference {r:e}");
             worst = worst.max(r);
             count += 1;
         }
@@ -227,7 +229,7 @@ fn buffers_are_reused_across_batch_sizes_and_bases() {
             let c = energy::assemble(&basis, &d.nodes, &STAGE1_TERMS, Scope::All);
             assert_eq!(got.len(), size);
             for g in &got {
-                assert!(relative_difference(g, &c) < 1e-14);
+                assert!(relative_difference(g, &c) < 1e-13);
             }
         }
         assert!(gpu.assemble_batch(&basis, &[]).unwrap().is_empty());
@@ -364,7 +366,7 @@ fn chunked_batch_keeps_job_order() {
     assert_eq!(got.len(), 23);
     for (g, j) in got.iter().zip(&jobs) {
         let c = energy::assemble(&basis, j.nodes, &j.terms, j.scope);
-        assert!(relative_difference(g, &c) < 1e-14);
+        assert!(relative_difference(g, &c) < 1e-13);
     }
 }
 

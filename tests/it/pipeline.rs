@@ -314,10 +314,10 @@ impl Assembler for FlakyFactors {
 }
 
 /// The factor stage's seam: designs factored on the "device" give the
-/// per-design path's rows to round-off; a factor call that fails in any way
-/// leaves its designs to be factored on the CPU, counted in
-/// `designs_finished_on_cpu` and named in the reasons, and `device_stages`
-/// says what ran there.
+/// per-design path's rows to round-off; a factor call that fails leaves its
+/// designs to be factored on the CPU, and unusable factors their design
+/// alone, counted in `designs_finished_on_cpu` and named in the reasons;
+/// `device_stages` says what ran there.
 #[test]
 fn factor_failures_are_finished_on_the_cpu_and_counted() {
     let d = tempfile::tempdir().unwrap();
@@ -331,23 +331,24 @@ fn factor_failures_are_finished_on_the_cpu_and_counted() {
     let (s, ok) = staged_near_reference(&spec, &opts, 1e-9);
     assert_eq!((ok, s.designs_failed), (20, 0));
     assert_eq!(s.device_stages, ["assemble", "factor"]);
+    // three whole batches, and the one design whose factors are NaN
     assert_eq!(
         (s.batches_retried_on_cpu, s.designs_finished_on_cpu),
-        (4, 16)
+        (4, 13)
     );
     let reasons = s.retry_reasons.join("\n");
     for needle in [
         "stage-2 assembly and factoring of designs 4..=7: gpu backend: device lost; factored on the CPU",
         "of designs 8..=11: gpu backend panicked: shader validation failed",
         "of designs 12..=15: gpu backend returned 3 factor sets for 4 designs",
-        "of designs 16..=19: gpu backend: the factors of design 1 of the batch have the wrong shape or are not finite",
+        "stage-2 factoring of design 17: gpu backend: its factors have the wrong shape or are not finite; factored on the CPU",
     ] {
         assert!(reasons.contains(needle), "{needle:?} not in\n{reasons}");
     }
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(opts.out.join("summary.json")).unwrap())
             .unwrap();
-    assert_eq!(json["designs_finished_on_cpu"], 16);
+    assert_eq!(json["designs_finished_on_cpu"], 13);
     assert_eq!(
         json["device_stages"],
         serde_json::json!(["assemble", "factor"])

@@ -235,7 +235,10 @@ impl Assembly {
             return Err(fail("before the first dispatch".into(), f));
         }
         let cap = Self::chunk_capacity(ctx, n, nq);
-        ctx.chunked(jobs.len(), cap, fail, forget, |range| {
+        let failed = |r: std::ops::Range<usize>, message| {
+            fail(format!("jobs {}..{}", r.start, r.end), message)
+        };
+        ctx.chunked(jobs.len(), cap, failed, forget, |range| {
             let mut slot = self.buffers.lock().unwrap_or_else(|p| p.into_inner());
             let m = self.run_chunk(ctx, basis, &jobs[range], &mut slot)?;
             Ok(m.into_iter().map(Arc::new).collect())

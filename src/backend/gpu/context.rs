@@ -288,14 +288,14 @@ impl Context {
 
     /// `run` over the chunks of `len` jobs of at most `cap` each, every
     /// chunk inside error scopes: a validation, memory or internal error,
-    /// or a panic in wgpu, fails the batch with the chunk named, and
+    /// or a panic in wgpu, fails the batch with `fail(chunk, why)`, and
     /// `forget` drops the buffers (they may be the culprit; fresh ones are
     /// made next time).
     pub(super) fn chunked<R>(
         &self,
         len: usize,
         cap: usize,
-        fail: impl Fn(String, String) -> AssemblyError,
+        fail: impl Fn(std::ops::Range<usize>, String) -> AssemblyError,
         forget: &dyn Fn(),
         mut run: impl FnMut(std::ops::Range<usize>) -> Result<Vec<R>, String>,
     ) -> Result<Vec<R>, AssemblyError> {
@@ -303,7 +303,7 @@ impl Context {
         let cap = cap.max(1);
         for start in (0..len).step_by(cap) {
             let range = start..(start + cap).min(len);
-            let what = format!("jobs {}..{}", range.start, range.end);
+            let what = range.clone();
             let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
             let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
             let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);

@@ -12,6 +12,7 @@ use super::assemble::{Assembly, check_job};
 use super::context::Context;
 use crate::backend::assembly::{AssemblyError, AssemblyJob, FactorJob};
 use crate::model::basis::BasisTables;
+use crate::model::energy::Scope;
 use crate::solvers::contact::compliance::BlockFactors;
 use bytemuck::{Pod, Zeroable};
 use std::sync::Mutex;
@@ -117,30 +118,31 @@ fn make_buffers(ctx: &Context, designs: usize, shape: Shape) -> Buffers {
 
 /// Most designs per chunk of `shape` within the limits and the budget.
 fn capacity(ctx: &Context, basis: &BasisTables, shape: Shape) -> usize {
-    factor_capacity(ctx.bind_limit(), shape).min(Assembly::chunk_capacity(
-        ctx,
-        basis.terms,
-        basis.points(),
-    ))
+    let assembly = Assembly::chunk_capacity(ctx, basis.terms, basis.points());
+    factor_capacity(ctx.bind_limit(), ctx.limits.max_buffer_size, shape).min(assembly)
 }
 
-/// Most designs per factor chunk of `shape` when no buffer may exceed
-/// `bind` bytes (nor the budget; at least one).
-fn factor_capacity(bind: u64, shape: Shape) -> usize {
+/// Most designs per factor chunk of `shape` when no bound buffer may exceed
+/// `bind` bytes (nor the budget) and the read-back buffer, which holds
+/// them all, `buffer` bytes; at least one.
+fn factor_capacity(bind: u64, buffer: u64, shape: Shape) -> usize {
     let largest = shape.per_design().into_iter().max().unwrap_or(1) as u64 * 8;
-    (bind.min(FACTOR_BUDGET) / largest.max(1)).max(1) as usize
+    let bound = bind.min(FACTOR_BUDGET) / largest.max(1);
+    let staged = buffer / shape.bytes_per_design().max(1);
+    bound.min(staged).max(1) as usize
 }
 
 /// Designs per device submission of the factor stage (assembly included)
-/// for N terms, nq nodes, K harmonics and ms stations, when no buffer may
-/// exceed `bind` bytes: what `gpu-info` reports.
-pub(super) fn chunk_designs(bind: u64, n: usize, nq: usize, harmonics: usize, ms: usize) -> usize {
+/// for N terms, nq nodes, K harmonics and ms stations on an adapter whose
+/// bindings may be `bind` bytes and buffers `buffer` bytes: what `gpu-info`
+/// reports.
+pub(super) fn chunk_designs([bind, buffer]: [u64; 2], [n, nq, harmonics, ms]: [usize; 4]) -> usize {
     let shape = Shape {
         n,
         nk: harmonics + 1,
         ms,
     };
-    factor_capacity(bind, shape).min(super::assemble::capacity(bind, n, nq))
+    factor_capacity(bind, buffer, shape).min(super::assemble::capacity(bind, n, nq))
 }
 
 impl Factorer {
@@ -183,6 +185,13 @@ impl Factorer {
         let n = basis.terms;
         for (i, j) in jobs.iter().enumerate() {
             check_job(basis, &j.assembly).map_err(|m| fail(format!("job {i}"), m))?;
+            // the axisymmetric scope leaves the blocks' products unwritten
+            if j.assembly.scope != Scope::All {
+                return Err(fail(
+                    format!("job {i}"),
+                    "only stage 2 (every harmonic) is factored, not the axisymmetric scope".into(),
+                ));
+            }
             if j.load.nrows() != 3 * n || j.load.ncols() % 2 != 0 || j.load.ncols() == 0 {
                 return Err(fail(
                     format!("job {i}"),
@@ -219,7 +228,12 @@ impl Factorer {
         let mut out: Vec<Option<BlockFactors>> = jobs.iter().map(|_| None).collect();
         for (shape, members) in &shapes {
             let cap = capacity(ctx, basis, *shape).min(ctx.max_chunk);
-            let got = ctx.chunked(members.len(), cap, fail, forget, |range| {
+            // a failing chunk is named by the caller's job indices
+            let failed = |r: std::ops::Range<usize>, message| {
+                let what = format!("jobs {}..={}", members[r.start], members[r.end - 1]);
+                fail(what, message)
+            };
+            let got = ctx.chunked(members.len(), cap, failed, forget, |range| {
                 let chunk: Vec<&FactorJob> = members[range].iter().map(|&i| &jobs[i]).collect();
                 self.run_chunk(ctx, asm, basis, &chunk, *shape)
             })?;
@@ -282,7 +296,7 @@ impl Factorer {
         let slots = jobs.len() * nk;
         let [l, z, s] = shape.per_design();
         let passes = [
-            (&self.blocks, ctx.grid(slots * l / nk)?),
+            (&self.blocks, ctx.grid(jobs.len() * l)?),
             // one workgroup per block
             (&self.factor, ctx.workgroups(slots)?),
             (&self.forward, ctx.grid(slots * 2 * ms)?),
@@ -307,20 +321,19 @@ impl Factorer {
         ctx.queue.submit([enc.finish()]);
         let bytes = ctx.read_back(&b.staging, at)?;
         ctx.add_device_seconds(timer.as_ref(), 6, 2);
+        // each design's arrays straight from the bytes read back
         let (lb, rest) = bytes.split_at(d * l * 8);
         let (zb, rest) = rest.split_at(d * z * 8);
         let (sbb, flags) = rest.split_at(d * s * 8);
-        let (lv, zv, sv): (Vec<f64>, Vec<f64>, Vec<f64>) = (
-            bytemuck::pod_collect_to_vec(lb),
-            bytemuck::pod_collect_to_vec(zb),
-            bytemuck::pod_collect_to_vec(sbb),
-        );
         let bad: Vec<u32> = bytemuck::pod_collect_to_vec(flags);
+        let part = |b: &[u8], per: usize, i: usize| -> Vec<f64> {
+            bytemuck::pod_collect_to_vec(&b[i * per * 8..(i + 1) * per * 8])
+        };
         Ok((0..d)
             .map(|i| BlockFactors {
-                l: lv[i * l..(i + 1) * l].to_vec(),
-                z: zv[i * z..(i + 1) * z].to_vec(),
-                s: sv[i * s..(i + 1) * s].to_vec(),
+                l: part(lb, l, i),
+                z: part(zb, z, i),
+                s: part(sbb, s, i),
                 bad: bad[i * nk..(i + 1) * nk].iter().map(|&f| f != 0).collect(),
             })
             .collect())

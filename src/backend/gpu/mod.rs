@@ -159,10 +159,11 @@ pub fn adapters_report() -> String {
         // the kernels use 64 invocations per workgroup and no workgroup
         // storage; the largest buffer sizes the chunks
         let bind = a.max_storage_buffer_binding_size.min(a.max_buffer_size);
-        let [n, nq, k, ms] = chunk_example();
+        let model = chunk_example();
+        let [n, nq, k, ms] = model;
         format!(
             "  designs per submission        {} (N = {n}, {nq} nodes, K = {k}, {ms} stations)\n",
-            factor::chunk_designs(bind, n, nq, k, ms)
+            factor::chunk_designs([bind, a.max_buffer_size], model)
         )
     })
 }

@@ -96,7 +96,7 @@ pub fn load_matrix(n: usize, stations: &[MidlinePoint], half_length: f64) -> Mat
 /// wherever k = 0 has nothing (its v rows, its beta columns):
 /// `l`: `L_k` packed by rows, lower triangle, `tri(3N)` per slot;
 /// `z`: `L_k^-1 [alpha beta]`, 3N x 2ms column-major per slot (k = 0: rows
-/// below 2N of the first ms columns); `s`: `z_k^T z_k`, 2ms x 2ms row-major
+/// 0..2N of the first ms columns); `s`: `z_k^T z_k`, 2ms x 2ms row-major
 /// per slot (k = 0: its alpha-alpha block); `bad`: a pivot was not > 0
 /// (that slot's values are then meaningless).
 pub struct BlockFactors {
@@ -335,28 +335,30 @@ impl Compliance {
             }
         }
         // the lanes past a batch's end as the CPU leaves them: identity
-        // factors and the loads themselves
+        // factors and the loads themselves; each lane's run copied whole
         let ks: Vec<usize> = (1..nk).collect();
         let batches = ks
             .chunks(LANES)
             .map(|batch| {
-                let lane = |l: usize| batch.get(l).copied();
-                let mut l = lanes::take(0);
-                let entries = (0..nd).flat_map(|i| (0..=i).map(move |j| (i, j)));
-                l.extend(entries.map(|(i, j)| {
-                    let e = lanes::tri(i) + j;
-                    std::array::from_fn(|ln| match lane(ln) {
-                        Some(k) => f.l[k * per_l + e],
-                        None => f64::from(u8::from(i == j)),
-                    })
-                }));
-                let mut z = lanes::take(0);
-                z.extend((0..per_z).map(|e| {
-                    std::array::from_fn(|ln| match lane(ln) {
-                        Some(k) => f.z[k * per_z + e],
-                        None => load[(e % nd, e / nd)],
-                    })
-                }));
+                let (mut l, mut z) = (lanes::take(per_l), lanes::take(per_z));
+                for (ln, &k) in batch.iter().enumerate() {
+                    let fl = &f.l[k * per_l..(k + 1) * per_l];
+                    let fz = &f.z[k * per_z..(k + 1) * per_z];
+                    l.iter_mut().zip(fl).for_each(|(d, &v)| d[ln] = v);
+                    z.iter_mut().zip(fz).for_each(|(d, &v)| d[ln] = v);
+                }
+                for ln in batch.len()..LANES {
+                    for i in 0..nd {
+                        for j in 0..=i {
+                            l[lanes::tri(i) + j][ln] = f64::from(u8::from(i == j));
+                        }
+                    }
+                    for c in 0..2 * ms {
+                        let column = col(&load, c);
+                        let run = &mut z[c * nd..(c + 1) * nd];
+                        run.iter_mut().zip(column).for_each(|(d, &v)| d[ln] = v);
+                    }
+                }
                 Batch {
                     first: batch[0],
                     count: batch.len(),

@@ -5,7 +5,9 @@
 //! -> tally -> front -> folder -> stages -> run -> merge, pick, refine,
 //! sensitivity (docs/architecture.md).
 
+pub mod batch;
 pub mod evaluate;
+pub mod factored;
 pub mod folder;
 pub mod front;
 pub mod list;

@@ -63,7 +63,9 @@ pub struct Summary {
     pub backend: &'static str,
     /// The device it ran on (the GPU adapter's name, or `cpu`).
     pub adapter: String,
-    /// Batches whose assembly failed on the backend and was redone on the CPU.
+    /// Batches with a backend call that failed (an assembly, redone on the
+    /// CPU; a factoring, whose designs were then factored on the CPU), or
+    /// with a design whose device factors were unusable.
     pub batches_retried_on_cpu: usize,
     /// Why, for the first few of them.
     pub retry_reasons: Vec<String>,
@@ -228,6 +230,33 @@ impl Progress {
     }
 }
 
+/// `--resume` continues only the same sweep (file, design list, tire and
+/// units) in `dir`.
+fn check_resume(spec: &SweepSpec, dir: &Path, spec_copy: &Path, hash: &str) -> Result<()> {
+    let old = std::fs::read_to_string(spec_copy).unwrap_or_default();
+    if old != spec.text || !folder::same_list(spec, dir) {
+        bail_input!(
+            "--resume: {} holds a different sweep file or design list (or none); resume with those or choose another --out",
+            spec_copy.display()
+        );
+    }
+    match folder::stored_tire_hash(dir) {
+        Some(h) if folder::tire_hash_matches(spec, &h) => {}
+        Some(h) => bail_input!(
+            "--resume: the tire {:?} differs from the one {} was started with (tire hash {hash}, was {h}): one results table would mix two tires; restore the tire file or choose another --out",
+            spec.tire_name,
+            dir.display()
+        ),
+        None => bail_input!(
+            "--resume: {} has no {}, so its tire cannot be checked; choose another --out",
+            dir.display(),
+            folder::TIRE_HASH_FILE
+        ),
+    }
+    folder::check_units(dir, folder::stored_units(dir)?, spec.units, "resume it")?;
+    Ok(())
+}
+
 /// Run (or resume) a sweep. Everything is checked before a file is
 /// touched: a refused run leaves the output directory as it was.
 pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
@@ -248,27 +277,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         folder::refuse_foreign(spec, &dir, &columns)?;
     }
     if resuming {
-        let old = std::fs::read_to_string(&spec_copy).unwrap_or_default();
-        if old != spec.text || !folder::same_list(spec, &dir) {
-            bail_input!(
-                "--resume: {} holds a different sweep file or design list (or none); resume with those or choose another --out",
-                spec_copy.display()
-            );
-        }
-        match folder::stored_tire_hash(&dir) {
-            Some(h) if folder::tire_hash_matches(spec, &h) => {}
-            Some(h) => bail_input!(
-                "--resume: the tire {:?} differs from the one {} was started with (tire hash {hash}, was {h}): one results table would mix two tires; restore the tire file or choose another --out",
-                spec.tire_name,
-                dir.display()
-            ),
-            None => bail_input!(
-                "--resume: {} has no {}, so its tire cannot be checked; choose another --out",
-                dir.display(),
-                folder::TIRE_HASH_FILE
-            ),
-        }
-        folder::check_units(&dir, folder::stored_units(&dir)?, spec.units, "resume it")?;
+        check_resume(spec, &dir, &spec_copy, &hash)?;
     }
     let (threads, pool) = pool(opts.threads)?;
     let mut files = output::Outputs::new();
@@ -404,7 +413,14 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
                 .filter(|&st| st != stage::FACTOR || factored > 0)
                 .collect(),
             designs_finished_on_cpu: on_cpu,
-            stage_seconds: stage_seconds(&times, &asm.device_seconds()),
+            // a stage that did not run on the device has no device time
+            stage_seconds: stage_seconds(
+                &times,
+                &asm.device_seconds()
+                    .into_iter()
+                    .filter(|d| d.0 != stage::FACTOR || factored > 0)
+                    .collect::<Vec<_>>(),
+            ),
             batch_size: batch,
             ..Summary::of(spec, &spec_copy, counts)
         },

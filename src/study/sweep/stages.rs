@@ -21,72 +21,27 @@
 //! it runs the stages one batch after the other (measured, README
 //! "Performance").
 
+pub use super::batch::{InflatedDesign, PreparedDesign, Stage, StageTimes, caught, in_design};
+use super::batch::{by_basis, contained, panic_text, per_design};
 use super::evaluate::{Cache, DesignError, Outcome, design_outputs};
+use super::factored::{Stiffness, factor_on_device};
 use super::space::Space;
 use super::spec::SweepSpec;
 use super::table;
 use crate::backend::Kind;
-use crate::backend::assembly::{self, Assembler, AssemblyError, AssemblyJob, FactorJob, stage};
+use crate::backend::assembly::{self, Assembler, AssemblyError, AssemblyJob, stage};
 use crate::model::basis::BasisTables;
 use crate::model::design::Design;
-use crate::model::design::ModelError;
 use crate::model::energy::{HarmonicMatrices, Scope};
 use crate::model::error::Result;
 use crate::model::tire::{Kinematics, Tire};
-use crate::solvers::contact::compliance::{BlockFactors, Compliance, load_matrix};
-use crate::solvers::inflation::{self, Inflation};
-use crate::solvers::loading::{self, LoadSolver, Tread};
+use crate::solvers::inflation;
+use crate::solvers::loading::{self, LoadSolver};
 use crate::solvers::nonlinear::{self, NonlinearSolver, ShellModel};
 use rayon::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 use std::time::Instant;
-
-/// Wall time spent in each kind of stage, seconds (summed over batches).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct StageTimes {
-    pub prepare: f64,
-    /// Both assemblies (the designs not factored on a device).
-    pub assemble: f64,
-    /// Stage 1 (inflation).
-    pub inflate: f64,
-    /// The device's stage-2 assembly with factoring, the treads it needs
-    /// and the compliances made of its factors.
-    pub factor: f64,
-    /// Stage 2 (compliance, contact, report, obstacle).
-    pub solve: f64,
-}
-
-impl std::ops::AddAssign for StageTimes {
-    fn add_assign(&mut self, o: StageTimes) {
-        self.prepare += o.prepare;
-        self.assemble += o.assemble;
-        self.inflate += o.inflate;
-        self.factor += o.factor;
-        self.solve += o.solve;
-    }
-}
-
-/// A batch of designs between two stages: ids, axis values and one outcome
-/// per design, in id order.
-pub struct Stage<T> {
-    pub ids: Vec<usize>,
-    pub values: Vec<Vec<toml::Value>>,
-    pub items: Vec<Outcome<T>>,
-    /// Backend failures of this batch, each retried on the CPU.
-    pub retries: Vec<String>,
-    /// Per design: its device work was redone on the CPU (a retry).
-    pub on_cpu: Vec<bool>,
-    /// Designs whose blocks were factored on the device.
-    pub factored_on_device: usize,
-    pub times: StageTimes,
-}
-
-/// A design ready to assemble: its node tables and the basis they use.
-pub struct PreparedDesign {
-    pub design: Design,
-    pub basis: Arc<BasisTables>,
-}
 
 /// A design with its stage-1 matrices ([`inflation::STAGE1_TERMS`]; the
 /// designs that differ only in pressure share them).
@@ -95,42 +50,10 @@ pub(crate) struct Stage1Ready {
     pub matrices: Arc<HarmonicMatrices>,
 }
 
-/// A design inflated (its prestress known): the linear inflation, and in the
-/// nonlinear mode the nonlinear inflated state, which stage 2 is about.
-pub struct InflatedDesign {
-    pub prepared: PreparedDesign,
-    pub inflation: Inflation,
-    pub nonlinear: Option<nonlinear::solve::Inflated>,
-}
-
-impl InflatedDesign {
-    /// The inflated state the stage-2 matrices are assembled about.
-    pub fn prestress(&self) -> &Inflation {
-        self.nonlinear
-            .as_ref()
-            .map_or(&self.inflation, |n| &n.inflation)
-    }
-}
-
 /// An inflated design with its stage-2 stiffness ([`loading::stage2_terms`]).
 pub struct Stage2Ready {
     pub inflated: InflatedDesign,
     pub stiffness: Stiffness,
-}
-
-/// A design's stage-2 stiffness as stage 2 receives it.
-pub enum Stiffness {
-    /// The matrices (the CPU backend, the nonlinear mode, a retry).
-    Matrices(Arc<HarmonicMatrices>),
-    /// The blocks factored on a device, with the tread they were factored for.
-    Factored(Box<Factored>),
-}
-
-/// A linear design's compliance from the device's factors (or the error of
-/// a block that was not positive definite), and its tread.
-pub struct Factored {
-    pub tread: Tread,
-    pub compliance: std::result::Result<Compliance, ModelError>,
 }
 
 pub(crate) type PreparedBatch = Stage<PreparedDesign>;
@@ -139,96 +62,6 @@ pub(crate) type InflatedBatch = Stage<InflatedDesign>;
 pub(crate) type Stage2Batch = Stage<Stage2Ready>;
 /// The output values of each design, in [`super::outputs::output_names`] order.
 pub(crate) type SolvedBatch = Stage<Vec<f64>>;
-
-impl<T> Stage<T> {
-    pub fn len(&self) -> usize {
-        self.ids.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.ids.is_empty()
-    }
-
-    fn with<U>(self, items: Vec<Outcome<U>>) -> Stage<U> {
-        Stage {
-            ids: self.ids,
-            values: self.values,
-            items,
-            retries: self.retries,
-            on_cpu: self.on_cpu,
-            factored_on_device: self.factored_on_device,
-            times: self.times,
-        }
-    }
-
-    /// The designs whose device work was redone on the CPU.
-    pub fn finished_on_cpu(&self) -> usize {
-        self.on_cpu.iter().filter(|&&b| b).count()
-    }
-}
-
-/// The message of a caught panic.
-fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
-    p.downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| p.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "(no message)".into())
-}
-
-thread_local! {
-    /// Set while this thread evaluates one design (see [`in_design`]).
-    static IN_DESIGN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Is this thread inside one design's evaluation? A panic there becomes
-/// that design's status; the binary's panic hook asks this to keep such
-/// panics off standard error (they would garble the progress bar, and the
-/// row says it). The library installs no hook.
-pub fn in_design() -> bool {
-    IN_DESIGN.with(|d| d.get())
-}
-
-/// Run `f` (one design's work); a panic inside becomes its error.
-pub fn caught<U>(f: impl FnOnce() -> Outcome<U>) -> Outcome<U> {
-    let was = IN_DESIGN.with(|d| d.replace(true));
-    let r = catch_unwind(AssertUnwindSafe(f));
-    IN_DESIGN.with(|d| d.set(was));
-    r.unwrap_or_else(|p| {
-        Err(DesignError::Panicked {
-            stage: None,
-            message: panic_text(p),
-        })
-    })
-}
-
-/// `f`, with a panic turned into the design's error, naming the stage.
-fn contained<U>(stage: &'static str, f: impl FnOnce() -> Outcome<U>) -> Outcome<U> {
-    caught(f).map_err(|e| match e {
-        DesignError::Panicked {
-            stage: None,
-            message,
-        } => DesignError::Panicked {
-            stage: Some(stage),
-            message,
-        },
-        e => e,
-    })
-}
-
-/// `f` on every design still ok, rayon over the designs (faer sequential
-/// inside each), a panic contained per design.
-fn per_design<T: Send, U: Send>(
-    s: Stage<T>,
-    stage: &'static str,
-    f: impl Fn(T) -> Outcome<U> + Sync,
-) -> Stage<U> {
-    let mut s = s;
-    let items = std::mem::take(&mut s.items)
-        .into_par_iter()
-        .map(|it| it.and_then(|x| contained(stage, || f(x))))
-        .collect();
-    s.with(items)
-}
 
 /// Stage 0: the designs of `ids` from the sweep's base tire and axes.
 pub fn prepare(spec: &SweepSpec, space: &Space, cache: &Cache, ids: &[usize]) -> PreparedBatch {
@@ -373,24 +206,6 @@ fn assemble<T: Send, U: Send>(
     s.with(items)
 }
 
-/// The ok items of a batch that `basis_of` gives a basis table, grouped by
-/// that table (item indices, in order).
-fn by_basis<T>(
-    items: &[Outcome<T>],
-    basis_of: impl Fn(&T) -> Option<&Arc<BasisTables>>,
-) -> Vec<(Arc<BasisTables>, Vec<usize>)> {
-    let mut groups: Vec<(Arc<BasisTables>, Vec<usize>)> = vec![];
-    for (i, it) in items.iter().enumerate() {
-        if let Some(b) = it.as_ref().ok().and_then(&basis_of) {
-            match groups.iter_mut().find(|g| Arc::ptr_eq(&g.0, b)) {
-                Some(g) => g.1.push(i),
-                None => groups.push((b.clone(), vec![i])),
-            }
-        }
-    }
-    groups
-}
-
 /// Stage-1 assembly ([`inflation::STAGE1_TERMS`], k = 0 only) of a batch.
 pub(crate) fn assemble_stage1(
     asm: &dyn Assembler,
@@ -486,143 +301,6 @@ pub(crate) fn assemble_stage2(
     )
 }
 
-/// A linear design's tread and the `[alpha beta]` load vectors of its
-/// stations, what the device factors for.
-type TreadLoads = (Tread, faer::Mat<f64>);
-
-/// The linear designs of a batch assembled and factored on the device:
-/// each one's [`Tread`] first (CPU), then one device call per basis table
-/// with the stations' load vectors; only the factors come back. A failed
-/// call (an error, a panic, factors of the wrong shape or not finite) leaves
-/// its designs to be assembled as any other, their blocks factored on the
-/// CPU, counted in [`Stage::on_cpu`].
-fn factor_on_device(
-    asm: &dyn Assembler,
-    pool: &rayon::ThreadPool,
-    s: InflatedBatch,
-) -> Stage<(InflatedDesign, Option<Stiffness>)> {
-    let t0 = Instant::now();
-    // the tread and its load vectors, where the compliance is formed: the
-    // same steps and messages as LoadSolver::with_matrices
-    let mut s = pool.install(|| {
-        per_design(s, "loading", |d: InflatedDesign| {
-            if d.nonlinear.is_some() {
-                return Ok((d, None));
-            }
-            let design = &d.prepared.design;
-            let tread = Tread::new(design, &d.inflation).map_err(|e| e.to_string())?;
-            let load = load_matrix(
-                design.tire.model.meridional_terms,
-                &tread.points,
-                design.midline.half_length,
-            );
-            Ok((d, Some((tread, load))))
-        })
-    });
-    let groups = by_basis(&s.items, |(d, t)| t.as_ref().map(|_| &d.prepared.basis));
-    let mut factors: Vec<Option<BlockFactors>> = s.items.iter().map(|_| None).collect();
-    for (basis, members) in &groups {
-        let jobs: Vec<FactorJob> = members
-            .iter()
-            .map(|&i| {
-                let (d, t) = s.items[i].as_ref().expect("ok items only");
-                let design = &d.prepared.design;
-                FactorJob {
-                    assembly: AssemblyJob {
-                        nodes: &design.nodes,
-                        terms: loading::stage2_terms(design, d.prestress()),
-                        scope: Scope::All,
-                    },
-                    harmonics: design.tire.model.harmonics,
-                    load: &t.as_ref().expect("a linear design").1,
-                }
-            })
-            .collect();
-        match try_factor(asm, basis, &jobs) {
-            Ok(got) => {
-                for (&i, f) in members.iter().zip(got) {
-                    factors[i] = Some(f);
-                }
-            }
-            Err(why) => {
-                let (first, last) = (s.ids[members[0]], s.ids[*members.last().expect("a member")]);
-                s.retries.push(format!(
-                    "stage-2 assembly and factoring of designs {first}..={last}: {why}; factored on the CPU"
-                ));
-                members.iter().for_each(|&i| s.on_cpu[i] = true);
-            }
-        }
-    }
-    let items: Vec<_> = pool.install(|| {
-        std::mem::take(&mut s.items)
-            .into_par_iter()
-            .zip(factors)
-            .map(|(it, f)| contained("loading", || factored(it, f)))
-            .collect()
-    });
-    s.factored_on_device += items
-        .iter()
-        .filter(|it| matches!(it, Ok((_, Some(_)))))
-        .count();
-    s.times.factor += t0.elapsed().as_secs_f64();
-    s.with(items)
-}
-
-/// A linear design's compliance from its device factors (a design without
-/// them is left to be assembled).
-fn factored(
-    it: Outcome<(InflatedDesign, Option<TreadLoads>)>,
-    f: Option<BlockFactors>,
-) -> Outcome<(InflatedDesign, Option<Stiffness>)> {
-    let (d, tread) = it?;
-    let done = match (tread, f) {
-        (Some((tread, load)), Some(f)) => {
-            let design = &d.prepared.design;
-            let compliance = Compliance::from_factors(
-                design.tire.model.meridional_terms,
-                design.tire.model.harmonics,
-                load,
-                &f,
-            );
-            Some(Stiffness::Factored(Box::new(Factored {
-                tread,
-                compliance,
-            })))
-        }
-        _ => None,
-    };
-    Ok((d, done))
-}
-
-/// The device's factors for `jobs`, or why the call failed.
-fn try_factor(
-    asm: &dyn Assembler,
-    basis: &BasisTables,
-    jobs: &[FactorJob<'_>],
-) -> std::result::Result<Vec<BlockFactors>, String> {
-    let name = asm.kind().name();
-    match catch_unwind(AssertUnwindSafe(|| asm.factor_batch(basis, jobs))) {
-        Err(p) => Err(format!("{name} backend panicked: {}", panic_text(p))),
-        Ok(Err(AssemblyError { backend, message })) => Err(format!("{backend} backend: {message}")),
-        Ok(Ok(v)) if v.len() != jobs.len() => Err(format!(
-            "{name} backend returned {} factor sets for {} designs",
-            v.len(),
-            jobs.len()
-        )),
-        Ok(Ok(v)) => {
-            let usable = |(f, j): (&BlockFactors, &FactorJob)| {
-                f.usable(basis.terms, j.harmonics, j.load.ncols() / 2)
-            };
-            match v.iter().zip(jobs).position(|p| !usable(p)) {
-                Some(i) => Err(format!(
-                    "{name} backend: the factors of design {i} of the batch have the wrong shape or are not finite"
-                )),
-                None => Ok(v),
-            }
-        }
-    }
-}
-
 /// Stage 2 of every design (compliance, contact at the sweep's load case,
 /// report, obstacle traversal): its output values. `tick` is called once
 /// per design finished.
@@ -648,7 +326,8 @@ pub(crate) fn solve_stage2(
                 LoadSolver::with_matrices(design, inflation, &m).map(ShellModel::Linear)
             }
             (None, Stiffness::Factored(f)) => {
-                let Factored { tread, compliance } = *f;
+                let m = &design.tire.model;
+                let (tread, compliance) = f.compliance(m.meridional_terms, m.harmonics);
                 LoadSolver::with_compliance(design, inflation, tread, compliance)
                     .map(ShellModel::Linear)
             }

@@ -1,0 +1,179 @@
+//! Stage 2 on a backend that factors on its device
+//! ([`crate::backend::assembly::stage::FACTOR`]): the linear designs'
+//! harmonic blocks assembled and factored there, only the factors coming
+//! back, and the compliance made of them (docs/model.md §8.3).
+
+use super::batch::{InflatedDesign, Stage, by_basis, contained, panic_text, per_design};
+use super::evaluate::Outcome;
+use crate::backend::assembly::{Assembler, AssemblyError, AssemblyJob, FactorJob};
+use crate::model::basis::BasisTables;
+use crate::model::design::ModelError;
+use crate::model::energy::{HarmonicMatrices, Scope};
+use crate::solvers::contact::compliance::{BlockFactors, Compliance, load_matrix};
+use crate::solvers::loading::{self, Tread};
+use rayon::prelude::*;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// A design's stage-2 stiffness as stage 2 receives it.
+pub enum Stiffness {
+    /// The matrices (the CPU backend, the nonlinear mode, a retry).
+    Matrices(Arc<HarmonicMatrices>),
+    /// The blocks factored on a device, with the tread they were factored for.
+    Factored(Box<Factored>),
+}
+
+/// A linear design's factors from the device, with the tread and load
+/// vectors they were computed for.
+pub struct Factored {
+    pub tread: Tread,
+    pub load: faer::Mat<f64>,
+    pub factors: BlockFactors,
+}
+
+impl Factored {
+    /// The compliance of the factors (or the error of a block that was not
+    /// positive definite). Made in stage 2, per design, where its lane
+    /// buffers are recycled: made for a whole batch at once, fresh memory
+    /// for every design cost the host more than the factoring it saved.
+    pub fn compliance(self, n: usize, harmonics: usize) -> (Tread, Result<Compliance, ModelError>) {
+        let Factored {
+            tread,
+            load,
+            factors,
+        } = self;
+        let c = Compliance::from_factors(n, harmonics, load, &factors);
+        (tread, c)
+    }
+}
+
+/// A linear design's tread and the `[alpha beta]` load vectors of its
+/// stations, what the device factors for.
+type TreadLoads = (Tread, faer::Mat<f64>);
+
+/// The linear designs of a batch assembled and factored on the device:
+/// each one's [`Tread`] first (CPU), then one device call per basis table
+/// with the stations' load vectors; only the factors come back. A failed
+/// call (an error, a panic, factors of the wrong shape or not finite) leaves
+/// its designs to be assembled as any other, their blocks factored on the
+/// CPU, counted in [`Stage::on_cpu`].
+pub(crate) fn factor_on_device(
+    asm: &dyn Assembler,
+    pool: &rayon::ThreadPool,
+    s: Stage<InflatedDesign>,
+) -> Stage<(InflatedDesign, Option<Stiffness>)> {
+    let t0 = Instant::now();
+    // the tread and its load vectors, where the compliance is formed: the
+    // same steps and messages as LoadSolver::with_matrices
+    let mut s = pool.install(|| {
+        per_design(s, "loading", |d: InflatedDesign| {
+            if d.nonlinear.is_some() {
+                return Ok((d, None));
+            }
+            let design = &d.prepared.design;
+            let tread = Tread::new(design, &d.inflation).map_err(|e| e.to_string())?;
+            let load = load_matrix(
+                design.tire.model.meridional_terms,
+                &tread.points,
+                design.midline.half_length,
+            );
+            Ok((d, Some((tread, load))))
+        })
+    });
+    let groups = by_basis(&s.items, |(d, t)| t.as_ref().map(|_| &d.prepared.basis));
+    let mut factors: Vec<Option<BlockFactors>> = s.items.iter().map(|_| None).collect();
+    for (basis, members) in &groups {
+        let jobs: Vec<FactorJob> = members
+            .iter()
+            .map(|&i| {
+                let (d, t) = s.items[i].as_ref().expect("ok items only");
+                let design = &d.prepared.design;
+                FactorJob {
+                    assembly: AssemblyJob {
+                        nodes: &design.nodes,
+                        terms: loading::stage2_terms(design, d.prestress()),
+                        scope: Scope::All,
+                    },
+                    harmonics: design.tire.model.harmonics,
+                    load: &t.as_ref().expect("a linear design").1,
+                }
+            })
+            .collect();
+        match try_factor(asm, basis, &jobs) {
+            Ok(got) => {
+                // a design whose factors are unusable alone goes to the CPU
+                let name = asm.kind().name();
+                for (&i, (f, j)) in members.iter().zip(got.into_iter().zip(&jobs)) {
+                    if f.usable(basis.terms, j.harmonics, j.load.ncols() / 2) {
+                        factors[i] = Some(f);
+                    } else {
+                        s.retries.push(format!(
+                            "stage-2 factoring of design {}: {name} backend: its factors have the wrong shape or are not finite; factored on the CPU",
+                            s.ids[i]
+                        ));
+                        s.on_cpu[i] = true;
+                    }
+                }
+            }
+            Err(why) => {
+                let (first, last) = (s.ids[members[0]], s.ids[*members.last().expect("a member")]);
+                s.retries.push(format!(
+                    "stage-2 assembly and factoring of designs {first}..={last}: {why}; factored on the CPU"
+                ));
+                members.iter().for_each(|&i| s.on_cpu[i] = true);
+            }
+        }
+    }
+    let items: Vec<_> = pool.install(|| {
+        std::mem::take(&mut s.items)
+            .into_par_iter()
+            .zip(factors)
+            .map(|(it, f)| contained("loading", || factored(it, f)))
+            .collect()
+    });
+    s.factored_on_device += items
+        .iter()
+        .filter(|it| matches!(it, Ok((_, Some(_)))))
+        .count();
+    s.times.factor += t0.elapsed().as_secs_f64();
+    s.with(items)
+}
+
+/// A linear design with its device factors (a design without them is left
+/// to be assembled).
+fn factored(
+    it: Outcome<(InflatedDesign, Option<TreadLoads>)>,
+    f: Option<BlockFactors>,
+) -> Outcome<(InflatedDesign, Option<Stiffness>)> {
+    let (d, tread) = it?;
+    let done = match (tread, f) {
+        (Some((tread, load)), Some(factors)) => Some(Stiffness::Factored(Box::new(Factored {
+            tread,
+            load,
+            factors,
+        }))),
+        _ => None,
+    };
+    Ok((d, done))
+}
+
+/// The device's factors for `jobs` (each still to be checked), or why the
+/// call failed.
+fn try_factor(
+    asm: &dyn Assembler,
+    basis: &BasisTables,
+    jobs: &[FactorJob<'_>],
+) -> std::result::Result<Vec<BlockFactors>, String> {
+    let name = asm.kind().name();
+    match catch_unwind(AssertUnwindSafe(|| asm.factor_batch(basis, jobs))) {
+        Err(p) => Err(format!("{name} backend panicked: {}", panic_text(p))),
+        Ok(Err(AssemblyError { backend, message })) => Err(format!("{backend} backend: {message}")),
+        Ok(Ok(v)) if v.len() != jobs.len() => Err(format!(
+            "{name} backend returned {} factor sets for {} designs",
+            v.len(),
+            jobs.len()
+        )),
+        Ok(Ok(v)) => Ok(v),
+    }
+}
