@@ -70,6 +70,11 @@ impl Drop for Batch {
     }
 }
 
+/// The stages a block that is not positive definite names: the same words
+/// from the CPU's factors and a device's.
+const K0_BLOCK: &str = "loading, k = 0";
+const HARMONIC_BLOCK: &str = "loading (a harmonic block)";
+
 /// The `[alpha beta]` load vectors of the tread stations (3N x 2ms): the
 /// tread displacement's dependence on the carcass coefficients (module notes).
 pub fn load_matrix(n: usize, stations: &[MidlinePoint], half_length: f64) -> Mat<f64> {
@@ -156,17 +161,21 @@ impl BlockFactors {
     /// by, a pivot being flagged): the sizes of N terms, K harmonics and ms
     /// stations, and, when no pivot is flagged, every value finite.
     pub fn usable(&self, n: usize, harmonics: usize, ms: usize) -> bool {
-        let nk = harmonics + 1;
-        let shaped = self.l.len() == nk * lanes::tri(3 * n)
-            && self.z.len() == nk * 6 * n * ms
-            && self.s.len() == nk * 4 * ms * ms
-            && self.bad.len() == nk;
         let finite = || {
             [&self.l, &self.z, &self.s]
                 .iter()
                 .all(|v| v.iter().all(|x| x.is_finite()))
         };
-        shaped && (self.bad.iter().any(|&b| b) || finite())
+        self.shaped(n, harmonics, ms) && (self.bad.iter().any(|&b| b) || finite())
+    }
+
+    /// Whether the slots have the sizes of N terms, K harmonics and ms stations.
+    fn shaped(&self, n: usize, harmonics: usize, ms: usize) -> bool {
+        let nk = harmonics + 1;
+        self.l.len() == nk * lanes::tri(3 * n)
+            && self.z.len() == nk * 6 * n * ms
+            && self.s.len() == nk * 4 * ms * ms
+            && self.bad.len() == nk
     }
 }
 
@@ -198,10 +207,8 @@ impl Compliance {
         let at = |i: usize, i2: usize, k: usize| (i * ms + i2) * nk + k;
         // k = 0: the (u, w) dofs only, and alpha alone (beta has no k = 0
         // part, sin 0 = 0): S_0 = (L^-1 alpha)^T (L^-1 alpha)
-        let factor0 =
-            Cholesky::factor(m.block0()).map_err(|_| ModelError::NotPositiveDefinite {
-                stage: "loading, k = 0",
-            })?;
+        let factor0 = Cholesky::factor(m.block0())
+            .map_err(|_| ModelError::NotPositiveDefinite { stage: K0_BLOCK })?;
         let mut z0 = load.submatrix(0, 0, 2 * n, ms).to_owned();
         solve_lower_triangular_in_place(factor0.l(), z0.as_mut(), Par::Seq);
         let s0 = product(z0.transpose(), z0.as_ref());
@@ -219,7 +226,7 @@ impl Compliance {
             let bad = lanes::cholesky(&mut a, nd);
             if bad[..batch.len()].iter().any(|&b| b) {
                 return Err(ModelError::NotPositiveDefinite {
-                    stage: "loading (a harmonic block)",
+                    stage: HARMONIC_BLOCK,
                 });
             }
             // z = L^-1 [alpha beta]; beta loads only the v dofs, the last
@@ -303,15 +310,14 @@ impl Compliance {
         f: &BlockFactors,
     ) -> Result<Compliance, ModelError> {
         let (nd, ms, nk) = (3 * n, load.ncols() / 2, harmonics + 1);
-        assert!(f.usable(n, harmonics, ms), "block factors of another shape");
+        // the caller checked `usable` (its finiteness scan is not repeated)
+        assert!(f.shaped(n, harmonics, ms), "block factors of another shape");
         if f.bad[0] {
-            return Err(ModelError::NotPositiveDefinite {
-                stage: "loading, k = 0",
-            });
+            return Err(ModelError::NotPositiveDefinite { stage: K0_BLOCK });
         }
         if f.bad.iter().any(|&b| b) {
             return Err(ModelError::NotPositiveDefinite {
-                stage: "loading (a harmonic block)",
+                stage: HARMONIC_BLOCK,
             });
         }
         let (per_l, per_z, per_s) = (lanes::tri(nd), 2 * ms * nd, 4 * ms * ms);

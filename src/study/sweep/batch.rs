@@ -3,6 +3,7 @@
 //! panics, the designs it carries and the time each stage took.
 
 use super::evaluate::{DesignError, Outcome};
+use crate::backend::assembly::AssemblyError;
 use crate::model::basis::BasisTables;
 use crate::model::design::Design;
 use crate::solvers::inflation::Inflation;
@@ -182,4 +183,24 @@ pub(crate) fn by_basis<T>(
         }
     }
     groups
+}
+
+/// A backend call's items for `jobs` designs (caught with `catch_unwind`),
+/// or why the call failed: it panicked, erred, or returned another count
+/// of `noun` (the stage retries its designs on the CPU then).
+pub(crate) fn backend_items<R>(
+    name: &str,
+    noun: &str,
+    jobs: usize,
+    r: std::thread::Result<std::result::Result<Vec<R>, AssemblyError>>,
+) -> std::result::Result<Vec<R>, String> {
+    match r {
+        Err(p) => Err(format!("{name} backend panicked: {}", panic_text(p))),
+        Ok(Err(AssemblyError { backend, message })) => Err(format!("{backend} backend: {message}")),
+        Ok(Ok(v)) if v.len() != jobs => Err(format!(
+            "{name} backend returned {} {noun} for {jobs} designs",
+            v.len()
+        )),
+        Ok(Ok(v)) => Ok(v),
+    }
 }

@@ -3,10 +3,9 @@
 //! harmonic blocks assembled and factored there, only the factors coming
 //! back, and the compliance made of them (docs/model.md §8.3).
 
-use super::batch::{InflatedDesign, Stage, by_basis, contained, panic_text, per_design};
+use super::batch::{InflatedDesign, Stage, backend_items, by_basis, contained, per_design};
 use super::evaluate::Outcome;
-use crate::backend::assembly::{Assembler, AssemblyError, AssemblyJob, FactorJob};
-use crate::model::basis::BasisTables;
+use crate::backend::assembly::{Assembler, AssemblyJob, FactorJob};
 use crate::model::design::ModelError;
 use crate::model::energy::{HarmonicMatrices, Scope};
 use crate::solvers::contact::compliance::{BlockFactors, Compliance, load_matrix};
@@ -100,7 +99,9 @@ pub(crate) fn factor_on_device(
                 }
             })
             .collect();
-        match try_factor(asm, basis, &jobs) {
+        // each design's factors are checked below, one by one
+        let called = catch_unwind(AssertUnwindSafe(|| asm.factor_batch(basis, &jobs)));
+        match backend_items(asm.kind().name(), "factor sets", jobs.len(), called) {
             Ok(got) => {
                 // a design whose factors are unusable alone goes to the CPU
                 let name = asm.kind().name();
@@ -156,24 +157,4 @@ fn factored(
         _ => None,
     };
     Ok((d, done))
-}
-
-/// The device's factors for `jobs` (each still to be checked), or why the
-/// call failed.
-fn try_factor(
-    asm: &dyn Assembler,
-    basis: &BasisTables,
-    jobs: &[FactorJob<'_>],
-) -> std::result::Result<Vec<BlockFactors>, String> {
-    let name = asm.kind().name();
-    match catch_unwind(AssertUnwindSafe(|| asm.factor_batch(basis, jobs))) {
-        Err(p) => Err(format!("{name} backend panicked: {}", panic_text(p))),
-        Ok(Err(AssemblyError { backend, message })) => Err(format!("{backend} backend: {message}")),
-        Ok(Ok(v)) if v.len() != jobs.len() => Err(format!(
-            "{name} backend returned {} factor sets for {} designs",
-            v.len(),
-            jobs.len()
-        )),
-        Ok(Ok(v)) => Ok(v),
-    }
 }

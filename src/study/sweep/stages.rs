@@ -22,14 +22,14 @@
 //! "Performance").
 
 pub use super::batch::{InflatedDesign, PreparedDesign, Stage, StageTimes, caught, in_design};
-use super::batch::{by_basis, contained, panic_text, per_design};
+use super::batch::{backend_items, by_basis, contained, per_design};
 use super::evaluate::{Cache, DesignError, Outcome, design_outputs};
 use super::factored::{Stiffness, factor_on_device};
 use super::space::Space;
 use super::spec::SweepSpec;
 use super::table;
 use crate::backend::Kind;
-use crate::backend::assembly::{self, Assembler, AssemblyError, AssemblyJob, stage};
+use crate::backend::assembly::{self, Assembler, AssemblyJob, stage};
 use crate::model::basis::BasisTables;
 use crate::model::design::Design;
 use crate::model::energy::{HarmonicMatrices, Scope};
@@ -120,28 +120,17 @@ fn try_backend(
     } else {
         call()
     };
-    match r {
-        Err(p) => Err(format!(
-            "{} backend panicked: {}",
-            asm.kind().name(),
-            panic_text(p)
+    let name = asm.kind().name();
+    let v = backend_items(name, "matrices", jobs.len(), r)?;
+    // the CPU backend is what a retry would run: its matrices are not checked
+    if asm.kind() == Kind::Cpu {
+        return Ok(v);
+    }
+    match v.iter().position(|m| !well_formed(m, basis)) {
+        Some(i) => Err(format!(
+            "{name} backend: the matrices of design {i} of the batch have the wrong shape or are not finite"
         )),
-        Ok(Err(AssemblyError { backend, message })) => Err(format!("{backend} backend: {message}")),
-        Ok(Ok(v)) if v.len() != jobs.len() => Err(format!(
-            "{} backend returned {} matrices for {} designs",
-            asm.kind().name(),
-            v.len(),
-            jobs.len()
-        )),
-        // the CPU backend is what a retry would run: its matrices are not checked
-        Ok(Ok(v)) if asm.kind() == Kind::Cpu => Ok(v),
-        Ok(Ok(v)) => match v.iter().position(|m| !well_formed(m, basis)) {
-            Some(i) => Err(format!(
-                "{} backend: the matrices of design {i} of the batch have the wrong shape or are not finite",
-                asm.kind().name()
-            )),
-            None => Ok(v),
-        },
+        None => Ok(v),
     }
 }
 
