@@ -574,3 +574,74 @@ fn an_unstable_inflated_shell_names_the_crown_angle_and_the_law() {
         &[],
     );
 }
+
+/// A8, the seed's comparison (docs/model.md §13.5): the table's figures for
+/// both contact modes at 0.5 and 1 in, to the digits the table gives. These
+/// are this program's own earlier values (a regression guard, not a
+/// validation: the seed's own columns are computed with 3 terms and assumed
+/// properties, and the table's point is how far the converged shell lies from
+/// them). With them, the seed mode's failure of A9.4 overall: the slope of
+/// its minimised potential is 6.5 % above its load at 0.5 in, 0.8 % at 1 in.
+#[test]
+fn a8_the_seeds_comparison_is_as_documented() {
+    let lbf = 4.4482216152605;
+    let round = |x: f64, unit: f64, digits: i32| {
+        let f = 10f64.powi(digits);
+        (x / unit * f).round() / f
+    };
+    // (mode, H in): patch half-length, crown deflection, bulge (in), load (lbf), F/(p A)
+    let table = [
+        (
+            ContactMode::Unilateral,
+            0.5,
+            [2.54, 0.484, 0.027, 343.0, 0.98],
+        ),
+        (
+            ContactMode::Seed,
+            0.5,
+            [2.03, 0.485, 0.019, 312.0, f64::NAN],
+        ),
+        (
+            ContactMode::Unilateral,
+            1.0,
+            [3.89, 0.979, 0.127, 1098.0, 1.59],
+        ),
+        (
+            ContactMode::Seed,
+            1.0,
+            [3.57, 0.979, 0.124, 1088.0, f64::NAN],
+        ),
+    ];
+    for (mode, h, quoted) in table {
+        let mut t = cooper();
+        t.model.contact = mode;
+        assert!((t.pressure / (20.0 * PSI) - 1.0).abs() < 1e-12);
+        let f = report(&t, h * IN).figures;
+        let got = [
+            round(f.patch_half_length_m, IN, 2),
+            round(f.crown_deflection_m, IN, 3),
+            round(f.sidewall_bulge_m, IN, 3),
+            round(f.load_N, lbf, 0),
+            round(f.load_over_pressure_area, 1.0, 2),
+        ];
+        for (k, (g, q)) in got.iter().zip(quoted).enumerate() {
+            assert!(
+                q.is_nan() || *g == q,
+                "{mode:?} at {h} in, figure {k}: {g}, quoted {q}"
+            );
+        }
+    }
+    // seed mode: dPi*/dH of the whole solution (the rectangle moving with H)
+    let mut t = cooper();
+    t.model.contact = ContactMode::Seed;
+    with_solver(&t, |s| {
+        let e = |h: f64| s.at_deflection(h).unwrap().energy;
+        for (h, quoted) in [(0.5 * IN, 6.5), (IN, 0.8)] {
+            let dh = 1e-4 * h; // the slope is converged to 1e-5 % at this step
+            let slope = (e(h + dh) - e(h - dh)) / (2.0 * dh);
+            let load = s.at_deflection(h).unwrap().load;
+            let off = round(100.0 * (slope / load - 1.0), 1.0, 1);
+            assert_eq!(off, quoted, "at {h}: dPi/dH {slope}, F {load}");
+        }
+    });
+}
