@@ -157,7 +157,8 @@ fn rigid_modes_on(m: &Midline, tol: f64) {
         }
         // and a deformation that is not rigid is not strain-free
         let f = numeric_fields(m, 0.3 * l, |p| [0.0, 0.0, p.rho]);
-        assert!(strains(0.0, &m.point(0.3 * l), &f).eps_th > 0.5);
+        let e = strains(0.0, &m.point(0.3 * l), &f).deformation();
+        assert!(e[1] > 0.5, "eps_th {}", e[1]);
     }
 }
 

@@ -19,6 +19,7 @@ mod obstacle;
 mod pipeline;
 mod plot;
 mod quoted;
+mod reference;
 mod refine;
 mod report;
 mod sensitivity;
