@@ -300,3 +300,128 @@ fn the_seed_bulge_fit_is_as_quoted() {
     as_quoted("bulge at 0.5 in", bulge[0], 0.079, 1e-3);
     as_quoted("bulge at 1.0 in", bulge[1], 0.298, 1e-3);
 }
+
+/// docs/model.md §11.5, "Both modes compared": the table for the default
+/// tire at 0.5 and 1 in in each kinematics, to the digits printed, the
+/// inflated crown forces and the loads at 0.25 and 1.5 in (this program's
+/// own figures: a regression guard of both modes; the peer's are in
+/// tests/data/fe-peer.toml).
+#[test]
+fn both_modes_compared_as_documented() {
+    let psi = LBF / IN / IN;
+    let solve = |h: &str, nonlinear: bool| {
+        let mut args = vec!["load", "--deflection", h, "--format", "json"];
+        if nonlinear {
+            args.extend(["--set", "model.kinematics=nonlinear"]);
+        }
+        json(&args)
+    };
+    // (figure, key, unit, digits unit; linear 0.5, nonlinear 0.5, linear 1, nonlinear 1)
+    let rows: [(&str, f64, f64, [f64; 4]); 12] = [
+        ("load_N", 1.0, 1.0, [1525.0, 1373.0, 4884.0, 3642.0]),
+        (
+            "vertical_stiffness_N_per_m",
+            LBF / IN,
+            1.0,
+            [1128.0, 959.0, 1804.0, 995.0],
+        ),
+        ("patch_half_length_m", IN, 0.01, [2.54, 2.59, 3.89, 4.05]),
+        ("patch_width_m", IN, 0.01, [4.20, 4.91, 5.00, 5.00]),
+        ("contact_area_m2", IN * IN, 0.1, [17.5, 20.6, 34.6, 38.2]),
+        (
+            "max_contact_pressure_Pa",
+            psi,
+            0.1,
+            [26.2, 20.4, 60.3, 61.1],
+        ),
+        (
+            "mean_contact_pressure_Pa",
+            psi,
+            0.1,
+            [19.6, 15.0, 31.7, 21.4],
+        ),
+        (
+            "crown_deflection_m",
+            IN,
+            0.001,
+            [0.484, 0.490, 0.979, 0.987],
+        ),
+        ("sidewall_bulge_m", IN, 0.001, [0.027, 0.024, 0.127, 0.097]),
+        ("max_cord_tension_N", 1.0, 0.1, [11.6, 11.7, 23.9, 18.6]),
+        (
+            "max_interply_shear_Pa",
+            1e3,
+            1.0,
+            [331.0, 352.0, 992.0, 813.0],
+        ),
+        (
+            "crown_N_s_N_per_m",
+            1.0,
+            1.0,
+            [10414.0, 10393.0, 10414.0, 10393.0],
+        ),
+    ];
+    let runs = [
+        solve("0.5 in", false),
+        solve("0.5 in", true),
+        solve("1.0 in", false),
+        solve("1.0 in", true),
+    ];
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    // every figure against its quote, then one report of all that differ
+    let wrong = std::cell::RefCell::new(vec![]);
+    let check = |what: &str, got: f64, quoted: f64, unit: f64| {
+        if (got - quoted).abs() > 0.5 * unit * (1.0 + 1e-9) {
+            wrong
+                .borrow_mut()
+                .push(format!("{what}: {got} is not quoted {quoted} (to {unit})"));
+        }
+    };
+    for (key, unit, digits, quoted) in rows {
+        for (c, run) in runs.iter().enumerate() {
+            check(
+                &format!("{key} (column {c})"),
+                f(run, key) / unit,
+                quoted[c],
+                digits,
+            );
+        }
+    }
+    for (c, quoted) in [(2, 19574.0), (3, 19262.0)] {
+        check(
+            "crown N_theta",
+            f(&runs[c], "crown_N_theta_N_per_m"),
+            quoted,
+            1.0,
+        );
+    }
+    // the interply shear to six digits: its two components enter squared
+    // (regression guard)
+    check(
+        "interply shear",
+        f(&runs[2], "max_interply_shear_Pa"),
+        992398.0,
+        1.0,
+    );
+    // 0.25 and 1.5 in: 504 against 528 N, 5,638 against 9,451 N; at 1.5 in the
+    // nonlinear patch's centre line lifts off mid width (2.5 in across)
+    for (h, nonlinear, load) in [
+        ("0.25 in", true, 504.0),
+        ("0.25 in", false, 528.0),
+        ("1.5 in", true, 5638.0),
+        ("1.5 in", false, 9451.0),
+    ] {
+        let r = solve(h, nonlinear);
+        check(&format!("load at {h}"), f(&r, "load_N"), load, 1.0);
+        if nonlinear && h == "1.5 in" {
+            check(
+                "patch width at 1.5 in",
+                f(&r, "patch_width_m") / IN,
+                2.5,
+                0.1,
+            );
+        }
+    }
+    let wrong = wrong.into_inner();
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
