@@ -673,3 +673,31 @@ fn shell_calibration_follows_the_kinematics() {
     // 1 in share the load)
     assert!((0.7..0.85).contains(&(kn / kl)), "{kn} / {kl}");
 }
+
+/// The default step resolves the obstacle's shortest feature: a short, fast
+/// obstacle's time scale is its feature over the speed (README: 1/128 of the
+/// fastest time scale), and a step or table leaves the carriage's modes.
+#[test]
+fn the_time_scale_resolves_the_shortest_feature() {
+    let mut t = seed_case(10, 40.0, 1.0);
+    let modes = t.fastest_time_scale();
+    t.speed = 20.0;
+    for (spec, feature) in [
+        ("rect:0.5in:2mm", 0.002),
+        ("ramp:0.5in:2mm", 0.002),
+        ("trap:0.5in:3mm:2mm", 0.002),
+        ("trap:0.5in:2mm:3mm", 0.002),
+        ("halfround:1mm", 0.002),
+    ] {
+        t.obstacle = Obstacle::parse(spec).unwrap();
+        assert!(feature / t.speed < modes / 10.0);
+        let scale = t.fastest_time_scale();
+        assert!(
+            (scale * t.speed / feature - 1.0).abs() < 1e-12,
+            "{spec}: {scale}"
+        );
+        assert_eq!(t.default_dt(), scale / 128.0);
+    }
+    t.obstacle = Obstacle::parse("step:0.5in").unwrap();
+    assert_eq!(t.fastest_time_scale(), modes);
+}
