@@ -84,10 +84,17 @@ fn crown_band_maximum_is_the_inflated_crown_cord_tension_at_a_small_deflection()
         "{mean} N against netting {netting} N"
     );
     assert!((inflated.crown_N_s_N_per_m / n_s - 1.0).abs() < 2e-3);
-    // 0.01 in: the loading adds next to nothing; measured 8.644 N against 8.629 N
+    // 0.01 in: the loading adds next to nothing: 8.644 N against 8.629 N
+    // (docs/model.md §9.3's digits, this program's: a regression guard)
     let r = report(&t, 0.01 * IN).figures;
     let ratio = r.max_cord_tension_crown_N / inflated.crown_cord_tension_max_N;
     assert!((ratio - 1.0).abs() < 5e-3, "{ratio}");
+    for (got, quoted) in [
+        (r.max_cord_tension_crown_N, 8.644),
+        (inflated.crown_cord_tension_max_N, 8.629),
+    ] {
+        assert!((got - quoted).abs() <= 5e-4, "{got} is not quoted {quoted}");
+    }
     // there the crown band, as netting theory says, carries the most
     assert_eq!(r.max_cord_tension_crown_N, r.max_cord_tension_N);
     // pressed 1 in, the crown band carries more than inflation alone (12.45 N)

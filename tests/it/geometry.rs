@@ -70,25 +70,39 @@ fn load_and_area(t: &Tire) -> (f64, f64) {
 }
 
 /// Exact samples (17 digits) are interpolated, by the default precision
-/// the digits give, to the shape's load and area within 0.2 %; samples
-/// rounded to 0.01 in are smoothed (0.005 in) to within 2 %.
+/// the digits give, to the shape's load (4,884.0 N) and area; samples
+/// rounded to 0.01 in are smoothed (0.005 in) to within 2 %. The loads are
+/// held to the digits docs/model.md §2.3 and §13.5 print (11, 41 and 200
+/// points: 4,883.9 / 4,884.0 / 4,884.0 N exact, the area to 0.01 %; 4,930 /
+/// 4,861 / 4,892 N rounded): this program's earlier figures, a regression
+/// guard; the exact shape is the check.
 #[test]
 fn digitised_table_profiles_give_the_load_of_the_exact_shape() {
     let (load, area) = load_and_area(&Tire::load("cooper-8.00-14").unwrap());
-    for n in [11, 41, 200] {
-        for (digits, within) in [(None, 0.002), (Some(2), 0.02)] {
+    assert!((load - 4884.0).abs() <= 0.05, "{load}");
+    for (n, exact, rounded) in [
+        (11, 4883.9, 4930.0),
+        (41, 4884.0, 4861.0),
+        (200, 4884.0, 4892.0),
+    ] {
+        // (digits, the load quoted, to within, the area to within)
+        for (digits, quoted, unit, within) in
+            [(None, exact, 0.1, 1e-4), (Some(2), rounded, 1.0, 0.02)]
+        {
             let (rho, z) = sampled(n, digits);
             let t = Tire::from_toml_str(&table_text(&rho, &z, "")).unwrap();
             let (f, a) = load_and_area(&t);
             eprintln!(
                 "{n} points, {digits:?} digits: {f:.1} N vs {load:.1} N, area {a:.6} vs {area:.6}"
             );
-            for (what, got, want) in [("load", f, load), ("area", a, area)] {
-                assert!(
-                    (got / want - 1.0).abs() < within,
-                    "{n} points rounded to {digits:?} decimals: {what} {got} vs {want}"
-                );
-            }
+            assert!(
+                (f - quoted).abs() <= 0.5 * unit && (f / load - 1.0).abs() < 0.02,
+                "{n} points rounded to {digits:?} decimals: load {f} is not quoted {quoted}"
+            );
+            assert!(
+                (a / area - 1.0).abs() < within,
+                "{n} points rounded to {digits:?} decimals: area {a} vs {area}"
+            );
         }
     }
 }
@@ -417,10 +431,11 @@ fn a_polyline_table_is_refused_and_written_digits_set_the_precision() {
     let t =
         Tire::from_toml_str(&table_text(&rho, &z, &format!("point_precision = \"{p}\""))).unwrap();
     let (f, _) = load_and_growth(&t);
-    // rounded, not recovered: 5,409 N against 4,884 N measured (and 24,790
-    // N through the corners unsmoothed)
+    // rounded, not recovered: 5,409 N at 0.034 in against 4,884 N
+    // (docs/model.md §2.3's digits, this program's: a regression guard)
     eprintln!("polyline at {p}: {f:.1} N vs {exact:.1} N");
-    assert!((f / exact - 1.0).abs() < 0.15, "{f} vs {exact}");
+    assert_eq!(p, "0.034 in");
+    assert!((f - 5409.0).abs() <= 0.5, "{f} vs {exact}");
     assert!(
         e.contains("Give the 11 points the segments join instead"),
         "{e}"
@@ -429,4 +444,23 @@ fn a_polyline_table_is_refused_and_written_digits_set_the_precision() {
     let (rho, z) = sampled(11, None);
     let (f, _) = load_and_growth(&Tire::from_toml_str(&table_text(&rho, &z, "")).unwrap());
     assert!((f / exact - 1.0).abs() < 0.002, "{f} vs {exact}");
+    assert!((f - 4884.0).abs() <= 0.5, "{f}");
+}
+
+/// docs/model.md §2.3, why the spline is fitted and its precision read
+/// from the digits: the default midline at 41 points rounded to 0.01 in
+/// gives 27,339 N at 1 in through an interpolating spline, and its 41 exact
+/// points smoothed at a fixed 0.005 in give 4,875 N, against the shape's
+/// 4,884 N (this program's figures: a regression guard of the text).
+#[test]
+fn the_precision_choices_cost_what_the_docs_say() {
+    for (digits, precision, quoted) in [(Some(2), "0 in", 27339.0), (None, "0.005 in", 4875.0)] {
+        let (rho, z) = sampled(41, digits);
+        let text = table_text(&rho, &z, &format!("point_precision = \"{precision}\""));
+        let (f, _) = load_and_growth(&Tire::from_toml_str(&text).unwrap());
+        assert!(
+            (f - quoted).abs() <= 0.5,
+            "{digits:?} digits at {precision}: {f} is not quoted {quoted}"
+        );
+    }
 }

@@ -273,6 +273,29 @@ fn netting_worked_case() {
     let mw = d.midline.max_width_point();
     let t_m = inf.station(&d, mw.s).unwrap().cord_tension;
     within(t_m / r.figures.crown_cord_tension_N, 0.562, "T(rho_m)/T_c");
+    // and to the digits docs/model.md §13.5 prints (this program's: a
+    // regression guard; the seed's closed forms above are the check)
+    for (got, quoted, unit, what) in [
+        (r.figures.crown_N_s_N_per_m / lbf_in, 53.66, 0.01, "N_s"),
+        (
+            r.figures.crown_N_theta_N_per_m / lbf_in,
+            108.06,
+            0.01,
+            "N_theta",
+        ),
+        (r.figures.crown_cord_tension_N / LBF, 1.539, 0.001, "T_c"),
+        (
+            t_m / r.figures.crown_cord_tension_N,
+            0.569,
+            0.001,
+            "T(rho_m)/T_c",
+        ),
+    ] {
+        assert!(
+            (got - quoted).abs() <= 0.5 * unit,
+            "{what}: {got} is not quoted {quoted}"
+        );
+    }
     assert!((r.figures.rho_max_width_m / IN - 11.0).abs() < 1e-6);
 }
 

@@ -218,7 +218,17 @@ fn refined_as_quoted(out: &Path) {
 /// README "Obstacle traversal": the seed's conditions.
 #[test]
 fn model_b_at_the_seeds_conditions_is_as_quoted() {
-    let r = json(&["obstacle", "--format", "json"]);
+    let d = tempfile::tempdir().unwrap();
+    let path = |n: &str| d.path().join(n).to_str().unwrap().to_string();
+    let (csv, svg) = (path("history.csv"), path("history.svg"));
+    let tow = |extra: &[&str]| {
+        let mut args = vec![
+            "obstacle", "--format", "json", "--out", &csv, "--plot", &svg,
+        ];
+        args.extend(extra);
+        json(&args)
+    };
+    let r = tow(&[]);
     let f = |k: &str| r[k].as_f64().unwrap();
     // K = 302 lbf/in, 0.96 in static, -380 lbf then +343 lbf, 1.03 s against 0.31 s
     as_quoted("K", f("K_N_per_m") / (LBF / IN), 302.0, 1.0);
@@ -237,14 +247,106 @@ fn model_b_at_the_seeds_conditions_is_as_quoted() {
         0.31,
         0.01,
     );
+    // docs/model.md §10.5: the default step 0.131 ms; with 10 lbf s/in
+    // segment dashpots 0.076 ms and a restraining peak of -441 lbf
+    as_quoted("default step, ms", 1e3 * f("time_step_s"), 0.131, 1e-3);
+    // §10.4: the WES tire's free radius, crown radius plus tread
+    as_quoted("free radius", f("radius_m") / IN, 14.19, 0.01);
+    let carriage = path("carriage.toml");
+    std::fs::write(&carriage, "[carriage]\nsegment_damping = \"10 lbf s/in\"\n").unwrap();
+    let r = tow(&["--carriage", &carriage]);
+    let f = |k: &str| r[k].as_f64().unwrap();
+    as_quoted(
+        "step with dashpots, ms",
+        1e3 * f("time_step_s"),
+        0.076,
+        1e-3,
+    );
+    as_quoted(
+        "restraining peak with dashpots",
+        f("min_fx_N") / LBF,
+        -441.0,
+        1.0,
+    );
 }
 
-/// README "Rig data and fitting": the seed's Cooper bulge fitted by the
-/// crown angle (30-45 deg, linear): it ends at the bound, 45 deg, with a
-/// bulge of 0.079 / 0.298 in and 1273 lbf at 1 in (this program's earlier
-/// figures: a regression guard; the measured bulge is the seed's).
+/// One row of the README's "Rig data and fitting" table: the seed's
+/// Cooper bulge fitted by `fits`, in `kinematics`; the fitted tire's bulge
+/// at 0.5 / 1.0 in and load at 1 in, and each fitted value.
+struct FitRow {
+    kinematics: &'static str,
+    fits: &'static [&'static str],
+    bulge_in: [f64; 2],
+    load_lbf: f64,
+    /// key, quoted value, its unit in SI, the step it is quoted to
+    values: &'static [(&'static str, f64, f64, f64)],
+}
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+const MPA: f64 = 1e6;
+
+/// The table's fitted rows (README "Rig data and fitting"; docs/model.md
+/// §15.3), to the digits printed. Source: this program's earlier figures (a
+/// regression guard); the measured bulge is the seed's. The row without a
+/// fit is §11.5's (`both_modes_compared_as_documented`).
+const FIT_ROWS: [FitRow; 5] = [
+    FitRow {
+        kinematics: "linear",
+        fits: &["plies.crown_angle=30 deg:45 deg"],
+        bulge_in: [0.079, 0.298],
+        load_lbf: 1273.0,
+        values: &[("plies.crown_angle", 45.0, DEG, 0.1)],
+    },
+    FitRow {
+        kinematics: "nonlinear",
+        fits: &["plies.crown_angle=30 deg:45 deg"],
+        bulge_in: [0.076, 0.249],
+        load_lbf: 909.0,
+        values: &[("plies.crown_angle", 45.0, DEG, 0.1)],
+    },
+    FitRow {
+        kinematics: "linear",
+        fits: &[
+            "plies.crown_angle=30 deg:45 deg",
+            "rubber.shear_modulus=0.3 MPa:3 MPa",
+        ],
+        bulge_in: [0.092, 0.322],
+        load_lbf: 1430.0,
+        values: &[
+            ("plies.crown_angle", 45.0, DEG, 0.1),
+            ("rubber.shear_modulus", 3.0, MPA, 0.01),
+        ],
+    },
+    FitRow {
+        kinematics: "nonlinear",
+        fits: &[
+            "plies.crown_angle=30 deg:45 deg",
+            "rubber.shear_modulus=0.3 MPa:3 MPa",
+        ],
+        bulge_in: [0.086, 0.243],
+        load_lbf: 984.0,
+        values: &[
+            ("plies.crown_angle", 45.0, DEG, 0.1),
+            ("rubber.shear_modulus", 3.0, MPA, 0.01),
+        ],
+    },
+    FitRow {
+        kinematics: "linear",
+        fits: &["plies.crown_angle=30 deg:55 deg"],
+        bulge_in: [0.119, 0.403],
+        load_lbf: 1326.0,
+        values: &[("plies.crown_angle", 51.0, DEG, 0.1)],
+    },
+];
+
+/// README "Rig data and fitting": every fitted row of the table, and the
+/// sentence under it, which follows from the rows and §11.5's unfitted one
+/// (0.027 / 0.127 in, 1098 lbf; nonlinear 0.024 / 0.097 in, 819 lbf): the
+/// fits stiffen the tire 11-30 % at 1 in, 51 deg misses the measured
+/// 0.16 / 0.33 in by -26 % and +22 %, the bulge grows 3.4-4.7x from 0.5 to
+/// 1.0 in (nonlinear 2.8-4.0x).
 #[test]
-fn the_seed_bulge_fit_is_as_quoted() {
+fn the_seed_bulge_fits_are_as_quoted() {
     let d = tempfile::tempdir().unwrap();
     let p = |n: &str| d.path().join(n).to_str().unwrap().to_string();
     std::fs::write(
@@ -252,53 +354,99 @@ fn the_seed_bulge_fit_is_as_quoted() {
         "pressure_psi,deflection_in,sidewall_bulge_in\n20,0.5,0.16\n20,1.0,0.33\n",
     )
     .unwrap();
-    run_ok(
-        &[
-            "fit",
-            "--data",
-            &p("bulge.csv"),
-            "--fit",
-            "plies.crown_angle=30 deg:45 deg",
-            "--out",
-            &p("fitted.toml"),
-            "--report",
-            &p("fit.json"),
-            "--plot",
-            &p("fit.svg"),
-        ],
-        &[],
-    );
-    let j = json(&[
-        "load",
-        "--tire",
-        &p("fitted.toml"),
-        "--deflection",
-        "1 in",
-        "--format",
-        "json",
-    ]);
+    // each row: the load at 1 in, the fitted values, the bulge (in the
+    // table's units); the rows fitted side by side
+    let solve = |i: usize, row: &FitRow| {
+        let (fitted, report, plot) = (
+            p(&format!("fitted{i}.toml")),
+            p(&format!("fit{i}.json")),
+            p(&format!("fit{i}.svg")),
+        );
+        let (data, kinematics) = (
+            p("bulge.csv"),
+            format!("model.kinematics={}", row.kinematics),
+        );
+        let mut args = vec!["fit", "--data", &data];
+        args.extend(row.fits.iter().flat_map(|&f| ["--fit", f]));
+        args.extend(["--set", &kinematics, "--out", &fitted, "--report", &report]);
+        args.extend(["--plot", &plot]);
+        run_ok(&args, &[]);
+        let j = json(&[
+            "load",
+            "--tire",
+            &fitted,
+            "--set",
+            &kinematics,
+            "--deflection",
+            "1 in",
+            "--format",
+            "json",
+        ]);
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        let values: Vec<f64> = row
+            .values
+            .iter()
+            .map(|&(key, _, unit, _)| r["fitted"][key]["value"].as_f64().unwrap() / unit)
+            .collect();
+        let bulge: Vec<f64> = r["residuals"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x["model"].as_f64().unwrap() / IN)
+            .collect();
+        (j["load_N"].as_f64().unwrap() / LBF, values, bulge)
+    };
+    let solved: Vec<_> = std::thread::scope(|scope| {
+        let rows: Vec<_> = FIT_ROWS
+            .iter()
+            .enumerate()
+            .map(|(i, row)| scope.spawn(move || solve(i, row)))
+            .collect();
+        rows.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let (mut stiffening, mut growth): (Vec<f64>, [Vec<f64>; 2]) = (vec![], [vec![], vec![]]);
+    for (i, (row, (load, values, bulge))) in FIT_ROWS.iter().zip(solved).enumerate() {
+        let what = |x: &str| format!("row {i} ({}, {:?}): {x}", row.kinematics, row.fits);
+        as_quoted(&what("load at 1 in"), load, row.load_lbf, 1.0);
+        for (v, &(key, quoted, _, step)) in values.iter().zip(row.values) {
+            as_quoted(&what(key), *v, quoted, step);
+        }
+        assert_eq!(bulge.len(), 2);
+        for (b, q) in bulge.iter().zip(row.bulge_in) {
+            as_quoted(&what("bulge"), *b, q, 1e-3);
+        }
+        let unfitted = if row.kinematics == "linear" {
+            1098.0
+        } else {
+            819.0
+        };
+        stiffening.push(row.load_lbf / unfitted - 1.0);
+        growth[usize::from(row.kinematics != "linear")].push(row.bulge_in[1] / row.bulge_in[0]);
+    }
+    // the sentence under the table, from the quoted digits
+    let range = |v: &[f64]| {
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        (lo, v.iter().copied().fold(lo, f64::max))
+    };
+    let (lo, hi) = range(&stiffening);
+    as_quoted("least stiffening", 100.0 * lo, 11.0, 1.0);
+    as_quoted("most stiffening", 100.0 * hi, 30.0, 1.0);
+    let b51 = FIT_ROWS[4].bulge_in;
     as_quoted(
-        "fitted load",
-        j["load_N"].as_f64().unwrap() / LBF,
-        1273.0,
+        "51 deg at 0.5 in",
+        100.0 * (b51[0] / 0.16 - 1.0),
+        -26.0,
         1.0,
     );
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(p("fit.json")).unwrap()).unwrap();
-    let angle = r["fitted"]["plies.crown_angle"]["value"]
-        .as_f64()
-        .unwrap()
-        .to_degrees();
-    as_quoted("fitted crown angle", angle, 45.0, 0.1);
-    let bulge: Vec<f64> = r["residuals"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x["model"].as_f64().unwrap() / IN)
-        .collect();
-    assert_eq!(bulge.len(), 2);
-    as_quoted("bulge at 0.5 in", bulge[0], 0.079, 1e-3);
-    as_quoted("bulge at 1.0 in", bulge[1], 0.298, 1e-3);
+    as_quoted("51 deg at 1.0 in", 100.0 * (b51[1] / 0.33 - 1.0), 22.0, 1.0);
+    growth[0].push(0.127 / 0.027);
+    growth[1].push(0.097 / 0.024);
+    for (g, quoted) in growth.iter().zip([(3.4, 4.7), (2.8, 4.0)]) {
+        let (lo, hi) = range(g);
+        as_quoted("least growth", lo, quoted.0, 0.1);
+        as_quoted("most growth", hi, quoted.1, 0.1);
+    }
 }
 
 /// docs/model.md §11.5, "Both modes compared": the table for the default

@@ -54,7 +54,7 @@ fn v_fn(n: usize, xi: f64) -> [f64; 3] {
 }
 fn w_fn(n: usize, xi: f64) -> [f64; 3] {
     let a = n as f64 * PI;
-    let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = if n.is_multiple_of(2) { 1.0 } else { -1.0 };
     [
         1.0 - sign * (a * xi).cos(),
         sign * a * (a * xi).sin(),
@@ -296,7 +296,7 @@ fn inflation_matches_an_independent_ritz_solve() {
     let growth: f64 = (1..=n).map(|j| c[n + j - 1] * w_fn(j, 0.0)[0]).sum();
     let crown = inf.station(&d, 0.0).unwrap();
     assert!(
-        coefficients < 1e-10,
+        coefficients < 1e-12,
         "coefficients differ by {coefficients:e}"
     );
     assert!((growth / crown.fields.w - 1.0).abs() < 1e-12);
@@ -338,7 +338,7 @@ fn harmonic_blocks_match_an_independent_assembly() {
                 .collect();
             let diff = relative(&reference.concat(), &b);
             assert!(
-                diff < 1e-13,
+                diff < 1e-14,
                 "prestress {prestress}, p {p}, k = {k}: {diff:e}"
             );
         }

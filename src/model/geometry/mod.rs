@@ -167,9 +167,10 @@ mod tests {
             "{}",
             m.rho_max_width / IN
         );
-        assert!((m.max_width_point().z / IN - 4.05).abs() < 0.03);
+        // to the digits docs/model.md §2 prints
+        assert!((m.max_width_point().z / IN - 4.05).abs() <= 0.005);
         assert!(
-            (m.half_length / IN - 9.06).abs() < 0.03,
+            (m.half_length / IN - 9.06).abs() <= 0.005,
             "{}",
             m.half_length / IN
         );

@@ -451,7 +451,8 @@ fn nonlinear_load_tends_to_linear_at_small_deflection() {
     let lin = crate::solvers::loading::LoadSolver::new(&dl, &b).unwrap();
     let small = nl.at_deflection(0.05 * INCH).unwrap().contact.load
         / lin.at_deflection(0.05 * INCH).unwrap().load;
-    assert!((small - 1.0).abs() < 0.02, "ratio at 0.05 in: {small}");
+    // docs/model.md §11.6 item 4 quotes 1.016 (the limit: 2 %)
+    assert!((small - 1.016).abs() <= 5e-4, "ratio at 0.05 in: {small}");
     let (sn, cl) = (
         nl.at_deflection(INCH).unwrap(),
         lin.at_deflection(INCH).unwrap(),
@@ -479,7 +480,8 @@ fn nonlinear_load_tends_to_linear_at_small_deflection() {
 }
 
 /// A10.6: the energy is conservative: 4 and 16 deflection steps give the
-/// same load at 1 in to 1e-6.
+/// same load at 1 in to 1e-6 (docs/model.md §11.6 item 6; measured 3e-13,
+/// held below 1e-10).
 #[test]
 fn load_does_not_depend_on_the_path() {
     let (_, b, d) = nonlinear_cooper(16, 32, 4);
@@ -489,12 +491,15 @@ fn load_does_not_depend_on_the_path() {
     let f16 = nl.at_deflection(INCH).unwrap();
     assert!(f16.convergence.steps >= 16);
     let (a, c) = (f4.contact.load, f16.contact.load);
-    assert!((a / c - 1.0).abs() < 1e-6, "{a} vs {c}");
+    eprintln!("4 vs 16 steps: {:.3e}", a / c - 1.0);
+    assert!((a / c - 1.0).abs() < 1e-10, "{a} vs {c}");
 }
 
 /// A10.7 at a coarse base (N = 12, K = 16, M = 33, 2 steps; the default
 /// discretisation is too slow for a debug test): doubling N, K, M or the
-/// steps moves the load at 1 in by under 1 %.
+/// steps moves the load at 1 in by under 1 %, each by what docs/model.md
+/// §11.6 item 7 quotes (N -0.53 %, K -0.43 %; M not at all and the steps
+/// at 8e-13: the quadrature in theta and the path are exact).
 #[test]
 fn load_is_converged_in_the_discretisation() {
     let load = |n: usize, k: usize, m: usize, steps: usize| {
@@ -508,16 +513,18 @@ fn load_is_converged_in_the_discretisation() {
             .load
     };
     let base = load(12, 16, 33, 2);
-    for (name, f) in [
-        ("N", load(24, 16, 33, 2)),
-        ("K", load(12, 32, 65, 2)),
-        ("M", load(12, 16, 66, 2)),
-        ("steps", load(12, 16, 33, 4)),
+    // (name, the load, the change quoted, to within)
+    for (name, f, quoted, within) in [
+        ("N", load(24, 16, 33, 2), -0.53e-2, 0.005e-2),
+        ("K", load(12, 32, 65, 2), -0.43e-2, 0.005e-2),
+        ("M", load(12, 16, 66, 2), 0.0, 1e-12),
+        ("steps", load(12, 16, 33, 4), 0.0, 1e-10),
     ] {
-        eprintln!("{name}: {f} vs {base}");
+        let change = f / base - 1.0;
+        eprintln!("{name}: {f} vs {base}: {change:.3e}");
         assert!(
-            (f / base - 1.0).abs() < 0.01,
-            "doubling {name}: {f} vs {base}"
+            (change - quoted).abs() <= within,
+            "doubling {name}: {f} vs {base} ({change:e}, quoted {quoted:e})"
         );
     }
 }
