@@ -299,6 +299,22 @@ fn netting_worked_case() {
     assert!((r.figures.rho_max_width_m / IN - 11.0).abs() < 1e-6);
 }
 
+/// docs/model.md §9.3: the inflated cooper tire's cords at the maximum
+/// width carry 0.55 of the crown's tension (netting: largest at the crown;
+/// measured 0.553).
+#[test]
+fn sidewall_cords_carry_a_part_of_the_crown_tension() {
+    let t = Tire::load("cooper-8.00-14").unwrap();
+    let (d, inf) = solve(&t);
+    let crown = InflationReport::new(&d, &inf)
+        .unwrap()
+        .figures
+        .crown_cord_tension_N;
+    let mw = d.midline.max_width_point();
+    let ratio = inf.station(&d, mw.s).unwrap().cord_tension / crown;
+    assert!((ratio - 0.55).abs() <= 0.005, "{ratio}");
+}
+
 /// Doubling the meridional terms moves the crown growth by under 0.001 %,
 /// as docs/model.md §13.5 quotes.
 #[test]

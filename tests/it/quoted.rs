@@ -70,6 +70,14 @@ fn the_worked_session_and_the_kinematics_figures_are_as_quoted() {
         (holds("bead"), holds("crown"), holds("sidewall")),
         (202, 14, 0)
     );
+    // docs/model.md §9.3: the sidewall's maximum above the crown band's in 92
+    let num =
+        |r: &std::collections::BTreeMap<String, String>, k: &str| r[k].parse::<f64>().unwrap();
+    let above = rows
+        .iter()
+        .filter(|r| num(r, "max_cord_tension_sidewall_N") > num(r, "max_cord_tension_crown_N"))
+        .count();
+    assert_eq!(above, 92);
     let r = &rows[107];
     let num = |k: &str| r[k].parse::<f64>().unwrap();
     // 38 deg, 4 plies, 36 psi; 15.7 N, 7,235 N, 484 kPa (70 psi)
@@ -542,6 +550,15 @@ fn both_modes_compared_as_documented() {
             quoted,
             1.0,
         );
+    }
+    // §9.3: at 1 in the bead zone's 23.9 N against 12.4 N in the crown band
+    // and 13.7 N in the sidewall
+    for (key, quoted) in [
+        ("max_cord_tension_crown_N", 12.4),
+        ("max_cord_tension_sidewall_N", 13.7),
+        ("max_cord_tension_bead_N", 23.9),
+    ] {
+        check(key, f(&runs[2], key), quoted, 0.1);
     }
     // the interply shear to six digits: its two components enter squared
     // (regression guard)
