@@ -154,6 +154,9 @@ pub struct NonlinearSolver<'a> {
     pub stage1: Convergence,
     pub energy_scale: f64,
     pub steps: usize,
+    /// The most Newton iterations a load step may take before it is halved
+    /// ([`MAX_NEWTON`]; a test lowers it to exercise the halving).
+    pub newton_limit: usize,
 }
 
 /// A solved nonlinear state on one grid.
@@ -225,6 +228,7 @@ impl<'a> NonlinearSolver<'a> {
             stage1: inf.convergence,
             energy_scale: inf.energy_scale,
             steps: model.load_steps,
+            newton_limit: MAX_NEWTON,
         })
     }
 
@@ -244,7 +248,7 @@ impl<'a> NonlinearSolver<'a> {
     ) -> Result<(), ModelError> {
         let tol = DECREMENT * self.energy_scale;
         conv.tolerance_J = tol;
-        for _ in 0..MAX_NEWTON {
+        for _ in 0..self.newton_limit {
             let sg = self.shell.t.forward(x);
             let cols = tread.columns(x, h);
             let mut r = self.shell.gradient(&sg);

@@ -495,6 +495,32 @@ fn load_does_not_depend_on_the_path() {
     assert!((a / c - 1.0).abs() < 1e-10, "{a} vs {c}");
 }
 
+/// A load step Newton cannot finish is halved (at most 4 times,
+/// docs/model.md §11.4): allowed 6 iterations, one step to 1.5 in is split
+/// (3 steps taken), and the halves end at the load of 16 steps (A10.6: the
+/// path does not matter).
+#[test]
+fn a_step_newton_cannot_finish_is_halved() {
+    let (_, b, d) = nonlinear_cooper(12, 16, 1);
+    let mut nl = super::NonlinearSolver::new(&d, &b).unwrap();
+    nl.newton_limit = 6;
+    let halved = nl.at_deflection(1.5 * INCH).unwrap();
+    nl.newton_limit = super::solve::MAX_NEWTON;
+    nl.steps = 16;
+    let many = nl.at_deflection(1.5 * INCH).unwrap();
+    eprintln!("{:?}", halved.convergence);
+    assert!(halved.convergence.steps > 1, "{:?}", halved.convergence);
+    let (a, c) = (halved.contact.load, many.contact.load);
+    assert!((a / c - 1.0).abs() < 1e-9, "{a} vs {c}");
+    // never more than 4 halvings: at 2 iterations a step cannot reach 1.5 in
+    nl.newton_limit = 2;
+    nl.steps = 1;
+    assert!(matches!(
+        nl.at_deflection(1.5 * INCH),
+        Err(crate::model::design::ModelError::NotConverged(_))
+    ));
+}
+
 /// A10.7 at a coarse base (N = 12, K = 16, M = 33, 2 steps; the default
 /// discretisation is too slow for a debug test): doubling N, K, M or the
 /// steps moves the load at 1 in by under 1 %, each by what docs/model.md
