@@ -625,3 +625,42 @@ impl Compliance {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Factors of N = 2 terms, K = 1 and one station, every slot its size.
+    fn sized() -> BlockFactors {
+        let (n, nk, ms) = (2, 2, 1);
+        BlockFactors {
+            l: vec![0.5; nk * lanes::tri(3 * n)],
+            z: vec![0.5; nk * 6 * n * ms],
+            s: vec![0.5; nk * 4 * ms * ms],
+            bad: vec![false; nk],
+        }
+    }
+
+    /// A device's factors are used only when every slot has its size, and
+    /// non-finite values only when a pivot flag says why.
+    #[test]
+    fn factors_of_another_shape_or_not_finite_are_not_usable() {
+        assert!(sized().usable(2, 1, 1));
+        assert!(!sized().usable(3, 1, 1) && !sized().usable(2, 2, 1) && !sized().usable(2, 1, 2));
+        for slot in 0..4 {
+            let mut f = sized();
+            match slot {
+                0 => _ = f.l.pop(),
+                1 => _ = f.z.pop(),
+                2 => _ = f.s.pop(),
+                _ => _ = f.bad.pop(),
+            }
+            assert!(!f.usable(2, 1, 1), "slot {slot} one short");
+        }
+        let mut f = sized();
+        f.s[3] = f64::NAN;
+        assert!(!f.usable(2, 1, 1));
+        f.bad[1] = true;
+        assert!(f.usable(2, 1, 1), "a flagged pivot explains the NaN");
+    }
+}

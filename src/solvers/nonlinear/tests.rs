@@ -379,6 +379,25 @@ fn cooper_inflation_matches_the_nonlinear_peer() {
     assert_eq!(rep.kinematics, "nonlinear");
     let c = rep.nonlinear.as_ref().unwrap();
     assert!(c.final_decrement_J <= c.tolerance_J && c.newton_iterations >= 4);
+    // the decrement's scale (docs/model.md §11.4): the linear inflation's
+    // pressure work p dV, dV = 2 pi int rho w ds over the whole meridian to
+    // first order (midpoint rule; measured 0.2 % apart)
+    let (l, m) = (d.midline.half_length, 400);
+    let dv = 4.0 * PI * l / m as f64
+        * (0..m)
+            .map(|i| {
+                let st = lin.station(&d, (i as f64 + 0.5) * l / m as f64).unwrap();
+                st.point.rho * st.fields.w
+            })
+            .sum::<f64>();
+    let work = t.pressure * dv;
+    eprintln!("energy scale {} against p dV {work}", nl.energy_scale);
+    assert!(
+        (nl.energy_scale / work - 1.0).abs() < 0.01,
+        "{} vs {work}",
+        nl.energy_scale
+    );
+    assert!((c.tolerance_J / (1e-20 * nl.energy_scale) - 1.0).abs() < 1e-12);
 }
 
 fn nonlinear_cooper(n: usize, k: usize, steps: usize) -> (Tire, BasisTables, Design) {
