@@ -292,6 +292,20 @@ mod tests {
         assert_eq!(r.height(-0.01), 0.0);
         let t = Obstacle::parse("trap:2in:4in:2in").unwrap();
         assert!((t.height(0.0254) - 0.0254).abs() < 1e-12);
+        // up the ramp, along the top, down the far ramp (2 in long from
+        // 6 in), and flat again after 8 in
+        let inch = 0.0254;
+        for (u, height) in [
+            (1.0, 1.0),
+            (3.0, 2.0),
+            (5.9, 2.0),
+            (6.5, 1.5),
+            (7.5, 0.5),
+            (8.1, 0.0),
+        ] {
+            let got = t.height(u * inch) / inch;
+            assert!((got - height).abs() < 1e-12, "at {u} in: {got} in");
+        }
         let h = Obstacle::parse("halfround:3in").unwrap();
         assert!((h.height(0.0762) - 0.0762).abs() < 1e-12);
         assert!(Obstacle::parse("rect:2in").is_err());
