@@ -499,8 +499,8 @@ fn nonlinear_load_tends_to_linear_at_small_deflection() {
 }
 
 /// A10.6: the energy is conservative: 4 and 16 deflection steps give the
-/// same load at 1 in to 1e-6 (docs/model.md §11.6 item 6; measured 3e-13,
-/// held below 1e-10).
+/// same load at 1 in (docs/model.md §11.6 item 6: measured 3e-13, held
+/// below 1e-10).
 #[test]
 fn load_does_not_depend_on_the_path() {
     let (_, b, d) = nonlinear_cooper(16, 32, 4);
@@ -531,7 +531,8 @@ fn a_step_newton_cannot_finish_is_halved() {
     assert!(halved.convergence.steps > 1, "{:?}", halved.convergence);
     let (a, c) = (halved.contact.load, many.contact.load);
     assert!((a / c - 1.0).abs() < 1e-9, "{a} vs {c}");
-    // never more than 4 halvings: at 2 iterations a step cannot reach 1.5 in
+    // the halving gives up (after 4): at 2 iterations a step cannot reach
+    // 1.5 in, and the solve fails as not converged, not in a loop
     nl.newton_limit = 2;
     nl.steps = 1;
     assert!(matches!(
