@@ -11,6 +11,7 @@
 
 use crate::model::basis::BasisTables;
 use crate::model::energy::{self, EnergyTerms, HarmonicMatrices, NodeTable, Scope};
+use crate::solvers::contact::Grid;
 use crate::solvers::contact::compliance::BlockFactors;
 use faer::Mat;
 use rayon::prelude::*;
@@ -27,12 +28,23 @@ pub struct AssemblyJob<'a> {
 /// One design's stage-2 assembly for a backend that also factors its
 /// harmonic blocks (docs/model.md §8.3), with what the factoring needs: the
 /// design's harmonics and the `[alpha beta]` load vectors of its tread
-/// stations ([`crate::solvers::contact::compliance::load_matrix`]).
+/// stations ([`crate::solvers::contact::compliance::load_matrix`]); and,
+/// for a backend that also forms the compliance over the cells
+/// ([`stage::COMPLIANCE`]), the grid to form it on (its cells are the
+/// stations `1..=ns` of the load vectors' `ns + 2`).
 #[derive(Clone, Copy, Debug)]
 pub struct FactorJob<'a> {
     pub assembly: AssemblyJob<'a>,
     pub harmonics: usize,
     pub load: &'a Mat<f64>,
+    pub cells: Option<&'a Grid>,
+}
+
+impl FactorJob<'_> {
+    /// The cells of its grid (0 without one).
+    pub fn cell_count(&self) -> usize {
+        self.cells.map_or(0, |g| g.ns() * g.nt())
+    }
 }
 
 /// The names of the stages a backend can run on its device
@@ -43,6 +55,9 @@ pub mod stage {
     /// The stage-2 harmonic blocks factored and the s-blocks formed where
     /// they were assembled (docs/model.md §8.3).
     pub const FACTOR: &str = "factor";
+    /// The compliance over the cells of each design's first contact grid,
+    /// formed from the s-blocks where they were (docs/model.md §8.3).
+    pub const COMPLIANCE: &str = "compliance";
 }
 
 /// A backend failure (lost device, out of memory, validation): the batch
@@ -98,9 +113,10 @@ pub trait Assembler: Send + Sync {
     /// Each job assembled and its blocks factored, in job order: on the
     /// device, only the factors coming back, for a backend whose
     /// [`Assembler::device_stages`] include [`stage::FACTOR`]. By default
-    /// (the CPU) this backend's matrices and [`BlockFactors::of`], the
-    /// reference the device's are tested against; a sweep on the CPU
-    /// backend factors in stage 2 instead, with its vector lanes.
+    /// (the CPU) this backend's matrices and [`BlockFactors::of`] (with
+    /// [`BlockFactors::with_cells`] where a job has a grid), the reference
+    /// the device's are tested against; a sweep on the CPU backend factors
+    /// in stage 2 instead, with its vector lanes.
     fn factor_batch(
         &self,
         basis: &BasisTables,
@@ -110,7 +126,15 @@ pub trait Assembler: Send + Sync {
         let m = self.assemble_batch(basis, &assembly)?;
         Ok(m.iter()
             .zip(jobs)
-            .map(|(m, j)| BlockFactors::of(m, j.harmonics, j.load))
+            .map(|(m, j)| {
+                let f = BlockFactors::of(m, j.harmonics, j.load);
+                match j.cells {
+                    Some(g) => {
+                        f.with_cells(m.terms, j.harmonics, j.load, [g.ns(), g.nt()], g.dtheta)
+                    }
+                    None => f,
+                }
+            })
             .collect())
     }
 }

@@ -183,16 +183,25 @@ pub(crate) fn sweep_stages(
     );
     let seconds = |st: &str, on: &str| s.stage_seconds[st][on].as_f64();
     let host = |st: &str| seconds(st, "host").unwrap_or(0.0);
-    let names = ["prepare", "assemble", "inflate", "factor", "solve"];
+    let names = [
+        "prepare",
+        "assemble",
+        "inflate",
+        "factor",
+        "compliance",
+        "solve",
+    ];
     let total: f64 = names.iter().map(|n| host(n)).sum();
     let _ = writeln!(out, "  stage       host s  share  device s");
-    let factored = s.device_stages.contains(&"factor");
-    for n in names.into_iter().filter(|&n| n != "factor" || factored) {
+    // the stages that only a device runs, shown where one ran them
+    let shown = |n: &str| !matches!(n, "factor" | "compliance") || s.device_stages.contains(&n);
+    for n in names.into_iter().filter(|&n| shown(n)) {
         let what = match n {
             "prepare" => "tire, midline, laminate, node tables",
             "assemble" => "the assemblies of what is not factored on a device",
             "inflate" => "stage 1 (inflation)",
             "factor" => "stage 2 assembled and factored on the device, and its tread",
+            "compliance" => "C over the first grid's cells, on the device (host: under factor)",
             _ => "stage 2 (compliance, contact, report)",
         };
         let device = match seconds(n, "device") {

@@ -306,6 +306,11 @@ fn gpu_info_lists_every_adapter_and_the_choice() {
             "{report}"
         );
     }
+    assert!(
+        report.contains("on the device (the linear kinematics): assemble, factor, compliance:"),
+        "{report}"
+    );
+    assert!(report.contains("on the host: "), "{report}");
     let yes = all.iter().filter(|a| a.f64).count();
     assert_eq!(
         report.matches("SHADER_F64)      yes").count(),
@@ -419,6 +424,7 @@ fn factor_stage_matches_cpu_compliance() {
             },
             harmonics: d.tire.model.harmonics,
             load,
+            cells: None,
         })
         .collect();
     let got = own.factor_batch(&basis, &jobs).unwrap();
@@ -531,4 +537,106 @@ fn factor_stage_matches_cpu_compliance() {
     for (a, b) in again.iter().zip(&got) {
         assert!(a.l == b.l && a.z == b.z && a.s == b.s && a.bad == b.bad);
     }
+}
+
+/// The compliance stage against the CPU's `Compliance::cells`: the cell
+/// compliance of each design's first contact grid (`Tread::first_grid`,
+/// at a deflection or at a load), formed on the device from the s-blocks
+/// of the factor stage, over designs that differ in plies, angles,
+/// pressure, harmonics and tread cells, in one batch of several shapes
+/// (a design without a grid among them) and chunks: within 1e-12 of the
+/// largest entry, and symmetric to the bit as the CPU's.
+#[test]
+#[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
+fn compliance_stage_matches_cpu_cells() {
+    use tiresweep::backend::assembly::FactorJob;
+    use tiresweep::solvers::contact::compliance::{Compliance, load_matrix};
+    use tiresweep::solvers::loading::{Start, Tread, stage2_terms};
+    if gpu().is_none() {
+        return;
+    }
+    let own = GpuAssembler::new(true).unwrap().with_chunk_limit(3);
+    let mut rng = ChaCha8Rng::seed_from_u64(25);
+    let (n, q) = (6, 20);
+    let basis = BasisTables::new(n, q);
+    let mut built = vec![];
+    while built.len() < 9 {
+        let Some(mut t) = random_tire(&mut rng, n, q) else {
+            continue;
+        };
+        let i = built.len();
+        t.model.harmonics = [6, 12][i % 2];
+        t.model.tread_cells_s = [3, 5][(i / 2) % 2];
+        t.model.tread_cells_theta = [7, 10][(i / 3) % 2];
+        let Ok(d) = Design::new(&t, &basis) else {
+            continue;
+        };
+        let Ok(inf) = inflation::inflate(&d, &basis) else {
+            continue;
+        };
+        let Ok(tread) = Tread::new(&d, &inf) else {
+            continue;
+        };
+        let start = match i % 3 {
+            0 => Start::Load,
+            _ => Start::Deflection(rng.random_range(0.3..1.5) * 0.0254),
+        };
+        let Some(grid) = tread.first_grid(&d, start) else {
+            continue;
+        };
+        let load = load_matrix(n, &tread.points, d.midline.half_length);
+        built.push((d, inf, tread, load, grid));
+    }
+    let jobs: Vec<FactorJob> = built
+        .iter()
+        .enumerate()
+        .map(|(i, (d, inf, _, load, grid))| FactorJob {
+            assembly: AssemblyJob {
+                nodes: &d.nodes,
+                terms: stage2_terms(d, inf),
+                scope: Scope::All,
+            },
+            harmonics: d.tire.model.harmonics,
+            load,
+            cells: (i != 4).then_some(grid),
+        })
+        .collect();
+    let got = own.factor_batch(&basis, &jobs).unwrap();
+    let mut worst = 0.0f64;
+    for (i, ((d, inf, tread, _, grid), f)) in built.iter().zip(&got).enumerate() {
+        if i == 4 {
+            assert!(f.cells.is_empty() && f.cell_matrix().is_none());
+            continue;
+        }
+        let k = d.tire.model.harmonics;
+        let m = energy::assemble(&basis, &d.nodes, &stage2_terms(d, inf), Scope::All);
+        let cpu = Compliance::new(&m, k, &tread.points, d.midline.half_length)
+            .unwrap()
+            .cells(grid.ns(), grid.nt(), grid.dtheta);
+        let dev = f.cell_matrix().unwrap();
+        assert_eq!((dev.nrows(), dev.ncols()), (cpu.nrows(), cpu.ncols()));
+        let np = cpu.nrows();
+        let (mut diff, mut scale) = (0.0f64, 0.0f64);
+        for r in 0..np {
+            for c in 0..np {
+                assert_eq!(dev[(r, c)].to_bits(), dev[(c, r)].to_bits(), "symmetric");
+                diff = diff.max((dev[(r, c)] - cpu[(r, c)]).abs());
+                scale = scale.max(cpu[(r, c)].abs());
+            }
+        }
+        worst = worst.max(diff / scale);
+    }
+    eprintln!("compliance stage vs CPU cells: {worst:.2e}");
+    assert!(worst < 1e-12, "{worst:e}");
+    // a grid that does not fit its stations is refused, naming the job
+    let mut wrong = jobs[1];
+    wrong.cells = Some(&built[2].4);
+    let e = own
+        .factor_batch(&basis, &[jobs[0], wrong])
+        .err()
+        .expect("refused");
+    assert!(
+        e.message.contains("job 1") && e.message.contains("does not fit"),
+        "{e}"
+    );
 }

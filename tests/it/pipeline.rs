@@ -277,9 +277,10 @@ fn backend_failures_are_retried_on_the_cpu_and_counted() {
     assert_eq!(json["adapter"], "flaky test device");
 }
 
-/// A backend that factors on its "device" (the CPU reference of the
-/// factor kernels, `BlockFactors::of`) whose n-th factor call errs, panics,
-/// returns too few factor sets or NaN factors (by `modes[n]`).
+/// A backend that factors on its "device" and forms the cell compliance
+/// there (the CPU reference of the kernels, `BlockFactors::of` and
+/// `with_cells`) whose n-th factor call errs, panics, returns too few
+/// factor sets or NaN factors and cells (by `modes[n]`).
 struct FlakyFactors {
     modes: Vec<&'static str>,
     calls: AtomicUsize,
@@ -300,7 +301,8 @@ impl Assembler for FlakyFactors {
         assembly::Cpu.assemble_batch(basis, jobs)
     }
     fn device_stages(&self) -> &'static [&'static str] {
-        &[assembly::stage::ASSEMBLE, assembly::stage::FACTOR]
+        use assembly::stage;
+        &[stage::ASSEMBLE, stage::FACTOR, stage::COMPLIANCE]
     }
     fn factor_batch(
         &self,
@@ -309,7 +311,10 @@ impl Assembler for FlakyFactors {
     ) -> Result<Vec<BlockFactors>, AssemblyError> {
         let n = self.calls.fetch_add(1, Ordering::SeqCst);
         let f = assembly::Cpu.factor_batch(basis, jobs)?;
-        spoiled(self.modes.get(n), f, |f| f[1].z[3] = f64::NAN)
+        spoiled(self.modes.get(n), f, |f| {
+            f[1].z[3] = f64::NAN;
+            f[2].cells[5] = f64::NAN;
+        })
     }
 }
 
@@ -330,11 +335,12 @@ fn factor_failures_are_finished_on_the_cpu_and_counted() {
     let opts = options(&d.path().join("o"), Shard::ALL, Box::new(flaky), Some(4));
     let (s, ok) = staged_near_reference(&spec, &opts, 1e-9);
     assert_eq!((ok, s.designs_failed), (20, 0));
-    assert_eq!(s.device_stages, ["assemble", "factor"]);
-    // three whole batches, and the one design whose factors are NaN
+    assert_eq!(s.device_stages, ["assemble", "factor", "compliance"]);
+    // three whole batches, the design whose factors are NaN and the one
+    // whose cell compliance is
     assert_eq!(
         (s.batches_retried_on_cpu, s.designs_finished_on_cpu),
-        (4, 13)
+        (4, 14)
     );
     let reasons = s.retry_reasons.join("\n");
     for needle in [
@@ -342,16 +348,17 @@ fn factor_failures_are_finished_on_the_cpu_and_counted() {
         "of designs 8..=11: gpu backend panicked: shader validation failed",
         "of designs 12..=15: gpu backend returned 3 factor sets for 4 designs",
         "stage-2 factoring of design 17: gpu backend: its factors have the wrong shape or are not finite; factored on the CPU",
+        "stage-2 factoring of design 18: gpu backend",
     ] {
         assert!(reasons.contains(needle), "{needle:?} not in\n{reasons}");
     }
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(opts.out.join("summary.json")).unwrap())
             .unwrap();
-    assert_eq!(json["designs_finished_on_cpu"], 13);
+    assert_eq!(json["designs_finished_on_cpu"], 14);
     assert_eq!(
         json["device_stages"],
-        serde_json::json!(["assemble", "factor"])
+        serde_json::json!(["assemble", "factor", "compliance"])
     );
     for st in ["prepare", "assemble", "inflate", "solve"] {
         assert!(
@@ -455,18 +462,26 @@ fn gpu_and_cpu_sweeps_agree_in_every_column() {
             assert_eq!(json["batches_retried_on_cpu"], 0, "{json}");
             assert_eq!(json["designs_finished_on_cpu"], 0, "{json}");
             let stages = match backend {
-                "gpu" => serde_json::json!(["assemble", "factor"]),
+                "gpu" => serde_json::json!(["assemble", "factor", "compliance"]),
                 _ => serde_json::json!([]),
             };
             assert_eq!(json["device_stages"], stages, "{name}");
             // host seconds for every stage; device seconds for the device
             // stages, llvmpipe having timestamp queries
             let seconds = &json["stage_seconds"];
-            for st in ["prepare", "assemble", "inflate", "factor", "solve"] {
+            let stages = [
+                "prepare",
+                "assemble",
+                "inflate",
+                "factor",
+                "compliance",
+                "solve",
+            ];
+            for st in stages {
                 assert!(seconds[st]["host"].as_f64().unwrap() >= 0.0, "{json}");
                 let device = &seconds[st]["device"];
                 match (backend, st) {
-                    ("gpu", "assemble" | "factor") => {
+                    ("gpu", "assemble" | "factor" | "compliance") => {
                         assert!(device.as_f64().unwrap() > 0.0, "{json}")
                     }
                     _ => assert!(device.is_null(), "{json}"),

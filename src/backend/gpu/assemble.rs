@@ -265,7 +265,7 @@ impl Assembly {
         }
         ctx.queue.submit([enc.finish()]);
         let values: Vec<f64> = bytemuck::pod_collect_to_vec(&ctx.read_back(&b.staging, out_bytes)?);
-        ctx.add_device_seconds(timer.as_ref(), 2, 2);
+        ctx.add_device_seconds(timer.as_ref(), &[0, 0]);
         let per = out_per_design(n);
         Ok(jobs
             .iter()

@@ -22,8 +22,8 @@ pub(super) struct Context {
     failure: Arc<Mutex<Option<String>>>,
     /// Timestamps of the passes, where the adapter has them.
     pub(super) timer: Mutex<Option<Timer>>,
-    /// Device seconds so far: assembly passes, factor passes.
-    device_seconds: Mutex<[f64; 2]>,
+    /// Device seconds so far: assembly passes, factor passes, cells passes.
+    device_seconds: Mutex<[f64; 3]>,
     /// Most designs per chunk, below what the limits allow (tests).
     pub(super) max_chunk: usize,
 }
@@ -78,7 +78,7 @@ impl Context {
             limits,
             failure,
             timer: Mutex::new(timer),
-            device_seconds: Mutex::new([0.0; 2]),
+            device_seconds: Mutex::new([0.0; 3]),
             max_chunk: usize::MAX,
         })
     }
@@ -209,22 +209,22 @@ impl Context {
         }
     }
 
-    /// Add the device time of a finished submission's passes: the first
-    /// `assembly` of its `passes` to the assembly, the rest to factoring.
-    pub(super) fn add_device_seconds(&self, timer: Option<&Timer>, passes: u32, assembly: usize) {
-        if let Some(secs) = timer.and_then(|t| t.seconds(&self.device, passes)) {
+    /// Add the device time of a finished submission's passes, pass i to
+    /// stage `stages[i]` (0 assembly, 1 factoring, 2 cells).
+    pub(super) fn add_device_seconds(&self, timer: Option<&Timer>, stages: &[usize]) {
+        if let Some(secs) = timer.and_then(|t| t.seconds(&self.device, stages.len() as u32)) {
             let mut d = self
                 .device_seconds
                 .lock()
                 .unwrap_or_else(|p| p.into_inner());
-            for (i, s) in secs.iter().enumerate() {
-                d[usize::from(i >= assembly)] += s;
+            for (&st, s) in stages.iter().zip(&secs) {
+                d[st] += s;
             }
         }
     }
 
-    /// Device seconds so far (assembly, factoring), where measured.
-    pub(super) fn device_seconds(&self) -> Option<[f64; 2]> {
+    /// Device seconds so far (assembly, factoring, cells), where measured.
+    pub(super) fn device_seconds(&self) -> Option<[f64; 3]> {
         let timed = self
             .timer
             .lock()

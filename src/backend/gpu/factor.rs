@@ -5,10 +5,14 @@
 //! [`GpuAssembler::encode_assembly`], then `blocks`, `factor`, `forward` and
 //! `dots` over the products the assembly left on the device. What comes
 //! back is what a [`crate::solvers::contact::compliance::Compliance`] keeps
-//! ([`BlockFactors`]), never the matrices. Jobs are run in groups of equal
-//! harmonics and station count (one group in most sweeps), in job order.
+//! ([`BlockFactors`]), never the matrices; where the jobs have grids, the
+//! `cells` pass of [`super::compliance`] follows in the same submission and
+//! their cell compliance comes back too. Jobs are run in groups of equal
+//! harmonics, station count and theta cells (one group in most sweeps), in
+//! job order.
 
 use super::assemble::{Assembly, check_job};
+use super::compliance::{self, Cells, cell_count};
 use super::context::Context;
 use crate::backend::assembly::{AssemblyError, AssemblyJob, FactorJob};
 use crate::model::basis::BasisTables;
@@ -41,29 +45,32 @@ pub(crate) const LAYOUTS: &[(&str, usize, usize)] =
     &[("FParams", std::mem::size_of::<FParams>(), 4)];
 
 /// The shape of one design's factors: N terms, nk = K + 1 harmonics, ms
-/// stations.
+/// stations, and nt theta cells of its grid (0: no cell compliance).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Shape {
     n: usize,
     nk: usize,
     ms: usize,
+    nt: usize,
 }
 
 impl Shape {
-    /// f64 values per design of L, z and S (the [`BlockFactors`] layout).
-    fn per_design(self) -> [usize; 3] {
-        let Shape { n, nk, ms } = self;
+    /// f64 values per design of L, z, S and C (the [`BlockFactors`] layout).
+    fn per_design(self) -> [usize; 4] {
+        let Shape { n, nk, ms, nt } = self;
+        let np = cell_count(ms, nt);
         [
             nk * (3 * n) * (3 * n + 1) / 2,
             nk * 6 * n * ms,
             nk * 4 * ms * ms,
+            np * np,
         ]
     }
 
     /// Bytes per design of everything the chunk reads back (flags included).
     fn bytes_per_design(self) -> u64 {
-        let [l, z, s] = self.per_design();
-        ((l + z + s) * 8 + self.nk * 4) as u64
+        let values: usize = self.per_design().iter().sum();
+        (values * 8 + self.nk * 4) as u64
     }
 }
 
@@ -89,11 +96,13 @@ pub(crate) struct Factorer {
     forward: wgpu::ComputePipeline,
     dots: wgpu::ComputePipeline,
     buffers: Mutex<Option<Buffers>>,
+    /// The cell compliance's pass, recorded after `dots`.
+    cells: Cells,
 }
 
 fn make_buffers(ctx: &Context, designs: usize, shape: Shape) -> Buffers {
     use wgpu::BufferUsages as U;
-    let [l, z, s] = shape.per_design();
+    let [l, z, s, _] = shape.per_design();
     let out = U::STORAGE | U::COPY_SRC;
     Buffers {
         designs,
@@ -133,14 +142,18 @@ fn factor_capacity(bind: u64, buffer: u64, shape: Shape) -> usize {
 }
 
 /// Designs per device submission of the factor stage (assembly included)
-/// for N terms, nq nodes, K harmonics and ms stations on an adapter whose
-/// bindings may be `bind` bytes and buffers `buffer` bytes: what `gpu-info`
-/// reports.
-pub(super) fn chunk_designs([bind, buffer]: [u64; 2], [n, nq, harmonics, ms]: [usize; 4]) -> usize {
+/// for N terms, nq nodes, K harmonics, ms stations and nt theta cells on
+/// an adapter whose bindings may be `bind` bytes and buffers `buffer`
+/// bytes: what `gpu-info` reports.
+pub(super) fn chunk_designs(
+    [bind, buffer]: [u64; 2],
+    [n, nq, harmonics, ms, nt]: [usize; 5],
+) -> usize {
     let shape = Shape {
         n,
         nk: harmonics + 1,
         ms,
+        nt,
     };
     factor_capacity(bind, buffer, shape).min(super::assemble::capacity(bind, n, nq))
 }
@@ -163,12 +176,14 @@ impl Factorer {
             forward,
             dots,
             buffers: Mutex::new(None),
+            cells: Cells::new(ctx),
         }
     }
 
     /// Drop the buffers (after a failure: they may be its cause).
     pub(super) fn forget_buffers(&self) {
         *self.buffers.lock().unwrap_or_else(|p| p.into_inner()) = None;
+        self.cells.forget_buffers();
     }
 
     /// Every job assembled and factored, only the factors read back, in
@@ -203,6 +218,19 @@ impl Factorer {
                     ),
                 ));
             }
+            if let Some(g) = j.cells {
+                if g.ns() + 2 != j.load.ncols() / 2 || g.nt() == 0 {
+                    return Err(fail(
+                        format!("job {i}"),
+                        format!(
+                            "its grid of {} x {} cells does not fit its {} stations",
+                            g.ns(),
+                            g.nt(),
+                            j.load.ncols() / 2,
+                        ),
+                    ));
+                }
+            }
         }
         if jobs.is_empty() {
             return Ok(vec![]);
@@ -219,6 +247,7 @@ impl Factorer {
                 n,
                 nk: j.harmonics + 1,
                 ms: j.load.ncols() / 2,
+                nt: j.cells.map_or(0, |g| g.nt()),
             };
             match shapes.iter_mut().find(|g| g.0 == s) {
                 Some(g) => g.1.push(i),
@@ -247,8 +276,9 @@ impl Factorer {
             .collect())
     }
 
-    /// One chunk: assembly and the four factor dispatches in one
-    /// submission (timer slots 0-1 the assembly's, 2-5 the factoring's).
+    /// One chunk: assembly, the four factor dispatches and, with grids, the
+    /// cells passes in one submission (timer slots 0-1 the assembly's, 2-5
+    /// the factoring's, 6-7 the cells').
     fn run_chunk(
         &self,
         ctx: &Context,
@@ -273,7 +303,7 @@ impl Factorer {
             *fslot = Some(make_buffers(ctx, want, shape));
         }
         let b = fslot.as_ref().expect("buffers were just made");
-        let Shape { n, nk, ms } = shape;
+        let Shape { n, nk, ms, nt } = shape;
         let loads: Vec<f64> = jobs
             .iter()
             .flat_map(|j| j.load.col_iter().flat_map(|c| c.iter().copied()))
@@ -294,7 +324,7 @@ impl Factorer {
             &[&b.params, products, &b.load, &b.blk, &b.z, &b.sb, &b.bad],
         );
         let slots = jobs.len() * nk;
-        let [l, z, s] = shape.per_design();
+        let [l, z, s, c] = shape.per_design();
         let passes = [
             (&self.blocks, ctx.grid(jobs.len() * l)?),
             // one workgroup per block
@@ -315,16 +345,32 @@ impl Factorer {
             enc.copy_buffer_to_buffer(src, 0, &b.staging, at, bytes as u64);
             at += bytes as u64;
         }
+        let mut stages = vec![0, 0, 1, 1, 1, 1];
+        if nt > 0 {
+            let room = b.designs;
+            at += self.cells.encode(
+                ctx,
+                &mut enc,
+                &b.sb,
+                jobs,
+                [nk, ms, nt],
+                room,
+                (timer.as_ref(), 6),
+                (&b.staging, at),
+            )?;
+            stages.extend([2; compliance::PASSES]);
+        }
         if let Some(t) = timer.as_ref() {
-            t.resolve(&mut enc, 6);
+            t.resolve(&mut enc, stages.len() as u32);
         }
         ctx.queue.submit([enc.finish()]);
         let bytes = ctx.read_back(&b.staging, at)?;
-        ctx.add_device_seconds(timer.as_ref(), 6, 2);
+        ctx.add_device_seconds(timer.as_ref(), &stages);
         // each design's arrays straight from the bytes read back
         let (lb, rest) = bytes.split_at(d * l * 8);
         let (zb, rest) = rest.split_at(d * z * 8);
-        let (sbb, flags) = rest.split_at(d * s * 8);
+        let (sbb, rest) = rest.split_at(d * s * 8);
+        let (flags, cb) = rest.split_at(d * nk * 4);
         let bad: Vec<u32> = bytemuck::pod_collect_to_vec(flags);
         let part = |b: &[u8], per: usize, i: usize| -> Vec<f64> {
             bytemuck::pod_collect_to_vec(&b[i * per * 8..(i + 1) * per * 8])
@@ -335,6 +381,7 @@ impl Factorer {
                 z: part(zb, z, i),
                 s: part(sbb, s, i),
                 bad: bad[i * nk..(i + 1) * nk].iter().map(|&f| f != 0).collect(),
+                cells: part(cb, c, i),
             })
             .collect())
     }

@@ -15,11 +15,13 @@
 //!
 //! The children, each using only those before it: `timing` (timestamps),
 //! `adapter` (finding one), `context` (the opened device and what the
-//! kernels share), `assemble` and `factor` (the kernels' wrappers); this
+//! kernels share), `assemble`, `compliance` and `factor` (the kernels'
+//! wrappers; `factor` records `compliance`'s pass in its submission); this
 //! module puts them together as [`GpuAssembler`].
 
 mod adapter;
 pub mod assemble;
+mod compliance;
 mod context;
 mod factor;
 mod timing;
@@ -35,6 +37,9 @@ use assemble::Assembly;
 use context::Context;
 use factor::Factorer;
 use std::sync::Arc;
+
+/// The stages this backend runs on its device, in order.
+const DEVICE_STAGES: &[&str] = &[stage::ASSEMBLE, stage::FACTOR, stage::COMPLIANCE];
 
 /// The GPU backend: one device, its kernels and their reusable buffers.
 pub struct GpuAssembler {
@@ -116,12 +121,16 @@ impl Assembler for GpuAssembler {
     }
 
     fn device_stages(&self) -> &'static [&'static str] {
-        &[stage::ASSEMBLE, stage::FACTOR]
+        DEVICE_STAGES
     }
 
     fn device_seconds(&self) -> Vec<(&'static str, f64)> {
         match self.ctx.device_seconds() {
-            Some([a, f]) => vec![(stage::ASSEMBLE, a), (stage::FACTOR, f)],
+            Some([a, f, c]) => vec![
+                (stage::ASSEMBLE, a),
+                (stage::FACTOR, f),
+                (stage::COMPLIANCE, c),
+            ],
             None => vec![],
         }
     }
@@ -139,8 +148,9 @@ impl Assembler for GpuAssembler {
 }
 
 /// The model `gpu-info` sizes a submission for: the default N, nodes,
-/// harmonics and tread stations (the cells and the two observers).
-fn chunk_example() -> [usize; 4] {
+/// harmonics, tread stations (the cells and the two observers) and theta
+/// cells.
+fn chunk_example() -> [usize; 5] {
     use crate::model::tire::ModelOptions as M;
     let n = M::DEFAULT_N;
     [
@@ -148,24 +158,35 @@ fn chunk_example() -> [usize; 4] {
         M::default_quadrature(n),
         M::DEFAULT_K,
         M::DEFAULT_TREAD_S + 2,
+        M::DEFAULT_TREAD_THETA,
     ]
 }
 
 /// The text of `tiresweep gpu-info`: each adapter, its f64 support and
-/// limits, the designs per device submission, and which adapter the GPU
-/// backend would use.
+/// limits, the designs per device submission, which adapter the GPU
+/// backend would use, and what runs on the device and what on the host.
 pub fn adapters_report() -> String {
-    adapter::report(&|a| {
+    let mut out = adapter::report(&|a| {
         // the kernels use 64 invocations per workgroup and no workgroup
         // storage; the largest buffer sizes the chunks
         let bind = a.max_storage_buffer_binding_size.min(a.max_buffer_size);
         let model = chunk_example();
-        let [n, nq, k, ms] = model;
+        let [n, nq, k, ms, nt] = model;
         format!(
-            "  designs per submission        {} (N = {n}, {nq} nodes, K = {k}, {ms} stations)\n",
-            factor::chunk_designs([bind, a.max_buffer_size], model)
+            "  designs per submission        {} (N = {n}, {nq} nodes, K = {k}, {ms} stations, {} cells)\n",
+            factor::chunk_designs([bind, a.max_buffer_size], model),
+            (ms - 2) * nt
         )
-    })
+    });
+    out.push_str(&format!(
+        "on the device (the linear kinematics): {}: both assemblies, the harmonic blocks \
+         factored, and the compliance over the cells of each design's first contact grid \
+         (unilateral contact)\n\
+         on the host: geometry, the inflation solve, the compliance over the seed's rectangles \
+         and any widened grid, contact, the report, the nonlinear kinematics and model B\n",
+        DEVICE_STAGES.join(", ")
+    ));
+    out
 }
 
 #[cfg(test)]
@@ -186,6 +207,12 @@ mod tests {
             super::factor::SOURCE,
             &["blocks", "factor", "forward", "dots"],
             super::factor::LAYOUTS,
+        ),
+        (
+            "compliance.wgsl",
+            super::compliance::SOURCE,
+            &["sums", "cells"],
+            super::compliance::LAYOUTS,
         ),
     ];
 

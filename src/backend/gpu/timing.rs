@@ -5,7 +5,7 @@
 
 use std::sync::{Arc, Mutex};
 
-/// Most passes timed in one submission (assembly 2, factoring 4).
+/// Most passes timed in one submission (assembly 2, factoring 4, cells 2).
 const MAX_PASSES: u32 = 8;
 
 /// A query set with a begin and an end slot per pass, and the buffers its

@@ -103,12 +103,15 @@ pub fn load_matrix(n: usize, stations: &[MidlinePoint], half_length: f64) -> Mat
 /// `z`: `L_k^-1 [alpha beta]`, 3N x 2ms column-major per slot (k = 0: rows
 /// 0..2N of the first ms columns); `s`: `z_k^T z_k`, 2ms x 2ms row-major
 /// per slot (k = 0: its alpha-alpha block); `bad`: a pivot was not > 0
-/// (that slot's values are then meaningless).
+/// (that slot's values are then meaningless); `cells`: where it was asked
+/// for, the compliance over the cells of one grid ([`Compliance::cells`],
+/// np x np for np cells, symmetric), else empty.
 pub struct BlockFactors {
     pub l: Vec<f64>,
     pub z: Vec<f64>,
     pub s: Vec<f64>,
     pub bad: Vec<bool>,
+    pub cells: Vec<f64>,
 }
 
 impl BlockFactors {
@@ -124,6 +127,7 @@ impl BlockFactors {
             z: vec![0.0; nk * per_z],
             s: vec![0.0; nk * per_s],
             bad: vec![false; nk],
+            cells: vec![],
         };
         for k in 0..nk {
             // k = 0: the (u, w) rows and the alpha columns only
@@ -157,16 +161,48 @@ impl BlockFactors {
         f
     }
 
+    /// These factors with the compliance over the cells of `ns` s-stations
+    /// (1..=ns) and `nt` angles `dtheta` apart ([`Compliance::cells`] of
+    /// the compliance made of them; zeros where a pivot is flagged): the
+    /// CPU reference of a device that forms it where it factored.
+    pub fn with_cells(
+        mut self,
+        n: usize,
+        harmonics: usize,
+        load: &Mat<f64>,
+        [ns, nt]: [usize; 2],
+        dtheta: f64,
+    ) -> BlockFactors {
+        let np = ns * nt;
+        self.cells = match Compliance::from_factors(n, harmonics, load.clone(), &self) {
+            Ok(c) => {
+                let m = c.cells(ns, nt, dtheta);
+                (0..np).flat_map(|j| col(&m, j).to_vec()).collect()
+            }
+            Err(_) => vec![0.0; np * np],
+        };
+        self
+    }
+
     /// Whether these are factors a compliance can be made of (or refused
-    /// by, a pivot being flagged): the sizes of N terms, K harmonics and ms
-    /// stations, and, when no pivot is flagged, every value finite.
-    pub fn usable(&self, n: usize, harmonics: usize, ms: usize) -> bool {
+    /// by, a pivot being flagged): the sizes of N terms, K harmonics, ms
+    /// stations and np cells (0: none asked for), and, when no pivot is
+    /// flagged, every value finite.
+    pub fn usable(&self, n: usize, harmonics: usize, ms: usize, np: usize) -> bool {
         let finite = || {
-            [&self.l, &self.z, &self.s]
+            [&self.l, &self.z, &self.s, &self.cells]
                 .iter()
                 .all(|v| v.iter().all(|x| x.is_finite()))
         };
-        self.shaped(n, harmonics, ms) && (self.bad.iter().any(|&b| b) || finite())
+        self.shaped(n, harmonics, ms)
+            && self.cells.len() == np * np
+            && (self.bad.iter().any(|&b| b) || finite())
+    }
+
+    /// The cell compliance as a matrix (np x np), if there is one.
+    pub fn cell_matrix(&self) -> Option<Mat<f64>> {
+        let np = self.cells.len().isqrt();
+        (np > 0).then(|| Mat::from_fn(np, np, |i, j| self.cells[j * np + i]))
     }
 
     /// Whether the slots have the sizes of N terms, K harmonics and ms stations.
@@ -638,6 +674,7 @@ mod tests {
             z: vec![0.5; nk * 6 * n * ms],
             s: vec![0.5; nk * 4 * ms * ms],
             bad: vec![false; nk],
+            cells: vec![0.5; 4],
         }
     }
 
@@ -645,22 +682,39 @@ mod tests {
     /// non-finite values only when a pivot flag says why.
     #[test]
     fn factors_of_another_shape_or_not_finite_are_not_usable() {
-        assert!(sized().usable(2, 1, 1));
-        assert!(!sized().usable(3, 1, 1) && !sized().usable(2, 2, 1) && !sized().usable(2, 1, 2));
-        for slot in 0..4 {
+        assert!(sized().usable(2, 1, 1, 2));
+        assert!(
+            !sized().usable(3, 1, 1, 2)
+                && !sized().usable(2, 2, 1, 2)
+                && !sized().usable(2, 1, 2, 2)
+                && !sized().usable(2, 1, 1, 1)
+                && !sized().usable(2, 1, 1, 0)
+        );
+        for slot in 0..5 {
             let mut f = sized();
             match slot {
                 0 => _ = f.l.pop(),
                 1 => _ = f.z.pop(),
                 2 => _ = f.s.pop(),
+                3 => _ = f.cells.pop(),
                 _ => _ = f.bad.pop(),
             }
-            assert!(!f.usable(2, 1, 1), "slot {slot} one short");
+            assert!(!f.usable(2, 1, 1, 2), "slot {slot} one short");
         }
-        let mut f = sized();
-        f.s[3] = f64::NAN;
-        assert!(!f.usable(2, 1, 1));
-        f.bad[1] = true;
-        assert!(f.usable(2, 1, 1), "a flagged pivot explains the NaN");
+        for slot in 0..2 {
+            let mut f = sized();
+            match slot {
+                0 => f.s[3] = f64::NAN,
+                _ => f.cells[3] = f64::INFINITY,
+            }
+            assert!(!f.usable(2, 1, 1, 2));
+            f.bad[1] = true;
+            assert!(f.usable(2, 1, 1, 2), "a flagged pivot explains the NaN");
+        }
+        let c = sized().cell_matrix().unwrap();
+        assert_eq!((c.nrows(), c.ncols()), (2, 2));
+        let mut none = sized();
+        none.cells.clear();
+        assert!(none.cell_matrix().is_none() && none.usable(2, 1, 1, 0));
     }
 }

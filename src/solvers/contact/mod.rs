@@ -255,12 +255,24 @@ impl Drop for System {
 
 impl System {
     pub fn new(comp: &Compliance, surf: &TreadSurface, grid: Grid) -> System {
+        let c = cell_compliance(comp, &grid);
+        System::with_cells(comp, surf, grid, c)
+    }
+
+    /// The system of a grid whose cell compliance `c` (i-major, what
+    /// [`Compliance::cells`] gives) was formed elsewhere: by a device, from
+    /// the same s-blocks.
+    pub fn with_cells(comp: &Compliance, surf: &TreadSurface, grid: Grid, c: Mat<f64>) -> System {
         let (ns, nt) = (grid.ns(), grid.nt());
+        assert_eq!(
+            (c.nrows(), c.ncols()),
+            (ns * nt, ns * nt),
+            "cell compliance shape"
+        );
         let cells: Vec<(usize, usize)> = (1..=ns)
             .flat_map(|i| (1..=nt).map(move |j| (i, j)))
             .collect();
         let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
-        let c = cell_compliance(comp, &grid);
         let springs: Vec<f64> = cells
             .iter()
             .map(|&(i, j)| grid.spring(surf, i, j))

@@ -59,6 +59,77 @@ impl Tread {
             ds,
         })
     }
+
+    /// The unilateral grid of the first contact solve of a load case, as
+    /// [`LoadSolver::at_deflection`] or [`LoadSolver::at_load`] will size it
+    /// (to the bit: a device can form its compliance ahead); None where that
+    /// solve is not on such a grid (the seed's rectangle, a deflection out
+    /// of range).
+    pub fn first_grid(&self, design: &Design, start: Start) -> Option<Grid> {
+        if design.tire.model.contact != ContactMode::Unilateral {
+            return None;
+        }
+        let r0 = self.surface.r0;
+        let h_max = max_deflection(design, r0);
+        let h = match start {
+            Start::Deflection(h) => h,
+            Start::Load => LOAD_START * h_max,
+        };
+        if !(h >= 1e-6 * r0 && h <= h_max) {
+            return None;
+        }
+        let theta = theta_rigid(r0, grid_deflection(r0, h), FIRST_REACH);
+        Some(grid_of(design, self.stations.clone(), self.ds, theta))
+    }
+}
+
+/// How a load case starts its first contact solve ([`Tread::first_grid`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start {
+    /// At this deflection.
+    Deflection(f64),
+    /// At a load: from [`LOAD_START`] of the largest deflection.
+    Load,
+}
+
+/// A load-controlled solve's first deflection, a share of the largest:
+/// tires work at 10-35 % of it, and from there one power-law step usually
+/// lands within the 0.1 % of its first phase.
+const LOAD_START: f64 = 0.25;
+
+/// The first unilateral grid reaches where the rigid plane would cut the
+/// tread at this many times the deflection (each widening 1.5x more).
+const FIRST_REACH: f64 = 1.25;
+
+/// The unilateral grid over `[0, theta_max]` of a design's tread stations.
+fn grid_of(design: &Design, stations: Vec<TreadStation>, ds: f64, theta_max: f64) -> Grid {
+    let m = &design.tire.model;
+    Grid::with_theta(stations, ds, m.tread_cells_theta, theta_max, m.harmonics)
+}
+
+/// Half-angle where the rigid plane raised by `h` cuts a tread surface of
+/// radius `r0` at a depth `factor h`.
+fn theta_rigid(r0: f64, h: f64, factor: f64) -> f64 {
+    ((r0 - factor * h) / r0).clamp(-1.0, 1.0).acos()
+}
+
+/// The deflection that sizes the unilateral grid: h rounded up on a
+/// ladder of ratio 2^(1/4) from R0/1000. Between rungs the grid is fixed,
+/// so the discrete potential is a smooth function of h there and
+/// F = dPi*/dH holds to round-off (A9.4); across a rung the results move
+/// by the grid's discretisation error only.
+fn grid_deflection(r0: f64, h: f64) -> f64 {
+    let base = 1e-3 * r0;
+    let step = 0.25 * std::f64::consts::LN_2;
+    base * (((h / base).ln() / step).ceil() * step).exp()
+}
+
+/// The largest deflection solved: half the section height (tread surface
+/// of radius `r0` to bead). Tires work at 10-35 % of it; a linear shell is
+/// meaningless near bottoming out.
+fn max_deflection(design: &Design, r0: f64) -> f64 {
+    let bead = design.midline.point(design.midline.half_length).rho;
+    0.5 * (r0 - bead)
 }
 
 /// Contact systems kept per design (one grid is ~300 kB).
@@ -100,17 +171,20 @@ impl<'a> LoadSolver<'a> {
             &tread.points,
             design.midline.half_length,
         );
-        Self::with_compliance(design, inflation, tread, compliance)
+        Self::with_compliance(design, inflation, tread, compliance, None)
     }
 
     /// From the inflated state, its [`Tread`] and the compliance of its
     /// stations however it was computed (from the matrices, or by a device
-    /// that factored the blocks where it assembled them).
+    /// that factored the blocks where it assembled them), and optionally a
+    /// grid with its cell compliance formed there too ([`Tread::first_grid`]):
+    /// the first contact solve on that grid uses it.
     pub(crate) fn with_compliance(
         design: &'a Design,
         inflation: Inflation,
         tread: Tread,
         compliance: Result<Compliance, ModelError>,
+        first: Option<(Grid, faer::Mat<f64>)>,
     ) -> Result<LoadSolver<'a>, ModelError> {
         let compliance = compliance.map_err(|e| unstable(e, design, &inflation))?;
         let inflated = InflationFigures::new(design, &inflation)?;
@@ -120,6 +194,14 @@ impl<'a> LoadSolver<'a> {
             ds,
             ..
         } = tread;
+        let systems = first
+            .map(|(grid, c)| {
+                let key = grid.theta.last().expect("a grid has its ends").to_bits();
+                let sys = contact::System::with_cells(&compliance, &surface, grid, c);
+                (key, std::sync::Arc::new(sys))
+            })
+            .into_iter()
+            .collect();
         Ok(LoadSolver {
             inflated,
             design,
@@ -128,7 +210,7 @@ impl<'a> LoadSolver<'a> {
             compliance,
             stations,
             ds,
-            systems: std::sync::Mutex::new(vec![]),
+            systems: std::sync::Mutex::new(systems),
         })
     }
 
@@ -163,43 +245,25 @@ impl<'a> LoadSolver<'a> {
     }
 
     pub(crate) fn grid(&self, theta_max: f64) -> Grid {
-        Grid::with_theta(
-            self.stations.clone(),
-            self.ds,
-            self.design.tire.model.tread_cells_theta,
-            theta_max,
-            self.design.tire.model.harmonics,
-        )
+        grid_of(self.design, self.stations.clone(), self.ds, theta_max)
     }
 
     /// Half-angle where the rigid plane raised by `h` cuts the tread surface
     /// at a depth `factor h`.
     pub(crate) fn theta_rigid(&self, h: f64, factor: f64) -> f64 {
-        let r0 = self.surface.r0;
-        ((r0 - factor * h) / r0).clamp(-1.0, 1.0).acos()
+        theta_rigid(self.surface.r0, h, factor)
     }
 
-    /// The deflection that sizes the unilateral grid: h rounded up on a
-    /// ladder of ratio 2^(1/4) from R0/1000. Between rungs the grid is fixed,
-    /// so the discrete potential is a smooth function of h there and
-    /// F = dPi*/dH holds to round-off (A9.4); across a rung the results move
-    /// by the grid's discretisation error only.
+    /// The deflection that sizes the unilateral grid ([`grid_deflection`]).
     pub(crate) fn grid_deflection(&self, h: f64) -> f64 {
-        let base = 1e-3 * self.surface.r0;
-        let step = 0.25 * std::f64::consts::LN_2;
-        base * (((h / base).ln() / step).ceil() * step).exp()
+        grid_deflection(self.surface.r0, h)
     }
 
     /// The largest deflection solved: half the section height (tread surface
     /// to bead). Tires work at 10-35 % of it; a linear shell is meaningless
     /// near bottoming out.
     pub fn max_deflection(&self) -> f64 {
-        let bead = self
-            .design
-            .midline
-            .point(self.design.midline.half_length)
-            .rho;
-        0.5 * (self.surface.r0 - bead)
+        max_deflection(self.design, self.surface.r0)
     }
 
     /// The smallest deflection solved: 1e-6 of the tread radius. Below it
@@ -239,7 +303,7 @@ impl<'a> LoadSolver<'a> {
             ContactMode::Unilateral => {
                 // the patch stays near the rigid intersection; widen the grid
                 // if contact reaches its edge
-                let mut factor = 1.25;
+                let mut factor = FIRST_REACH;
                 for _ in 0..6 {
                     let c = self.contact_on(self.theta_rigid(hg, factor), h, Mode::Unilateral)?;
                     let nt = c.grid.nt();
@@ -325,10 +389,7 @@ impl<'a> LoadSolver<'a> {
             )));
         }
         let h_max = self.max_deflection();
-        // first guess a quarter of the largest deflection: tires work at
-        // 10-35 % of it, and from there one power-law step (below) usually
-        // lands within the 0.1 % of phase 0
-        let mut h = 0.25 * h_max;
+        let mut h = LOAD_START * h_max;
         let mut c = self.at_deflection(h)?;
         for phase in 0..2 {
             // phase 0: rung grids to 0.1 %; phase 1: one grid, sized from
@@ -439,4 +500,72 @@ fn unstable(e: ModelError, design: &Design, inflation: &Inflation) -> ModelError
          instability; with plies.angle_law = \"{law}\" at plies.crown_angle = {deg} deg: raise \
          plies.crown_angle{or} (model.prestress = false drops the term)"
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::tire::Tire;
+
+    /// A grid and cell compliance formed ahead ([`Tread::first_grid`], as a
+    /// device does) are the ones the first contact solve uses, at a
+    /// deflection and at a load's first deflection: given exactly they give
+    /// the solver's own result to the bit, and given changed they change it
+    /// (so the grid is the very one the solve would build).
+    #[test]
+    fn a_first_grid_formed_ahead_is_the_one_solved_on() {
+        let t = Tire::load("cooper-8.00-14").unwrap();
+        let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+        let design = Design::new(&t, &basis).unwrap();
+        let inflation = inflate(&design, &basis).unwrap();
+        let m = energy::assemble(
+            &basis,
+            &design.nodes,
+            &stage2_terms(&design, &inflation),
+            energy::Scope::All,
+        );
+        let own = LoadSolver::with_matrices(&design, inflation.clone(), &m).unwrap();
+        let h = 0.0254;
+        for (start, at) in [
+            (Start::Deflection(h), h),
+            (Start::Load, LOAD_START * own.max_deflection()),
+        ] {
+            let expected = own.at_deflection(at).unwrap();
+            let ahead = |scale: f64| {
+                let tread = Tread::new(&design, &inflation).unwrap();
+                let grid = tread.first_grid(&design, start).unwrap();
+                let k = design.tire.model.harmonics;
+                let half = design.midline.half_length;
+                let comp = Compliance::new(&m, k, &tread.points, half).unwrap();
+                let c0 = comp.cells(grid.ns(), grid.nt(), grid.dtheta);
+                let c = faer::Mat::from_fn(c0.nrows(), c0.ncols(), |i, j| scale * c0[(i, j)]);
+                let comp = Compliance::new(&m, k, &tread.points, half);
+                let s = LoadSolver::with_compliance(
+                    &design,
+                    inflation.clone(),
+                    tread,
+                    comp,
+                    Some((grid, c)),
+                )
+                .unwrap();
+                s.at_deflection(at).unwrap()
+            };
+            let same = ahead(1.0);
+            assert_eq!(same.load.to_bits(), expected.load.to_bits(), "{start:?}");
+            assert_eq!(same.forces.len(), expected.forces.len());
+            let stiffer = ahead(0.9);
+            assert!(stiffer.load > expected.load * 1.001, "{start:?}");
+        }
+        // the seed's rectangle has no such grid, nor a deflection past half
+        // the section height
+        let tread = Tread::new(&design, &inflation).unwrap();
+        assert!(
+            tread
+                .first_grid(&design, Start::Deflection(1.01 * own.max_deflection()))
+                .is_none()
+        );
+        let mut seed = design.clone();
+        seed.tire.model.contact = ContactMode::Seed;
+        assert!(tread.first_grid(&seed, Start::Deflection(h)).is_none());
+    }
 }

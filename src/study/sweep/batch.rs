@@ -51,6 +51,8 @@ pub struct Stage<T> {
     pub on_cpu: Vec<bool>,
     /// Designs whose blocks were factored on the device.
     pub factored_on_device: usize,
+    /// Designs whose first grid's cell compliance was formed on the device.
+    pub cells_on_device: usize,
     pub times: StageTimes,
 }
 
@@ -94,6 +96,7 @@ impl<T> Stage<T> {
             retries: self.retries,
             on_cpu: self.on_cpu,
             factored_on_device: self.factored_on_device,
+            cells_on_device: self.cells_on_device,
             times: self.times,
         }
     }

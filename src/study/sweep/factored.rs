@@ -1,15 +1,19 @@
 //! Stage 2 on a backend that factors on its device
 //! ([`crate::backend::assembly::stage::FACTOR`]): the linear designs'
 //! harmonic blocks assembled and factored there, only the factors coming
-//! back, and the compliance made of them (docs/model.md §8.3).
+//! back, and the compliance made of them (docs/model.md §8.3); on a backend
+//! that also forms the compliance over the cells
+//! ([`crate::backend::assembly::stage::COMPLIANCE`]), that of each
+//! unilateral design's first contact grid too.
 
 use super::batch::{InflatedDesign, Stage, backend_items, by_basis, contained, per_design};
 use super::evaluate::Outcome;
-use crate::backend::assembly::{Assembler, AssemblyJob, FactorJob};
+use crate::backend::assembly::{Assembler, AssemblyJob, FactorJob, stage};
 use crate::model::design::ModelError;
 use crate::model::energy::{HarmonicMatrices, Scope};
+use crate::solvers::contact::Grid;
 use crate::solvers::contact::compliance::{BlockFactors, Compliance, load_matrix};
-use crate::solvers::loading::{self, Tread};
+use crate::solvers::loading::{self, Start, Tread};
 use rayon::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
@@ -24,45 +28,61 @@ pub enum Stiffness {
 }
 
 /// A linear design's factors from the device, with the tread and load
-/// vectors they were computed for.
+/// vectors they were computed for, and the grid of the cell compliance
+/// formed there ([`BlockFactors::cells`]), if one was.
 pub struct Factored {
     pub tread: Tread,
     pub load: faer::Mat<f64>,
     pub factors: BlockFactors,
+    pub first: Option<Grid>,
 }
+
+/// A grid with its cell compliance.
+pub type GridCells = (Grid, faer::Mat<f64>);
 
 impl Factored {
     /// The compliance of the factors (or the error of a block that was not
     /// positive definite). Made in stage 2, per design, where its lane
     /// buffers are recycled: made for a whole batch at once, fresh memory
     /// for every design cost the host more than the factoring it saved.
-    pub fn compliance(self, n: usize, harmonics: usize) -> (Tread, Result<Compliance, ModelError>) {
+    pub fn compliance(
+        self,
+        n: usize,
+        harmonics: usize,
+    ) -> (Tread, Result<Compliance, ModelError>, Option<GridCells>) {
         let Factored {
             tread,
             load,
             factors,
+            first,
         } = self;
         let c = Compliance::from_factors(n, harmonics, load, &factors);
-        (tread, c)
+        let cells = first.zip(factors.cell_matrix());
+        (tread, c, cells)
     }
 }
 
-/// A linear design's tread and the `[alpha beta]` load vectors of its
-/// stations, what the device factors for.
-type TreadLoads = (Tread, faer::Mat<f64>);
+/// A linear design's tread, the `[alpha beta]` load vectors of its
+/// stations and the grid of its first contact solve: what the device
+/// factors for.
+type TreadLoads = (Tread, faer::Mat<f64>, Option<Grid>);
 
 /// The linear designs of a batch assembled and factored on the device:
 /// each one's [`Tread`] first (CPU), then one device call per basis table
 /// with the stations' load vectors; only the factors come back. A failed
 /// call (an error, a panic, factors of the wrong shape or not finite) leaves
 /// its designs to be assembled as any other, their blocks factored on the
-/// CPU, counted in [`Stage::on_cpu`].
+/// CPU, counted in [`Stage::on_cpu`]. `start` is how the sweep's first load
+/// case starts ([`Tread::first_grid`]: the grid whose cell compliance a
+/// backend with [`stage::COMPLIANCE`] forms).
 pub(crate) fn factor_on_device(
     asm: &dyn Assembler,
     pool: &rayon::ThreadPool,
     s: Stage<InflatedDesign>,
+    start: Option<Start>,
 ) -> Stage<(InflatedDesign, Option<Stiffness>)> {
     let t0 = Instant::now();
+    let start = start.filter(|_| asm.device_stages().contains(&stage::COMPLIANCE));
     // the tread and its load vectors, where the compliance is formed: the
     // same steps and messages as LoadSolver::with_matrices
     let mut s = pool.install(|| {
@@ -77,7 +97,8 @@ pub(crate) fn factor_on_device(
                 &tread.points,
                 design.midline.half_length,
             );
-            Ok((d, Some((tread, load))))
+            let first = start.and_then(|st| tread.first_grid(design, st));
+            Ok((d, Some((tread, load, first))))
         })
     });
     let groups = by_basis(&s.items, |(d, t)| t.as_ref().map(|_| &d.prepared.basis));
@@ -88,6 +109,7 @@ pub(crate) fn factor_on_device(
             .map(|&i| {
                 let (d, t) = s.items[i].as_ref().expect("ok items only");
                 let design = &d.prepared.design;
+                let (_, load, first) = t.as_ref().expect("a linear design");
                 FactorJob {
                     assembly: AssemblyJob {
                         nodes: &design.nodes,
@@ -95,7 +117,8 @@ pub(crate) fn factor_on_device(
                         scope: Scope::All,
                     },
                     harmonics: design.tire.model.harmonics,
-                    load: &t.as_ref().expect("a linear design").1,
+                    load,
+                    cells: first.as_ref(),
                 }
             })
             .collect();
@@ -106,7 +129,7 @@ pub(crate) fn factor_on_device(
                 // a design whose factors are unusable alone goes to the CPU
                 let name = asm.kind().name();
                 for (&i, (f, j)) in members.iter().zip(got.into_iter().zip(&jobs)) {
-                    if f.usable(basis.terms, j.harmonics, j.load.ncols() / 2) {
+                    if f.usable(basis.terms, j.harmonics, j.load.ncols() / 2, j.cell_count()) {
                         factors[i] = Some(f);
                     } else {
                         s.retries.push(format!(
@@ -133,10 +156,13 @@ pub(crate) fn factor_on_device(
             .map(|(it, f)| contained("loading", || factored(it, f)))
             .collect()
     });
-    s.factored_on_device += items
-        .iter()
-        .filter(|it| matches!(it, Ok((_, Some(_)))))
-        .count();
+    let factored = |it: &&Outcome<(InflatedDesign, Option<Stiffness>)>| match it {
+        Ok((_, Some(Stiffness::Factored(f)))) => Some(f.first.is_some()),
+        _ => None,
+    };
+    let done: Vec<bool> = items.iter().filter_map(|it| factored(&it)).collect();
+    s.factored_on_device += done.len();
+    s.cells_on_device += done.iter().filter(|&&c| c).count();
     s.times.factor += t0.elapsed().as_secs_f64();
     s.with(items)
 }
@@ -149,11 +175,14 @@ fn factored(
 ) -> Outcome<(InflatedDesign, Option<Stiffness>)> {
     let (d, tread) = it?;
     let done = match (tread, f) {
-        (Some((tread, load)), Some(factors)) => Some(Stiffness::Factored(Box::new(Factored {
-            tread,
-            load,
-            factors,
-        }))),
+        (Some((tread, load, first)), Some(factors)) => {
+            Some(Stiffness::Factored(Box::new(Factored {
+                tread,
+                load,
+                factors,
+                first,
+            })))
+        }
         _ => None,
     };
     Ok((d, done))

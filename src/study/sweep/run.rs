@@ -352,7 +352,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     let pipeline = Pipeline::new(spec, &space, &cache, asm, &pool, &tick);
     let mut retry_reasons = vec![];
     let mut retried = 0;
-    let (mut on_cpu, mut factored, mut times) = (0, 0, StageTimes::default());
+    let (mut on_cpu, mut factored, mut cells, mut times) = (0, 0, 0, StageTimes::default());
     let mut kept = in_shard - todo.len();
     pipeline.run(todo.chunks(batch), |solved| {
         for r in pipeline.rows(&solved, columns.len()) {
@@ -362,6 +362,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         kept += solved.len();
         on_cpu += solved.finished_on_cpu();
         factored += solved.factored_on_device;
+        cells += solved.cells_on_device;
         times += solved.times;
         if !solved.retries.is_empty() {
             retried += 1;
@@ -386,6 +387,11 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         &spec.table_constraints(),
     )?;
     let elapsed = start.elapsed().as_secs_f64();
+    let ran = |st: &str| match st {
+        stage::FACTOR => factored > 0,
+        stage::COMPLIANCE => cells > 0,
+        _ => true,
+    };
     finish(
         spec,
         &dir,
@@ -405,12 +411,13 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
             adapter: asm.device(),
             batches_retried_on_cpu: retried,
             retry_reasons,
-            // the factor stage ran only if some design was factored there
+            // the factor and compliance stages ran only if some design was
+            // factored (its cells formed) there
             device_stages: asm
                 .device_stages()
                 .iter()
                 .copied()
-                .filter(|&st| st != stage::FACTOR || factored > 0)
+                .filter(|&st| ran(st))
                 .collect(),
             designs_finished_on_cpu: on_cpu,
             // a stage that did not run on the device has no device time
@@ -418,7 +425,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
                 &times,
                 &asm.device_seconds()
                     .into_iter()
-                    .filter(|d| d.0 != stage::FACTOR || factored > 0)
+                    .filter(|d| ran(d.0))
                     .collect::<Vec<_>>(),
             ),
             batch_size: batch,
@@ -439,6 +446,8 @@ fn stage_seconds(
         ("assemble", t.assemble),
         ("inflate", t.inflate),
         (stage::FACTOR, t.factor),
+        // recorded into the factor stage's submission: its host work is there
+        (stage::COMPLIANCE, 0.0),
         ("solve", t.solve),
     ]
     .into_iter()

@@ -26,7 +26,7 @@ use super::batch::{backend_items, by_basis, contained, per_design};
 use super::evaluate::{Cache, DesignError, Outcome, design_outputs};
 use super::factored::{Stiffness, factor_on_device};
 use super::space::Space;
-use super::spec::SweepSpec;
+use super::spec::{LoadCase, SweepSpec};
 use super::table;
 use crate::backend::Kind;
 use crate::backend::assembly::{self, Assembler, AssemblyJob, stage};
@@ -36,7 +36,7 @@ use crate::model::energy::{HarmonicMatrices, Scope};
 use crate::model::error::Result;
 use crate::model::tire::{Kinematics, Tire};
 use crate::solvers::inflation;
-use crate::solvers::loading::{self, LoadSolver};
+use crate::solvers::loading::{self, LoadSolver, Start};
 use crate::solvers::nonlinear::{self, NonlinearSolver, ShellModel};
 use rayon::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -76,6 +76,7 @@ pub fn prepare(spec: &SweepSpec, space: &Space, cache: &Cache, ids: &[usize]) ->
         values,
         on_cpu: vec![false; ids.len()],
         factored_on_device: 0,
+        cells_on_device: 0,
         items,
         retries: vec![],
         times: StageTimes {
@@ -255,9 +256,14 @@ pub(crate) fn assemble_stage2(
     asm: &dyn Assembler,
     pool: &rayon::ThreadPool,
     s: InflatedBatch,
+    spec: &SweepSpec,
 ) -> Stage2Batch {
     let s = if asm.device_stages().contains(&stage::FACTOR) {
-        factor_on_device(asm, pool, s)
+        let start = spec.loads.first().map(|c| match *c {
+            LoadCase::Deflection(h) => Start::Deflection(h),
+            LoadCase::Load(_) => Start::Load,
+        });
+        factor_on_device(asm, pool, s, start)
     } else {
         let mut s = s;
         let items = std::mem::take(&mut s.items);
@@ -316,8 +322,8 @@ pub(crate) fn solve_stage2(
             }
             (None, Stiffness::Factored(f)) => {
                 let m = &design.tire.model;
-                let (tread, compliance) = f.compliance(m.meridional_terms, m.harmonics);
-                LoadSolver::with_compliance(design, inflation, tread, compliance)
+                let (tread, compliance, first) = f.compliance(m.meridional_terms, m.harmonics);
+                LoadSolver::with_compliance(design, inflation, tread, compliance, first)
                     .map(ShellModel::Linear)
             }
             (Some(nl), Stiffness::Matrices(m)) => {
@@ -399,7 +405,7 @@ impl<'a> Pipeline<'a> {
             .install(|| prepare(self.spec, self.space, self.cache, ids));
         let a1 = assemble_stage1(self.assembler, self.pool, p);
         let inf = self.pool.install(|| solve_stage1(a1));
-        assemble_stage2(self.assembler, self.pool, inf)
+        assemble_stage2(self.assembler, self.pool, inf, self.spec)
     }
 
     /// The results.csv lines of a solved batch ([`rows`], in the pool).
@@ -459,6 +465,7 @@ mod tests {
             values: items.iter().map(|_| vec![]).collect(),
             on_cpu: vec![false; items.len()],
             factored_on_device: 0,
+            cells_on_device: 0,
             items,
             retries: vec![],
             times: StageTimes::default(),

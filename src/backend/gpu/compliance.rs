@@ -1,0 +1,178 @@
+//! Wrapper of `shaders/compliance.wgsl`: the compliance over the cells of
+//! each design's first contact grid, formed from the s-blocks the factor
+//! stage left on the device (docs/model.md §8.3), its two passes recorded
+//! into the factor stage's submission ([`super::factor`]) and C copied into
+//! its read-back.
+
+use super::context::Context;
+use super::timing::Timer;
+use crate::backend::assembly::FactorJob;
+use crate::model::basis::harmonic_trig;
+use bytemuck::{Pod, Zeroable};
+use std::sync::Mutex;
+
+/// The shader source.
+pub(crate) const SOURCE: &str = include_str!("../../../shaders/compliance.wgsl");
+
+/// `CParams` of the shader (uniform, 16 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct CParams {
+    designs: u32,
+    nk: u32,
+    ms: u32,
+    nt: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<CParams>() == 16);
+
+/// The structs uploaded to the shader (checked against it by a test).
+#[cfg(test)]
+pub(crate) const LAYOUTS: &[(&str, usize, usize)] =
+    &[("CParams", std::mem::size_of::<CParams>(), 4)];
+
+/// The cells of one grid of `ms - 2` s-cells by `nt` theta cells.
+pub(super) fn cell_count(ms: usize, nt: usize) -> usize {
+    ms.saturating_sub(2) * nt
+}
+
+/// Buffers for a chunk of `designs` designs with `nk` harmonics, `ms`
+/// stations and `nt` theta cells.
+struct Buffers {
+    designs: usize,
+    dims: [usize; 3],
+    params: wgpu::Buffer,
+    trig: wgpu::Buffer,
+    sums: wgpu::Buffer,
+    c: wgpu::Buffer,
+}
+
+/// f64 values per design of the trig tables, the harmonic sums and C.
+fn per_design([nk, ms, nt]: [usize; 3]) -> [usize; 3] {
+    let ns = ms.saturating_sub(2);
+    let np = cell_count(ms, nt);
+    [
+        4 * nt * nk + 2 * nt,
+        ns * (ns + 1) / 2 * 4 * 2 * nt,
+        np * np,
+    ]
+}
+
+/// The trig tables of one design's grid (the shader's layout): the values
+/// `Compliance::cells` computes, by the same functions.
+fn trig(nk: usize, nt: usize, dtheta: f64, out: &mut Vec<f64>) {
+    let table: Vec<(Vec<f64>, Vec<f64>)> = (0..2 * nt)
+        .map(|d| harmonic_trig(d as f64 * dtheta, nk))
+        .collect();
+    table.iter().for_each(|t| out.extend_from_slice(&t.0));
+    table.iter().for_each(|t| out.extend_from_slice(&t.1));
+    let (s1, c1): (Vec<f64>, Vec<f64>) = (0..nt)
+        .map(|m| ((m as f64 + 0.5) * dtheta).sin_cos())
+        .unzip();
+    out.extend(c1);
+    out.extend(s1);
+}
+
+/// The pipelines of the two passes and their reusable buffers.
+pub(super) struct Cells {
+    layout: wgpu::BindGroupLayout,
+    sums: wgpu::ComputePipeline,
+    cells: wgpu::ComputePipeline,
+    buffers: Mutex<Option<Buffers>>,
+}
+
+/// The passes of the stage.
+pub(super) const PASSES: usize = 2;
+
+impl Cells {
+    /// Compile the pipelines (inside the caller's validation scope).
+    pub(super) fn new(ctx: &Context) -> Cells {
+        let (layout, p) = ctx.pipelines(
+            "compliance.wgsl",
+            SOURCE,
+            &[true, true, false, false],
+            &["sums", "cells"],
+        );
+        let [sums, cells]: [wgpu::ComputePipeline; PASSES] = p.try_into().expect("two pipelines");
+        Cells {
+            layout,
+            sums,
+            cells,
+            buffers: Mutex::new(None),
+        }
+    }
+
+    /// Drop the buffers (after a failure: they may be its cause).
+    pub(super) fn forget_buffers(&self) {
+        *self.buffers.lock().unwrap_or_else(|p| p.into_inner()) = None;
+    }
+
+    /// Record the passes over the s-blocks `sb` of `jobs` (each with a grid
+    /// of `nt` theta cells over its `ms - 2` s-cells; timer slots from
+    /// `slot`) and the copy of C into `staging` at byte `at`; returns the
+    /// bytes copied. `room` designs is the chunk capacity the buffers are
+    /// sized for.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn encode(
+        &self,
+        ctx: &Context,
+        enc: &mut wgpu::CommandEncoder,
+        sb: &wgpu::Buffer,
+        jobs: &[&FactorJob<'_>],
+        dims: [usize; 3],
+        room: usize,
+        (timer, slot): (Option<&Timer>, u32),
+        (staging, at): (&wgpu::Buffer, u64),
+    ) -> Result<u64, String> {
+        let [nk, ms, nt] = dims;
+        let [per_trig, per_sums, per_c] = per_design(dims);
+        let mut tables = Vec::with_capacity(jobs.len() * per_trig);
+        for (i, j) in jobs.iter().enumerate() {
+            let g = j
+                .cells
+                .ok_or_else(|| format!("job {i} of the chunk has no grid"))?;
+            trig(nk, nt, g.dtheta, &mut tables);
+        }
+        let mut slot_guard = self.buffers.lock().unwrap_or_else(|p| p.into_inner());
+        let fits = slot_guard
+            .as_ref()
+            .is_some_and(|b| b.dims == dims && b.designs >= jobs.len());
+        if !fits {
+            use wgpu::BufferUsages as U;
+            let d = room.max(jobs.len());
+            *slot_guard = None;
+            *slot_guard = Some(Buffers {
+                designs: d,
+                dims,
+                params: ctx.buffer("cells params", 16, U::UNIFORM | U::COPY_DST),
+                trig: ctx.buffer("cells trig", d * per_trig * 8, U::STORAGE | U::COPY_DST),
+                sums: ctx.buffer("harmonic sums", d * per_sums * 8, U::STORAGE),
+                c: ctx.buffer("cell compliance", d * per_c * 8, U::STORAGE | U::COPY_SRC),
+            });
+        }
+        let b = slot_guard.as_ref().expect("buffers were just made");
+        let params = CParams {
+            designs: jobs.len() as u32,
+            nk: nk as u32,
+            ms: ms as u32,
+            nt: nt as u32,
+        };
+        ctx.queue
+            .write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
+        ctx.queue
+            .write_buffer(&b.trig, 0, bytemuck::cast_slice(&tables));
+        let bind = ctx.bind(
+            "cells",
+            &self.layout,
+            &[&b.params, sb, &b.trig, &b.sums, &b.c],
+        );
+        let passes = [
+            (&self.sums, ctx.grid(jobs.len() * per_sums)?),
+            (&self.cells, ctx.grid(jobs.len() * per_c)?),
+        ];
+        ctx.passes(enc, &bind, &passes, timer, slot);
+        let bytes = (jobs.len() * per_c * 8) as u64;
+        enc.copy_buffer_to_buffer(&b.c, 0, staging, at, bytes);
+        Ok(bytes)
+    }
+}
