@@ -55,8 +55,8 @@ TOML
 
 # summary.json field -> value (numbers and strings, no nesting)
 field() { sed -n "s/^ *\"$2\": \"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}$/\1/p" "$1" | head -n 1; }
-# stage_seconds.<stage>.host
-stage() { awk -v s="\"$2\"" '$1 == s":" {f = 1} f && /"host"/ {gsub(/[",]/, "", $2); print $2; exit}' "$1"; }
+# stage_seconds.<stage>.host (or .device, as $3)
+stage() { awk -v s="\"$2\"" -v k="\"${3:-host}\"" '$1 == s":" {f = 1} f && $1 == k":" {gsub(/[",]/, "", $2); print $2; exit}' "$1"; }
 # worst relative difference of numeric cells, and the count of other cells
 # (status, integers) that differ, between two results.csv
 parity() {
@@ -82,8 +82,8 @@ parity() {
   "$BIN" gpu-info | sed 's/^/    /'
   echo "    host: $(nproc) cores, $(uname -m)"
   echo
-  echo "| sweep | designs | cpu designs/s | gpu designs/s | gpu/cpu | gpu host s: prepare / assemble / inflate / factor / solve | device stages | finished on CPU | worst rel. diff | discrete mismatches |"
-  echo "|---|---|---|---|---|---|---|---|---|---|"
+  echo "| sweep | designs | cpu designs/s | gpu designs/s | gpu/cpu | gpu host s: prepare / assemble / inflate / factor / solve | gpu device s: assemble / factor / compliance | device stages | finished on CPU | worst rel. diff | discrete mismatches |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|"
 } >"$D/table"
 for sweep in sweeps/cord-angle-plies.toml sweeps/lhs-cord-rubber.toml "$D/generated.toml"; do
   name=$(basename "$sweep" .toml)
@@ -100,12 +100,13 @@ for sweep in sweeps/cord-angle-plies.toml sweeps/lhs-cord-rubber.toml "$D/genera
   rg=$(field "$sg/summary.json" designs_per_second)
   n=$(field "$sg/summary.json" designs_evaluated_this_run)
   split=$(for st in prepare assemble inflate factor solve; do printf '%.3f ' "$(stage "$sg/summary.json" "$st")"; done)
+  dsplit=$(for st in assemble factor compliance; do printf '%s ' "$(stage "$sg/summary.json" "$st" device)"; done)
   stages=$(awk '/"device_stages"/ {f = 1} f {print} f && /\]/ {exit}' "$sg/summary.json" | tr -d ' \n"' | sed 's/device_stages://; s/,$//')
   oncpu=$(field "$sg/summary.json" designs_finished_on_cpu)
   set -- $(parity "$sc/results.csv" "$sg/results.csv")
-  printf '| %s | %s | %.0f | %.0f | %.2fx | %s | %s | %s | %s | %s |\n' \
+  printf '| %s | %s | %.0f | %.0f | %.2fx | %s | %s | %s | %s | %s | %s |\n' \
     "$name" "$n" "$rc" "$rg" "$(awk -v a="$rg" -v b="$rc" 'BEGIN {print a / b}')" \
-    "$split" "$stages" "$oncpu" "$1" "$2" >>"$D/table"
+    "$split" "$dsplit" "$stages" "$oncpu" "$1" "$2" >>"$D/table"
 done
 cat "$D/table"
 cp "$D/table" "$TABLE"

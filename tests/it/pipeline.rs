@@ -555,11 +555,17 @@ fn device_benchmark_runs_and_reports_parity() {
         "{table}"
     );
     for r in &rows {
-        assert_eq!(r[7], "[assemble,factor]", "{table}");
-        assert_eq!(r[8], "0", "{table}");
-        let worst: f64 = r[9].parse().unwrap();
+        // device seconds of the three device stages, llvmpipe timing them
+        let device: Vec<f64> = r[7].split(' ').map(|v| v.parse().unwrap()).collect();
+        assert!(
+            device.len() == 3 && device.iter().all(|&t| t > 0.0),
+            "{table}"
+        );
+        assert_eq!(r[8], "[assemble,factor,compliance]", "{table}");
+        assert_eq!(r[9], "0", "{table}");
+        let worst: f64 = r[10].parse().unwrap();
         assert!(worst <= 1e-9, "{table}");
-        assert_eq!(r[10], "0", "{table}");
+        assert_eq!(r[11], "0", "{table}");
     }
     assert_eq!(rows[2][2], "24", "{table}");
 }
