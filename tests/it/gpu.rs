@@ -93,6 +93,38 @@ fn random_tire(rng: &mut ChaCha8Rng, n: usize, q: usize) -> Option<Tire> {
     Some(t)
 }
 
+/// A design drawn by [`random_tire`] (N and Q of `basis`), shaped by `shape`,
+/// designed and inflated; None where either fails (the caller draws again).
+fn inflated(
+    rng: &mut ChaCha8Rng,
+    basis: &BasisTables,
+    shape: impl Fn(&mut Tire),
+) -> Option<(Design, inflation::Inflation)> {
+    let mut t = random_tire(rng, basis.terms, basis.points())?;
+    shape(&mut t);
+    let d = Design::new(&t, basis).ok()?;
+    let inf = inflation::inflate(&d, basis).ok()?;
+    Some((d, inf))
+}
+
+/// The stage-2 factor job of an inflated design.
+fn stage2_job<'a>(
+    (d, inf): (&'a Design, &'a inflation::Inflation),
+    load: &'a faer::Mat<f64>,
+    cells: Option<&'a tiresweep::solvers::contact::Grid>,
+) -> tiresweep::backend::assembly::FactorJob<'a> {
+    tiresweep::backend::assembly::FactorJob {
+        assembly: AssemblyJob {
+            nodes: &d.nodes,
+            terms: tiresweep::solvers::loading::stage2_terms(d, inf),
+            scope: Scope::All,
+        },
+        harmonics: d.tire.model.harmonics,
+        load,
+        cells,
+    }
+}
+
 /// Largest |a - b| over the largest |b| of each matrix, worst over the six.
 fn relative_difference(gpu: &HarmonicMatrices, cpu: &HarmonicMatrices) -> f64 {
     let pairs = std::iter::once((&gpu.p0_cos, &cpu.p0_cos)).chain(gpu.p.iter().zip(&cpu.p));
@@ -397,16 +429,11 @@ fn factor_stage_matches_cpu_compliance() {
     let basis = BasisTables::new(n, q);
     let mut built = vec![];
     while built.len() < 13 {
-        let Some(mut t) = random_tire(&mut rng, n, q) else {
+        let k = [4, 9, 16][built.len() % 3];
+        let Some((d, inf)) = inflated(&mut rng, &basis, |t| t.model.harmonics = k) else {
             continue;
         };
-        t.model.harmonics = [4, 9, 16][built.len() % 3];
-        let (Ok(d), ms) = (Design::new(&t, &basis), 3 + built.len() % 2) else {
-            continue;
-        };
-        let Ok(inf) = inflation::inflate(&d, &basis) else {
-            continue;
-        };
+        let ms = 3 + built.len() % 2;
         let l = d.midline.half_length;
         let points: Vec<_> = (0..ms)
             .map(|i| d.midline.point(0.4 * l * i as f64 / ms as f64))
@@ -416,16 +443,7 @@ fn factor_stage_matches_cpu_compliance() {
     }
     let jobs: Vec<FactorJob> = built
         .iter()
-        .map(|(d, inf, _, load)| FactorJob {
-            assembly: AssemblyJob {
-                nodes: &d.nodes,
-                terms: stage2_terms(d, inf),
-                scope: Scope::All,
-            },
-            harmonics: d.tire.model.harmonics,
-            load,
-            cells: None,
-        })
+        .map(|(d, inf, _, load)| stage2_job((d, inf), load, None))
         .collect();
     let got = own.factor_batch(&basis, &jobs).unwrap();
     let rel = |a: &[f64], b: &[f64]| {
@@ -561,17 +579,12 @@ fn compliance_stage_matches_cpu_cells() {
     let basis = BasisTables::new(n, q);
     let mut built = vec![];
     while built.len() < 9 {
-        let Some(mut t) = random_tire(&mut rng, n, q) else {
-            continue;
-        };
         let i = built.len();
-        t.model.harmonics = [6, 12][i % 2];
-        t.model.tread_cells_s = [3, 5][(i / 2) % 2];
-        t.model.tread_cells_theta = [7, 10][(i / 3) % 2];
-        let Ok(d) = Design::new(&t, &basis) else {
-            continue;
-        };
-        let Ok(inf) = inflation::inflate(&d, &basis) else {
+        let Some((d, inf)) = inflated(&mut rng, &basis, |t| {
+            t.model.harmonics = [6, 12][i % 2];
+            t.model.tread_cells_s = [3, 5][(i / 2) % 2];
+            t.model.tread_cells_theta = [7, 10][(i / 3) % 2];
+        }) else {
             continue;
         };
         let Ok(tread) = Tread::new(&d, &inf) else {
@@ -590,16 +603,7 @@ fn compliance_stage_matches_cpu_cells() {
     let jobs: Vec<FactorJob> = built
         .iter()
         .enumerate()
-        .map(|(i, (d, inf, _, load, grid))| FactorJob {
-            assembly: AssemblyJob {
-                nodes: &d.nodes,
-                terms: stage2_terms(d, inf),
-                scope: Scope::All,
-            },
-            harmonics: d.tire.model.harmonics,
-            load,
-            cells: (i != 4).then_some(grid),
-        })
+        .map(|(i, (d, inf, _, load, grid))| stage2_job((d, inf), load, (i != 4).then_some(grid)))
         .collect();
     let got = own.factor_batch(&basis, &jobs).unwrap();
     let mut worst = 0.0f64;
