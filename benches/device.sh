@@ -82,7 +82,7 @@ parity() {
   "$BIN" gpu-info | sed 's/^/    /'
   echo "    host: $(nproc) cores, $(uname -m)"
   echo
-  echo "| sweep | designs | cpu designs/s | gpu designs/s | gpu/cpu | gpu host s: prepare / assemble / inflate / factor / solve | gpu device s: assemble / factor / compliance | device stages | finished on CPU | worst rel. diff | discrete mismatches |"
+  echo "| sweep | designs | cpu designs/s | gpu designs/s | gpu/cpu | gpu host s: prepare / assemble / inflate / factor / solve | gpu device s: assemble / factor / compliance / contact | device stages | finished on CPU | worst rel. diff | discrete mismatches |"
   echo "|---|---|---|---|---|---|---|---|---|---|---|"
 } >"$D/table"
 for sweep in sweeps/cord-angle-plies.toml sweeps/lhs-cord-rubber.toml "$D/generated.toml"; do
@@ -100,7 +100,7 @@ for sweep in sweeps/cord-angle-plies.toml sweeps/lhs-cord-rubber.toml "$D/genera
   rg=$(field "$sg/summary.json" designs_per_second)
   n=$(field "$sg/summary.json" designs_evaluated_this_run)
   split=$(for st in prepare assemble inflate factor solve; do printf '%.3f ' "$(stage "$sg/summary.json" "$st")"; done)
-  dsplit=$(for st in assemble factor compliance; do printf '%s ' "$(stage "$sg/summary.json" "$st" device)"; done)
+  dsplit=$(for st in assemble factor compliance contact; do printf '%s ' "$(stage "$sg/summary.json" "$st" device)"; done)
   stages=$(awk '/"device_stages"/ {f = 1} f {print} f && /\]/ {exit}' "$sg/summary.json" | tr -d ' \n"' | sed 's/device_stages://; s/,$//')
   oncpu=$(field "$sg/summary.json" designs_finished_on_cpu)
   set -- $(parity "$sc/results.csv" "$sg/results.csv")

@@ -11,8 +11,8 @@
 
 use crate::model::basis::BasisTables;
 use crate::model::energy::{self, EnergyTerms, HarmonicMatrices, NodeTable, Scope};
-use crate::solvers::contact::Grid;
 use crate::solvers::contact::compliance::BlockFactors;
+use crate::solvers::contact::{Grid, MAX_ITERATIONS, active_set};
 use faer::Mat;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -38,12 +38,37 @@ pub struct FactorJob<'a> {
     pub harmonics: usize,
     pub load: &'a Mat<f64>,
     pub cells: Option<&'a Grid>,
+    /// With `cells`, for a backend that also solves the contact on them
+    /// ([`stage::CONTACT`]): the solve's intrusions and inverse springs.
+    /// Then the cell compliance stays on the device and the solve comes
+    /// back instead.
+    pub contact: Option<ContactJob<'a>>,
+}
+
+/// The unilateral contact of a design on its grid's cells (i-major, as the
+/// cell compliance): the rigid intrusions `H_x` of the plane at the solve's
+/// deflection and the inverse spring stiffnesses `1 / k` (docs/model.md
+/// §8.2-8.4).
+#[derive(Clone, Copy, Debug)]
+pub struct ContactJob<'a> {
+    pub hx: &'a [f64],
+    pub inv_k: &'a [f64],
 }
 
 impl FactorJob<'_> {
     /// The cells of its grid (0 without one).
     pub fn cell_count(&self) -> usize {
         self.cells.map_or(0, |g| g.ns() * g.nt())
+    }
+
+    /// The cells whose compliance comes back (none where the contact on
+    /// them is solved where they were formed).
+    pub fn cells_back(&self) -> usize {
+        if self.contact.is_some() {
+            0
+        } else {
+            self.cell_count()
+        }
     }
 }
 
@@ -58,6 +83,9 @@ pub mod stage {
     /// The compliance over the cells of each design's first contact grid,
     /// formed from the s-blocks where they were (docs/model.md §8.3).
     pub const COMPLIANCE: &str = "compliance";
+    /// The unilateral contact on that grid at the first deflection of a
+    /// deflection-controlled load case (docs/model.md §8.4).
+    pub const CONTACT: &str = "contact";
 }
 
 /// A backend failure (lost device, out of memory, validation): the batch
@@ -104,6 +132,12 @@ pub trait Assembler: Send + Sync {
     fn device_stages(&self) -> &'static [&'static str] {
         &[]
     }
+    /// The most cells a grid may have for this backend to solve its contact
+    /// where it formed its compliance ([`stage::CONTACT`]); larger grids
+    /// are solved on the host.
+    fn contact_cells(&self) -> usize {
+        usize::MAX
+    }
     /// Device seconds so far per device stage, from the adapter's
     /// timestamps: empty where they are not measured (the CPU, an adapter
     /// without timestamp queries).
@@ -114,7 +148,8 @@ pub trait Assembler: Send + Sync {
     /// device, only the factors coming back, for a backend whose
     /// [`Assembler::device_stages`] include [`stage::FACTOR`]. By default
     /// (the CPU) this backend's matrices and [`BlockFactors::of`] (with
-    /// [`BlockFactors::with_cells`] where a job has a grid), the reference
+    /// [`BlockFactors::with_cells`] where a job has a grid, and
+    /// [`active_set`] on them where it has a contact), the reference
     /// the device's are tested against; a sweep on the CPU backend factors
     /// in stage 2 instead, with its vector lanes.
     fn factor_batch(
@@ -128,12 +163,13 @@ pub trait Assembler: Send + Sync {
             .zip(jobs)
             .map(|(m, j)| {
                 let f = BlockFactors::of(m, j.harmonics, j.load);
-                match j.cells {
-                    Some(g) => {
-                        f.with_cells(m.terms, j.harmonics, j.load, [g.ns(), g.nt()], g.dtheta)
-                    }
-                    None => f,
+                let Some(g) = j.cells else { return f };
+                let mut f = f.with_cells(m.terms, j.harmonics, j.load, [g.ns(), g.nt()], g.dtheta);
+                if let (Some(k), Some(c)) = (j.contact, f.cell_matrix()) {
+                    f.contact = Some(active_set(&c, k.hx, k.inv_k, MAX_ITERATIONS));
+                    f.cells.clear();
                 }
+                f
             })
             .collect())
     }

@@ -189,12 +189,14 @@ pub(crate) fn sweep_stages(
         "inflate",
         "factor",
         "compliance",
+        "contact",
         "solve",
     ];
     let total: f64 = names.iter().map(|n| host(n)).sum();
     let _ = writeln!(out, "  stage       host s  share  device s");
     // the stages that only a device runs, shown where one ran them
-    let shown = |n: &str| !matches!(n, "factor" | "compliance") || s.device_stages.contains(&n);
+    let shown =
+        |n: &str| !matches!(n, "factor" | "compliance" | "contact") || s.device_stages.contains(&n);
     for n in names.into_iter().filter(|&n| shown(n)) {
         let what = match n {
             "prepare" => "tire, midline, laminate, node tables",
@@ -202,6 +204,7 @@ pub(crate) fn sweep_stages(
             "inflate" => "stage 1 (inflation)",
             "factor" => "stage 2 assembled and factored on the device, and its tread",
             "compliance" => "C over the first grid's cells, on the device (host: under factor)",
+            "contact" => "the first contact at a deflection, on the device (host: under factor)",
             _ => "stage 2 (compliance, contact, report)",
         };
         let device = match seconds(n, "device") {

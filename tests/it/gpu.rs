@@ -122,6 +122,7 @@ fn stage2_job<'a>(
         harmonics: d.tire.model.harmonics,
         load,
         cells,
+        contact: None,
     }
 }
 
@@ -339,7 +340,9 @@ fn gpu_info_lists_every_adapter_and_the_choice() {
         );
     }
     assert!(
-        report.contains("on the device (the linear kinematics): assemble, factor, compliance:"),
+        report.contains(
+            "on the device (the linear kinematics): assemble, factor, compliance, contact:"
+        ),
         "{report}"
     );
     assert!(report.contains("on the host: "), "{report}");
@@ -642,5 +645,108 @@ fn compliance_stage_matches_cpu_cells() {
     assert!(
         e.message.contains("job 1") && e.message.contains("does not fit"),
         "{e}"
+    );
+}
+
+/// The contact stage against the CPU: each design's unilateral contact on
+/// its first grid at a deflection, solved on the device on the cell
+/// compliance formed there, in one batch of several shapes and chunks whose
+/// designs settle after different numbers of iterations: the same sets and
+/// iterations as the dense reference (`active_set` on the CPU's cells) and
+/// as the CPU's own solve (`LoadSolver::at_deflection`), its forces, `C F`
+/// and dF/dH within 1e-12 of the reference, and the cell compliance stays
+/// on the device.
+#[test]
+#[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
+fn contact_stage_matches_cpu_contact() {
+    use tiresweep::backend::assembly::{ContactJob, FactorJob};
+    use tiresweep::solvers::contact::compliance::{Compliance, load_matrix};
+    use tiresweep::solvers::contact::{SetEnd, active_set};
+    use tiresweep::solvers::loading::{LoadSolver, Start, Tread, stage2_terms};
+    if gpu().is_none() {
+        return;
+    }
+    let own = GpuAssembler::new(true).unwrap().with_chunk_limit(3);
+    let mut rng = ChaCha8Rng::seed_from_u64(26);
+    // the defaults (N = 16, K = 32, 8 x 24 cells) and smaller grids
+    let (n, q) = (16, 48);
+    let basis = BasisTables::new(n, q);
+    let mut built = vec![];
+    while built.len() < 8 {
+        let i = built.len();
+        let Some((d, inf)) = inflated(&mut rng, &basis, |t| {
+            t.model.harmonics = [32, 16][i % 2];
+            t.model.tread_cells_s = [8, 6][(i / 2) % 2];
+            t.model.tread_cells_theta = [24, 16][(i / 4) % 2];
+        }) else {
+            continue;
+        };
+        let h = rng.random_range(0.3..1.6) * 0.0254;
+        let Ok(tread) = Tread::new(&d, &inf) else {
+            continue;
+        };
+        let Some(grid) = tread.first_grid(&d, Start::Deflection(h)) else {
+            continue;
+        };
+        let load = load_matrix(n, &tread.points, d.midline.half_length);
+        let (hx, springs) = tread.intrusions(&grid, h);
+        let inv_k: Vec<f64> = springs.iter().map(|k| 1.0 / k).collect();
+        built.push((d, inf, tread, load, grid, h, hx, inv_k));
+    }
+    let jobs: Vec<FactorJob> = built
+        .iter()
+        .map(|(d, inf, _, load, grid, _, hx, inv_k)| FactorJob {
+            contact: Some(ContactJob { hx, inv_k }),
+            ..stage2_job((d, inf), load, Some(grid))
+        })
+        .collect();
+    let got = own.factor_batch(&basis, &jobs).unwrap();
+    let rel = |a: &[f64], b: &[f64]| {
+        let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let diff = a
+            .iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        diff / scale
+    };
+    let (mut worst, mut iterations) = (0.0f64, vec![]);
+    for ((d, inf, tread, _, grid, h, hx, inv_k), f) in built.iter().zip(&got) {
+        assert!(
+            f.cells.is_empty(),
+            "the cell compliance stayed on the device"
+        );
+        let (dev, end) = f.contact.as_ref().expect("a contact solved");
+        assert_eq!(*end, SetEnd::Settled);
+        let k = d.tire.model.harmonics;
+        let m = energy::assemble(&basis, &d.nodes, &stage2_terms(d, inf), Scope::All);
+        let c = Compliance::new(&m, k, &tread.points, d.midline.half_length)
+            .unwrap()
+            .cells(grid.ns(), grid.nt(), grid.dtheta);
+        let (cpu, cpu_end) = active_set(&c, hx, inv_k, 60);
+        assert_eq!((cpu_end, cpu.iterations), (SetEnd::Settled, dev.iterations));
+        let active = |f: &[f64]| f.iter().map(|&v| v != 0.0).collect::<Vec<_>>();
+        assert_eq!(active(&dev.forces), active(&cpu.forces));
+        worst = worst
+            .max(rel(&dev.forces, &cpu.forces))
+            .max(rel(&dev.cf, &cpu.cf))
+            .max((dev.stiffness / cpu.stiffness - 1.0).abs());
+        // the CPU's own solve: the same grid, set and iterations
+        let own_solve = LoadSolver::new(d, &basis)
+            .unwrap()
+            .at_deflection(*h)
+            .unwrap();
+        assert_eq!(own_solve.iterations, dev.iterations);
+        let forces: Vec<f64> = own_solve.forces.iter().map(|x| x.2).collect();
+        assert_eq!(active(&forces), active(&dev.forces));
+        assert!(rel(&dev.forces, &forces) < 1e-10);
+        iterations.push(dev.iterations);
+    }
+    eprintln!("contact stage vs CPU: {worst:.2e}; iterations {iterations:?}");
+    assert!(worst < 1e-12, "{worst:e}");
+    iterations.sort_unstable();
+    iterations.dedup();
+    assert!(
+        iterations.len() > 1,
+        "the designs settle after different iterations"
     );
 }

@@ -10,6 +10,7 @@ use tiresweep::backend::Backend;
 use tiresweep::backend::assembly::{self, Assembler, AssemblyError, AssemblyJob, FactorJob};
 use tiresweep::model::basis::BasisTables;
 use tiresweep::model::energy::HarmonicMatrices;
+use tiresweep::solvers::contact::SetEnd;
 use tiresweep::solvers::contact::compliance::BlockFactors;
 use tiresweep::study::sweep::evaluate::{self, Cache};
 use tiresweep::study::sweep::folder::{self, Shard};
@@ -277,10 +278,11 @@ fn backend_failures_are_retried_on_the_cpu_and_counted() {
     assert_eq!(json["adapter"], "flaky test device");
 }
 
-/// A backend that factors on its "device" and forms the cell compliance
-/// there (the CPU reference of the kernels, `BlockFactors::of` and
-/// `with_cells`) whose n-th factor call errs, panics, returns too few
-/// factor sets or NaN factors and cells (by `modes[n]`).
+/// A backend that factors on its "device", forms the cell compliance and
+/// solves the contact there (the CPU reference of the kernels,
+/// `BlockFactors::of`, `with_cells` and `active_set`) whose n-th factor
+/// call errs, panics, returns too few factor sets, or NaN factors and
+/// forces and a contact that did not settle (by `modes[n]`).
 struct FlakyFactors {
     modes: Vec<&'static str>,
     calls: AtomicUsize,
@@ -302,7 +304,12 @@ impl Assembler for FlakyFactors {
     }
     fn device_stages(&self) -> &'static [&'static str] {
         use assembly::stage;
-        &[stage::ASSEMBLE, stage::FACTOR, stage::COMPLIANCE]
+        &[
+            stage::ASSEMBLE,
+            stage::FACTOR,
+            stage::COMPLIANCE,
+            stage::CONTACT,
+        ]
     }
     fn factor_batch(
         &self,
@@ -313,7 +320,10 @@ impl Assembler for FlakyFactors {
         let f = assembly::Cpu.factor_batch(basis, jobs)?;
         spoiled(self.modes.get(n), f, |f| {
             f[1].z[3] = f64::NAN;
-            f[2].cells[5] = f64::NAN;
+            let (forces, _) = f[2].contact.as_mut().expect("a contact solved");
+            forces.forces[5] = f64::NAN;
+            // a contact that did not settle: the CPU solves it again
+            f[3].contact.as_mut().expect("a contact solved").1 = SetEnd::Unsettled;
         })
     }
 }
@@ -335,12 +345,15 @@ fn factor_failures_are_finished_on_the_cpu_and_counted() {
     let opts = options(&d.path().join("o"), Shard::ALL, Box::new(flaky), Some(4));
     let (s, ok) = staged_near_reference(&spec, &opts, 1e-9);
     assert_eq!((ok, s.designs_failed), (20, 0));
-    assert_eq!(s.device_stages, ["assemble", "factor", "compliance"]);
-    // three whole batches, the design whose factors are NaN and the one
-    // whose cell compliance is
+    assert_eq!(
+        s.device_stages,
+        ["assemble", "factor", "compliance", "contact"]
+    );
+    // three whole batches, the designs whose factors and contact forces
+    // are NaN, and the one whose contact did not settle
     assert_eq!(
         (s.batches_retried_on_cpu, s.designs_finished_on_cpu),
-        (4, 14)
+        (4, 15)
     );
     let reasons = s.retry_reasons.join("\n");
     for needle in [
@@ -348,17 +361,17 @@ fn factor_failures_are_finished_on_the_cpu_and_counted() {
         "of designs 8..=11: gpu backend panicked: shader validation failed",
         "of designs 12..=15: gpu backend returned 3 factor sets for 4 designs",
         "stage-2 factoring of design 17: gpu backend: its factors have the wrong shape or are not finite; factored on the CPU",
-        "stage-2 factoring of design 18: gpu backend",
+        "stage-2 factoring of design 18: gpu backend: its factors have the wrong shape or are not finite",
     ] {
         assert!(reasons.contains(needle), "{needle:?} not in\n{reasons}");
     }
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(opts.out.join("summary.json")).unwrap())
             .unwrap();
-    assert_eq!(json["designs_finished_on_cpu"], 14);
+    assert_eq!(json["designs_finished_on_cpu"], 15);
     assert_eq!(
         json["device_stages"],
-        serde_json::json!(["assemble", "factor", "compliance"])
+        serde_json::json!(["assemble", "factor", "compliance", "contact"])
     );
     for st in ["prepare", "assemble", "inflate", "solve"] {
         assert!(
@@ -461,27 +474,33 @@ fn gpu_and_cpu_sweeps_agree_in_every_column() {
             assert_eq!(json["backend"], backend);
             assert_eq!(json["batches_retried_on_cpu"], 0, "{json}");
             assert_eq!(json["designs_finished_on_cpu"], 0, "{json}");
-            let stages = match backend {
-                "gpu" => serde_json::json!(["assemble", "factor", "compliance"]),
+            // the contact on the device under deflection control only
+            let stages = match (backend, name) {
+                ("gpu", "lhs-cord-rubber") => {
+                    serde_json::json!(["assemble", "factor", "compliance"])
+                }
+                ("gpu", _) => serde_json::json!(["assemble", "factor", "compliance", "contact"]),
                 _ => serde_json::json!([]),
             };
             assert_eq!(json["device_stages"], stages, "{name}");
             // host seconds for every stage; device seconds for the device
             // stages, llvmpipe having timestamp queries
             let seconds = &json["stage_seconds"];
-            let stages = [
+            let all = [
                 "prepare",
                 "assemble",
                 "inflate",
                 "factor",
                 "compliance",
+                "contact",
                 "solve",
             ];
-            for st in stages {
+            for st in all {
                 assert!(seconds[st]["host"].as_f64().unwrap() >= 0.0, "{json}");
                 let device = &seconds[st]["device"];
+                let ran = stages.as_array().unwrap().iter().any(|s| s == st);
                 match (backend, st) {
-                    ("gpu", "assemble" | "factor" | "compliance") => {
+                    ("gpu", "assemble" | "factor" | "compliance" | "contact") if ran => {
                         assert!(device.as_f64().unwrap() > 0.0, "{json}")
                     }
                     _ => assert!(device.is_null(), "{json}"),
@@ -555,13 +574,22 @@ fn device_benchmark_runs_and_reports_parity() {
         "{table}"
     );
     for r in &rows {
-        // device seconds of the three device stages, llvmpipe timing them
-        let device: Vec<f64> = r[7].split(' ').map(|v| v.parse().unwrap()).collect();
-        assert!(
-            device.len() == 3 && device.iter().all(|&t| t > 0.0),
-            "{table}"
-        );
-        assert_eq!(r[8], "[assemble,factor,compliance]", "{table}");
+        // device seconds of the device stages, llvmpipe timing them; the
+        // contact runs there under deflection control only
+        let contact = r[1] != "lhs-cord-rubber";
+        let device: Vec<&str> = r[7].split(' ').collect();
+        assert_eq!(device.len(), 4, "{table}");
+        for (i, t) in device.iter().enumerate() {
+            match t.parse::<f64>() {
+                Ok(t) => assert!(t > 0.0 && (i < 3 || contact), "{table}"),
+                Err(_) => assert!(*t == "null" && i == 3 && !contact, "{table}"),
+            }
+        }
+        let stages = match contact {
+            true => "[assemble,factor,compliance,contact]",
+            false => "[assemble,factor,compliance]",
+        };
+        assert_eq!(r[8], stages, "{table}");
         assert_eq!(r[9], "0", "{table}");
         let worst: f64 = r[10].parse().unwrap();
         assert!(worst <= 1e-9, "{table}");

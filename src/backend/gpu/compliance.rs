@@ -1,8 +1,8 @@
 //! Wrapper of `shaders/compliance.wgsl`: the compliance over the cells of
 //! each design's first contact grid, formed from the s-blocks the factor
 //! stage left on the device (docs/model.md §8.3), its two passes recorded
-//! into the factor stage's submission ([`super::factor`]) and C copied into
-//! its read-back.
+//! into the factor stage's submission ([`super::factor`]), C into a buffer
+//! of that stage's.
 
 use super::context::Context;
 use super::timing::Timer;
@@ -44,18 +44,12 @@ struct Buffers {
     params: wgpu::Buffer,
     trig: wgpu::Buffer,
     sums: wgpu::Buffer,
-    c: wgpu::Buffer,
 }
 
-/// f64 values per design of the trig tables, the harmonic sums and C.
-fn per_design([nk, ms, nt]: [usize; 3]) -> [usize; 3] {
+/// f64 values per design of the trig tables and the harmonic sums.
+fn per_design([nk, ms, nt]: [usize; 3]) -> [usize; 2] {
     let ns = ms.saturating_sub(2);
-    let np = cell_count(ms, nt);
-    [
-        4 * nt * nk + 2 * nt,
-        ns * (ns + 1) / 2 * 4 * 2 * nt,
-        np * np,
-    ]
+    [4 * nt * nk + 2 * nt, ns * (ns + 1) / 2 * 4 * 2 * nt]
 }
 
 /// The trig tables of one design's grid (the shader's layout): the values
@@ -107,25 +101,24 @@ impl Cells {
         *self.buffers.lock().unwrap_or_else(|p| p.into_inner()) = None;
     }
 
-    /// Record the passes over the s-blocks `sb` of `jobs` (each with a grid
-    /// of `nt` theta cells over its `ms - 2` s-cells; timer slots from
-    /// `slot`) and the copy of C into `staging` at byte `at`; returns the
-    /// bytes copied. `room` designs is the chunk capacity the buffers are
-    /// sized for.
+    /// Record the passes that write into `c` (np x np per design) the
+    /// cell compliance of `jobs` from their s-blocks `sb` (each job with a
+    /// grid of `nt` theta cells over its `ms - 2` s-cells; timer slots from
+    /// `slot`). `room` designs is the chunk capacity the buffers are sized
+    /// for.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn encode(
         &self,
         ctx: &Context,
         enc: &mut wgpu::CommandEncoder,
-        sb: &wgpu::Buffer,
+        (sb, c): (&wgpu::Buffer, &wgpu::Buffer),
         jobs: &[&FactorJob<'_>],
         dims: [usize; 3],
         room: usize,
         (timer, slot): (Option<&Timer>, u32),
-        (staging, at): (&wgpu::Buffer, u64),
-    ) -> Result<u64, String> {
+    ) -> Result<(), String> {
         let [nk, ms, nt] = dims;
-        let [per_trig, per_sums, per_c] = per_design(dims);
+        let [per_trig, per_sums] = per_design(dims);
         let mut tables = Vec::with_capacity(jobs.len() * per_trig);
         for (i, j) in jobs.iter().enumerate() {
             let g = j
@@ -147,7 +140,6 @@ impl Cells {
                 params: ctx.buffer("cells params", 16, U::UNIFORM | U::COPY_DST),
                 trig: ctx.buffer("cells trig", d * per_trig * 8, U::STORAGE | U::COPY_DST),
                 sums: ctx.buffer("harmonic sums", d * per_sums * 8, U::STORAGE),
-                c: ctx.buffer("cell compliance", d * per_c * 8, U::STORAGE | U::COPY_SRC),
             });
         }
         let b = slot_guard.as_ref().expect("buffers were just made");
@@ -161,18 +153,13 @@ impl Cells {
             .write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
         ctx.queue
             .write_buffer(&b.trig, 0, bytemuck::cast_slice(&tables));
-        let bind = ctx.bind(
-            "cells",
-            &self.layout,
-            &[&b.params, sb, &b.trig, &b.sums, &b.c],
-        );
+        let bind = ctx.bind("cells", &self.layout, &[&b.params, sb, &b.trig, &b.sums, c]);
+        let per_c = cell_count(ms, nt).pow(2);
         let passes = [
             (&self.sums, ctx.grid(jobs.len() * per_sums)?),
             (&self.cells, ctx.grid(jobs.len() * per_c)?),
         ];
         ctx.passes(enc, &bind, &passes, timer, slot);
-        let bytes = (jobs.len() * per_c * 8) as u64;
-        enc.copy_buffer_to_buffer(&b.c, 0, staging, at, bytes);
-        Ok(bytes)
+        Ok(())
     }
 }

@@ -22,8 +22,8 @@ pub(super) struct Context {
     failure: Arc<Mutex<Option<String>>>,
     /// Timestamps of the passes, where the adapter has them.
     pub(super) timer: Mutex<Option<Timer>>,
-    /// Device seconds so far: assembly passes, factor passes, cells passes.
-    device_seconds: Mutex<[f64; 3]>,
+    /// Device seconds so far: assembly, factor, cells and contact passes.
+    device_seconds: Mutex<[f64; 4]>,
     /// Most designs per chunk, below what the limits allow (tests).
     pub(super) max_chunk: usize,
 }
@@ -78,7 +78,7 @@ impl Context {
             limits,
             failure,
             timer: Mutex::new(timer),
-            device_seconds: Mutex::new([0.0; 3]),
+            device_seconds: Mutex::new([0.0; 4]),
             max_chunk: usize::MAX,
         })
     }
@@ -210,7 +210,7 @@ impl Context {
     }
 
     /// Add the device time of a finished submission's passes, pass i to
-    /// stage `stages[i]` (0 assembly, 1 factoring, 2 cells).
+    /// stage `stages[i]` (0 assembly, 1 factoring, 2 cells, 3 contact).
     pub(super) fn add_device_seconds(&self, timer: Option<&Timer>, stages: &[usize]) {
         if let Some(secs) = timer.and_then(|t| t.seconds(&self.device, stages.len() as u32)) {
             let mut d = self
@@ -223,8 +223,9 @@ impl Context {
         }
     }
 
-    /// Device seconds so far (assembly, factoring, cells), where measured.
-    pub(super) fn device_seconds(&self) -> Option<[f64; 3]> {
+    /// Device seconds so far (assembly, factoring, cells, contact), where
+    /// measured.
+    pub(super) fn device_seconds(&self) -> Option<[f64; 4]> {
         let timed = self
             .timer
             .lock()

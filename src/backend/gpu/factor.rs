@@ -13,6 +13,7 @@
 
 use super::assemble::{Assembly, check_job};
 use super::compliance::{self, Cells, cell_count};
+use super::contact::{self, Contact};
 use super::context::Context;
 use crate::backend::assembly::{AssemblyError, AssemblyJob, FactorJob};
 use crate::model::basis::BasisTables;
@@ -52,12 +53,15 @@ struct Shape {
     nk: usize,
     ms: usize,
     nt: usize,
+    /// The contact solved on the cells (their compliance then stays).
+    contact: bool,
 }
 
 impl Shape {
-    /// f64 values per design of L, z, S and C (the [`BlockFactors`] layout).
+    /// f64 values per design of L, z, S and C (the [`BlockFactors`] layout;
+    /// the contact's scratch is C's size).
     fn per_design(self) -> [usize; 4] {
-        let Shape { n, nk, ms, nt } = self;
+        let Shape { n, nk, ms, nt, .. } = self;
         let np = cell_count(ms, nt);
         [
             nk * (3 * n) * (3 * n + 1) / 2,
@@ -67,10 +71,20 @@ impl Shape {
         ]
     }
 
+    /// f64 values per design of what comes back of the cells: C, or the
+    /// contact solved on them.
+    fn cells_back(self) -> usize {
+        let np = cell_count(self.ms, self.nt);
+        match self.contact {
+            true => contact::read_back(np),
+            false => np * np,
+        }
+    }
+
     /// Bytes per design of everything the chunk reads back (flags included).
     fn bytes_per_design(self) -> u64 {
-        let values: usize = self.per_design().iter().sum();
-        (values * 8 + self.nk * 4) as u64
+        let [l, z, s, _] = self.per_design();
+        ((l + z + s + self.cells_back()) * 8 + self.nk * 4) as u64
     }
 }
 
@@ -85,6 +99,8 @@ struct Buffers {
     z: wgpu::Buffer,
     sb: wgpu::Buffer,
     bad: wgpu::Buffer,
+    /// The cell compliance (the compliance stage writes it).
+    cells: wgpu::Buffer,
     staging: wgpu::Buffer,
 }
 
@@ -96,13 +112,15 @@ pub(crate) struct Factorer {
     forward: wgpu::ComputePipeline,
     dots: wgpu::ComputePipeline,
     buffers: Mutex<Option<Buffers>>,
-    /// The cell compliance's pass, recorded after `dots`.
+    /// The cell compliance's passes, recorded after `dots`.
     cells: Cells,
+    /// The contact's pass, recorded after those.
+    contact: Contact,
 }
 
 fn make_buffers(ctx: &Context, designs: usize, shape: Shape) -> Buffers {
     use wgpu::BufferUsages as U;
-    let [l, z, s, _] = shape.per_design();
+    let [l, z, s, c] = shape.per_design();
     let out = U::STORAGE | U::COPY_SRC;
     Buffers {
         designs,
@@ -117,6 +135,7 @@ fn make_buffers(ctx: &Context, designs: usize, shape: Shape) -> Buffers {
         z: ctx.buffer("z", designs * z * 8, out),
         sb: ctx.buffer("s-blocks", designs * s * 8, out),
         bad: ctx.buffer("flags", designs * shape.nk * 4, out),
+        cells: ctx.buffer("cell compliance", designs * c * 8, out),
         staging: ctx.buffer(
             "factor staging",
             designs * shape.bytes_per_design() as usize,
@@ -154,6 +173,7 @@ pub(super) fn chunk_designs(
         nk: harmonics + 1,
         ms,
         nt,
+        contact: true,
     };
     factor_capacity(bind, buffer, shape).min(super::assemble::capacity(bind, n, nq))
 }
@@ -177,6 +197,7 @@ impl Factorer {
             dots,
             buffers: Mutex::new(None),
             cells: Cells::new(ctx),
+            contact: Contact::new(ctx),
         }
     }
 
@@ -184,6 +205,7 @@ impl Factorer {
     pub(super) fn forget_buffers(&self) {
         *self.buffers.lock().unwrap_or_else(|p| p.into_inner()) = None;
         self.cells.forget_buffers();
+        self.contact.forget_buffers();
     }
 
     /// Every job assembled and factored, only the factors read back, in
@@ -218,12 +240,20 @@ impl Factorer {
                     ),
                 ));
             }
+            if j.contact.is_some() && j.cells.is_none() {
+                return Err(fail(format!("job {i}"), "a contact without a grid".into()));
+            }
             if let Some(g) = j.cells {
-                if g.ns() + 2 != j.load.ncols() / 2 || g.nt() == 0 {
+                let np = g.ns() * g.nt();
+                let contact_fits = j
+                    .contact
+                    .is_none_or(|k| k.hx.len() == np && k.inv_k.len() == np);
+                if g.ns() + 2 != j.load.ncols() / 2 || g.nt() == 0 || !contact_fits {
                     return Err(fail(
                         format!("job {i}"),
                         format!(
-                            "its grid of {} x {} cells does not fit its {} stations",
+                            "its grid of {} x {} cells does not fit its {} stations (or its \
+                             contact's intrusions and springs)",
                             g.ns(),
                             g.nt(),
                             j.load.ncols() / 2,
@@ -248,6 +278,7 @@ impl Factorer {
                 nk: j.harmonics + 1,
                 ms: j.load.ncols() / 2,
                 nt: j.cells.map_or(0, |g| g.nt()),
+                contact: j.contact.is_some(),
             };
             match shapes.iter_mut().find(|g| g.0 == s) {
                 Some(g) => g.1.push(i),
@@ -303,7 +334,13 @@ impl Factorer {
             *fslot = Some(make_buffers(ctx, want, shape));
         }
         let b = fslot.as_ref().expect("buffers were just made");
-        let Shape { n, nk, ms, nt } = shape;
+        let Shape {
+            n,
+            nk,
+            ms,
+            nt,
+            contact,
+        } = shape;
         let loads: Vec<f64> = jobs
             .iter()
             .flat_map(|j| j.load.col_iter().flat_map(|c| c.iter().copied()))
@@ -346,19 +383,25 @@ impl Factorer {
             at += bytes as u64;
         }
         let mut stages = vec![0, 0, 1, 1, 1, 1];
+        let np = cell_count(ms, nt);
+        let room = b.designs;
         if nt > 0 {
-            let room = b.designs;
-            at += self.cells.encode(
-                ctx,
-                &mut enc,
-                &b.sb,
-                jobs,
-                [nk, ms, nt],
-                room,
-                (timer.as_ref(), 6),
-                (&b.staging, at),
-            )?;
+            let t = (timer.as_ref(), stages.len() as u32);
+            let dims = [nk, ms, nt];
+            self.cells
+                .encode(ctx, &mut enc, (&b.sb, &b.cells), jobs, dims, room, t)?;
             stages.extend([2; compliance::PASSES]);
+        }
+        if contact {
+            let t = (timer.as_ref(), stages.len() as u32);
+            let into = (&b.staging, at);
+            at += self
+                .contact
+                .encode(ctx, &mut enc, &b.cells, jobs, (np, room), t, into)?;
+            stages.push(3);
+        } else if nt > 0 {
+            enc.copy_buffer_to_buffer(&b.cells, 0, &b.staging, at, (d * c * 8) as u64);
+            at += (d * c * 8) as u64;
         }
         if let Some(t) = timer.as_ref() {
             t.resolve(&mut enc, stages.len() as u32);
@@ -381,7 +424,8 @@ impl Factorer {
                 z: part(zb, z, i),
                 s: part(sbb, s, i),
                 bad: bad[i * nk..(i + 1) * nk].iter().map(|&f| f != 0).collect(),
-                cells: part(cb, c, i),
+                cells: if contact { vec![] } else { part(cb, c, i) },
+                contact: contact.then(|| contact::solved(cb, d, np, i)),
             })
             .collect())
     }

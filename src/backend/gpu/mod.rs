@@ -15,13 +15,15 @@
 //!
 //! The children, each using only those before it: `timing` (timestamps),
 //! `adapter` (finding one), `context` (the opened device and what the
-//! kernels share), `assemble`, `compliance` and `factor` (the kernels'
-//! wrappers; `factor` records `compliance`'s pass in its submission); this
-//! module puts them together as [`GpuAssembler`].
+//! kernels share), `assemble`, `compliance`, `contact` and `factor` (the
+//! kernels' wrappers; `factor` records the passes of `compliance` and
+//! `contact` in its submission); this module puts them together as
+//! [`GpuAssembler`].
 
 mod adapter;
 pub mod assemble;
 mod compliance;
+mod contact;
 mod context;
 mod factor;
 mod timing;
@@ -39,7 +41,12 @@ use factor::Factorer;
 use std::sync::Arc;
 
 /// The stages this backend runs on its device, in order.
-const DEVICE_STAGES: &[&str] = &[stage::ASSEMBLE, stage::FACTOR, stage::COMPLIANCE];
+const DEVICE_STAGES: &[&str] = &[
+    stage::ASSEMBLE,
+    stage::FACTOR,
+    stage::COMPLIANCE,
+    stage::CONTACT,
+];
 
 /// The GPU backend: one device, its kernels and their reusable buffers.
 pub struct GpuAssembler {
@@ -124,12 +131,17 @@ impl Assembler for GpuAssembler {
         DEVICE_STAGES
     }
 
+    fn contact_cells(&self) -> usize {
+        contact::MAX_CELLS
+    }
+
     fn device_seconds(&self) -> Vec<(&'static str, f64)> {
         match self.ctx.device_seconds() {
-            Some([a, f, c]) => vec![
+            Some([a, f, c, k]) => vec![
                 (stage::ASSEMBLE, a),
                 (stage::FACTOR, f),
                 (stage::COMPLIANCE, c),
+                (stage::CONTACT, k),
             ],
             None => vec![],
         }
@@ -180,11 +192,15 @@ pub fn adapters_report() -> String {
     });
     out.push_str(&format!(
         "on the device (the linear kinematics): {}: both assemblies, the harmonic blocks \
-         factored, and the compliance over the cells of each design's first contact grid \
-         (unilateral contact)\n\
+         factored, the compliance over the cells of each design's first contact grid \
+         (unilateral contact) and, under deflection control, the contact on it (grids of at \
+         most {} cells, {} active-set iterations)\n\
          on the host: geometry, the inflation solve, the compliance over the seed's rectangles \
-         and any widened grid, contact, the report, the nonlinear kinematics and model B\n",
-        DEVICE_STAGES.join(", ")
+         and any widened grid, the contact on those and the load search, the report, the \
+         nonlinear kinematics and model B\n",
+        DEVICE_STAGES.join(", "),
+        contact::MAX_CELLS,
+        contact::ITERATIONS,
     ));
     out
 }
@@ -213,6 +229,12 @@ mod tests {
             super::compliance::SOURCE,
             &["sums", "cells"],
             super::compliance::LAYOUTS,
+        ),
+        (
+            "contact.wgsl",
+            super::contact::SOURCE,
+            &["contact"],
+            super::contact::LAYOUTS,
         ),
     ];
 

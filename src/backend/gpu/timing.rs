@@ -5,8 +5,9 @@
 
 use std::sync::{Arc, Mutex};
 
-/// Most passes timed in one submission (assembly 2, factoring 4, cells 2).
-const MAX_PASSES: u32 = 8;
+/// Most passes timed in one submission (assembly 2, factoring 4, cells 2,
+/// contact 1).
+const MAX_PASSES: u32 = 12;
 
 /// A query set with a begin and an end slot per pass, and the buffers its
 /// values are resolved into and read back from.

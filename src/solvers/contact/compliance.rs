@@ -8,6 +8,7 @@
 //! harmonic) and theta factors: forming C costs O(points^2 K), never a solve
 //! of all harmonics together.
 
+use super::active::{SetEnd, Solved};
 use crate::model::basis::BasisTables;
 use crate::model::design::ModelError;
 use crate::model::energy::{self, HarmonicMatrices};
@@ -105,13 +106,16 @@ pub fn load_matrix(n: usize, stations: &[MidlinePoint], half_length: f64) -> Mat
 /// per slot (k = 0: its alpha-alpha block); `bad`: a pivot was not > 0
 /// (that slot's values are then meaningless); `cells`: where it was asked
 /// for, the compliance over the cells of one grid ([`Compliance::cells`],
-/// np x np for np cells, symmetric), else empty.
+/// np x np for np cells, symmetric), else empty; `contact`: where it was
+/// asked for, the unilateral contact solved on those cells
+/// ([`super::active_set`]; `cells` then stays where it was formed, empty).
 pub struct BlockFactors {
     pub l: Vec<f64>,
     pub z: Vec<f64>,
     pub s: Vec<f64>,
     pub bad: Vec<bool>,
     pub cells: Vec<f64>,
+    pub contact: Option<(Solved, SetEnd)>,
 }
 
 impl BlockFactors {
@@ -128,6 +132,7 @@ impl BlockFactors {
             s: vec![0.0; nk * per_s],
             bad: vec![false; nk],
             cells: vec![],
+            contact: None,
         };
         for k in 0..nk {
             // k = 0: the (u, w) rows and the alpha columns only
@@ -186,16 +191,26 @@ impl BlockFactors {
 
     /// Whether these are factors a compliance can be made of (or refused
     /// by, a pivot being flagged): the sizes of N terms, K harmonics, ms
-    /// stations and np cells (0: none asked for), and, when no pivot is
+    /// stations and np cells (0: none asked for), the cell compliance or,
+    /// with `contact`, the contact solved on it, and, when no pivot is
     /// flagged, every value finite.
-    pub fn usable(&self, n: usize, harmonics: usize, ms: usize, np: usize) -> bool {
+    pub fn usable(&self, n: usize, harmonics: usize, ms: usize, np: usize, contact: bool) -> bool {
+        let solved = self.contact.as_ref().map(|c| &c.0);
         let finite = || {
+            let contact = solved.into_iter().flat_map(|c| [&c.forces, &c.cf]);
             [&self.l, &self.z, &self.s, &self.cells]
-                .iter()
+                .into_iter()
+                .chain(contact)
                 .all(|v| v.iter().all(|x| x.is_finite()))
+                && solved.is_none_or(|c| c.stiffness.is_finite())
+        };
+        let contact_shaped = match solved {
+            Some(c) => contact && c.forces.len() == np && c.cf.len() == np,
+            None => !contact,
         };
         self.shaped(n, harmonics, ms)
-            && self.cells.len() == np * np
+            && self.cells.len() == if contact { 0 } else { np * np }
+            && contact_shaped
             && (self.bad.iter().any(|&b| b) || finite())
     }
 
@@ -675,6 +690,7 @@ mod tests {
             s: vec![0.5; nk * 4 * ms * ms],
             bad: vec![false; nk],
             cells: vec![0.5; 4],
+            contact: None,
         }
     }
 
@@ -682,13 +698,13 @@ mod tests {
     /// non-finite values only when a pivot flag says why.
     #[test]
     fn factors_of_another_shape_or_not_finite_are_not_usable() {
-        assert!(sized().usable(2, 1, 1, 2));
+        assert!(sized().usable(2, 1, 1, 2, false));
         assert!(
-            !sized().usable(3, 1, 1, 2)
-                && !sized().usable(2, 2, 1, 2)
-                && !sized().usable(2, 1, 2, 2)
-                && !sized().usable(2, 1, 1, 1)
-                && !sized().usable(2, 1, 1, 0)
+            !sized().usable(3, 1, 1, 2, false)
+                && !sized().usable(2, 2, 1, 2, false)
+                && !sized().usable(2, 1, 2, 2, false)
+                && !sized().usable(2, 1, 1, 1, false)
+                && !sized().usable(2, 1, 1, 0, false)
         );
         for slot in 0..5 {
             let mut f = sized();
@@ -699,7 +715,7 @@ mod tests {
                 3 => _ = f.cells.pop(),
                 _ => _ = f.bad.pop(),
             }
-            assert!(!f.usable(2, 1, 1, 2), "slot {slot} one short");
+            assert!(!f.usable(2, 1, 1, 2, false), "slot {slot} one short");
         }
         for slot in 0..2 {
             let mut f = sized();
@@ -707,14 +723,34 @@ mod tests {
                 0 => f.s[3] = f64::NAN,
                 _ => f.cells[3] = f64::INFINITY,
             }
-            assert!(!f.usable(2, 1, 1, 2));
+            assert!(!f.usable(2, 1, 1, 2, false));
             f.bad[1] = true;
-            assert!(f.usable(2, 1, 1, 2), "a flagged pivot explains the NaN");
+            assert!(
+                f.usable(2, 1, 1, 2, false),
+                "a flagged pivot explains the NaN"
+            );
         }
         let c = sized().cell_matrix().unwrap();
         assert_eq!((c.nrows(), c.ncols()), (2, 2));
         let mut none = sized();
         none.cells.clear();
-        assert!(none.cell_matrix().is_none() && none.usable(2, 1, 1, 0));
+        assert!(none.cell_matrix().is_none() && none.usable(2, 1, 1, 0, false));
+        // a contact solved on two cells instead of the cells coming back
+        let solved = |forces: Vec<f64>| super::Solved {
+            cf: vec![0.5; forces.len()],
+            forces,
+            stiffness: 1.0,
+            iterations: 2,
+        };
+        let mut k = none;
+        assert!(!k.usable(2, 1, 1, 2, true), "no contact");
+        k.contact = Some((solved(vec![0.5; 2]), super::SetEnd::Settled));
+        assert!(k.usable(2, 1, 1, 2, true) && !k.usable(2, 1, 1, 2, false));
+        assert!(!k.usable(2, 1, 1, 3, true), "forces of another grid");
+        k.contact = Some((solved(vec![0.5, f64::NAN]), super::SetEnd::Settled));
+        assert!(!k.usable(2, 1, 1, 2, true), "not finite");
+        let mut both = sized();
+        both.contact = Some((solved(vec![0.5; 2]), super::SetEnd::Settled));
+        assert!(!both.usable(2, 1, 1, 2, true), "cells back as well");
     }
 }

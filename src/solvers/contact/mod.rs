@@ -6,11 +6,14 @@
 //! With the carcass eliminated through the compliance C, the column forces F
 //! solve `(K_t^-1 + C_AA) F_A = H_x,A` on the active set A.
 
+pub mod active;
 pub mod compliance;
 pub mod tread;
 
 use crate::model::design::ModelError;
 use crate::numeric::solve::{Cholesky, col, col_mut};
+use active::mat_vec;
+pub use active::{SetEnd, Solved, active_set};
 use compliance::{Compliance, theta_factors};
 use faer::Mat;
 pub use tread::{TreadStation, TreadSurface};
@@ -76,6 +79,14 @@ impl Grid {
         let c = self.theta[j].cos();
         let area = 4.0 * st.rho_t * c * st.dzt_ds * self.ds * self.dtheta;
         surf.modulus * area / (st.q * c)
+    }
+
+    /// The interior cells `(i, j)`, i-major (the order of C's rows).
+    pub fn cells(&self) -> Vec<(usize, usize)> {
+        let nt = self.nt();
+        (1..=self.ns())
+            .flat_map(|i| (1..=nt).map(move |j| (i, j)))
+            .collect()
     }
 
     /// Ground-plane area of cell (i, j), four mirror images together.
@@ -269,9 +280,7 @@ impl System {
             (ns * nt, ns * nt),
             "cell compliance shape"
         );
-        let cells: Vec<(usize, usize)> = (1..=ns)
-            .flat_map(|i| (1..=nt).map(move |j| (i, j)))
-            .collect();
+        let cells = grid.cells();
         let t = comp.theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
         let springs: Vec<f64> = cells
             .iter()
@@ -287,17 +296,6 @@ impl System {
             start: std::sync::Mutex::new(None),
         }
     }
-}
-
-/// C f, one faer product over all columns. (A sum over the active columns
-/// alone, in scalar code, ran 1.5x more instructions than faer's vector
-/// kernel over all of them.)
-fn mat_vec(c: &Mat<f64>, f: &[f64]) -> Vec<f64> {
-    let fv = faer::ColRef::from_slice(f);
-    let mut out = faer::Col::<f64>::zeros(c.nrows());
-    faer::linalg::matmul::matmul(&mut out, faer::Accum::Replace, c, fv, 1.0, faer::Par::Seq);
-    crate::numeric::simd::settle();
-    out.iter().copied().collect()
 }
 
 /// Contact mode of the solve.
@@ -329,7 +327,6 @@ pub(crate) fn solve_system(
     mode: Mode,
 ) -> Result<Contact, ModelError> {
     let grid = &sys.grid;
-    let (ns, nt) = (grid.ns(), grid.nt());
     let (cells, c, springs, t) = (&sys.cells, &sys.c, &sys.springs, &sys.t);
     let np = cells.len();
     let hx: Vec<f64> = cells
@@ -399,8 +396,39 @@ pub(crate) fn solve_system(
             )));
         }
     };
-    let load: f64 = f.iter().sum();
     let cf = cf.unwrap_or_else(|| mat_vec(c, &f));
+    let solved = Solved {
+        forces: f,
+        cf,
+        stiffness,
+        iterations,
+    };
+    Ok(contact_of(comp, surf, grid, (t, springs), &hx, h, solved))
+}
+
+/// The [`Contact`] of a solve on `grid` (theta factors `t` of its cells and
+/// their springs, intrusions `hx` at the plane raised by `h`): load,
+/// energy, and the column compression at the cells and along the
+/// observation lines.
+pub(crate) fn contact_of(
+    comp: &Compliance,
+    surf: &TreadSurface,
+    grid: &Grid,
+    (t, springs): (&Mat<f64>, &[f64]),
+    hx: &[f64],
+    h: f64,
+    solved: Solved,
+) -> Contact {
+    let (ns, nt) = (grid.ns(), grid.nt());
+    let Solved {
+        forces: f,
+        cf,
+        stiffness,
+        iterations,
+    } = solved;
+    let cells = grid.cells();
+    let np = cells.len();
+    let load: f64 = f.iter().sum();
     let energy = 0.5 * (0..np).map(|p| f[p] * cf[p]).sum::<f64>()
         + (0..np).map(|p| 0.5 * f[p] * f[p] / springs[p]).sum::<f64>();
     let forces: Vec<(usize, usize, f64)> = cells
@@ -452,7 +480,7 @@ pub(crate) fn solve_system(
             delta[i * mt + j] = grid.intrusion(surf, h, i, j) - disp;
         }
     }
-    Ok(Contact {
+    Contact {
         grid: grid.clone(),
         forces,
         height: h,
@@ -461,5 +489,5 @@ pub(crate) fn solve_system(
         energy,
         stiffness,
         iterations,
-    })
+    }
 }

@@ -6,4 +6,4 @@ mod figures;
 mod solver;
 
 pub use figures::{BEAD_ZONE, FootprintCell, LoadFigures, LoadReport, MidlineTable};
-pub use solver::{LoadSolver, Start, Tread, stage2_terms};
+pub use solver::{Ahead, LoadSolver, Start, Tread, stage2_terms};

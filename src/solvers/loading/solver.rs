@@ -8,7 +8,9 @@ use crate::model::energy::{self, EnergyTerms};
 use crate::model::geometry::MidlinePoint;
 use crate::model::tire::ContactMode;
 use crate::solvers::contact::compliance::Compliance;
-use crate::solvers::contact::{self, Contact, Grid, Mode, TreadStation, TreadSurface};
+use crate::solvers::contact::{
+    self, Contact, Grid, Mode, SetEnd, Solved, TreadStation, TreadSurface,
+};
 use crate::solvers::inflation::{Inflation, InflationFigures, inflate};
 
 /// A design inflated and ready to be loaded: harmonic factors and tread
@@ -26,6 +28,12 @@ pub struct LoadSolver<'a> {
     /// The contact systems of the grids solved on so far, by half-angle
     /// (bits): a load-controlled solve comes back to the same grids.
     systems: std::sync::Mutex<Vec<(u64, std::sync::Arc<contact::System>)>>,
+    /// A contact solved ahead on the first grid (by a device), until the
+    /// solve it stands for takes it.
+    ahead: std::sync::Mutex<Option<(Grid, f64, Solved, SetEnd)>>,
+    /// Whether a contact solved ahead was not the answer (not settled, or
+    /// the patch reached its grid's edge): the CPU finished the solve.
+    missed: std::sync::atomic::AtomicBool,
 }
 
 /// The tread of an inflated design: its surface and its s-stations (crown
@@ -81,6 +89,31 @@ impl Tread {
         let theta = theta_rigid(r0, grid_deflection(r0, h), FIRST_REACH);
         Some(grid_of(design, self.stations.clone(), self.ds, theta))
     }
+
+    /// The rigid intrusions at deflection `h` and the spring stiffnesses
+    /// of `grid`'s cells (i-major): what a contact solve on it starts from,
+    /// as [`contact::solve_system`] computes them.
+    pub fn intrusions(&self, grid: &Grid, h: f64) -> (Vec<f64>, Vec<f64>) {
+        intrusions_of(&self.surface, grid, h)
+    }
+}
+
+/// [`Tread::intrusions`] on a tread surface.
+fn intrusions_of(surface: &TreadSurface, grid: &Grid, h: f64) -> (Vec<f64>, Vec<f64>) {
+    grid.cells()
+        .into_iter()
+        .map(|(i, j)| (grid.intrusion(surface, h, i, j), grid.spring(surface, i, j)))
+        .unzip()
+}
+
+/// What a device formed ahead on a design's first grid
+/// ([`Tread::first_grid`]): its cell compliance, or the contact solved on
+/// it at the first deflection (its cell compliance then stayed there).
+pub struct Ahead {
+    pub grid: Grid,
+    pub cells: Option<faer::Mat<f64>>,
+    /// The deflection and the contact solved there.
+    pub contact: Option<(f64, Solved, SetEnd)>,
 }
 
 /// How a load case starts its first contact solve ([`Tread::first_grid`]).
@@ -176,15 +209,16 @@ impl<'a> LoadSolver<'a> {
 
     /// From the inflated state, its [`Tread`] and the compliance of its
     /// stations however it was computed (from the matrices, or by a device
-    /// that factored the blocks where it assembled them), and optionally a
-    /// grid with its cell compliance formed there too ([`Tread::first_grid`]):
-    /// the first contact solve on that grid uses it.
+    /// that factored the blocks where it assembled them), and optionally
+    /// what that device formed on the first grid ([`Ahead`]): the solves
+    /// on that grid use its cell compliance, the solve at its deflection
+    /// its contact.
     pub(crate) fn with_compliance(
         design: &'a Design,
         inflation: Inflation,
         tread: Tread,
         compliance: Result<Compliance, ModelError>,
-        first: Option<(Grid, faer::Mat<f64>)>,
+        first: Option<Ahead>,
     ) -> Result<LoadSolver<'a>, ModelError> {
         let compliance = compliance.map_err(|e| unstable(e, design, &inflation))?;
         let inflated = InflationFigures::new(design, &inflation)?;
@@ -194,14 +228,22 @@ impl<'a> LoadSolver<'a> {
             ds,
             ..
         } = tread;
-        let systems = first
-            .map(|(grid, c)| {
-                let key = grid.theta.last().expect("a grid has its ends").to_bits();
-                let sys = contact::System::with_cells(&compliance, &surface, grid, c);
-                (key, std::sync::Arc::new(sys))
-            })
-            .into_iter()
-            .collect();
+        let (mut systems, mut ahead) = (vec![], None);
+        if let Some(first) = first {
+            let key = first
+                .grid
+                .theta
+                .last()
+                .expect("a grid has its ends")
+                .to_bits();
+            if let Some((h, solved, end)) = first.contact {
+                ahead = Some((first.grid.clone(), h, solved, end));
+            }
+            if let Some(c) = first.cells {
+                let sys = contact::System::with_cells(&compliance, &surface, first.grid, c);
+                systems.push((key, std::sync::Arc::new(sys)));
+            }
+        }
         Ok(LoadSolver {
             inflated,
             design,
@@ -211,6 +253,8 @@ impl<'a> LoadSolver<'a> {
             stations,
             ds,
             systems: std::sync::Mutex::new(systems),
+            ahead: std::sync::Mutex::new(ahead),
+            missed: std::sync::atomic::AtomicBool::new(false),
         })
     }
 
@@ -242,6 +286,48 @@ impl<'a> LoadSolver<'a> {
             }
         };
         contact::solve_system(&self.compliance, &self.surface, &sys, h, mode)
+    }
+
+    /// The contact solved ahead on the grid of half-angle `theta_max` at
+    /// deflection `h`, if that is the one there is (taken: it answers one
+    /// solve). One that did not settle is dropped and counted as missed:
+    /// the CPU solves instead, and fails as the CPU fails.
+    fn take_ahead(&self, theta_max: f64, h: f64) -> Option<Contact> {
+        let mut ahead = self.ahead.lock().unwrap_or_else(|e| e.into_inner());
+        let fits = ahead.as_ref().is_some_and(|(g, h0, ..)| {
+            g.theta.last().map(|t| t.to_bits()) == Some(theta_max.to_bits())
+                && h0.to_bits() == h.to_bits()
+        });
+        if !fits {
+            return None;
+        }
+        let (grid, _, solved, end) = ahead.take()?;
+        if end != SetEnd::Settled {
+            self.missed
+                .store(true, std::sync::atomic::Ordering::Relaxed);
+            return None;
+        }
+        let (hx, springs) = intrusions_of(&self.surface, &grid, h);
+        let nt = grid.nt();
+        let t = self
+            .compliance
+            .theta_matrix(&grid.tf[1..=nt].iter().collect::<Vec<_>>());
+        let c = contact::contact_of(
+            &self.compliance,
+            &self.surface,
+            &grid,
+            (&t, &springs),
+            &hx,
+            h,
+            solved,
+        );
+        Some(c)
+    }
+
+    /// Whether a contact solved ahead was not the answer and the CPU
+    /// finished the solve it stood for.
+    pub(crate) fn missed_ahead(&self) -> bool {
+        self.missed.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     pub(crate) fn grid(&self, theta_max: f64) -> Grid {
@@ -305,11 +391,19 @@ impl<'a> LoadSolver<'a> {
                 // if contact reaches its edge
                 let mut factor = FIRST_REACH;
                 for _ in 0..6 {
-                    let c = self.contact_on(self.theta_rigid(hg, factor), h, Mode::Unilateral)?;
+                    let theta = self.theta_rigid(hg, factor);
+                    let (c, ahead) = match self.take_ahead(theta, h) {
+                        Some(c) => (c, true),
+                        None => (self.contact_on(theta, h, Mode::Unilateral)?, false),
+                    };
                     let nt = c.grid.nt();
                     let edge = c.forces.iter().any(|x| x.1 == nt && x.2 > 0.0);
                     if !edge {
                         return Ok(c);
+                    }
+                    if ahead {
+                        self.missed
+                            .store(true, std::sync::atomic::Ordering::Relaxed);
                     }
                     factor *= 1.5;
                 }
@@ -545,7 +639,11 @@ mod tests {
                     inflation.clone(),
                     tread,
                     comp,
-                    Some((grid, c)),
+                    Some(Ahead {
+                        grid,
+                        cells: Some(c),
+                        contact: None,
+                    }),
                 )
                 .unwrap();
                 s.at_deflection(at).unwrap()
@@ -567,5 +665,75 @@ mod tests {
         let mut seed = design.clone();
         seed.tire.model.contact = ContactMode::Seed;
         assert!(tread.first_grid(&seed, Start::Deflection(h)).is_none());
+    }
+
+    /// A contact solved ahead on the first grid (as a device solves it,
+    /// `contact::active_set`) answers the solve at its deflection: the
+    /// CPU's sets, iterations and, to round-off, forces and figures; one
+    /// that did not settle is solved again on the CPU and counted as
+    /// missed, as is one whose patch reached its grid's edge.
+    #[test]
+    fn a_contact_solved_ahead_answers_its_solve_or_is_counted_missed() {
+        let t = Tire::load("cooper-8.00-14").unwrap();
+        let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+        let design = Design::new(&t, &basis).unwrap();
+        let inflation = inflate(&design, &basis).unwrap();
+        let m = energy::assemble(
+            &basis,
+            &design.nodes,
+            &stage2_terms(&design, &inflation),
+            energy::Scope::All,
+        );
+        let own = LoadSolver::with_matrices(&design, inflation.clone(), &m).unwrap();
+        let h = 0.0254;
+        let expected = own.at_deflection(h).unwrap();
+        let (k, half) = (design.tire.model.harmonics, design.midline.half_length);
+        let ahead = |end: Option<SetEnd>, at: f64| {
+            let tread = Tread::new(&design, &inflation).unwrap();
+            let grid = tread.first_grid(&design, Start::Deflection(h)).unwrap();
+            let comp = Compliance::new(&m, k, &tread.points, half).unwrap();
+            let c = comp.cells(grid.ns(), grid.nt(), grid.dtheta);
+            let (hx, springs) = tread.intrusions(&grid, at);
+            let inv_k: Vec<f64> = springs.iter().map(|k| 1.0 / k).collect();
+            let (solved, settled) = contact::active_set(&c, &hx, &inv_k, contact::MAX_ITERATIONS);
+            let first = Ahead {
+                grid,
+                cells: None,
+                contact: Some((at, solved, end.unwrap_or(settled))),
+            };
+            let comp = Compliance::new(&m, k, &tread.points, half);
+            LoadSolver::with_compliance(&design, inflation.clone(), tread, comp, Some(first))
+                .unwrap()
+        };
+        let s = ahead(None, h);
+        let got = s.at_deflection(h).unwrap();
+        assert!(!s.missed_ahead());
+        assert_eq!(got.iterations, expected.iterations);
+        let active = |c: &Contact| c.forces.iter().map(|f| f.2 != 0.0).collect::<Vec<_>>();
+        assert_eq!(active(&got), active(&expected));
+        for (a, b) in [
+            (got.load, expected.load),
+            (got.energy, expected.energy),
+            (got.stiffness, expected.stiffness),
+        ] {
+            assert!((a / b - 1.0).abs() < 1e-12, "{a} vs {b}");
+        }
+        let edge = |c: &Contact| {
+            let nt = c.grid.nt() + 2;
+            (0..nt)
+                .map(|j| c.delta[j])
+                .fold(0.0f64, |w, d| w.max(d.abs()))
+        };
+        assert!((edge(&got) / edge(&expected) - 1.0).abs() < 1e-10);
+        // taken once: the same deflection again is the CPU's own solve
+        assert_eq!(s.at_deflection(h).unwrap().load, expected.load);
+        // not settled: the CPU's solve, counted
+        let s = ahead(Some(SetEnd::Unsettled), h);
+        assert_eq!(s.at_deflection(h).unwrap().load, expected.load);
+        assert!(s.missed_ahead());
+        // solved ahead at another deflection: not this solve's answer
+        let s = ahead(None, 1.1 * h);
+        assert_eq!(s.at_deflection(h).unwrap().load, expected.load);
+        assert!(!s.missed_ahead());
     }
 }

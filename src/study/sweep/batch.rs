@@ -53,6 +53,8 @@ pub struct Stage<T> {
     pub factored_on_device: usize,
     /// Designs whose first grid's cell compliance was formed on the device.
     pub cells_on_device: usize,
+    /// Designs whose first contact was solved on the device.
+    pub contact_on_device: usize,
     pub times: StageTimes,
 }
 
@@ -97,6 +99,7 @@ impl<T> Stage<T> {
             on_cpu: self.on_cpu,
             factored_on_device: self.factored_on_device,
             cells_on_device: self.cells_on_device,
+            contact_on_device: self.contact_on_device,
             times: self.times,
         }
     }

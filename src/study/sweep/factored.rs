@@ -4,16 +4,18 @@
 //! back, and the compliance made of them (docs/model.md §8.3); on a backend
 //! that also forms the compliance over the cells
 //! ([`crate::backend::assembly::stage::COMPLIANCE`]), that of each
-//! unilateral design's first contact grid too.
+//! unilateral design's first contact grid too, and on one that solves the
+//! contact there ([`crate::backend::assembly::stage::CONTACT`]), the contact
+//! at a deflection-controlled first load case.
 
 use super::batch::{InflatedDesign, Stage, backend_items, by_basis, contained, per_design};
 use super::evaluate::Outcome;
-use crate::backend::assembly::{Assembler, AssemblyJob, FactorJob, stage};
+use crate::backend::assembly::{Assembler, AssemblyJob, ContactJob, FactorJob, stage};
 use crate::model::design::ModelError;
 use crate::model::energy::{HarmonicMatrices, Scope};
 use crate::solvers::contact::Grid;
 use crate::solvers::contact::compliance::{BlockFactors, Compliance, load_matrix};
-use crate::solvers::loading::{self, Start, Tread};
+use crate::solvers::loading::{self, Ahead, Start, Tread};
 use rayon::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
@@ -28,17 +30,16 @@ pub enum Stiffness {
 }
 
 /// A linear design's factors from the device, with the tread and load
-/// vectors they were computed for, and the grid of the cell compliance
-/// formed there ([`BlockFactors::cells`]), if one was.
+/// vectors they were computed for, the grid of the cell compliance formed
+/// there ([`BlockFactors::cells`]), if one was, and the deflection of the
+/// contact solved on it ([`BlockFactors::contact`]), if one was.
 pub struct Factored {
     pub tread: Tread,
     pub load: faer::Mat<f64>,
     pub factors: BlockFactors,
     pub first: Option<Grid>,
+    pub h: Option<f64>,
 }
-
-/// A grid with its cell compliance.
-pub type GridCells = (Grid, faer::Mat<f64>);
 
 impl Factored {
     /// The compliance of the factors (or the error of a block that was not
@@ -49,23 +50,36 @@ impl Factored {
         self,
         n: usize,
         harmonics: usize,
-    ) -> (Tread, Result<Compliance, ModelError>, Option<GridCells>) {
+    ) -> (Tread, Result<Compliance, ModelError>, Option<Ahead>) {
         let Factored {
             tread,
             load,
             factors,
             first,
+            h,
         } = self;
         let c = Compliance::from_factors(n, harmonics, load, &factors);
-        let cells = first.zip(factors.cell_matrix());
-        (tread, c, cells)
+        let ahead = first.map(|grid| Ahead {
+            grid,
+            cells: factors.cell_matrix(),
+            contact: h
+                .zip(factors.contact)
+                .map(|(h, (solved, end))| (h, solved, end)),
+        });
+        (tread, c, ahead)
     }
 }
 
 /// A linear design's tread, the `[alpha beta]` load vectors of its
-/// stations and the grid of its first contact solve: what the device
-/// factors for.
-type TreadLoads = (Tread, faer::Mat<f64>, Option<Grid>);
+/// stations, and the grid of its first contact solve with, where the
+/// device solves it, its deflection, intrusions and inverse springs: what
+/// the device factors for.
+struct TreadLoads {
+    tread: Tread,
+    load: faer::Mat<f64>,
+    first: Option<Grid>,
+    contact: Option<(f64, Vec<f64>, Vec<f64>)>,
+}
 
 /// The linear designs of a batch assembled and factored on the device:
 /// each one's [`Tread`] first (CPU), then one device call per basis table
@@ -82,7 +96,13 @@ pub(crate) fn factor_on_device(
     start: Option<Start>,
 ) -> Stage<(InflatedDesign, Option<Stiffness>)> {
     let t0 = Instant::now();
-    let start = start.filter(|_| asm.device_stages().contains(&stage::COMPLIANCE));
+    let stages = asm.device_stages();
+    let start = start.filter(|_| stages.contains(&stage::COMPLIANCE));
+    // the contact where its deflection is known ahead (not a load's search)
+    let contact_h = match start {
+        Some(Start::Deflection(h)) if stages.contains(&stage::CONTACT) => Some(h),
+        _ => None,
+    };
     // the tread and its load vectors, where the compliance is formed: the
     // same steps and messages as LoadSolver::with_matrices
     let mut s = pool.install(|| {
@@ -98,7 +118,18 @@ pub(crate) fn factor_on_device(
                 design.midline.half_length,
             );
             let first = start.and_then(|st| tread.first_grid(design, st));
-            Ok((d, Some((tread, load, first))))
+            let small = |g: &&Grid| g.ns() * g.nt() <= asm.contact_cells();
+            let contact = first.as_ref().filter(small).zip(contact_h).map(|(g, h)| {
+                let (hx, springs) = tread.intrusions(g, h);
+                (h, hx, springs.iter().map(|k| 1.0 / k).collect())
+            });
+            let t = TreadLoads {
+                tread,
+                load,
+                first,
+                contact,
+            };
+            Ok((d, Some(t)))
         })
     });
     let groups = by_basis(&s.items, |(d, t)| t.as_ref().map(|_| &d.prepared.basis));
@@ -109,7 +140,7 @@ pub(crate) fn factor_on_device(
             .map(|&i| {
                 let (d, t) = s.items[i].as_ref().expect("ok items only");
                 let design = &d.prepared.design;
-                let (_, load, first) = t.as_ref().expect("a linear design");
+                let t = t.as_ref().expect("a linear design");
                 FactorJob {
                     assembly: AssemblyJob {
                         nodes: &design.nodes,
@@ -117,8 +148,12 @@ pub(crate) fn factor_on_device(
                         scope: Scope::All,
                     },
                     harmonics: design.tire.model.harmonics,
-                    load,
-                    cells: first.as_ref(),
+                    load: &t.load,
+                    cells: t.first.as_ref(),
+                    contact: t
+                        .contact
+                        .as_ref()
+                        .map(|(_, hx, inv_k)| ContactJob { hx, inv_k }),
                 }
             })
             .collect();
@@ -129,7 +164,14 @@ pub(crate) fn factor_on_device(
                 // a design whose factors are unusable alone goes to the CPU
                 let name = asm.kind().name();
                 for (&i, (f, j)) in members.iter().zip(got.into_iter().zip(&jobs)) {
-                    if f.usable(basis.terms, j.harmonics, j.load.ncols() / 2, j.cell_count()) {
+                    let ms = j.load.ncols() / 2;
+                    if f.usable(
+                        basis.terms,
+                        j.harmonics,
+                        ms,
+                        j.cell_count(),
+                        j.contact.is_some(),
+                    ) {
                         factors[i] = Some(f);
                     } else {
                         s.retries.push(format!(
@@ -157,12 +199,13 @@ pub(crate) fn factor_on_device(
             .collect()
     });
     let factored = |it: &&Outcome<(InflatedDesign, Option<Stiffness>)>| match it {
-        Ok((_, Some(Stiffness::Factored(f)))) => Some(f.first.is_some()),
+        Ok((_, Some(Stiffness::Factored(f)))) => Some((f.first.is_some(), f.h.is_some())),
         _ => None,
     };
-    let done: Vec<bool> = items.iter().filter_map(|it| factored(&it)).collect();
+    let done: Vec<(bool, bool)> = items.iter().filter_map(|it| factored(&it)).collect();
     s.factored_on_device += done.len();
-    s.cells_on_device += done.iter().filter(|&&c| c).count();
+    s.cells_on_device += done.iter().filter(|c| c.0).count();
+    s.contact_on_device += done.iter().filter(|c| c.1).count();
     s.times.factor += t0.elapsed().as_secs_f64();
     s.with(items)
 }
@@ -175,12 +218,15 @@ fn factored(
 ) -> Outcome<(InflatedDesign, Option<Stiffness>)> {
     let (d, tread) = it?;
     let done = match (tread, f) {
-        (Some((tread, load, first)), Some(factors)) => {
+        (Some(t), Some(factors)) => {
+            // the contact's deflection where one was solved
+            let h = t.contact.filter(|_| factors.contact.is_some()).map(|c| c.0);
             Some(Stiffness::Factored(Box::new(Factored {
-                tread,
-                load,
+                tread: t.tread,
+                load: t.load,
                 factors,
-                first,
+                first: t.first,
+                h,
             })))
         }
         _ => None,

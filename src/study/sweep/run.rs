@@ -352,7 +352,8 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     let pipeline = Pipeline::new(spec, &space, &cache, asm, &pool, &tick);
     let mut retry_reasons = vec![];
     let mut retried = 0;
-    let (mut on_cpu, mut factored, mut cells, mut times) = (0, 0, 0, StageTimes::default());
+    let (mut on_cpu, mut factored, mut times) = (0, 0, StageTimes::default());
+    let (mut cells, mut contacts) = (0, 0);
     let mut kept = in_shard - todo.len();
     pipeline.run(todo.chunks(batch), |solved| {
         for r in pipeline.rows(&solved, columns.len()) {
@@ -363,6 +364,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
         on_cpu += solved.finished_on_cpu();
         factored += solved.factored_on_device;
         cells += solved.cells_on_device;
+        contacts += solved.contact_on_device;
         times += solved.times;
         if !solved.retries.is_empty() {
             retried += 1;
@@ -390,6 +392,7 @@ pub fn run(spec: &SweepSpec, opts: &RunOptions) -> Result<Summary> {
     let ran = |st: &str| match st {
         stage::FACTOR => factored > 0,
         stage::COMPLIANCE => cells > 0,
+        stage::CONTACT => contacts > 0,
         _ => true,
     };
     finish(
@@ -448,6 +451,7 @@ fn stage_seconds(
         (stage::FACTOR, t.factor),
         // recorded into the factor stage's submission: its host work is there
         (stage::COMPLIANCE, 0.0),
+        (stage::CONTACT, 0.0),
         ("solve", t.solve),
     ]
     .into_iter()

@@ -77,6 +77,7 @@ pub fn prepare(spec: &SweepSpec, space: &Space, cache: &Cache, ids: &[usize]) ->
         on_cpu: vec![false; ids.len()],
         factored_on_device: 0,
         cells_on_device: 0,
+        contact_on_device: 0,
         items,
         retries: vec![],
         times: StageTimes {
@@ -336,12 +337,28 @@ pub(crate) fn solve_stage2(
         };
         let out = model
             .map_err(|e| DesignError::Failed(e.to_string()))
-            .and_then(|solver| design_outputs(spec, &design.tire, &solver));
+            .and_then(|solver| {
+                let v = design_outputs(spec, &design.tire, &solver)?;
+                // a contact solved on the device that was not the answer
+                let missed = matches!(&solver, ShellModel::Linear(s) if s.missed_ahead());
+                Ok((v, missed))
+            });
         tick();
         out
     });
     out.times.solve += t0.elapsed().as_secs_f64();
-    out
+    let items = std::mem::take(&mut out.items);
+    let items = items
+        .into_iter()
+        .zip(out.on_cpu.iter_mut())
+        .map(|(it, on_cpu)| {
+            it.map(|(v, missed)| {
+                *on_cpu |= missed;
+                v
+            })
+        })
+        .collect();
+    out.with(items)
 }
 
 /// The results.csv lines of a solved batch, in id order (formatted in
@@ -466,6 +483,7 @@ mod tests {
             on_cpu: vec![false; items.len()],
             factored_on_device: 0,
             cells_on_device: 0,
+            contact_on_device: 0,
             items,
             retries: vec![],
             times: StageTimes::default(),
