@@ -4,12 +4,11 @@
 //! into the factor stage's submission ([`super::factor`]), C into a buffer
 //! of that stage's.
 
-use super::context::Context;
+use super::context::{Context, Reused};
 use super::timing::Timer;
 use crate::backend::assembly::FactorJob;
 use crate::model::basis::harmonic_trig;
 use bytemuck::{Pod, Zeroable};
-use std::sync::Mutex;
 
 /// The shader source.
 pub(crate) const SOURCE: &str = include_str!("../../../shaders/compliance.wgsl");
@@ -72,7 +71,7 @@ pub(super) struct Cells {
     layout: wgpu::BindGroupLayout,
     sums: wgpu::ComputePipeline,
     cells: wgpu::ComputePipeline,
-    buffers: Mutex<Option<Buffers>>,
+    buffers: Reused<Buffers>,
 }
 
 /// The passes of the stage.
@@ -92,13 +91,13 @@ impl Cells {
             layout,
             sums,
             cells,
-            buffers: Mutex::new(None),
+            buffers: Reused::new(),
         }
     }
 
     /// Drop the buffers (after a failure: they may be its cause).
     pub(super) fn forget_buffers(&self) {
-        *self.buffers.lock().unwrap_or_else(|p| p.into_inner()) = None;
+        self.buffers.forget();
     }
 
     /// Record the passes that write into `c` (np x np per design) the
@@ -126,40 +125,37 @@ impl Cells {
                 .ok_or_else(|| format!("job {i} of the chunk has no grid"))?;
             trig(nk, nt, g.dtheta, &mut tables);
         }
-        let mut slot_guard = self.buffers.lock().unwrap_or_else(|p| p.into_inner());
-        let fits = slot_guard
-            .as_ref()
-            .is_some_and(|b| b.dims == dims && b.designs >= jobs.len());
-        if !fits {
+        let fit = |b: &Buffers| b.dims == dims && b.designs >= jobs.len();
+        let make = || {
             use wgpu::BufferUsages as U;
             let d = room.max(jobs.len());
-            *slot_guard = None;
-            *slot_guard = Some(Buffers {
+            Buffers {
                 designs: d,
                 dims,
                 params: ctx.buffer("cells params", 16, U::UNIFORM | U::COPY_DST),
                 trig: ctx.buffer("cells trig", d * per_trig * 8, U::STORAGE | U::COPY_DST),
                 sums: ctx.buffer("harmonic sums", d * per_sums * 8, U::STORAGE),
-            });
-        }
-        let b = slot_guard.as_ref().expect("buffers were just made");
-        let params = CParams {
-            designs: jobs.len() as u32,
-            nk: nk as u32,
-            ms: ms as u32,
-            nt: nt as u32,
+            }
         };
-        ctx.queue
-            .write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
-        ctx.queue
-            .write_buffer(&b.trig, 0, bytemuck::cast_slice(&tables));
-        let bind = ctx.bind("cells", &self.layout, &[&b.params, sb, &b.trig, &b.sums, c]);
-        let per_c = cell_count(ms, nt).pow(2);
-        let passes = [
-            (&self.sums, ctx.grid(jobs.len() * per_sums)?),
-            (&self.cells, ctx.grid(jobs.len() * per_c)?),
-        ];
-        ctx.passes(enc, &bind, &passes, timer, slot);
-        Ok(())
+        self.buffers.with(fit, make, |b| {
+            let params = CParams {
+                designs: jobs.len() as u32,
+                nk: nk as u32,
+                ms: ms as u32,
+                nt: nt as u32,
+            };
+            ctx.queue
+                .write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
+            ctx.queue
+                .write_buffer(&b.trig, 0, bytemuck::cast_slice(&tables));
+            let bind = ctx.bind("cells", &self.layout, &[&b.params, sb, &b.trig, &b.sums, c]);
+            let per_c = cell_count(ms, nt).pow(2);
+            let passes = [
+                (&self.sums, ctx.grid(jobs.len() * per_sums)?),
+                (&self.cells, ctx.grid(jobs.len() * per_c)?),
+            ];
+            ctx.passes(enc, &bind, &passes, timer, slot);
+            Ok(())
+        })
     }
 }

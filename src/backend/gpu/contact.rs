@@ -4,12 +4,11 @@
 //! submission ([`super::factor`]); only the forces, `C F` and three scalars
 //! a design come back.
 
-use super::context::Context;
+use super::context::{Context, Reused};
 use super::timing::Timer;
 use crate::backend::assembly::FactorJob;
 use crate::solvers::contact::{SetEnd, Solved};
 use bytemuck::{Pod, Zeroable};
-use std::sync::Mutex;
 
 /// The shader source.
 pub(crate) const SOURCE: &str = include_str!("../../../shaders/contact.wgsl");
@@ -66,7 +65,7 @@ struct Buffers {
 pub(super) struct Contact {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
-    buffers: Mutex<Option<Buffers>>,
+    buffers: Reused<Buffers>,
 }
 
 impl Contact {
@@ -81,13 +80,13 @@ impl Contact {
         Contact {
             layout,
             pipeline: p.pop().expect("one pipeline"),
-            buffers: Mutex::new(None),
+            buffers: Reused::new(),
         }
     }
 
     /// Drop the buffers (after a failure: they may be its cause).
     pub(super) fn forget_buffers(&self) {
-        *self.buffers.lock().unwrap_or_else(|p| p.into_inner()) = None;
+        self.buffers.forget();
     }
 
     /// Record the contact pass of `jobs` (np cells each) over their cell
@@ -113,15 +112,11 @@ impl Contact {
             kin.extend_from_slice(k.hx);
             kin.extend_from_slice(k.inv_k);
         }
-        let mut slot_guard = self.buffers.lock().unwrap_or_else(|p| p.into_inner());
-        let fits = slot_guard
-            .as_ref()
-            .is_some_and(|b| b.np == np && b.designs >= jobs.len());
-        if !fits {
+        let fit = |b: &Buffers| b.np == np && b.designs >= jobs.len();
+        let make = || {
             use wgpu::BufferUsages as U;
             let d = room.max(jobs.len());
-            *slot_guard = None;
-            *slot_guard = Some(Buffers {
+            Buffers {
                 designs: d,
                 np,
                 params: ctx.buffer("contact params", 16, U::UNIFORM | U::COPY_DST),
@@ -134,45 +129,46 @@ impl Contact {
                     d * 4 * 8,
                     U::STORAGE | U::COPY_SRC | U::COPY_DST,
                 ),
-            });
-        }
-        let b = slot_guard.as_ref().expect("buffers were just made");
-        let params = KParams {
-            designs: jobs.len() as u32,
-            np: np as u32,
-            pad0: 0,
-            pad1: 0,
-        };
-        ctx.queue
-            .write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
-        ctx.queue
-            .write_buffer(&b.kin, 0, bytemuck::cast_slice(&kin));
-        let bind = ctx.bind(
-            "contact",
-            &self.layout,
-            &[&b.params, c, &b.kin, &b.a, &b.vecs, &b.idx, &b.res],
-        );
-        // one workgroup per design, an iteration per dispatch, in one pass
-        let (x, y) = ctx.workgroups(jobs.len())?;
-        enc.clear_buffer(&b.res, 0, None);
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("contact"),
-                timestamp_writes: timer.and_then(|t| t.writes(slot)),
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind, &[]);
-            for _ in 0..ITERATIONS {
-                pass.dispatch_workgroups(x, y, 1);
             }
-        }
-        let (v, r) = (
-            (jobs.len() * 4 * np * 8) as u64,
-            (jobs.len() * 4 * 8) as u64,
-        );
-        enc.copy_buffer_to_buffer(&b.vecs, 0, staging, at, v);
-        enc.copy_buffer_to_buffer(&b.res, 0, staging, at + v, r);
-        Ok(v + r)
+        };
+        self.buffers.with(fit, make, |b| {
+            let params = KParams {
+                designs: jobs.len() as u32,
+                np: np as u32,
+                pad0: 0,
+                pad1: 0,
+            };
+            ctx.queue
+                .write_buffer(&b.params, 0, bytemuck::bytes_of(&params));
+            ctx.queue
+                .write_buffer(&b.kin, 0, bytemuck::cast_slice(&kin));
+            let bind = ctx.bind(
+                "contact",
+                &self.layout,
+                &[&b.params, c, &b.kin, &b.a, &b.vecs, &b.idx, &b.res],
+            );
+            // one workgroup per design, an iteration per dispatch, in one pass
+            let (x, y) = ctx.workgroups(jobs.len())?;
+            enc.clear_buffer(&b.res, 0, None);
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("contact"),
+                    timestamp_writes: timer.and_then(|t| t.writes(slot)),
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                for _ in 0..ITERATIONS {
+                    pass.dispatch_workgroups(x, y, 1);
+                }
+            }
+            let (v, r) = (
+                (jobs.len() * 4 * np * 8) as u64,
+                (jobs.len() * 4 * 8) as u64,
+            );
+            enc.copy_buffer_to_buffer(&b.vecs, 0, staging, at, v);
+            enc.copy_buffer_to_buffer(&b.res, 0, staging, at + v, r);
+            Ok(v + r)
+        })
     }
 }
 

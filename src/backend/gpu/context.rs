@@ -352,3 +352,35 @@ impl Context {
         }
     }
 }
+
+/// A kernel's reusable buffers: kept between batches, made anew when
+/// missing or unfit for the next one, dropped after a failure (they may be
+/// its cause).
+pub(super) struct Reused<B>(Mutex<Option<B>>);
+
+impl<B> Reused<B> {
+    pub(super) fn new() -> Reused<B> {
+        Reused(Mutex::new(None))
+    }
+
+    /// Drop them.
+    pub(super) fn forget(&self) {
+        *self.0.lock().unwrap_or_else(|p| p.into_inner()) = None;
+    }
+
+    /// `run` on the buffers kept if they `fit`, else on fresh ones from
+    /// `make` (the old ones dropped first).
+    pub(super) fn with<R>(
+        &self,
+        fit: impl Fn(&B) -> bool,
+        make: impl FnOnce() -> B,
+        run: impl FnOnce(&B) -> R,
+    ) -> R {
+        let mut slot = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        if !slot.as_ref().is_some_and(fit) {
+            *slot = None;
+            *slot = Some(make());
+        }
+        run(slot.as_ref().expect("buffers were just made"))
+    }
+}

@@ -601,6 +601,17 @@ mod tests {
     use super::*;
     use crate::model::tire::Tire;
 
+    /// The cooper tire designed, inflated and its stage-2 matrices.
+    fn cooper() -> (Design, Inflation, energy::HarmonicMatrices) {
+        let t = Tire::load("cooper-8.00-14").unwrap();
+        let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
+        let design = Design::new(&t, &basis).unwrap();
+        let inflation = inflate(&design, &basis).unwrap();
+        let terms = stage2_terms(&design, &inflation);
+        let m = energy::assemble(&basis, &design.nodes, &terms, energy::Scope::All);
+        (design, inflation, m)
+    }
+
     /// A grid and cell compliance formed ahead ([`Tread::first_grid`], as a
     /// device does) are the ones the first contact solve uses, at a
     /// deflection and at a load's first deflection: given exactly they give
@@ -608,16 +619,7 @@ mod tests {
     /// (so the grid is the very one the solve would build).
     #[test]
     fn a_first_grid_formed_ahead_is_the_one_solved_on() {
-        let t = Tire::load("cooper-8.00-14").unwrap();
-        let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
-        let design = Design::new(&t, &basis).unwrap();
-        let inflation = inflate(&design, &basis).unwrap();
-        let m = energy::assemble(
-            &basis,
-            &design.nodes,
-            &stage2_terms(&design, &inflation),
-            energy::Scope::All,
-        );
+        let (design, inflation, m) = cooper();
         let own = LoadSolver::with_matrices(&design, inflation.clone(), &m).unwrap();
         let h = 0.0254;
         for (start, at) in [
@@ -674,16 +676,7 @@ mod tests {
     /// missed, as is one whose patch reached its grid's edge.
     #[test]
     fn a_contact_solved_ahead_answers_its_solve_or_is_counted_missed() {
-        let t = Tire::load("cooper-8.00-14").unwrap();
-        let basis = BasisTables::new(t.model.meridional_terms, t.model.quadrature_points);
-        let design = Design::new(&t, &basis).unwrap();
-        let inflation = inflate(&design, &basis).unwrap();
-        let m = energy::assemble(
-            &basis,
-            &design.nodes,
-            &stage2_terms(&design, &inflation),
-            energy::Scope::All,
-        );
+        let (design, inflation, m) = cooper();
         let own = LoadSolver::with_matrices(&design, inflation.clone(), &m).unwrap();
         let h = 0.0254;
         let expected = own.at_deflection(h).unwrap();
