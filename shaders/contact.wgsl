@@ -21,8 +21,8 @@
 // row-major at d np^2; vecs: F, C F, and the two solves' vectors (hx_A,
 // ones), np each, at 4 d np; idx: the active cells' list (np) and the
 // membership flags (np) at 2 d np; res: iterations, state (0 settled,
-// 1 iterating, 2 a pivot not > 0; 0 iterations: not started), dF/dH, and
-// the active count, at 4 d (cleared by the host before the first pass).
+// 1 iterating, 2 a pivot not > 0; 0 iterations: not started), dF/dH and a
+// pad, at 4 d (cleared by the host before the first pass).
 
 struct KParams {
     designs: u32,
@@ -226,6 +226,6 @@ fn contact(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
         res[r0] = f64(it);
         res[r0 + 1u] = select(select(1.0lf, 0.0lf, settled == 1u), 2.0lf, bad == 1u);
         res[r0 + 2u] = stiffness;
-        res[r0 + 3u] = f64(m);
+        res[r0 + 3u] = 0.0lf;
     }
 }

@@ -60,16 +60,6 @@ impl FactorJob<'_> {
     pub fn cell_count(&self) -> usize {
         self.cells.map_or(0, |g| g.ns() * g.nt())
     }
-
-    /// The cells whose compliance comes back (none where the contact on
-    /// them is solved where they were formed).
-    pub fn cells_back(&self) -> usize {
-        if self.contact.is_some() {
-            0
-        } else {
-            self.cell_count()
-        }
-    }
 }
 
 /// The names of the stages a backend can run on its device

@@ -107,6 +107,51 @@ fn inflated(
     Some((d, inf))
 }
 
+/// Largest |a - b| over the largest |b|.
+fn rel(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let diff = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    diff / scale
+}
+
+/// An inflated design ([`inflated`]) with its tread, the load vectors of
+/// its stations and the grid of its first contact solve from `start`.
+struct Treaded {
+    d: Design,
+    inf: inflation::Inflation,
+    tread: tiresweep::solvers::loading::Tread,
+    load: faer::Mat<f64>,
+    grid: tiresweep::solvers::contact::Grid,
+}
+
+/// A [`Treaded`] design, or None where any step fails (the caller draws again).
+fn treaded(
+    rng: &mut ChaCha8Rng,
+    basis: &BasisTables,
+    shape: impl Fn(&mut Tire),
+    start: tiresweep::solvers::loading::Start,
+) -> Option<Treaded> {
+    use tiresweep::solvers::loading::Tread;
+    let (d, inf) = inflated(rng, basis, shape)?;
+    let tread = Tread::new(&d, &inf).ok()?;
+    let grid = tread.first_grid(&d, start)?;
+    let load = tiresweep::solvers::contact::compliance::load_matrix(
+        basis.terms,
+        &tread.points,
+        d.midline.half_length,
+    );
+    Some(Treaded {
+        d,
+        inf,
+        tread,
+        load,
+        grid,
+    })
+}
+
 /// The stage-2 factor job of an inflated design.
 fn stage2_job<'a>(
     (d, inf): (&'a Design, &'a inflation::Inflation),
@@ -449,14 +494,6 @@ fn factor_stage_matches_cpu_compliance() {
         .map(|(d, inf, _, load)| stage2_job((d, inf), load, None))
         .collect();
     let got = own.factor_batch(&basis, &jobs).unwrap();
-    let rel = |a: &[f64], b: &[f64]| {
-        let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let diff = a
-            .iter()
-            .zip(b)
-            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-        diff / scale
-    };
     let mut worst = [0.0f64; 3];
     let mut entries = [0.0f64; 3];
     for ((d, inf, points, load), f) in built.iter().zip(&got) {
@@ -571,8 +608,8 @@ fn factor_stage_matches_cpu_compliance() {
 #[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
 fn compliance_stage_matches_cpu_cells() {
     use tiresweep::backend::assembly::FactorJob;
-    use tiresweep::solvers::contact::compliance::{Compliance, load_matrix};
-    use tiresweep::solvers::loading::{Start, Tread, stage2_terms};
+    use tiresweep::solvers::contact::compliance::Compliance;
+    use tiresweep::solvers::loading::{Start, stage2_terms};
     if gpu().is_none() {
         return;
     }
@@ -583,34 +620,32 @@ fn compliance_stage_matches_cpu_cells() {
     let mut built = vec![];
     while built.len() < 9 {
         let i = built.len();
-        let Some((d, inf)) = inflated(&mut rng, &basis, |t| {
-            t.model.harmonics = [6, 12][i % 2];
-            t.model.tread_cells_s = [3, 5][(i / 2) % 2];
-            t.model.tread_cells_theta = [7, 10][(i / 3) % 2];
-        }) else {
-            continue;
-        };
-        let Ok(tread) = Tread::new(&d, &inf) else {
-            continue;
-        };
         let start = match i % 3 {
             0 => Start::Load,
             _ => Start::Deflection(rng.random_range(0.3..1.5) * 0.0254),
         };
-        let Some(grid) = tread.first_grid(&d, start) else {
-            continue;
+        let shape = |t: &mut Tire| {
+            t.model.harmonics = [6, 12][i % 2];
+            t.model.tread_cells_s = [3, 5][(i / 2) % 2];
+            t.model.tread_cells_theta = [7, 10][(i / 3) % 2];
         };
-        let load = load_matrix(n, &tread.points, d.midline.half_length);
-        built.push((d, inf, tread, load, grid));
+        built.extend(treaded(&mut rng, &basis, shape, start));
     }
     let jobs: Vec<FactorJob> = built
         .iter()
         .enumerate()
-        .map(|(i, (d, inf, _, load, grid))| stage2_job((d, inf), load, (i != 4).then_some(grid)))
+        .map(|(i, b)| stage2_job((&b.d, &b.inf), &b.load, (i != 4).then_some(&b.grid)))
         .collect();
     let got = own.factor_batch(&basis, &jobs).unwrap();
     let mut worst = 0.0f64;
-    for (i, ((d, inf, tread, _, grid), f)) in built.iter().zip(&got).enumerate() {
+    for (i, (b, f)) in built.iter().zip(&got).enumerate() {
+        let Treaded {
+            d,
+            inf,
+            tread,
+            grid,
+            ..
+        } = b;
         if i == 4 {
             assert!(f.cells.is_empty() && f.cell_matrix().is_none());
             continue;
@@ -637,7 +672,7 @@ fn compliance_stage_matches_cpu_cells() {
     assert!(worst < 1e-12, "{worst:e}");
     // a grid that does not fit its stations is refused, naming the job
     let mut wrong = jobs[1];
-    wrong.cells = Some(&built[2].4);
+    wrong.cells = Some(&built[2].grid);
     let e = own
         .factor_batch(&basis, &[jobs[0], wrong])
         .err()
@@ -660,9 +695,9 @@ fn compliance_stage_matches_cpu_cells() {
 #[ignore = "needs a GPU adapter with f64 (Mesa llvmpipe will do): cargo test --locked -- --include-ignored"]
 fn contact_stage_matches_cpu_contact() {
     use tiresweep::backend::assembly::{ContactJob, FactorJob};
-    use tiresweep::solvers::contact::compliance::{Compliance, load_matrix};
+    use tiresweep::solvers::contact::compliance::Compliance;
     use tiresweep::solvers::contact::{SetEnd, active_set};
-    use tiresweep::solvers::loading::{LoadSolver, Start, Tread, stage2_terms};
+    use tiresweep::solvers::loading::{LoadSolver, Start, stage2_terms};
     if gpu().is_none() {
         return;
     }
@@ -671,46 +706,42 @@ fn contact_stage_matches_cpu_contact() {
     // the defaults (N = 16, K = 32, 8 x 24 cells) and smaller grids
     let (n, q) = (16, 48);
     let basis = BasisTables::new(n, q);
+    // each with its deflection, intrusions and inverse springs
+    let with_contact = |b: Treaded, h: f64| {
+        let (hx, springs) = b.tread.intrusions(&b.grid, h);
+        let inv_k: Vec<f64> = springs.iter().map(|k| 1.0 / k).collect();
+        (b, h, hx, inv_k)
+    };
     let mut built = vec![];
     while built.len() < 8 {
         let i = built.len();
-        let Some((d, inf)) = inflated(&mut rng, &basis, |t| {
+        let h = rng.random_range(0.3..1.6) * 0.0254;
+        let shape = |t: &mut Tire| {
             t.model.harmonics = [32, 16][i % 2];
             t.model.tread_cells_s = [8, 6][(i / 2) % 2];
             t.model.tread_cells_theta = [24, 16][(i / 4) % 2];
-        }) else {
-            continue;
         };
-        let h = rng.random_range(0.3..1.6) * 0.0254;
-        let Ok(tread) = Tread::new(&d, &inf) else {
-            continue;
-        };
-        let Some(grid) = tread.first_grid(&d, Start::Deflection(h)) else {
-            continue;
-        };
-        let load = load_matrix(n, &tread.points, d.midline.half_length);
-        let (hx, springs) = tread.intrusions(&grid, h);
-        let inv_k: Vec<f64> = springs.iter().map(|k| 1.0 / k).collect();
-        built.push((d, inf, tread, load, grid, h, hx, inv_k));
+        let b = treaded(&mut rng, &basis, shape, Start::Deflection(h));
+        built.extend(b.map(|b| with_contact(b, h)));
     }
-    let jobs: Vec<FactorJob> = built
-        .iter()
-        .map(|(d, inf, _, load, grid, _, hx, inv_k)| FactorJob {
+    type Contacted = (Treaded, f64, Vec<f64>, Vec<f64>);
+    fn job((b, _, hx, inv_k): &Contacted) -> FactorJob<'_> {
+        FactorJob {
             contact: Some(ContactJob { hx, inv_k }),
-            ..stage2_job((d, inf), load, Some(grid))
-        })
-        .collect();
+            ..stage2_job((&b.d, &b.inf), &b.load, Some(&b.grid))
+        }
+    }
+    let jobs: Vec<FactorJob> = built.iter().map(job).collect();
     let got = own.factor_batch(&basis, &jobs).unwrap();
-    let rel = |a: &[f64], b: &[f64]| {
-        let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let diff = a
-            .iter()
-            .zip(b)
-            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-        diff / scale
-    };
     let (mut worst, mut iterations) = (0.0f64, vec![]);
-    for ((d, inf, tread, _, grid, h, hx, inv_k), f) in built.iter().zip(&got) {
+    for ((b, h, hx, inv_k), f) in built.iter().zip(&got) {
+        let Treaded {
+            d,
+            inf,
+            tread,
+            grid,
+            ..
+        } = b;
         assert!(
             f.cells.is_empty(),
             "the cell compliance stayed on the device"
@@ -722,6 +753,7 @@ fn contact_stage_matches_cpu_contact() {
         let c = Compliance::new(&m, k, &tread.points, d.midline.half_length)
             .unwrap()
             .cells(grid.ns(), grid.nt(), grid.dtheta);
+        // 60: the CPU's limit (contact::MAX_ITERATIONS)
         let (cpu, cpu_end) = active_set(&c, hx, inv_k, 60);
         assert_eq!((cpu_end, cpu.iterations), (SetEnd::Settled, dev.iterations));
         let active = |f: &[f64]| f.iter().map(|&v| v != 0.0).collect::<Vec<_>>();
@@ -748,5 +780,21 @@ fn contact_stage_matches_cpu_contact() {
     assert!(
         iterations.len() > 1,
         "the designs settle after different iterations"
+    );
+    // a grid of more cells than the device solves the contact for is
+    // refused, naming the job (the sweep solves those on the host)
+    let shape = |t: &mut Tire| t.model.tread_cells_s = 11;
+    let big = (0..)
+        .find_map(|_| treaded(&mut rng, &basis, shape, Start::Deflection(0.0254)))
+        .map(|b| with_contact(b, 0.0254))
+        .unwrap();
+    assert!(big.0.grid.ns() * big.0.grid.nt() > 256);
+    let e = own
+        .factor_batch(&basis, &[job(&big)])
+        .err()
+        .expect("refused");
+    assert!(
+        e.message.contains("job 0") && e.message.contains("at most 256 cells"),
+        "{e}"
     );
 }

@@ -43,8 +43,8 @@ pub(super) const ITERATIONS: usize = 16;
 pub(crate) const MAX_CELLS: usize = 256;
 
 /// f64 values read back per design of np cells: F, C F, the solves'
-/// vectors (read with them: one copy), and iterations, state, dF/dH, the
-/// active count.
+/// vectors (read with them: one copy, not one per design), and iterations,
+/// state, dF/dH and a pad.
 pub(super) fn read_back(np: usize) -> usize {
     4 * np + 4
 }

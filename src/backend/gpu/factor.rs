@@ -245,18 +245,19 @@ impl Factorer {
             }
             if let Some(g) = j.cells {
                 let np = g.ns() * g.nt();
-                let contact_fits = j
-                    .contact
-                    .is_none_or(|k| k.hx.len() == np && k.inv_k.len() == np);
+                let contact_fits = j.contact.is_none_or(|k| {
+                    k.hx.len() == np && k.inv_k.len() == np && np <= contact::MAX_CELLS
+                });
                 if g.ns() + 2 != j.load.ncols() / 2 || g.nt() == 0 || !contact_fits {
                     return Err(fail(
                         format!("job {i}"),
                         format!(
                             "its grid of {} x {} cells does not fit its {} stations (or its \
-                             contact's intrusions and springs)",
+                             contact's intrusions and springs, on at most {} cells)",
                             g.ns(),
                             g.nt(),
                             j.load.ncols() / 2,
+                            contact::MAX_CELLS,
                         ),
                     ));
                 }
@@ -308,8 +309,8 @@ impl Factorer {
     }
 
     /// One chunk: assembly, the four factor dispatches and, with grids, the
-    /// cells passes in one submission (timer slots 0-1 the assembly's, 2-5
-    /// the factoring's, 6-7 the cells').
+    /// cells passes and the contact pass in one submission (timer slots 0-1
+    /// the assembly's, 2-5 the factoring's, 6-7 the cells', 8 the contact's).
     fn run_chunk(
         &self,
         ctx: &Context,

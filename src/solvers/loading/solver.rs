@@ -83,7 +83,7 @@ impl Tread {
             Start::Deflection(h) => h,
             Start::Load => LOAD_START * h_max,
         };
-        if !(h >= 1e-6 * r0 && h <= h_max) {
+        if !(h >= min_deflection(r0) && h <= h_max) {
             return None;
         }
         let theta = theta_rigid(r0, grid_deflection(r0, h), FIRST_REACH);
@@ -155,6 +155,12 @@ fn grid_deflection(r0: f64, h: f64) -> f64 {
     let base = 1e-3 * r0;
     let step = 0.25 * std::f64::consts::LN_2;
     base * (((h / base).ln() / step).ceil() * step).exp()
+}
+
+/// The smallest deflection solved on a tread surface of radius `r0`
+/// ([`LoadSolver::min_deflection`]).
+fn min_deflection(r0: f64) -> f64 {
+    1e-6 * r0
 }
 
 /// The largest deflection solved: half the section height (tread surface
@@ -356,7 +362,7 @@ impl<'a> LoadSolver<'a> {
     /// the patch half-angle (about sqrt(2 h / R0)) is lost in the rounding of
     /// cos(theta) and the footprint would be NaN.
     pub fn min_deflection(&self) -> f64 {
-        1e-6 * self.surface.r0
+        min_deflection(self.surface.r0)
     }
 
     /// Solve for the plane raised by deflection `h` (from the inflated tire).
